@@ -1,0 +1,82 @@
+# vkprt: precomputed radiance transfer for dynamic scenes on Vulkan.
+# Targets: vkprt_core (the engine, a static library), vkprt (the CLI), vkprt_cpu_tests and vkprt_gpu_tests.
+cmake_minimum_required(VERSION 3.25)
+project(vkprt LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Vulkan 1.3 REQUIRED)
+find_package(glfw3 REQUIRED)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(Threads REQUIRED)
+find_program(GLSLANG glslangValidator REQUIRED)
+
+# ---- shaders: GLSL -> SPIR-V at build time, one command per source, with depfiles -----------------------
+set(PRT_SPIRV_DIR ${PROJECT_BINARY_DIR}/spirv)
+file(MAKE_DIRECTORY ${PRT_SPIRV_DIR})
+
+function(prt_add_shaders target)
+  set(outputs)
+  foreach(src ${ARGN})
+    get_filename_component(name ${src} NAME)
+    set(spv ${PRT_SPIRV_DIR}/${name}.spv)
+    add_custom_command(OUTPUT ${spv}
+      COMMAND ${GLSLANG} --quiet -V --target-env vulkan1.3 -I${PROJECT_SOURCE_DIR}/shaders
+              --depfile ${spv}.d -o ${spv} ${PROJECT_SOURCE_DIR}/${src}
+      DEPENDS ${PROJECT_SOURCE_DIR}/${src} DEPFILE ${spv}.d
+      COMMENT "glslang ${src}" VERBATIM)
+    list(APPEND outputs ${spv})
+  endforeach()
+  add_custom_target(${target} ALL DEPENDS ${outputs})
+endfunction()
+
+prt_add_shaders(vkprt_shaders
+  shaders/sh_shade.vert
+  shaders/sh_shade.frag
+  shaders/background.vert
+  shaders/background.frag
+  compute/tonemap.comp)
+
+# ---- the engine ---------------------------------------------------------------------------------------
+add_library(vkprt_core STATIC
+  src/core/check.cpp
+  src/core/log.cpp
+  src/core/file_io.cpp
+  src/math/sh.cpp
+  src/scene/scene.cpp
+  src/scene/gltf_load.cpp
+  src/scene/probe.cpp
+  src/render/image_io.cpp
+  src/render/camera.cpp
+  src/render/renderer.cpp
+  src/vk/context.cpp
+  src/vk/resources.cpp
+  src/vk/pipeline.cpp
+  src/app/cli.cpp
+  src/app/commands.cpp)
+target_include_directories(vkprt_core PUBLIC src shaders)
+target_compile_definitions(vkprt_core PUBLIC
+  PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
+target_compile_options(vkprt_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+target_link_libraries(vkprt_core PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR
+  Threads::Threads glfw)
+add_dependencies(vkprt_core vkprt_shaders)
+
+add_executable(vkprt src/app/main.cpp)
+target_link_libraries(vkprt PRIVATE vkprt_core)
+target_compile_options(vkprt PRIVATE -Wall -Wextra)
+
+# ---- tests --------------------------------------------------------------------------------------------
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,36 @@
+# vkprt: a thin wrapper over CMake. On a fresh Debian 12 machine each target does all set-up:
+# installs missing packages (tools/install-deps.sh), configures, builds, then runs.
+#   make run    the main job (today: the headless demo; images go to out/)
+#   make test   the whole test suite through ctest (GPU tests run on lavapipe with validation on)
+BUILD ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+
+# lavapipe and the loader want a private runtime folder; tests must fail, not skip, without a device.
+export XDG_RUNTIME_DIR ?= $(CURDIR)/$(BUILD)/xdg-runtime
+export PRT_REQUIRE_GPU ?= 1
+
+.PHONY: all deps configure build run test clean
+
+all: build
+
+deps:
+	@tools/install-deps.sh
+
+$(BUILD)/build.ninja: CMakeLists.txt tests/CMakeLists.txt | deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
+
+configure: deps $(BUILD)/build.ninja
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+	@mkdir -p -m 700 $(XDG_RUNTIME_DIR)
+
+run: build
+	@$(BUILD)/vkprt demo --out-dir out
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+clean:
+	@rm -rf $(BUILD) out

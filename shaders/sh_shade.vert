@@ -1,0 +1,25 @@
+#version 460
+// sh_shade.vert: per-vertex diffuse SH shading (the PRT method shades in the vertex shader). Today: the
+// unshadowed irradiance of the probe times the base colour; gl_InstanceIndex selects the object.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/frame_types.h"
+#include "shared/sh_basis.h"
+
+layout(location = 0) in vec3 inPosition; // object space
+layout(location = 1) in vec3 inNormal;   // object space
+
+layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
+layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly buffer Objects { ObjectData objects[]; };
+
+layout(location = 0) out vec3 outRadiance;
+
+void main() {
+    ObjectData object = objects[gl_InstanceIndex];
+    vec4 world = object.worldFromObject * vec4(inPosition, 1.0);
+    vec3 n = normalize(mat3(object.normalWorldFromObject) * inNormal);
+    ShBasis y = shEvaluate(n, 3);
+    vec3 e = vec3(0.0);
+    for (int i = 0; i < SHADE_LIGHT_COEFFS; ++i) e += frame.irradiance[i].rgb * y.v[i];
+    outRadiance = max(e, vec3(0.0)) * object.baseColor.rgb;
+    gl_Position = frame.clipFromWorld * world;
+}

@@ -1,0 +1,42 @@
+// shaders/shared/frame_types.h: per-frame and per-object records the graphics shaders read (std140 uniform
+// block and std430 storage buffer). C++ sizes are checked below; tests/gpu/layout_test checks the GLSL side.
+#ifndef PRT_FRAME_TYPES_H
+#define PRT_FRAME_TYPES_H
+#include "shared/prelude.h"
+
+#define SHADE_LIGHT_COEFFS 9 // the unshadowed irradiance uses 3 bands (Ramamoorthi-Hanrahan)
+
+// Set 0 belongs to the pass (frame uniforms, probe texture); set 1 to the GpuScene (its object table).
+#define SHADE_SET_FRAME 0
+#define SHADE_BINDING_FRAME 0
+#define SHADE_BINDING_PROBE 1
+#define SHADE_SET_SCENE 1
+#define SCENE_BINDING_OBJECTS 0
+
+PRT_NAMESPACE_BEGIN
+
+struct FrameUniforms {
+    mat4 clipFromWorld;
+    mat4 worldFromClip;                      // inverse of clipFromWorld: background view rays
+    vec4 irradiance[SHADE_LIGHT_COEFFS];     // rgb: E_lm / pi, so that sum(c_i Y_i(n)) * albedo is radiance
+    uint probeLayout;                        // PROBE_LAYOUT_LATLONG or PROBE_LAYOUT_ANGULAR
+    float backgroundScale;                   // multiplies the probe seen as background (0 hides it)
+    uint pad0;
+    uint pad1;
+};
+
+struct ObjectData {
+    mat4 worldFromObject;
+    mat4 normalWorldFromObject;              // inverse transpose of worldFromObject (mat4 keeps std430 simple)
+    vec4 baseColor;                          // linear RGBA
+};
+
+PRT_NAMESPACE_END
+
+#ifdef __cplusplus
+#include <cstddef>
+static_assert(sizeof(vkprt::gpu::FrameUniforms) == 128 + 16 * SHADE_LIGHT_COEFFS + 16);
+static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 128 + 16 * SHADE_LIGHT_COEFFS);
+static_assert(sizeof(vkprt::gpu::ObjectData) == 144);
+#endif
+#endif

@@ -1,0 +1,88 @@
+// shaders/shared/sh_basis.h: the real spherical-harmonic basis, one definition for GLSL and C++.
+// Convention (Sloan, "Stupid Spherical Harmonics (SH) Tricks", 2008; DirectXMath XMSH*): real, orthonormal
+// over the unit sphere, bands l = 0..7 (n bands = n*n coefficients), flat index i = l*(l+1)+m, Condon-Shortley
+// phase included, polar axis +z, phi measured from +x toward +y. Directions are in the scene's axes (glTF,
+// +y up): the polar axis is the scene's +z, not its up axis. So Y00 = 1/(2 sqrt(pi)), Y1-1 = -c*y, Y10 = c*z,
+// Y11 = -c*x with c = sqrt(3/(4 pi)).
+// Evaluation: for each m, (x + i y)^m gives cos(m phi) sin^m(theta) and sin(m phi) sin^m(theta) without trig;
+// the fully normalised associated Legendre polynomials (with sin^m factored out) follow the standard three-
+// term recurrence in l, with the sqrt(2) of m != 0 folded into the diagonal start value. No pow, acos or sqrt
+// per call. tests/cpu/sh_test.cpp checks the tables below against their closed forms.
+#ifndef PRT_SH_BASIS_H
+#define PRT_SH_BASIS_H
+#include "shared/prelude.h"
+
+#define SH_MAX_BANDS 8
+#define SH_MAX_COEFFS 64
+#define SH_TRI(l, m) ((l) * ((l) + 1) / 2 + (m)) // index of (l, m >= 0) in the recurrence tables
+
+PRT_NAMESPACE_BEGIN
+
+// P~_m^m / P~_(m-1)^(m-1) = -sqrt((2m+1)/(2m)); for m = 1 it also carries the sqrt(2) of the real basis.
+PRT_FLOATS(SH_DIAG, SH_MAX_BANDS)
+    0.000000000f, -1.732050808f, -1.118033989f, -1.080123450f,
+    -1.060660172f, -1.048808848f, -1.040833000f, -1.035098339f
+PRT_END_FLOATS;
+// P~_(m+1)^m = sqrt(2m+3) z P~_m^m
+PRT_FLOATS(SH_SUB, SH_MAX_BANDS)
+    1.732050808f, 2.236067977f, 2.645751311f, 3.000000000f,
+    3.316624790f, 3.605551275f, 3.872983346f, 4.123105626f
+PRT_END_FLOATS;
+// P~_l^m = A (z P~_(l-1)^m - B P~_(l-2)^m), A = sqrt((4l^2-1)/(l^2-m^2)), B = sqrt(((l-1)^2-m^2)/(4(l-1)^2-1)),
+// at SH_TRI(l, m) for l >= m + 2 (zero elsewhere).
+PRT_FLOATS(SH_REC_A, 36)
+    0.000000000f, 0.000000000f, 0.000000000f, 1.936491673f, 0.000000000f, 0.000000000f,
+    1.972026594f, 2.091650066f, 0.000000000f, 0.000000000f, 1.984313483f, 2.049390153f,
+    2.291287847f, 0.000000000f, 0.000000000f, 1.989974874f, 2.031009601f, 2.171240593f,
+    2.487468593f, 0.000000000f, 0.000000000f, 1.993043457f, 2.021314989f, 2.113941816f,
+    2.301368353f, 2.673948391f, 0.000000000f, 0.000000000f, 1.994891435f, 2.015564437f,
+    2.081665999f, 2.207940217f, 2.430862174f, 2.850438563f, 0.000000000f, 0.000000000f
+PRT_END_FLOATS;
+PRT_FLOATS(SH_REC_B, 36)
+    0.000000000f, 0.000000000f, 0.000000000f, 0.577350269f, 0.000000000f, 0.000000000f,
+    0.516397779f, 0.447213595f, 0.000000000f, 0.000000000f, 0.507092553f, 0.478091444f,
+    0.377964473f, 0.000000000f, 0.000000000f, 0.503952631f, 0.487950036f, 0.436435780f,
+    0.333333333f, 0.000000000f, 0.000000000f, 0.502518908f, 0.492365964f, 0.460566186f,
+    0.402015126f, 0.301511345f, 0.000000000f, 0.000000000f, 0.501745206f, 0.494727445f,
+    0.473049917f, 0.434524095f, 0.373978796f, 0.277350098f, 0.000000000f, 0.000000000f
+PRT_END_FLOATS;
+
+struct ShBasis {
+    float v[SH_MAX_COEFFS]; // v[l*(l+1)+m]; only the first bands*bands entries are written
+};
+
+// All basis functions of bands 0..bands-1 at the unit direction d (1 <= bands <= SH_MAX_BANDS).
+PRT_FN ShBasis shEvaluate(vec3 d, int bands) {
+    ShBasis b;
+    float c = 1.0f; // Re (x + i y)^m
+    float s = 0.0f; // Im (x + i y)^m
+    float pmm = 0.282094791773878f; // 1 / sqrt(4 pi)
+    for (int m = 0; m < bands; ++m) {
+        if (m > 0) {
+            pmm *= SH_DIAG[m];
+            float cNext = d.x * c - d.y * s;
+            s = d.x * s + d.y * c;
+            c = cNext;
+        }
+        float p1 = 0.0f; // P~_(l-1)^m
+        float p2 = 0.0f; // P~_(l-2)^m
+        for (int l = m; l < bands; ++l) {
+            float p = pmm;
+            if (l == m + 1) p = SH_SUB[m] * d.z * pmm;
+            if (l >= m + 2) p = SH_REC_A[SH_TRI(l, m)] * (d.z * p1 - SH_REC_B[SH_TRI(l, m)] * p2);
+            int center = l * (l + 1);
+            if (m == 0) {
+                b.v[center] = p;
+            } else {
+                b.v[center + m] = p * c;
+                b.v[center - m] = p * s;
+            }
+            p2 = p1;
+            p1 = p;
+        }
+    }
+    return b;
+}
+
+PRT_NAMESPACE_END
+#endif

@@ -1,0 +1,292 @@
+// src/app/commands.cpp: `vkprt render`, `vkprt demo` and `vkprt devices`.
+#include "app/commands.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "core/check.h"
+#include "core/file_io.h"
+#include "core/log.h"
+#include "render/renderer.h"
+#include "vk/context.h"
+
+namespace vkprt::app {
+namespace {
+
+int userError(const Error& e) {
+    std::fprintf(stderr, "vkprt: %s\n", e.message.c_str());
+    return kExitUsage;
+}
+
+void applyVerbosity(const cli::Args& args) {
+    if (args.has("--verbose")) log::setLevel(log::Level::Info);
+}
+
+Result<std::unique_ptr<vk::Context>> openContext(const cli::Args& args) {
+    vk::ContextOptions options;
+    options.validate = args.has("--validate");
+    options.deviceSelector = args.get("--device");
+    return vk::Context::create(options);
+}
+
+Result<Probe> loadProbeArg(const cli::Args& args) {
+    std::string path = args.has("--probe") ? args.get("--probe") : resolveDataPath(kDefaultProbe);
+    std::string layout = args.get("--probe-layout", "auto");
+    ProbeLayoutRequest request = ProbeLayoutRequest::Auto;
+    if (layout == "latlong") request = ProbeLayoutRequest::LatLong;
+    else if (layout == "angular") request = ProbeLayoutRequest::Angular;
+    else if (layout != "auto") return Error{"--probe-layout: '" + layout + "' is not one of auto, latlong, angular"};
+    return loadProbe(path, request);
+}
+
+Result<uint32_t> parseToneCurve(const cli::Args& args) {
+    std::string curve = args.get("--tonemap", "clamp");
+    if (curve == "clamp") return TONEMAP_CLAMP;
+    if (curve == "reinhard") return TONEMAP_REINHARD;
+    if (curve == "aces") return TONEMAP_ACES;
+    return Error{"--tonemap: '" + curve + "' is not one of clamp, reinhard, aces"};
+}
+
+Status writeImage(const std::string& path, const RenderedFrame& frame) {
+    std::string ext = fileExtension(path);
+    if (ext == ".exr") return writeExr(path, frame.hdr);
+    return writePng(path, frame.hdr.width, frame.hdr.height, frame.rgba8.data());
+}
+
+void printWarnings(const Scene& scene) {
+    for (const std::string& w : scene.warnings) log::warning(scene.path + ": " + w);
+}
+
+// ---- render -------------------------------------------------------------------------------------------
+
+const cli::Command kRenderSpec = {
+    "render", "SCENE", 1, 1, "render a scene offscreen into a PNG or EXR image",
+    "Renders SCENE (.gltf or .glb) offscreen, with no window: diffuse lighting from the probe's 3-band SH\n"
+    "irradiance (Ramamoorthi-Hanrahan) times each material's base colour, and the probe as background.\n"
+    ".png output is tone-mapped (exposure, curve, sRGB); .exr output is linear HDR radiance (half float).",
+    {
+        {"--probe", "FILE", "light probe, .exr or .hdr, lat-long or angular map", kDefaultProbe},
+        {"--probe-layout", "auto|latlong|angular", "probe layout; auto takes 2:1 as lat-long, square as angular", "auto"},
+        {"--out", "FILE", "output image, .png (tone-mapped) or .exr (linear)", "out/render.png"},
+        {"--width", "W", "image width in pixels", "1280"},
+        {"--height", "H", "image height in pixels", "720"},
+        {"--camera", "EYE,TARGET,UP,FOV", "10 numbers: eye x,y,z, target x,y,z, up x,y,z, vertical fov in degrees",
+         "frames the whole scene"},
+        {"--exposure", "EV", "exposure in stops for .png output (radiance is multiplied by 2^EV)", "0"},
+        {"--tonemap", "clamp|reinhard|aces", "tone curve for .png output, applied after exposure", "clamp"},
+        {"--no-background", "", "draw black instead of the probe behind the scene", ""},
+    }};
+
+struct RenderJob {
+    Scene scene;
+    Probe probe;
+    ViewSettings view;
+    float exposure = 0.0f;
+    uint32_t curve = TONEMAP_CLAMP;
+    std::string out;
+};
+
+Result<RenderJob> renderJob(const cli::Args& args) {
+    RenderJob job;
+    Result<long> width = args.getInt("--width", 1280, 1, 16384);
+    if (!width) return width.error();
+    Result<long> height = args.getInt("--height", 720, 1, 16384);
+    if (!height) return height.error();
+    Result<double> exposure = args.getFloat("--exposure", 0.0, -64.0, 64.0);
+    if (!exposure) return exposure.error();
+    Result<uint32_t> curve = parseToneCurve(args);
+    if (!curve) return curve.error();
+    job.out = args.get("--out", "out/render.png");
+    std::string ext = fileExtension(job.out);
+    if (ext != ".png" && ext != ".exr") return Error{"--out " + job.out + ": the file name must end in .png or .exr"};
+
+    Result<Scene> scene = loadScene(args.positional[0]);
+    if (!scene) return scene.error();
+    Result<Probe> probe = loadProbeArg(args);
+    if (!probe) return probe.error();
+    job.scene = std::move(scene.value());
+    job.probe = std::move(probe.value());
+    job.view.width = static_cast<uint32_t>(*width);
+    job.view.height = static_cast<uint32_t>(*height);
+    float aspect = float(job.view.width) / float(job.view.height);
+    Bounds bounds = job.scene.worldBounds();
+    job.view.camera = frameBounds(bounds, aspect);
+    if (args.has("--camera")) {
+        Result<Camera> camera = parseCamera(args.get("--camera"), job.view.camera);
+        if (!camera) return camera.error();
+        job.view.camera = fitDepthRange(*camera, bounds);
+    }
+    job.view.background = !args.has("--no-background");
+    job.exposure = static_cast<float>(*exposure);
+    job.curve = *curve;
+    return job;
+}
+
+int runRender(const cli::Args& args) {
+    applyVerbosity(args);
+    Result<RenderJob> job = renderJob(args);
+    if (!job) return userError(job.error());
+    printWarnings(job->scene);
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!ctx) return userError(ctx.error());
+    vk::Context& context = **ctx;
+    GpuScene gpuScene(context, job->scene);
+    ScenePass pass(context);
+    pass.setProbe(job->probe);
+    ToneMapPass toneMap(context);
+    RenderedFrame frame = renderOffscreen(context, gpuScene, pass, toneMap, job->view, job->exposure, job->curve);
+    if (Status s = writeImage(job->out, frame); !s) return userError(s.error());
+    std::printf("wrote %s (%ux%u, %zu objects, %zu vertices, device: %s)\n", job->out.c_str(), job->view.width,
+                job->view.height, job->scene.objects.size(), job->scene.vertexCount(),
+                context.deviceInfo().name.c_str());
+    return context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
+}
+
+// ---- demo ---------------------------------------------------------------------------------------------
+
+const cli::Command kDemoSpec = {
+    "demo", "", 0, 0, "the headless demo `make run` runs: the default scene under every bundled probe",
+    "Renders scenes/sphere_cube.gltf under the default probe (PNG and EXR) and under each bundled probe in\n"
+    "scenes/probes/ (PNG), into the output folder, and prints where the images are.",
+    {
+        {"--out-dir", "DIR", "folder for the images", "out"},
+        {"--width", "W", "image width in pixels", "1280"},
+        {"--height", "H", "image height in pixels", "720"},
+    }};
+
+int runDemo(const cli::Args& args) {
+    applyVerbosity(args);
+    std::string dir = args.get("--out-dir", "out");
+    Result<long> width = args.getInt("--width", 1280, 1, 16384);
+    Result<long> height = args.getInt("--height", 720, 1, 16384);
+    if (!width) return userError(width.error());
+    if (!height) return userError(height.error());
+    Result<Scene> scene = loadScene(resolveDataPath(kDefaultScene));
+    if (!scene) return userError(scene.error());
+    printWarnings(*scene);
+
+    std::vector<std::string> probes = {resolveDataPath(kDefaultProbe)};
+    std::filesystem::path probeDir = std::filesystem::path(probes[0]).parent_path();
+    std::vector<std::string> others;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(probeDir, ec)) {
+        std::string ext = fileExtension(entry.path().string());
+        if ((ext == ".hdr" || ext == ".exr") && entry.path() != std::filesystem::path(probes[0]))
+            others.push_back(entry.path().string());
+    }
+    std::sort(others.begin(), others.end());
+    probes.insert(probes.end(), others.begin(), others.end());
+
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!ctx) return userError(ctx.error());
+    vk::Context& context = **ctx;
+    GpuScene gpuScene(context, *scene);
+    ScenePass pass(context);
+    ToneMapPass toneMap(context);
+    ViewSettings view;
+    view.width = static_cast<uint32_t>(*width);
+    view.height = static_cast<uint32_t>(*height);
+    view.camera = frameBounds(scene->worldBounds(), float(view.width) / float(view.height));
+
+    std::printf("vkprt demo: %s, %zu objects, %zu vertices, device: %s\n", scene->path.c_str(),
+                scene->objects.size(), scene->vertexCount(), context.deviceInfo().name.c_str());
+    for (size_t i = 0; i < probes.size(); ++i) {
+        Result<Probe> probe = loadProbe(probes[i]);
+        if (!probe) return userError(probe.error());
+        pass.setProbe(*probe);
+        RenderedFrame frame = renderOffscreen(context, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_ACES);
+        std::string stem = std::filesystem::path(probes[i]).stem().string();
+        std::vector<std::string> outs = {dir + "/sphere_cube_" + stem + ".png"};
+        if (i == 0) outs.push_back(dir + "/sphere_cube_" + stem + ".exr");
+        for (const std::string& out : outs) {
+            if (Status s = writeImage(out, frame); !s) return userError(s.error());
+            std::printf("  wrote %s\n", out.c_str());
+        }
+    }
+    std::printf("images are in %s/\n", std::filesystem::absolute(dir).lexically_normal().string().c_str());
+    return context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
+}
+
+// ---- devices ------------------------------------------------------------------------------------------
+
+const cli::Command kDevicesSpec = {
+    "devices", "", 0, 0, "list Vulkan devices and which one vkprt would pick",
+    "Lists every Vulkan device with its index (for --device), type, Vulkan version and driver, and says why\n"
+    "a device cannot be used when it cannot.",
+    {}};
+
+int runDevices(const cli::Args& args) {
+    applyVerbosity(args);
+    Result<std::vector<vk::DeviceInfo>> devices = vk::Context::listDevices();
+    if (!devices) return userError(devices.error());
+    for (const vk::DeviceInfo& d : *devices) {
+        std::printf("%u: %s (%s, Vulkan %u.%u, %s)%s%s\n", d.index, d.name.c_str(), vk::deviceTypeName(d.type),
+                    VK_API_VERSION_MAJOR(d.apiVersion), VK_API_VERSION_MINOR(d.apiVersion), d.driver.c_str(),
+                    d.unsuitableBecause.empty() ? "" : ": not usable, ", d.unsuitableBecause.c_str());
+    }
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!ctx) return userError(ctx.error());
+    std::printf("vkprt uses %u: %s\n", (*ctx)->deviceInfo().index, (*ctx)->deviceInfo().name.c_str());
+    return kExitOk;
+}
+
+} // namespace
+
+const std::vector<CommandEntry>& commands() {
+    static const std::vector<CommandEntry> all = {
+        {kRenderSpec, runRender},
+        {kDemoSpec, runDemo},
+        {kDevicesSpec, runDevices},
+    };
+    return all;
+}
+
+std::string resolveDataPath(const std::string& relative) {
+    std::error_code ec;
+    if (std::filesystem::exists(relative, ec)) return relative;
+    std::filesystem::path built = std::filesystem::path(PRT_SOURCE_DIR) / relative;
+    return std::filesystem::exists(built, ec) ? built.string() : relative;
+}
+
+std::string mainHelp() {
+    std::string s =
+        "vkprt: precomputed radiance transfer (soft shadows from environment light) for dynamic scenes, on Vulkan\n\n"
+        "usage: vkprt COMMAND [ARGS] [options]\n       vkprt COMMAND --help\n\ncommands:\n";
+    for (const CommandEntry& c : commands()) {
+        std::string left = "  " + c.spec.name;
+        s += left + std::string(12 - left.size(), ' ') + c.spec.summary + "\n";
+    }
+    s += "\ncommon options (every command):\n";
+    for (const cli::Option& o : cli::commonOptions()) {
+        std::string left = "  " + o.name + (o.valueName.empty() ? "" : " " + o.valueName);
+        s += left + std::string(left.size() < 28 ? 28 - left.size() : 1, ' ') + o.help + "\n";
+    }
+    s += "\nExit status: 0 on success, 2 for bad arguments or input files, 1 for device or internal failures.\n";
+    return s;
+}
+
+int runCli(std::span<const std::string> args) {
+    if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+        if (args.size() >= 2 && args[0] == "help") {
+            for (const CommandEntry& c : commands())
+                if (c.spec.name == args[1]) { std::fputs(cli::commandHelp(c.spec).c_str(), stdout); return kExitOk; }
+        }
+        std::fputs(mainHelp().c_str(), args.empty() ? stderr : stdout);
+        return args.empty() ? kExitUsage : kExitOk;
+    }
+    for (const CommandEntry& c : commands()) {
+        if (c.spec.name != args[0]) continue;
+        Result<cli::Args> parsed = cli::parse(c.spec, args.subspan(1));
+        if (!parsed) return userError(parsed.error());
+        if (parsed->help) {
+            std::fputs(cli::commandHelp(c.spec).c_str(), stdout);
+            return kExitOk;
+        }
+        return c.run(*parsed);
+    }
+    return userError(Error{"unknown command '" + args[0] + "' (see `vkprt --help`)"});
+}
+
+} // namespace vkprt::app

@@ -1,0 +1,69 @@
+// src/render/camera.cpp: view and projection matrices, scene framing, --camera parsing.
+#include "render/camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace vkprt {
+
+glm::mat4 Camera::viewFromWorld() const { return glm::lookAt(eye, target, up); }
+
+glm::mat4 Camera::clipFromView(float aspect) const {
+    glm::mat4 p = glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane); // depth 0..1 (GLM_FORCE_DEPTH_ZERO_TO_ONE)
+    p[1][1] = -p[1][1]; // Vulkan's framebuffer y points down
+    return p;
+}
+
+Camera frameBounds(const Bounds& bounds, float aspect, float fovYDegrees) {
+    Camera c;
+    c.fovYDegrees = fovYDegrees;
+    glm::vec3 center = bounds.empty() ? glm::vec3(0.0f) : bounds.center();
+    float radius = bounds.empty() ? 1.0f : std::max(0.5f * glm::length(bounds.extent()), 1e-3f);
+    float halfY = glm::radians(fovYDegrees) * 0.5f;
+    float halfX = std::atan(std::tan(halfY) * aspect);
+    float distance = radius / std::sin(std::min(halfX, halfY));
+    glm::vec3 direction = glm::normalize(glm::vec3(0.35f, 0.45f, 1.0f));
+    c.target = center;
+    c.eye = center + direction * distance;
+    return fitDepthRange(c, bounds);
+}
+
+Camera fitDepthRange(Camera c, const Bounds& bounds) {
+    glm::vec3 center = bounds.empty() ? glm::vec3(0.0f) : bounds.center();
+    float radius = bounds.empty() ? 1.0f : std::max(0.5f * glm::length(bounds.extent()), 1e-3f);
+    float distance = glm::length(c.eye - center);
+    c.farPlane = (distance + radius) * 1.1f;
+    c.nearPlane = std::max((distance - radius) * 0.9f, c.farPlane * 1e-4f);
+    return c;
+}
+
+Result<Camera> parseCamera(const std::string& text, const Camera& base) {
+    std::vector<float> v;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        char* end = nullptr;
+        float f = std::strtof(item.c_str(), &end);
+        if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(f))
+            return Error{"--camera: '" + item + "' is not a number (expected eye,target,up,fov: 10 numbers)"};
+        v.push_back(f);
+    }
+    if (v.size() != 10)
+        return Error{"--camera: expected 10 comma-separated numbers (eye x,y,z, target x,y,z, up x,y,z, fov degrees), got " +
+                     std::to_string(v.size())};
+    Camera c = base;
+    c.eye = {v[0], v[1], v[2]};
+    c.target = {v[3], v[4], v[5]};
+    c.up = {v[6], v[7], v[8]};
+    c.fovYDegrees = v[9];
+    if (glm::length(c.target - c.eye) < 1e-6f) return Error{"--camera: eye and target are the same point"};
+    if (glm::length(glm::cross(c.target - c.eye, c.up)) < 1e-6f)
+        return Error{"--camera: the up vector is zero or parallel to the view direction"};
+    if (!(c.fovYDegrees > 0.5f && c.fovYDegrees < 179.0f)) return Error{"--camera: fov must be between 0.5 and 179 degrees"};
+    return c;
+}
+
+} // namespace vkprt

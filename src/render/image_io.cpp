@@ -1,0 +1,350 @@
+// src/render/image_io.cpp: PNG and Radiance HDR through stb_image(_write), EXR through OpenEXR's general
+// InputFile/OutputFile. This is the one file that compiles the stb implementations.
+#include "render/image_io.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <string_view>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfRgbaFile.h>
+
+#include "core/check.h"
+#include "core/file_io.h"
+
+// The project's one stb implementation, so every decoder stays compiled in (tinygltf may use it for JPEG
+// textures); the readers below check each file's magic bytes themselves, so stb never guesses the format of a
+// probe or a PNG. They decode from memory so that file errors come from readFileBytes.
+#define STB_IMAGE_IMPLEMENTATION
+#define STBI_FAILURE_USERMSG
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#include <stb/stb_image.h>
+#include <stb/stb_image_write.h>
+#pragma GCC diagnostic pop
+
+namespace vkprt {
+namespace {
+
+// 2^27 pixels (2 GiB as RGBA floats) is far above any probe or frame we make; the limit keeps a corrupt
+// header from asking for terabytes.
+constexpr int64_t kMaxPixels = int64_t(1) << 27;
+constexpr const char* kRgbaNames[4] = {"R", "G", "B", "A"};
+
+// Library messages may span lines; ours are printed on one.
+std::string oneLine(std::string_view text) {
+    std::string out;
+    for (char c : text) {
+        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+        if (c == ' ' && (out.empty() || out.back() == ' ')) continue;
+        out += c;
+    }
+    while (!out.empty() && out.back() == ' ') out.pop_back();
+    return out.empty() ? std::string("unknown error") : out;
+}
+
+// Writers see only the temporary name; the user knows the real one.
+std::string writerMessage(std::string text, const std::string& tmpPath, const std::string& path) {
+    for (size_t at = text.find(tmpPath); at != std::string::npos; at = text.find(tmpPath, at + path.size()))
+        text.replace(at, tmpPath.size(), path);
+    return oneLine(text);
+}
+
+std::string errnoSuffix() {
+    return errno != 0 ? std::string(": ") + std::strerror(errno) : std::string();
+}
+
+std::string sizeText(int64_t width, int64_t height) {
+    return std::to_string(width) + " x " + std::to_string(height);
+}
+
+Status checkPixelCount(const std::string& path, int64_t width, int64_t height) {
+    if (width <= 0 || height <= 0) return fileError(path, "image has no pixels (" + sizeText(width, height) + ")");
+    if (width > kMaxPixels / height)
+        return fileError(path, "image is too large (" + sizeText(width, height) + ", at most " +
+                                   std::to_string(kMaxPixels) + " pixels)");
+    return {};
+}
+
+// stb takes sizes as int, including the row stride in bytes.
+Status checkWritable(const std::string& path, uint32_t width, uint32_t height, size_t bytesPerPixel) {
+    if (Status s = checkPixelCount(path, width, height); !s) return s;
+    if (width * bytesPerPixel > size_t(INT_MAX)) return fileError(path, "image rows are too long to write");
+    return {};
+}
+
+Status checkInputFile(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::file_status status = fs::status(path, ec);
+    if (!fs::exists(status)) return fileError(path, "file not found");
+    if (fs::is_directory(status)) return fileError(path, "is a folder, not a file");
+    if (!fs::is_regular_file(status)) return fileError(path, "is not a regular file");
+    uintmax_t sizeBytes = fs::file_size(path, ec);
+    if (ec) return fileError(path, "cannot read: " + ec.message());
+    if (sizeBytes == 0) return fileError(path, "file is empty");
+    return {};
+}
+
+// The whole file, for the stb decoders (which take an int size).
+Result<std::vector<uint8_t>> readInputBytes(const std::string& path) {
+    if (Status s = checkInputFile(path); !s) return s.error();
+    Result<std::vector<uint8_t>> bytes = readFileBytes(path);
+    if (bytes.ok() && bytes.value().size() > size_t(INT_MAX)) return fileError(path, "file is too large");
+    return bytes;
+}
+
+bool startsWith(const std::vector<uint8_t>& bytes, std::string_view prefix) {
+    return bytes.size() >= prefix.size() && std::memcmp(bytes.data(), prefix.data(), prefix.size()) == 0;
+}
+
+std::string stbReason() {
+    const char* reason = stbi_failure_reason();
+    return reason ? oneLine(reason) : std::string("unknown error");
+}
+
+// ---- Radiance HDR -----------------------------------------------------------------------------------------
+
+// Offset of the first pixel byte: the header ends with an empty line, followed by one resolution line.
+size_t radiancePixelOffset(const std::vector<uint8_t>& bytes) {
+    static constexpr uint8_t kEmptyLine[2] = {'\n', '\n'};
+    auto headerEnd = std::search(bytes.begin(), bytes.end(), kEmptyLine, kEmptyLine + 2);
+    if (headerEnd == bytes.end()) return bytes.size();
+    auto resolutionEnd = std::find(headerEnd + 2, bytes.end(), uint8_t('\n'));
+    return resolutionEnd == bytes.end() ? bytes.size() : size_t(resolutionEnd - bytes.begin()) + 1;
+}
+
+// stb_image 2.27 loops forever on a run of length 0 and reads uninitialised bytes past the end of truncated
+// data, so the pixel stream is walked here first, exactly as stbi__hdr_load will walk it. Returns what is
+// wrong, or "" when stb can decode it safely.
+std::string radianceDataProblem(const std::vector<uint8_t>& bytes, size_t at, int width, int height) {
+    const size_t size = bytes.size(), flatBytes = 4 * size_t(width) * size_t(height);
+    const char* truncated = "the pixel data is truncated";
+    if (width < 8 || width >= 32768) return size - at >= flatBytes ? "" : truncated; // stb reads these flat
+    for (int row = 0; row < height; ++row) {
+        if (size - at < 4) return truncated;
+        // A row that does not start with 2, 2 makes stb read the rest of the file as flat pixels, from pixel 0.
+        if (bytes[at] != 2 || bytes[at + 1] != 2 || (bytes[at + 2] & 0x80))
+            return size - at >= flatBytes ? "" : truncated;
+        if (((bytes[at + 2] << 8) | bytes[at + 3]) != width) return "corrupt scanline length";
+        at += 4;
+        for (int component = 0; component < 4; ++component) {
+            for (int x = 0; x < width;) {
+                if (at >= size) return truncated;
+                int count = bytes[at++];
+                const bool run = count > 128;
+                if (run) count -= 128;
+                if (count == 0 || count > width - x) return "corrupt run-length data";
+                const size_t dataBytes = run ? 1 : size_t(count);
+                if (size - at < dataBytes) return truncated;
+                at += dataBytes;
+                x += count;
+            }
+        }
+    }
+    return "";
+}
+
+// ---- EXR ------------------------------------------------------------------------------------------------
+
+std::string channelNames(const Imf::ChannelList& channels) {
+    std::string names;
+    for (Imf::ChannelList::ConstIterator it = channels.begin(); it != channels.end(); ++it)
+        names += (names.empty() ? "" : ", ") + std::string(it.name());
+    return names.empty() ? std::string("none") : names;
+}
+
+// Generic path: every channel as FLOAT, whatever the file stores. Missing colour channels read as 0 and a
+// missing alpha as 1 (OpenEXR fills slices the file lacks). Grey files land in R and are copied to G, B.
+void readFloatChannels(Imf::InputFile& file, const Imath::Box2i& window, bool greyOnly, ImageRgba32f& image) {
+    float* base = image.rgba.data();
+    const size_t xStride = 4 * sizeof(float), yStride = xStride * image.width;
+    Imf::FrameBuffer frameBuffer;
+    for (int c = 0; c < 3; ++c) {
+        if (greyOnly && c > 0) break;
+        frameBuffer.insert(greyOnly ? "Y" : kRgbaNames[c],
+                           Imf::Slice::Make(Imf::FLOAT, base + c, window, xStride, yStride, 1, 1, 0.0));
+    }
+    frameBuffer.insert("A", Imf::Slice::Make(Imf::FLOAT, base + 3, window, xStride, yStride, 1, 1, 1.0));
+    file.setFrameBuffer(frameBuffer);
+    file.readPixels(window.min.y, window.max.y);
+    if (!greyOnly) return;
+    for (size_t i = 0; i < image.rgba.size(); i += 4) image.rgba[i + 1] = image.rgba[i + 2] = image.rgba[i];
+}
+
+// Luminance/chroma files (Y, RY, BY, often with sub-sampled chroma) need OpenEXR's own reconstruction, which
+// only RgbaInputFile offers; it yields half floats, which is what such files store anyway.
+void readLuminanceChroma(const std::string& path, ImageRgba32f& image) {
+    Imf::RgbaInputFile file(path.c_str());
+    Imath::Box2i window = file.dataWindow();
+    std::vector<Imf::Rgba> pixels(size_t(image.width) * image.height);
+    // OpenEXR addresses the buffer by absolute pixel coordinates, so the base is moved back by the origin.
+    ptrdiff_t origin = ptrdiff_t(window.min.y) * image.width + window.min.x;
+    file.setFrameBuffer(pixels.data() - origin, 1, image.width);
+    file.readPixels(window.min.y, window.max.y);
+    for (size_t i = 0; i < pixels.size(); ++i) {
+        const Imf::Rgba& p = pixels[i];
+        float* out = &image.rgba[4 * i];
+        out[0] = p.r, out[1] = p.g, out[2] = p.b, out[3] = p.a;
+    }
+}
+
+// May throw anything OpenEXR throws; readExr turns it into an Error.
+Result<ImageRgba32f> readExrFile(const std::string& path) {
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    Imath::Box2i window = header.dataWindow();
+    int64_t width = int64_t(window.max.x) - window.min.x + 1;
+    int64_t height = int64_t(window.max.y) - window.min.y + 1;
+    if (Status s = checkPixelCount(path, width, height); !s) return s.error();
+
+    const Imf::ChannelList& channels = header.channels();
+    auto has = [&](const char* name) { return channels.findChannel(name) != nullptr; };
+    bool hasRgb = has("R") || has("G") || has("B");
+    bool hasChroma = has("RY") || has("BY");
+    if (!hasRgb && !has("Y"))
+        return fileError(path, "no R, G, B or Y channel to read (the file has: " + channelNames(channels) + ")");
+    if (!file.isComplete()) return fileError(path, "the file is incomplete (truncated?)");
+
+    ImageRgba32f image;
+    image.width = uint32_t(width);
+    image.height = uint32_t(height);
+    image.rgba.assign(size_t(width) * size_t(height) * 4, 0.0f);
+    if (!hasRgb && hasChroma)
+        readLuminanceChroma(path, image);
+    else
+        readFloatChannels(file, window, !hasRgb, image);
+    return image;
+}
+
+void writeExrFile(const std::string& tmpPath, const ImageRgba32f& image, bool halfFloat) {
+    Imf::Header header(int(image.width), int(image.height));
+    header.compression() = Imf::ZIP_COMPRESSION;
+    const Imf::PixelType type = halfFloat ? Imf::HALF : Imf::FLOAT;
+    std::vector<Imath::half> halves;
+    if (halfFloat) halves.assign(image.rgba.begin(), image.rgba.end());
+    // OpenEXR's Slice takes a mutable pointer even for writing; it never writes through it.
+    char* base = halfFloat ? reinterpret_cast<char*>(halves.data())
+                           : reinterpret_cast<char*>(const_cast<float*>(image.rgba.data()));
+    const size_t valueBytes = halfFloat ? sizeof(Imath::half) : sizeof(float);
+    const size_t xStride = 4 * valueBytes, yStride = xStride * image.width;
+
+    Imf::FrameBuffer frameBuffer;
+    for (int c = 0; c < 4; ++c) {
+        header.channels().insert(kRgbaNames[c], Imf::Channel(type));
+        frameBuffer.insert(kRgbaNames[c], Imf::Slice(type, base + c * valueBytes, xStride, yStride));
+    }
+    Imf::OutputFile file(tmpPath.c_str(), header);
+    file.setFrameBuffer(frameBuffer);
+    file.writePixels(int(image.height));
+}
+
+} // namespace
+
+Result<ImageRgba32f> readExr(const std::string& path) {
+    if (Status s = checkInputFile(path); !s) return s.error();
+    try {
+        return readExrFile(path);
+    } catch (const std::exception& e) {
+        return fileError(path, "cannot read EXR: " + oneLine(e.what()));
+    }
+}
+
+Status writeExr(const std::string& path, const ImageRgba32f& image, bool halfFloat) {
+    PRT_ASSERT(image.rgba.size() == size_t(image.width) * image.height * 4, "writeExr: rgba size != width*height*4");
+    if (Status s = checkWritable(path, image.width, image.height, 16); !s) return s;
+    return writeFileAtomically(path, [&](const std::string& tmpPath) -> Status {
+        try {
+            writeExrFile(tmpPath, image, halfFloat);
+        } catch (const std::exception& e) {
+            return fileError(path, "cannot write EXR: " + writerMessage(e.what(), tmpPath, path));
+        }
+        return {};
+    });
+}
+
+Status writePng(const std::string& path, uint32_t width, uint32_t height, const uint8_t* rgba8) {
+    PRT_ASSERT(rgba8 != nullptr, "writePng: no pixels");
+    if (Status s = checkWritable(path, width, height, 4); !s) return s;
+    return writeFileAtomically(path, [&](const std::string& tmpPath) -> Status {
+        errno = 0;
+        if (!stbi_write_png(tmpPath.c_str(), int(width), int(height), 4, rgba8, int(width * 4)))
+            return fileError(path, "cannot write PNG" + errnoSuffix());
+        return {};
+    });
+}
+
+Status writeHdr(const std::string& path, uint32_t width, uint32_t height, const float* rgb) {
+    PRT_ASSERT(rgb != nullptr, "writeHdr: no pixels");
+    if (Status s = checkWritable(path, width, height, 12); !s) return s;
+    // RGBE has no sign and no NaN; stb would derive a garbage exponent from them.
+    std::vector<float> storable(rgb, rgb + size_t(width) * height * 3);
+    for (float& v : storable) v = std::isfinite(v) && v > 0.0f ? v : 0.0f;
+    return writeFileAtomically(path, [&](const std::string& tmpPath) -> Status {
+        errno = 0;
+        if (!stbi_write_hdr(tmpPath.c_str(), int(width), int(height), 3, storable.data()))
+            return fileError(path, "cannot write Radiance HDR" + errnoSuffix());
+        return {};
+    });
+}
+
+Result<ImageRgba32f> readHdr(const std::string& path) {
+    Result<std::vector<uint8_t>> bytes = readInputBytes(path);
+    if (!bytes) return bytes.error();
+    const std::vector<uint8_t>& data = bytes.value();
+    if (!startsWith(data, "#?RADIANCE") && !startsWith(data, "#?RGBE"))
+        return fileError(path, "not a Radiance HDR file (it does not start with #?RADIANCE or #?RGBE)");
+    int width = 0, height = 0, channels = 0;
+    if (!stbi_info_from_memory(data.data(), int(data.size()), &width, &height, &channels))
+        return fileError(path, "cannot read the Radiance HDR header: " + stbReason());
+    if (Status s = checkPixelCount(path, width, height); !s) return s.error();
+    if (std::string problem = radianceDataProblem(data, radiancePixelOffset(data), width, height); !problem.empty())
+        return fileError(path, "cannot decode Radiance HDR: " + problem);
+    float* decoded = stbi_loadf_from_memory(data.data(), int(data.size()), &width, &height, &channels, 3);
+    if (!decoded) return fileError(path, "cannot decode Radiance HDR: " + stbReason());
+    std::unique_ptr<float, void (*)(void*)> owner(decoded, stbi_image_free);
+
+    ImageRgba32f image;
+    image.width = uint32_t(width);
+    image.height = uint32_t(height);
+    image.rgba.resize(size_t(width) * size_t(height) * 4);
+    for (size_t i = 0, n = size_t(width) * size_t(height); i < n; ++i) {
+        std::copy_n(decoded + 3 * i, 3, &image.rgba[4 * i]);
+        image.rgba[4 * i + 3] = 1.0f;
+    }
+    return image;
+}
+
+Result<std::vector<uint8_t>> readPng(const std::string& path, uint32_t& width, uint32_t& height) {
+    Result<std::vector<uint8_t>> bytes = readInputBytes(path);
+    if (!bytes) return bytes.error();
+    const std::vector<uint8_t>& data = bytes.value();
+    if (!startsWith(data, "\x89PNG\r\n\x1a\n")) return fileError(path, "not a PNG file");
+    int w = 0, h = 0, channels = 0;
+    if (!stbi_info_from_memory(data.data(), int(data.size()), &w, &h, &channels))
+        return fileError(path, "cannot read the PNG header: " + stbReason());
+    if (Status s = checkPixelCount(path, w, h); !s) return s.error();
+    uint8_t* decoded = stbi_load_from_memory(data.data(), int(data.size()), &w, &h, &channels, 4);
+    if (!decoded) return fileError(path, "cannot decode PNG: " + stbReason());
+    std::unique_ptr<uint8_t, void (*)(void*)> owner(decoded, stbi_image_free);
+    width = uint32_t(w);
+    height = uint32_t(h);
+    return std::vector<uint8_t>(decoded, decoded + size_t(w) * size_t(h) * 4);
+}
+
+} // namespace vkprt

@@ -1,0 +1,328 @@
+// src/render/renderer.cpp: GpuScene uploads, the scene pass (background + SH-shaded objects), the tone map.
+#include "render/renderer.h"
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include <glm/gtc/packing.hpp>
+
+#include "core/check.h"
+#include "shared/probe_mapping.h"
+
+namespace vkprt {
+
+// ---- GpuScene -----------------------------------------------------------------------------------------
+
+namespace {
+std::vector<gpu::ObjectData> objectData(const Scene& scene) {
+    std::vector<gpu::ObjectData> out;
+    for (const Object& o : scene.objects) {
+        gpu::ObjectData d;
+        d.worldFromObject = o.worldFromObject;
+        d.normalWorldFromObject = glm::transpose(glm::inverse(o.worldFromObject));
+        d.baseColor = o.baseColor;
+        out.push_back(d);
+    }
+    return out;
+}
+const vk::Binding kSceneBindings[] = {
+    {SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
+};
+} // namespace
+
+vk::DescriptorSetLayout createSceneSetLayout(vk::Context& ctx) { return vk::createDescriptorSetLayout(ctx, kSceneBindings); }
+
+GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
+    std::vector<glm::vec3> positions, normals;
+    std::vector<uint32_t> indices;
+    struct Range { uint32_t firstIndex, indexCount; int32_t vertexOffset; };
+    std::vector<Range> ranges;
+    for (const Mesh& m : scene.meshes) {
+        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), int32_t(positions.size())});
+        positions.insert(positions.end(), m.positions.begin(), m.positions.end());
+        normals.insert(normals.end(), m.normals.begin(), m.normals.end());
+        indices.insert(indices.end(), m.indices.begin(), m.indices.end());
+    }
+    PRT_ASSERT(!indices.empty(), "a loaded scene has triangles");
+    positions_ = vk::uploadBuffer(ctx, std::span<const glm::vec3>(positions), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "positions");
+    normals_ = vk::uploadBuffer(ctx, std::span<const glm::vec3>(normals), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "normals");
+    indices_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(indices), VK_BUFFER_USAGE_INDEX_BUFFER_BIT |
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "indices");
+    std::vector<gpu::ObjectData> objects = objectData(scene);
+    objects_ = vk::uploadBuffer(ctx, std::span<const gpu::ObjectData>(objects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                "objects");
+    setLayout_ = createSceneSetLayout(ctx);
+    pool_ = vk::createDescriptorPool(ctx, kSceneBindings, 1);
+    set_ = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
+    vk::DescriptorWriter(set_)
+        .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
+        .update(ctx);
+    for (uint32_t i = 0; i < scene.objects.size(); ++i) {
+        const Range& r = ranges[scene.objects[i].mesh];
+        draws_.push_back({r.indexCount, r.firstIndex, r.vertexOffset, i});
+    }
+}
+
+void GpuScene::updateObjects(const Scene& scene) {
+    PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
+    std::vector<gpu::ObjectData> objects = objectData(scene);
+    VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
+    vk::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryKind::Upload, "objects staging");
+    std::memcpy(staging.mapped(), objects.data(), bytes);
+    ctx_.runOnce([&](VkCommandBuffer cmd) {
+        // earlier frames' vertex shaders read the table -> the copy overwrites it
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0,
+                          VK_PIPELINE_STAGE_2_COPY_BIT, 0);
+        VkBufferCopy copy{0, 0, bytes};
+        vkCmdCopyBuffer(cmd, staging.handle(), objects_.handle(), 1, &copy);
+        // the copy writes the table -> later frames read it
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                          VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+    });
+}
+
+// ---- ScenePass ----------------------------------------------------------------------------------------
+
+namespace {
+const vk::Binding kShadeBindings[] = {
+    {SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
+    {SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+};
+
+// RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
+VkFormat probeFormat(vk::Context& ctx) {
+    VkFormatProperties props;
+    vkGetPhysicalDeviceFormatProperties(ctx.physicalDevice(), VK_FORMAT_R32G32B32A32_SFLOAT, &props);
+    VkFormatFeatureFlags need = VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+    return (props.optimalTilingFeatures & need) == need ? VK_FORMAT_R32G32B32A32_SFLOAT
+                                                          : VK_FORMAT_R16G16B16A16_SFLOAT;
+}
+} // namespace
+
+ScenePass::ScenePass(vk::Context& ctx) : ctx_(ctx) {
+    setLayout_ = vk::createDescriptorSetLayout(ctx, kShadeBindings);
+    sceneSetLayout_ = createSceneSetLayout(ctx);
+    VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle()}; // SHADE_SET_FRAME, SHADE_SET_SCENE
+    layout_ = vk::createPipelineLayout(ctx, sets);
+    vk::GraphicsPipelineDesc shade;
+    shade.vertexShader = "sh_shade.vert";
+    shade.fragmentShader = "sh_shade.frag";
+    shade.layout = layout_.handle();
+    shade.colorFormats = {kHdrFormat};
+    shade.depthFormat = kDepthFormat;
+    shade.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                            {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
+    shade.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+    shade_ = vk::createGraphicsPipeline(ctx, shade);
+
+    vk::GraphicsPipelineDesc background;
+    background.vertexShader = "background.vert";
+    background.fragmentShader = "background.frag";
+    background.layout = layout_.handle();
+    background.colorFormats = {kHdrFormat};
+    background.depthFormat = kDepthFormat;
+    background.depthTest = false; // drawn first, behind everything
+    background.depthWrite = false;
+    background_ = vk::createGraphicsPipeline(ctx, background);
+
+    pool_ = vk::createDescriptorPool(ctx, kShadeBindings, 1);
+    set_ = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
+    frameBuffer_ = vk::Buffer(ctx, sizeof(gpu::FrameUniforms),
+                              VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                              vk::MemoryKind::DeviceLocal, "frame uniforms");
+    vk::DescriptorWriter(set_)
+        .buffer(SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, frameBuffer_.handle())
+        .update(ctx);
+    setProbe(makeConstantProbe(glm::vec3(1.0f), 8, 4));
+}
+
+void ScenePass::setProbe(const Probe& probe) {
+    VkFormat format = probeFormat(ctx_);
+    size_t texels = size_t(probe.width) * probe.height;
+    std::vector<uint8_t> bytes;
+    if (format == VK_FORMAT_R32G32B32A32_SFLOAT) {
+        std::vector<float> rgba(texels * 4, 1.0f);
+        for (size_t i = 0; i < texels; ++i)
+            for (int c = 0; c < 3; ++c) rgba[4 * i + c] = probe.rgb[3 * i + c];
+        bytes.assign(reinterpret_cast<uint8_t*>(rgba.data()), reinterpret_cast<uint8_t*>(rgba.data() + rgba.size()));
+    } else {
+        std::vector<uint16_t> rgba(texels * 4, glm::packHalf1x16(1.0f));
+        for (size_t i = 0; i < texels; ++i)
+            for (int c = 0; c < 3; ++c) rgba[4 * i + c] = glm::packHalf1x16(std::min(probe.rgb[3 * i + c], 65504.0f));
+        bytes.assign(reinterpret_cast<uint8_t*>(rgba.data()), reinterpret_cast<uint8_t*>(rgba.data() + rgba.size()));
+    }
+    probeImage_ = vk::Image(ctx_, {probe.width, probe.height, format,
+                                   VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+                            "probe");
+    vk::uploadImage(ctx_, probeImage_, bytes.data(), bytes.size());
+    // Lat-long wraps around in u; the angular map's outside is never looked up.
+    VkSamplerAddressMode u = probe.layout == ProbeLayout::LatLong ? VK_SAMPLER_ADDRESS_MODE_REPEAT
+                                                                  : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    probeSampler_ = vk::Sampler(ctx_, VK_FILTER_LINEAR, u, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+    probeLayout_ = probe.layout;
+    radiance_ = sh::projectProbe(probe, 3);
+    vk::DescriptorWriter(set_)
+        .image(SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, probeImage_.view(),
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, probeSampler_.handle())
+        .update(ctx_);
+}
+
+void ScenePass::record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSettings& view,
+                       const vk::Image& color, const vk::Image& depth) {
+    float aspect = float(view.width) / float(view.height);
+    gpu::FrameUniforms frame{};
+    frame.clipFromWorld = view.camera.clipFromWorld(aspect);
+    frame.worldFromClip = glm::inverse(frame.clipFromWorld);
+    sh::ShRgb e = sh::irradiance(radiance_);
+    for (int i = 0; i < SHADE_LIGHT_COEFFS; ++i)
+        frame.irradiance[i] = glm::vec4(e.c[i] / std::numbers::pi_v<float>, 0.0f);
+    frame.probeLayout = static_cast<uint32_t>(probeLayout_);
+    frame.backgroundScale = 1.0f;
+
+    // earlier frames' shaders read the uniforms -> this update overwrites them
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0,
+                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, 0);
+    vkCmdUpdateBuffer(cmd, frameBuffer_.handle(), 0, sizeof(frame), &frame);
+    // the update writes the uniforms -> this frame's shaders read them
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                      VK_ACCESS_2_UNIFORM_READ_BIT);
+    // earlier reads of the colour image (copies, tone map) -> this frame overwrites it
+    vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0,
+                                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+    // the previous frame's depth tests -> this frame's clear
+    vk::imageBarrier(cmd, depth, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, 0,
+                                  VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT |
+                                      VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                                  VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                                      VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT});
+
+    VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    colorAttachment.imageView = color.view();
+    colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    colorAttachment.clearValue.color = {{0.0f, 0.0f, 0.0f, 1.0f}};
+    VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depthAttachment.imageView = depth.view();
+    depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    depthAttachment.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    rendering.renderArea = {{0, 0}, {view.width, view.height}};
+    rendering.layerCount = 1;
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachments = &colorAttachment;
+    rendering.pDepthAttachment = &depthAttachment;
+    vkCmdBeginRendering(cmd, &rendering);
+
+    VkViewport viewport{0.0f, 0.0f, float(view.width), float(view.height), 0.0f, 1.0f};
+    VkRect2D scissor{{0, 0}, {view.width, view.height}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    VkDescriptorSet sets[] = {set_, scene.descriptorSet()};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
+    if (view.background) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, shade_.handle());
+    VkBuffer vertexBuffers[] = {scene.positions().handle(), scene.normals().handle()};
+    VkDeviceSize offsets[] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 2, vertexBuffers, offsets);
+    vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
+    for (const GpuScene::Draw& d : scene.draws())
+        vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, d.object);
+    vkCmdEndRendering(cmd);
+}
+
+// ---- ToneMapPass --------------------------------------------------------------------------------------
+
+namespace {
+const vk::Binding kToneMapBindings[] = {
+    {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_COMPUTE_BIT},
+    {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+};
+} // namespace
+
+ToneMapPass::ToneMapPass(vk::Context& ctx) : ctx_(ctx) {
+    setLayout_ = vk::createDescriptorSetLayout(ctx, kToneMapBindings);
+    VkDescriptorSetLayout sets[] = {setLayout_.handle()};
+    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::ToneMapParams), VK_SHADER_STAGE_COMPUTE_BIT);
+    pipeline_ = vk::createComputePipeline(ctx, "tonemap.comp", layout_.handle());
+    pool_ = vk::createDescriptorPool(ctx, kToneMapBindings, 1);
+    set_ = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
+    sampler_ = vk::Sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+                           VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+}
+
+void ToneMapPass::record(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Buffer& pixels, float exposure,
+                         uint32_t curve) {
+    vk::DescriptorWriter(set_)
+        .image(0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, hdr.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+               sampler_.handle())
+        .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, pixels.handle())
+        .update(ctx_);
+    gpu::ToneMapParams params{hdr.desc().width, hdr.desc().height, std::exp2(exposure), curve};
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.handle());
+    VkDescriptorSet sets[] = {set_};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_.handle(), 0, 1, sets, 0, nullptr);
+    vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
+    vkCmdDispatch(cmd, (params.width + 7) / 8, (params.height + 7) / 8, 1);
+}
+
+// ---- offscreen frame ----------------------------------------------------------------------------------
+
+RenderedFrame renderOffscreen(vk::Context& ctx, const GpuScene& scene, ScenePass& pass, ToneMapPass& toneMap,
+                              const ViewSettings& view, float exposure, uint32_t curve) {
+    vk::Image color(ctx, {view.width, view.height, kHdrFormat,
+                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+                              VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
+                    "hdr color");
+    vk::Image depth(ctx, {view.width, view.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                          VK_IMAGE_ASPECT_DEPTH_BIT},
+                    "depth");
+    size_t pixels = size_t(view.width) * view.height;
+    vk::Buffer hdrOut(ctx, pixels * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback, "hdr readback");
+    vk::Buffer ldrOut(ctx, pixels * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Readback, "ldr readback");
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        pass.record(cmd, scene, view, color, depth);
+        // colour writes -> the copy to the HDR readback reads them
+        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                      VK_ACCESS_2_TRANSFER_READ_BIT});
+        vk::copyImageToBuffer(cmd, color, hdrOut);
+        // the copy reads the image -> the tone map samples it in its new layout
+        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                      VK_ACCESS_2_SHADER_SAMPLED_READ_BIT});
+        toneMap.record(cmd, color, ldrOut, exposure, curve);
+        // the copy and the tone map write the readback buffers -> the host reads them after the wait
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                          VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+    });
+    hdrOut.invalidate();
+    ldrOut.invalidate();
+
+    RenderedFrame out;
+    out.hdr.width = view.width;
+    out.hdr.height = view.height;
+    out.hdr.rgba.resize(pixels * 4);
+    const uint16_t* halves = static_cast<const uint16_t*>(hdrOut.mapped());
+    for (size_t i = 0; i < pixels * 4; ++i) out.hdr.rgba[i] = glm::unpackHalf1x16(halves[i]);
+    const uint8_t* bytes = static_cast<const uint8_t*>(ldrOut.mapped());
+    out.rgba8.assign(bytes, bytes + pixels * 4);
+    return out;
+}
+
+} // namespace vkprt

@@ -1,0 +1,118 @@
+// src/render/renderer.h: drawing a Scene with diffuse SH lighting and the probe as background into an HDR
+// colour image, and the compute tone map to 8-bit sRGB. The viewer and the headless CLI share these passes;
+// they differ only in where the image goes (a swapchain or a file).
+//  - GpuScene owns geometry and per-object data on the GPU; ScenePass owns pipelines, the probe texture and
+//    the lighting; ToneMapPass turns an HDR image into packed RGBA8 pixels.
+//  - record() calls only record: the caller submits and waits on the returned ticket.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "math/sh.h"
+#include "render/camera.h"
+#include "render/image_io.h"
+#include "scene/probe.h"
+#include "scene/scene.h"
+#include "shared/frame_types.h"
+#include "shared/tonemap_types.h"
+#include "vk/pipeline.h"
+#include "vk/resources.h"
+
+namespace vkprt {
+
+// The layout of descriptor set SHADE_SET_SCENE (the object table), shared by every GpuScene and pipeline.
+vk::DescriptorSetLayout createSceneSetLayout(vk::Context& ctx);
+
+class GpuScene {
+public:
+    GpuScene(vk::Context& ctx, const Scene& scene);
+    // Rewrites transforms and colours in place (object count and meshes must be unchanged), ordered after
+    // the frames already submitted that read them.
+    void updateObjects(const Scene& scene);
+    VkDescriptorSet descriptorSet() const { return set_; } // SHADE_SET_SCENE
+
+    struct Draw {
+        uint32_t indexCount;
+        uint32_t firstIndex;
+        int32_t vertexOffset;
+        uint32_t object; // becomes gl_InstanceIndex
+    };
+    const std::vector<Draw>& draws() const { return draws_; }
+    const vk::Buffer& positions() const { return positions_; }
+    const vk::Buffer& normals() const { return normals_; }
+    const vk::Buffer& indices() const { return indices_; }
+    const vk::Buffer& objects() const { return objects_; }
+
+private:
+    vk::Context& ctx_;
+    vk::Buffer positions_, normals_, indices_, objects_;
+    vk::DescriptorSetLayout setLayout_;
+    vk::DescriptorPool pool_;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    std::vector<Draw> draws_;
+};
+
+struct ViewSettings {
+    uint32_t width = 1280;
+    uint32_t height = 720;
+    Camera camera;
+    bool background = true; // show the probe behind the scene
+};
+
+constexpr VkFormat kHdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+class ScenePass {
+public:
+    explicit ScenePass(vk::Context& ctx);
+    // Uploads the probe as the background texture and sets the lighting to its 3-band irradiance.
+    // Call it only when no recorded frame of this pass is still pending on the GPU.
+    void setProbe(const Probe& probe);
+    const sh::ShRgb& radiance() const { return radiance_; } // 3-band SH of the current probe
+
+    // Records: uniforms update, then (color: UNDEFINED -> COLOR_ATTACHMENT) background and objects, leaving
+    // `color` in COLOR_ATTACHMENT_OPTIMAL after the colour writes.
+    void record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSettings& view, const vk::Image& color,
+                const vk::Image& depth);
+
+private:
+    vk::Context& ctx_;
+    vk::DescriptorSetLayout setLayout_, sceneSetLayout_;
+    vk::PipelineLayout layout_;
+    vk::Pipeline shade_, background_;
+    vk::DescriptorPool pool_;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    vk::Buffer frameBuffer_;
+    vk::Image probeImage_;
+    vk::Sampler probeSampler_;
+    ProbeLayout probeLayout_ = ProbeLayout::LatLong;
+    sh::ShRgb radiance_{3};
+};
+
+class ToneMapPass {
+public:
+    explicit ToneMapPass(vk::Context& ctx);
+    // Records the tone map of `hdr` (in SHADER_READ_ONLY_OPTIMAL) into `pixels` (width*height uint32 RGBA8).
+    void record(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Buffer& pixels, float exposure, uint32_t curve);
+
+private:
+    vk::Context& ctx_;
+    vk::DescriptorSetLayout setLayout_;
+    vk::PipelineLayout layout_;
+    vk::Pipeline pipeline_;
+    vk::DescriptorPool pool_;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    vk::Sampler sampler_;
+};
+
+struct RenderedFrame {
+    ImageRgba32f hdr;           // linear radiance, row 0 = top
+    std::vector<uint8_t> rgba8; // tone-mapped sRGB, row 0 = top
+};
+
+// Renders one frame offscreen (no window, no swapchain) and reads back both the HDR and the 8-bit image.
+RenderedFrame renderOffscreen(vk::Context& ctx, const GpuScene& scene, ScenePass& pass, ToneMapPass& toneMap,
+                              const ViewSettings& view, float exposure, uint32_t curve);
+
+} // namespace vkprt

@@ -1,0 +1,392 @@
+// src/scene/gltf_load.cpp: glTF 2.0 -> Scene with tinygltf. Reads the default scene's node tree (matrix or
+// TRS transforms), every triangle primitive (lists, strips and fans; indexed or not), positions, normals
+// (computed when absent), and baseColorFactor. Accessors are read with bounds checks, any component type,
+// byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <tiny_gltf.h>
+
+#include "core/file_io.h"
+#include "scene/scene.h"
+
+namespace vkprt {
+namespace {
+
+using tinygltf::Accessor;
+using tinygltf::Model;
+
+std::string oneLine(std::string s) {
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.pop_back();
+    return s;
+}
+
+// Reads one component of any glTF component type as float (normalized integers map to [0,1] or [-1,1]).
+float readComponent(const uint8_t* p, int componentType, bool normalized) {
+    switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t v; std::memcpy(&v, p, 1); return normalized ? std::max(v / 127.0f, -1.0f) : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0f : p[0];
+    case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t v; std::memcpy(&v, p, 2); return normalized ? std::max(v / 32767.0f, -1.0f) : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0f : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return static_cast<float>(v); }
+    default: return 0.0f;
+    }
+}
+
+uint32_t readIndex(const uint8_t* p, int componentType) {
+    switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return p[0];
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return v; }
+    default: return 0;
+    }
+}
+
+// The bytes of `count` elements of `elementBytes` each, `stride` apart, starting at `offset` in bufferView
+// `viewIndex`; null (with `why` set) when the view or its buffer is too short or missing.
+const uint8_t* viewBytes(const Model& m, int viewIndex, size_t offset, size_t count, size_t elementBytes,
+                         size_t stride, std::string& why) {
+    if (viewIndex < 0 || static_cast<size_t>(viewIndex) >= m.bufferViews.size()) {
+        why = "bufferView " + std::to_string(viewIndex) + " does not exist";
+        return nullptr;
+    }
+    const tinygltf::BufferView& view = m.bufferViews[viewIndex];
+    if (view.buffer < 0 || static_cast<size_t>(view.buffer) >= m.buffers.size()) {
+        why = "bufferView " + std::to_string(viewIndex) + " names a missing buffer";
+        return nullptr;
+    }
+    const std::vector<unsigned char>& data = m.buffers[view.buffer].data;
+    size_t needed = count == 0 ? 0 : offset + stride * (count - 1) + elementBytes;
+    if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset || needed > view.byteLength) {
+        why = "bufferView " + std::to_string(viewIndex) + " reaches past the end of its data";
+        return nullptr;
+    }
+    return data.data() + view.byteOffset + offset;
+}
+
+Result<std::vector<float>> readAccessor(const Model& m, int index, int components, const std::string& what) {
+    if (index < 0 || static_cast<size_t>(index) >= m.accessors.size())
+        return Error{what + ": accessor " + std::to_string(index) + " does not exist"};
+    const Accessor& a = m.accessors[index];
+    int have = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
+    int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+    if (have != components || size <= 0 || a.componentType == TINYGLTF_COMPONENT_TYPE_INT)
+        return Error{what + ": accessor " + std::to_string(index) + " has the wrong type for this attribute"};
+    std::vector<float> out(a.count * components, 0.0f); // no bufferView: zeros (sparse may fill them)
+    std::string why;
+    if (a.bufferView >= 0) {
+        if (static_cast<size_t>(a.bufferView) >= m.bufferViews.size())
+            return Error{what + ": bufferView " + std::to_string(a.bufferView) + " does not exist"};
+        int stride = a.ByteStride(m.bufferViews[a.bufferView]);
+        if (stride <= 0) return Error{what + ": accessor " + std::to_string(index) + " has an invalid byteStride"};
+        const uint8_t* p = viewBytes(m, a.bufferView, a.byteOffset, a.count, size_t(size) * components, stride, why);
+        if (!p) return Error{what + ": " + why};
+        for (size_t i = 0; i < a.count; ++i)
+            for (int c = 0; c < components; ++c)
+                out[i * components + c] = readComponent(p + i * stride + c * size, a.componentType, a.normalized);
+    }
+    if (a.sparse.isSparse) {
+        size_t n = static_cast<size_t>(std::max(a.sparse.count, 0));
+        int indexSize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
+        if (indexSize <= 0) return Error{what + ": sparse accessor has invalid index type"};
+        const uint8_t* idx = viewBytes(m, a.sparse.indices.bufferView, a.sparse.indices.byteOffset, n, indexSize,
+                                       indexSize, why);
+        const uint8_t* val = idx ? viewBytes(m, a.sparse.values.bufferView, a.sparse.values.byteOffset, n,
+                                             size_t(size) * components, size_t(size) * components, why)
+                                 : nullptr;
+        if (!idx || !val) return Error{what + ": sparse accessor: " + why};
+        for (size_t i = 0; i < n; ++i) {
+            uint32_t target = readIndex(idx + i * indexSize, a.sparse.indices.componentType);
+            if (target >= a.count) return Error{what + ": sparse index " + std::to_string(target) + " out of range"};
+            for (int c = 0; c < components; ++c)
+                out[target * components + c] =
+                    readComponent(val + (i * components + c) * size, a.componentType, a.normalized);
+        }
+    }
+    return out;
+}
+
+Result<std::vector<uint32_t>> readIndices(const Model& m, int index, size_t vertexCount, const std::string& what) {
+    std::vector<uint32_t> out;
+    if (index < 0) { // not indexed
+        out.resize(vertexCount);
+        for (size_t i = 0; i < vertexCount; ++i) out[i] = static_cast<uint32_t>(i);
+        return out;
+    }
+    if (static_cast<size_t>(index) >= m.accessors.size())
+        return Error{what + ": index accessor " + std::to_string(index) + " does not exist"};
+    const Accessor& a = m.accessors[index];
+    int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+    bool integer = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                   a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                   a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    if (a.type != TINYGLTF_TYPE_SCALAR || !integer || a.sparse.isSparse || a.bufferView < 0)
+        return Error{what + ": indices must be a dense unsigned-integer SCALAR accessor"};
+    if (static_cast<size_t>(a.bufferView) >= m.bufferViews.size())
+        return Error{what + ": indices: bufferView " + std::to_string(a.bufferView) + " does not exist"};
+    std::string why;
+    int stride = a.ByteStride(m.bufferViews[a.bufferView]);
+    const uint8_t* p = stride > 0 ? viewBytes(m, a.bufferView, a.byteOffset, a.count, size, stride, why) : nullptr;
+    if (!p) return Error{what + ": indices: " + (why.empty() ? "invalid byteStride" : why)};
+    out.resize(a.count);
+    for (size_t i = 0; i < a.count; ++i) {
+        out[i] = readIndex(p + i * stride, a.componentType);
+        if (out[i] >= vertexCount)
+            return Error{what + ": index " + std::to_string(out[i]) + " is past the last vertex (" +
+                         std::to_string(vertexCount) + " vertices)"};
+    }
+    return out;
+}
+
+glm::mat4 localTransform(const tinygltf::Node& n) {
+    if (n.matrix.size() == 16) {
+        glm::dmat4 m = glm::make_mat4(n.matrix.data()); // glTF matrices are column-major, like glm
+        return glm::mat4(m);
+    }
+    glm::dvec3 t = n.translation.size() == 3 ? glm::make_vec3(n.translation.data()) : glm::dvec3(0.0);
+    glm::dvec3 s = n.scale.size() == 3 ? glm::make_vec3(n.scale.data()) : glm::dvec3(1.0);
+    glm::dquat r(1.0, 0.0, 0.0, 0.0);
+    if (n.rotation.size() == 4) r = glm::normalize(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+    glm::dmat4 m = glm::translate(glm::dmat4(1.0), t) * glm::mat4_cast(r) * glm::scale(glm::dmat4(1.0), s);
+    return glm::mat4(m);
+}
+
+const char* modeName(int mode) {
+    switch (mode) {
+    case TINYGLTF_MODE_POINTS: return "POINTS";
+    case TINYGLTF_MODE_LINE: return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
+    case 3: return "LINE_STRIP";
+    default: return "unknown";
+    }
+}
+
+// Turns strips and fans into lists; every triangle keeps the winding glTF defines for it.
+std::vector<uint32_t> toTriangleList(const std::vector<uint32_t>& idx, int mode) {
+    std::vector<uint32_t> out;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        out.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        for (size_t i = 2; i < idx.size(); ++i) {
+            bool odd = (i % 2) == 1;
+            out.insert(out.end(), {idx[i - 2 + odd], idx[i - 1 - odd], idx[i]});
+        }
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+        for (size_t i = 2; i < idx.size(); ++i) out.insert(out.end(), {idx[0], idx[i - 1], idx[i]});
+    }
+    return out;
+}
+
+class Loader {
+public:
+    Loader(const Model& model, Scene& scene) : m_(model), scene_(scene) {}
+    Status run();
+
+private:
+    Status visit(int node, const glm::mat4& parentWorld, size_t depth);
+    Result<uint32_t> meshFor(int mesh, int primitive, const std::string& where);
+    void warn(const std::string& w) {
+        if (warned_.insert(w).second) scene_.warnings.push_back(w);
+    }
+    std::string uniqueName(std::string name, int node);
+    void noteUnsupported();
+
+    const Model& m_;
+    Scene& scene_;
+    std::map<std::pair<int, int>, uint32_t> meshes_; // (glTF mesh, primitive) -> Scene::meshes index
+    std::set<std::string> warned_;
+    std::set<std::string> names_;
+};
+
+std::string Loader::uniqueName(std::string name, int node) {
+    if (!names_.insert(name).second) {
+        name += "#" + std::to_string(node);
+        names_.insert(name);
+    }
+    return name;
+}
+
+Result<uint32_t> Loader::meshFor(int meshIndex, int primIndex, const std::string& where) {
+    if (auto it = meshes_.find({meshIndex, primIndex}); it != meshes_.end()) return it->second;
+    const tinygltf::Mesh& gm = m_.meshes[meshIndex];
+    const tinygltf::Primitive& prim = gm.primitives[primIndex];
+    auto pos = prim.attributes.find("POSITION");
+    if (pos == prim.attributes.end()) return Error{where + ": primitive has no POSITION attribute"};
+    Result<std::vector<float>> p = readAccessor(m_, pos->second, 3, where + " POSITION");
+    if (!p) return p.error();
+    Mesh mesh;
+    mesh.name = gm.name.empty() ? "mesh" + std::to_string(meshIndex) : gm.name;
+    if (gm.primitives.size() > 1) mesh.name += "/" + std::to_string(primIndex);
+    mesh.positions.resize(p->size() / 3);
+    std::memcpy(mesh.positions.data(), p->data(), p->size() * sizeof(float));
+    for (const glm::vec3& v : mesh.positions)
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+            return Error{where + ": POSITION holds a NaN or infinite value"};
+    Result<std::vector<uint32_t>> idx = readIndices(m_, prim.indices, mesh.positions.size(), where);
+    if (!idx) return idx.error();
+    mesh.indices = toTriangleList(*idx, prim.mode);
+    if (prim.mode == TINYGLTF_MODE_TRIANGLES && idx->size() % 3 != 0)
+        warn(where + ": index count is not a multiple of 3; the last " + std::to_string(idx->size() % 3) +
+             " indices are ignored");
+    if (auto nrm = prim.attributes.find("NORMAL"); nrm != prim.attributes.end()) {
+        Result<std::vector<float>> n = readAccessor(m_, nrm->second, 3, where + " NORMAL");
+        if (!n) return n.error();
+        if (n->size() != p->size()) return Error{where + ": NORMAL and POSITION counts differ"};
+        mesh.normals.resize(mesh.positions.size());
+        bool bad = false;
+        for (size_t i = 0; i < mesh.normals.size(); ++i) {
+            glm::vec3 v((*n)[3 * i], (*n)[3 * i + 1], (*n)[3 * i + 2]);
+            float len = glm::length(v);
+            bad = bad || !(len > 1e-12f) || !std::isfinite(len);
+            mesh.normals[i] = len > 1e-12f && std::isfinite(len) ? v / len : glm::vec3(0.0f);
+        }
+        if (bad) {
+            warn(where + ": NORMAL has zero or invalid vectors; normals recomputed from the triangles");
+            computeNormals(mesh);
+        }
+    } else {
+        computeNormals(mesh);
+    }
+    if (!prim.targets.empty()) warn(where + ": morph targets are not supported; the base shape is used");
+    computeBounds(mesh);
+    uint32_t id = static_cast<uint32_t>(scene_.meshes.size());
+    scene_.meshes.push_back(std::move(mesh));
+    meshes_[{meshIndex, primIndex}] = id;
+    return id;
+}
+
+Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) {
+    if (nodeIndex < 0 || static_cast<size_t>(nodeIndex) >= m_.nodes.size())
+        return Error{"node " + std::to_string(nodeIndex) + " does not exist"};
+    if (depth > m_.nodes.size()) return Error{"the node hierarchy has a cycle"};
+    const tinygltf::Node& n = m_.nodes[nodeIndex];
+    glm::mat4 world = parentWorld * localTransform(n);
+    std::string nodeName = n.name.empty() ? "node" + std::to_string(nodeIndex) : n.name;
+    if (n.skin >= 0) warn("node '" + nodeName + "': skinning is not supported; the mesh is shown in its bind pose");
+    if (n.mesh >= 0) {
+        if (static_cast<size_t>(n.mesh) >= m_.meshes.size())
+            return Error{"node '" + nodeName + "' uses mesh " + std::to_string(n.mesh) + ", which does not exist"};
+        const tinygltf::Mesh& gm = m_.meshes[n.mesh];
+        std::string base = uniqueName(nodeName, nodeIndex);
+        for (size_t p = 0; p < gm.primitives.size(); ++p) {
+            const tinygltf::Primitive& prim = gm.primitives[p];
+            std::string where = "node '" + nodeName + "' mesh '" + gm.name + "' primitive " + std::to_string(p);
+            if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+                prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+                warn(where + ": mode " + modeName(prim.mode) + " is not triangles; skipped");
+                continue;
+            }
+            Result<uint32_t> mesh = meshFor(n.mesh, static_cast<int>(p), where);
+            if (!mesh) return mesh.error();
+            if (scene_.meshes[*mesh].indices.empty()) {
+                warn(where + ": has no triangles; skipped");
+                continue;
+            }
+            Object o;
+            o.name = gm.primitives.size() > 1 ? base + "/" + std::to_string(p) : base;
+            o.nodeName = nodeName;
+            o.node = static_cast<uint32_t>(nodeIndex);
+            o.mesh = *mesh;
+            o.worldFromObject = world;
+            if (prim.material >= 0 && static_cast<size_t>(prim.material) < m_.materials.size()) {
+                const tinygltf::Material& mat = m_.materials[prim.material];
+                const std::vector<double>& f = mat.pbrMetallicRoughness.baseColorFactor;
+                if (f.size() == 4) o.baseColor = glm::vec4(f[0], f[1], f[2], f[3]);
+                o.material = mat.name;
+            }
+            scene_.objects.push_back(std::move(o));
+        }
+    }
+    for (int child : n.children)
+        if (Status s = visit(child, world, depth + 1); !s) return s;
+    return {};
+}
+
+void Loader::noteUnsupported() {
+    static const std::set<std::string> kHandled = {"KHR_materials_emissive_strength", "KHR_mesh_quantization"};
+    for (const std::string& e : m_.extensionsUsed)
+        if (!kHandled.count(e)) warn("extension " + e + " is not supported; ignored");
+    if (!m_.animations.empty()) warn(std::to_string(m_.animations.size()) + " animation(s) are not supported; ignored");
+    if (!m_.cameras.empty()) warn("glTF cameras are not used; vkprt frames the scene itself");
+    for (const tinygltf::Material& mat : m_.materials) {
+        std::string name = "material '" + mat.name + "'";
+        if (mat.pbrMetallicRoughness.baseColorTexture.index >= 0)
+            warn(name + ": base colour texture is not used yet; its baseColorFactor is");
+        if (mat.alphaMode != "OPAQUE" && !mat.alphaMode.empty())
+            warn(name + ": alphaMode " + mat.alphaMode + " is treated as OPAQUE");
+    }
+}
+
+Status Loader::run() {
+    static const std::set<std::string> kRequiredOk = {"KHR_mesh_quantization", "KHR_materials_emissive_strength",
+                                                      "KHR_texture_transform", "KHR_materials_unlit"};
+    for (const std::string& e : m_.extensionsRequired)
+        if (!kRequiredOk.count(e)) return Error{"requires extension " + e + ", which vkprt does not support"};
+    noteUnsupported();
+    std::vector<int> roots;
+    if (!m_.scenes.empty()) {
+        int s = m_.defaultScene >= 0 && static_cast<size_t>(m_.defaultScene) < m_.scenes.size() ? m_.defaultScene : 0;
+        roots = m_.scenes[s].nodes;
+    } else { // no scene: every node that is nobody's child
+        std::vector<bool> isChild(m_.nodes.size(), false);
+        for (const tinygltf::Node& n : m_.nodes)
+            for (int c : n.children)
+                if (c >= 0 && static_cast<size_t>(c) < isChild.size()) isChild[c] = true;
+        for (size_t i = 0; i < m_.nodes.size(); ++i)
+            if (!isChild[i]) roots.push_back(static_cast<int>(i));
+    }
+    for (int root : roots)
+        if (Status s = visit(root, glm::mat4(1.0f), 0); !s) return s;
+    if (scene_.objects.empty()) return Error{"the scene has no triangle meshes"};
+    return {};
+}
+
+// Images are not decoded here: vkprt does not use textures yet, and a broken texture must not stop loading.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+    return true;
+}
+
+} // namespace
+
+Result<Scene> loadScene(const std::string& path) {
+    std::string ext = fileExtension(path);
+    if (ext != ".gltf" && ext != ".glb") return fileError(path, "not a glTF file (expected .gltf or .glb)");
+    Result<std::vector<uint8_t>> bytes = readFileBytes(path);
+    if (!bytes) return bytes.error();
+    if (bytes->empty()) return fileError(path, "file is empty");
+
+    tinygltf::TinyGLTF gltf;
+    gltf.SetImageLoader(skipImage, nullptr);
+    Model model;
+    std::string err, warn;
+    bool isBinary = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;
+    std::string base = std::filesystem::path(path).parent_path().string();
+    bool ok;
+    try {
+        ok = isBinary ? gltf.LoadBinaryFromMemory(&model, &err, &warn, bytes->data(),
+                                                  static_cast<unsigned int>(bytes->size()), base)
+                      : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes->data()),
+                                                 static_cast<unsigned int>(bytes->size()), base);
+    } catch (const std::exception& e) { // nlohmann::json throws on some malformed input
+        return fileError(path, std::string("malformed glTF: ") + oneLine(e.what()));
+    }
+    if (!ok) return fileError(path, "malformed glTF: " + oneLine(err.empty() ? warn : err));
+
+    Scene scene;
+    scene.path = path;
+    Loader loader(model, scene);
+    if (Status s = loader.run(); !s) return fileError(path, s.error().message);
+    if (!warn.empty()) scene.warnings.push_back("tinygltf: " + oneLine(warn));
+    return scene;
+}
+
+} // namespace vkprt

@@ -1,0 +1,207 @@
+// src/scene/probe.cpp: light-probe loading (decoding is image_io's job), layout choice, clean-up of bad
+// texels, nearest sampling and texel solid angles.
+#include "scene/probe.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/check.h"
+#include "core/file_io.h"
+#include "core/log.h"
+#include "render/image_io.h"
+#include "shared/probe_mapping.h"
+
+namespace vkprt {
+
+static_assert(static_cast<uint32_t>(ProbeLayout::LatLong) == PROBE_LAYOUT_LATLONG);
+static_assert(static_cast<uint32_t>(ProbeLayout::Angular) == PROBE_LAYOUT_ANGULAR);
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Result<ImageRgba32f> decodeProbeImage(const std::string& path) {
+    std::string ext = fileExtension(path);
+    if (ext == ".exr") return readExr(path);
+    if (ext == ".hdr" || ext == ".pic") return readHdr(path);
+    if (ext.empty()) return fileError(path, "unsupported probe format (no file extension; use .exr or .hdr)");
+    // Quote the extension as the user wrote it.
+    return fileError(path, "unsupported probe format '" + std::filesystem::path(path).extension().string() +
+                               "' (use .exr or .hdr)");
+}
+
+Result<ProbeLayout> chooseLayout(const std::string& path, uint32_t width, uint32_t height,
+                                 ProbeLayoutRequest request) {
+    const bool square = width == height;
+    const std::string size = std::to_string(width) + " x " + std::to_string(height);
+    switch (request) {
+    case ProbeLayoutRequest::LatLong:
+        return ProbeLayout::LatLong;
+    case ProbeLayoutRequest::Angular:
+        if (!square) return fileError(path, size + " is not square, so it cannot be an angular map");
+        return ProbeLayout::Angular;
+    case ProbeLayoutRequest::Auto:
+        break;
+    }
+    if (square) return ProbeLayout::Angular;
+    if (uint64_t(width) == 2 * uint64_t(height)) return ProbeLayout::LatLong;
+    return fileError(path, size + " is neither a 2:1 lat-long nor a square angular map; pass --probe-layout "
+                                  "latlong|angular");
+}
+
+// Drops alpha. Radiance must be finite and non-negative for SH projection, so bad values become 0, with one
+// warning per kind of problem and file rather than one per texel.
+std::vector<float> cleanRgb(const std::string& path, const std::vector<float>& rgba) {
+    const size_t texelCount = rgba.size() / 4;
+    std::vector<float> rgb(texelCount * 3);
+    size_t nonFiniteCount = 0, negativeCount = 0;
+    for (size_t i = 0; i < texelCount; ++i) {
+        for (size_t c = 0; c < 3; ++c) {
+            float v = rgba[4 * i + c];
+            if (!std::isfinite(v)) {
+                v = 0.0f;
+                ++nonFiniteCount;
+            } else if (v < 0.0f) {
+                v = 0.0f;
+                ++negativeCount;
+            }
+            rgb[3 * i + c] = v;
+        }
+    }
+    if (nonFiniteCount > 0)
+        log::warning(path + ": " + std::to_string(nonFiniteCount) + " NaN or infinite values replaced with 0");
+    if (negativeCount > 0) log::warning(path + ": " + std::to_string(negativeCount) + " negative values clamped to 0");
+    return rgb;
+}
+
+// Texel index of image coordinate `coord` in [0, 1]; lat-long u is periodic, everything else clamps.
+uint32_t texelIndex(float coord, uint32_t size, bool wrap) {
+    int64_t i = static_cast<int64_t>(std::floor(double(coord) * size));
+    if (wrap) {
+        i %= int64_t(size);
+        return uint32_t(i < 0 ? i + size : i);
+    }
+    return uint32_t(std::clamp<int64_t>(i, 0, int64_t(size) - 1));
+}
+
+double latLongSolidAngle(const Probe& probe, uint32_t y) {
+    double theta0 = kPi * y / probe.height;
+    double theta1 = kPi * (y + 1) / probe.height;
+    return (2.0 * kPi / probe.width) * (std::cos(theta0) - std::cos(theta1));
+}
+
+// Solid angle per unit area of the disc coordinates (a, b) = (2u - 1, 1 - 2v): the angle from -z is pi*r, so
+// d(omega) = sin(pi r) * pi dr * dphi = (pi sin(pi r) / r) da db.
+double angularJacobian(double a, double b) {
+    double r = std::sqrt(a * a + b * b);
+    return r > 1e-12 ? kPi * std::sin(kPi * r) / r : kPi * kPi;
+}
+
+// 4-point Gauss-Legendre in each direction; exact for polynomials of degree 7, and the Jacobian is smooth
+// (analytic in a and b) inside the disc.
+double gaussRectangle(double a0, double a1, double b0, double b1) {
+    static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                        0.8611363115940526};
+    static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                          0.3478548451374538};
+    const double ha = 0.5 * (a1 - a0), hb = 0.5 * (b1 - b0);
+    const double ca = 0.5 * (a0 + a1), cb = 0.5 * (b0 + b1);
+    double sum = 0.0;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            sum += kWeight[i] * kWeight[j] * angularJacobian(ca + ha * kNode[i], cb + hb * kNode[j]);
+    return sum * ha * hb;
+}
+
+// Midpoint sub-sampling of the part of the rectangle inside the unit disc. The Jacobian falls to 0 at the
+// rim, so cutting it off there costs little accuracy.
+double coveredRectangle(double a0, double a1, double b0, double b1) {
+    constexpr int kSubSamples = 32;
+    const double da = (a1 - a0) / kSubSamples, db = (b1 - b0) / kSubSamples;
+    double sum = 0.0;
+    for (int i = 0; i < kSubSamples; ++i) {
+        for (int j = 0; j < kSubSamples; ++j) {
+            double a = a0 + (i + 0.5) * da, b = b0 + (j + 0.5) * db;
+            if (a * a + b * b <= 1.0) sum += angularJacobian(a, b);
+        }
+    }
+    return sum * da * db;
+}
+
+double angularSolidAngle(const Probe& probe, uint32_t x, uint32_t y) {
+    const double a0 = 2.0 * x / probe.width - 1.0, a1 = 2.0 * (x + 1) / probe.width - 1.0;
+    const double b0 = 1.0 - 2.0 * (y + 1) / probe.height, b1 = 1.0 - 2.0 * y / probe.height;
+    const double ac = 0.5 * (a0 + a1), bc = 0.5 * (b0 + b1);
+    if (ac * ac + bc * bc > 1.0) return 0.0;
+    const double farA = std::max(std::abs(a0), std::abs(a1)), farB = std::max(std::abs(b0), std::abs(b1));
+    if (farA * farA + farB * farB <= 1.0) return gaussRectangle(a0, a1, b0, b1);
+    return coveredRectangle(a0, a1, b0, b1);
+}
+
+} // namespace
+
+glm::vec3 Probe::texel(uint32_t x, uint32_t y) const {
+    PRT_ASSERT(x < width && y < height, "probe texel out of range");
+    const size_t i = (size_t(y) * width + x) * 3;
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+}
+
+glm::vec3 Probe::sampleNearest(glm::vec3 direction) const {
+    const float length = glm::length(direction);
+    PRT_ASSERT(length > 0.0f && std::isfinite(length), "sampleNearest needs a non-zero, finite direction");
+    const glm::vec2 uv = gpu::probeUvFromDirection(direction / length, static_cast<uint32_t>(layout));
+    return texel(texelIndex(uv.x, width, layout == ProbeLayout::LatLong), texelIndex(uv.y, height, false));
+}
+
+Result<Probe> loadProbe(const std::string& path, ProbeLayoutRequest layoutRequest) {
+    Result<ImageRgba32f> image = decodeProbeImage(path);
+    if (!image) return image.error();
+    const ImageRgba32f& pixels = image.value();
+    Result<ProbeLayout> layout = chooseLayout(path, pixels.width, pixels.height, layoutRequest);
+    if (!layout) return layout.error();
+
+    Probe probe;
+    probe.path = path;
+    probe.layout = layout.value();
+    probe.width = pixels.width;
+    probe.height = pixels.height;
+    probe.rgb = cleanRgb(path, pixels.rgba);
+    return probe;
+}
+
+Probe makeConstantProbe(glm::vec3 radiance, uint32_t width, uint32_t height) {
+    PRT_ASSERT(width > 0 && height > 0, "makeConstantProbe: empty size");
+    char description[96];
+    std::snprintf(description, sizeof description, "constant probe (%g, %g, %g)", radiance.r, radiance.g,
+                  radiance.b);
+    Probe probe;
+    probe.path = description;
+    probe.layout = ProbeLayout::LatLong;
+    probe.width = width;
+    probe.height = height;
+    probe.rgb.resize(size_t(width) * height * 3);
+    for (size_t i = 0; i < probe.rgb.size(); i += 3) {
+        probe.rgb[i] = radiance.r;
+        probe.rgb[i + 1] = radiance.g;
+        probe.rgb[i + 2] = radiance.b;
+    }
+    return probe;
+}
+
+double probeTexelSolidAngle(const Probe& probe, uint32_t x, uint32_t y) {
+    PRT_ASSERT(x < probe.width && y < probe.height, "probeTexelSolidAngle: texel out of range");
+    return probe.layout == ProbeLayout::Angular ? angularSolidAngle(probe, x, y) : latLongSolidAngle(probe, y);
+}
+
+Result<ProbeLayout> parseProbeLayout(std::string_view name) {
+    std::string lower(name);
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (lower == "latlong") return ProbeLayout::LatLong;
+    if (lower == "angular") return ProbeLayout::Angular;
+    return Error{"--probe-layout: unknown layout '" + std::string(name) + "' (use auto, latlong or angular)"};
+}
+
+} // namespace vkprt

@@ -1,0 +1,78 @@
+// src/scene/scene.h: the scene vkprt works on: meshes in object space and the objects that place them.
+// Axes and units are glTF's: right-handed, +y up, -z forward, metres. One Object per (glTF node, triangle
+// primitive); nodes that use the same glTF mesh share its Mesh (and, later, its bottom-level BVH).
+// Loading lives in gltf_load.cpp; this file holds the plain data and the geometry helpers.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/error.h"
+
+namespace vkprt {
+
+struct Bounds {
+    glm::vec3 min{std::numeric_limits<float>::max()};
+    glm::vec3 max{std::numeric_limits<float>::lowest()};
+
+    bool empty() const { return min.x > max.x; }
+    void extend(glm::vec3 p) {
+        min = glm::min(min, p);
+        max = glm::max(max, p);
+    }
+    void extend(const Bounds& b) {
+        if (!b.empty()) { extend(b.min); extend(b.max); }
+    }
+    glm::vec3 center() const { return 0.5f * (min + max); }
+    glm::vec3 extent() const { return max - min; }
+    // The bounds of this box's eight corners under `m` (a conservative box for the transformed contents).
+    Bounds transformed(const glm::mat4& m) const;
+};
+
+struct Mesh {
+    std::string name;                // "<glTF mesh name>" or "<name>/<primitive index>" when it has several
+    std::vector<glm::vec3> positions; // object space
+    std::vector<glm::vec3> normals;   // object space, unit length, one per position
+    std::vector<uint32_t> indices;    // triangle list, counter-clockwise seen from the front
+    Bounds bounds;
+    bool normalsComputed = false;     // true when the file had none and they were derived from the triangles
+    uint32_t triangleCount() const { return static_cast<uint32_t>(indices.size() / 3); }
+};
+
+struct Object {
+    std::string name;      // unique: the node name, "<node>/<primitive>" when its mesh has several primitives
+    std::string nodeName;  // the glTF node's name ("node<N>" when it has none)
+    uint32_t node = 0;     // glTF node index
+    uint32_t mesh = 0;     // index into Scene::meshes
+    glm::mat4 worldFromObject{1.0f};
+    glm::vec4 baseColor{1.0f}; // linear RGBA, glTF baseColorFactor
+    std::string material;
+};
+
+struct Scene {
+    std::string path;
+    std::vector<Mesh> meshes;
+    std::vector<Object> objects;
+    std::vector<std::string> warnings; // features the file uses that vkprt does not, each named
+
+    const Object* findObject(std::string_view name) const;
+    Bounds worldBounds() const;
+    size_t vertexCount() const;   // over objects (a shared mesh counts once per object)
+    size_t triangleCount() const; // over objects
+};
+
+// Recomputes `mesh.normals` as area-weighted averages of the adjacent triangles' normals. A vertex no
+// triangle uses gets +y.
+void computeNormals(Mesh& mesh);
+void computeBounds(Mesh& mesh);
+
+// Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): the default scene's node tree.
+// Errors name the file and say what is wrong in one line; unsupported features become Scene::warnings.
+Result<Scene> loadScene(const std::string& path);
+
+} // namespace vkprt

@@ -1,0 +1,263 @@
+// src/vk/resources.cpp: Buffer, Image, Sampler, barriers and staging copies.
+#include "vk/resources.h"
+
+#include <utility>
+
+#include "core/check.h"
+
+namespace vkprt::vk {
+
+// ---- Buffer -------------------------------------------------------------------------------------------
+
+Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, MemoryKind kind, const char* name)
+    : device_(ctx.device()), size_(sizeBytes) {
+    PRT_ASSERT(sizeBytes > 0, "buffers must not be empty");
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = sizeBytes;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VK_CHECK(vkCreateBuffer(device_, &info, nullptr, &buffer_));
+    if (name) ctx.setObjectName(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buffer_), name);
+
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device_, buffer_, &req);
+    VkMemoryPropertyFlags required = 0, preferred = 0;
+    switch (kind) {
+    case MemoryKind::DeviceLocal: preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT; break;
+    case MemoryKind::Upload:
+        required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+        break;
+    case MemoryKind::Readback:
+        required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
+        preferred = VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+        break;
+    }
+    uint32_t type = ctx.findMemoryType(req.memoryTypeBits, required, preferred);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = type;
+    VkResult r = vkAllocateMemory(device_, &alloc, nullptr, &memory_);
+    if (r != VK_SUCCESS) {
+        release();
+        throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
+    }
+    VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
+    VkMemoryPropertyFlags flags = ctx.memoryTypeFlags(type);
+    coherent_ = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
+    if (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) VK_CHECK(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
+}
+
+Buffer::Buffer(Buffer&& o) noexcept
+    : device_(std::exchange(o.device_, VK_NULL_HANDLE)), buffer_(std::exchange(o.buffer_, VK_NULL_HANDLE)),
+      memory_(std::exchange(o.memory_, VK_NULL_HANDLE)), size_(std::exchange(o.size_, 0)),
+      mapped_(std::exchange(o.mapped_, nullptr)), coherent_(o.coherent_) {}
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+    if (this != &o) {
+        release();
+        device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+        buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
+        memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+        size_ = std::exchange(o.size_, 0);
+        mapped_ = std::exchange(o.mapped_, nullptr);
+        coherent_ = o.coherent_;
+    }
+    return *this;
+}
+
+Buffer::~Buffer() { release(); }
+
+void Buffer::release() {
+    if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
+    if (memory_) vkFreeMemory(device_, memory_, nullptr); // unmaps implicitly
+    buffer_ = VK_NULL_HANDLE;
+    memory_ = VK_NULL_HANDLE;
+    mapped_ = nullptr;
+}
+
+void Buffer::flush() const {
+    if (coherent_ || !mapped_) return;
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, memory_, 0, VK_WHOLE_SIZE};
+    VK_CHECK(vkFlushMappedMemoryRanges(device_, 1, &range));
+}
+
+void Buffer::invalidate() const {
+    if (coherent_ || !mapped_) return;
+    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, memory_, 0, VK_WHOLE_SIZE};
+    VK_CHECK(vkInvalidateMappedMemoryRanges(device_, 1, &range));
+}
+
+Buffer uploadBuffer(Context& ctx, const void* bytes, VkDeviceSize sizeBytes, VkBufferUsageFlags usage,
+                    const char* name) {
+    Buffer buffer(ctx, sizeBytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, name);
+    if (buffer.mapped()) {
+        std::memcpy(buffer.mapped(), bytes, sizeBytes);
+        buffer.flush();
+        return buffer;
+    }
+    Buffer staging(ctx, sizeBytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::Upload, "staging");
+    std::memcpy(staging.mapped(), bytes, sizeBytes);
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        VkBufferCopy copy{0, 0, sizeBytes};
+        vkCmdCopyBuffer(cmd, staging.handle(), buffer.handle(), 1, &copy);
+    });
+    return buffer;
+}
+
+// ---- Image --------------------------------------------------------------------------------------------
+
+Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ctx.device()), desc_(desc) {
+    VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = desc.format;
+    info.extent = {desc.width, desc.height, 1};
+    info.mipLevels = 1;
+    info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = desc.usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VK_CHECK(vkCreateImage(device_, &info, nullptr, &image_));
+    if (name) ctx.setObjectName(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(image_), name);
+
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(device_, image_, &req);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    VkResult r = vkAllocateMemory(device_, &alloc, nullptr, &memory_);
+    if (r != VK_SUCCESS) {
+        release();
+        throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
+    }
+    VK_CHECK(vkBindImageMemory(device_, image_, memory_, 0));
+
+    VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    viewInfo.image = image_;
+    viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    viewInfo.format = desc.format;
+    viewInfo.subresourceRange = {desc.aspect, 0, 1, 0, 1};
+    VK_CHECK(vkCreateImageView(device_, &viewInfo, nullptr, &view_));
+}
+
+Image::Image(Image&& o) noexcept
+    : device_(std::exchange(o.device_, VK_NULL_HANDLE)), image_(std::exchange(o.image_, VK_NULL_HANDLE)),
+      view_(std::exchange(o.view_, VK_NULL_HANDLE)), memory_(std::exchange(o.memory_, VK_NULL_HANDLE)),
+      desc_(o.desc_) {}
+
+Image& Image::operator=(Image&& o) noexcept {
+    if (this != &o) {
+        release();
+        device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+        image_ = std::exchange(o.image_, VK_NULL_HANDLE);
+        view_ = std::exchange(o.view_, VK_NULL_HANDLE);
+        memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+        desc_ = o.desc_;
+    }
+    return *this;
+}
+
+Image::~Image() { release(); }
+
+void Image::release() {
+    if (view_) vkDestroyImageView(device_, view_, nullptr);
+    if (image_) vkDestroyImage(device_, image_, nullptr);
+    if (memory_) vkFreeMemory(device_, memory_, nullptr);
+    view_ = VK_NULL_HANDLE;
+    image_ = VK_NULL_HANDLE;
+    memory_ = VK_NULL_HANDLE;
+}
+
+// ---- Sampler ------------------------------------------------------------------------------------------
+
+Sampler::Sampler(Context& ctx, VkFilter filter, VkSamplerAddressMode addressU, VkSamplerAddressMode addressV)
+    : device_(ctx.device()) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = filter;
+    info.minFilter = filter;
+    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.addressModeU = addressU;
+    info.addressModeV = addressV;
+    info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    info.maxLod = 0.0f;
+    VK_CHECK(vkCreateSampler(device_, &info, nullptr, &sampler_));
+}
+
+Sampler::Sampler(Sampler&& o) noexcept
+    : device_(std::exchange(o.device_, VK_NULL_HANDLE)), sampler_(std::exchange(o.sampler_, VK_NULL_HANDLE)) {}
+
+Sampler& Sampler::operator=(Sampler&& o) noexcept {
+    if (this != &o) {
+        if (sampler_) vkDestroySampler(device_, sampler_, nullptr);
+        device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+        sampler_ = std::exchange(o.sampler_, VK_NULL_HANDLE);
+    }
+    return *this;
+}
+
+Sampler::~Sampler() {
+    if (sampler_) vkDestroySampler(device_, sampler_, nullptr);
+}
+
+// ---- barriers and copies ------------------------------------------------------------------------------
+
+void imageBarrier(VkCommandBuffer cmd, const Image& image, const ImageTransition& t) {
+    VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    b.srcStageMask = t.srcStage;
+    b.srcAccessMask = t.srcAccess;
+    b.dstStageMask = t.dstStage;
+    b.dstAccessMask = t.dstAccess;
+    b.oldLayout = t.from;
+    b.newLayout = t.to;
+    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image.handle();
+    b.subresourceRange = {image.desc().aspect, 0, 1, 0, 1};
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.imageMemoryBarrierCount = 1;
+    dep.pImageMemoryBarriers = &b;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+    VkMemoryBarrier2 b{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    b.srcStageMask = srcStage;
+    b.srcAccessMask = srcAccess;
+    b.dstStageMask = dstStage;
+    b.dstAccessMask = dstAccess;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &b;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+void uploadImage(Context& ctx, const Image& image, const void* texels, VkDeviceSize sizeBytes) {
+    Buffer staging(ctx, sizeBytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::Upload, "image staging");
+    std::memcpy(staging.mapped(), texels, sizeBytes);
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        // nothing before -> the copy writes the image
+        imageBarrier(cmd, image, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                  VK_ACCESS_2_TRANSFER_WRITE_BIT});
+        VkBufferImageCopy region{};
+        region.imageSubresource = {image.desc().aspect, 0, 0, 1};
+        region.imageExtent = {image.desc().width, image.desc().height, 1};
+        vkCmdCopyBufferToImage(cmd, staging.handle(), image.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                               &region);
+        // the copy writes the image -> shaders in any later submit sample it
+        imageBarrier(cmd, image, {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                  VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT});
+    });
+}
+
+void copyImageToBuffer(VkCommandBuffer cmd, const Image& image, const Buffer& buffer) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {image.desc().aspect, 0, 0, 1};
+    region.imageExtent = {image.desc().width, image.desc().height, 1};
+    vkCmdCopyImageToBuffer(cmd, image.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer.handle(), 1, &region);
+}
+
+} // namespace vkprt::vk

@@ -1,0 +1,123 @@
+// src/vk/resources.h: Buffer and Image, each owning one Vulkan object and its memory (move-only, RAII),
+// and the synchronization2 barrier helpers that sit next to the work they protect.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <span>
+
+#include <vulkan/vulkan.h>
+
+#include "vk/context.h"
+
+namespace vkprt::vk {
+
+enum class MemoryKind {
+    DeviceLocal, // GPU-only; uploads go through a staging buffer unless it is also host-visible
+    Upload,      // host-visible, coherent, mapped: the CPU writes, the GPU reads
+    Readback,    // host-visible, cached when possible, mapped: the GPU writes, the CPU reads
+};
+
+class Buffer {
+public:
+    Buffer() = default;
+    Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, MemoryKind kind, const char* name = nullptr);
+    Buffer(Buffer&& other) noexcept;
+    Buffer& operator=(Buffer&& other) noexcept;
+    Buffer(const Buffer&) = delete;
+    Buffer& operator=(const Buffer&) = delete;
+    ~Buffer();
+
+    VkBuffer handle() const { return buffer_; }
+    VkDeviceSize size() const { return size_; }
+    void* mapped() const { return mapped_; } // null unless host-visible
+    explicit operator bool() const { return buffer_ != VK_NULL_HANDLE; }
+
+    // Makes host writes visible / device writes visible to the host on non-coherent memory.
+    void flush() const;
+    void invalidate() const;
+
+private:
+    void release();
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkBuffer buffer_ = VK_NULL_HANDLE;
+    VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    VkDeviceSize size_ = 0;
+    void* mapped_ = nullptr;
+    bool coherent_ = true;
+};
+
+// A device-local buffer holding `bytes`, staged through an upload buffer when it is not host-visible.
+Buffer uploadBuffer(Context& ctx, const void* bytes, VkDeviceSize sizeBytes, VkBufferUsageFlags usage,
+                    const char* name = nullptr);
+
+template <class T>
+Buffer uploadBuffer(Context& ctx, std::span<const T> data, VkBufferUsageFlags usage, const char* name = nullptr) {
+    return uploadBuffer(ctx, data.data(), data.size_bytes(), usage, name);
+}
+
+struct ImageDesc {
+    uint32_t width = 1;
+    uint32_t height = 1;
+    VkFormat format = VK_FORMAT_R8G8B8A8_UNORM;
+    VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT;
+    VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+};
+
+class Image {
+public:
+    Image() = default;
+    Image(Context& ctx, const ImageDesc& desc, const char* name = nullptr);
+    Image(Image&& other) noexcept;
+    Image& operator=(Image&& other) noexcept;
+    Image(const Image&) = delete;
+    Image& operator=(const Image&) = delete;
+    ~Image();
+
+    VkImage handle() const { return image_; }
+    VkImageView view() const { return view_; }
+    const ImageDesc& desc() const { return desc_; }
+
+private:
+    void release();
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkImage image_ = VK_NULL_HANDLE;
+    VkImageView view_ = VK_NULL_HANDLE;
+    VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    ImageDesc desc_;
+};
+
+class Sampler {
+public:
+    Sampler() = default;
+    Sampler(Context& ctx, VkFilter filter, VkSamplerAddressMode addressU, VkSamplerAddressMode addressV);
+    Sampler(Sampler&& other) noexcept;
+    Sampler& operator=(Sampler&& other) noexcept;
+    ~Sampler();
+    VkSampler handle() const { return sampler_; }
+
+private:
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkSampler sampler_ = VK_NULL_HANDLE;
+};
+
+// One image layout transition with its hazard (synchronization2).
+struct ImageTransition {
+    VkImageLayout from;
+    VkImageLayout to;
+    VkPipelineStageFlags2 srcStage;
+    VkAccessFlags2 srcAccess;
+    VkPipelineStageFlags2 dstStage;
+    VkAccessFlags2 dstAccess;
+};
+void imageBarrier(VkCommandBuffer cmd, const Image& image, const ImageTransition& t);
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
+
+// Uploads tightly packed texels into mip 0 of `image` and leaves it in SHADER_READ_ONLY_OPTIMAL.
+void uploadImage(Context& ctx, const Image& image, const void* texels, VkDeviceSize sizeBytes);
+
+// Records a copy of mip 0 of `image` (in TRANSFER_SRC_OPTIMAL) into `buffer`, tightly packed.
+void copyImageToBuffer(VkCommandBuffer cmd, const Image& image, const Buffer& buffer);
+
+} // namespace vkprt::vk

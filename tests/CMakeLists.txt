@@ -1,0 +1,32 @@
+# Tests: cpu/ needs no Vulkan; gpu/ runs on a Vulkan device (lavapipe in CI) with validation on;
+# cli/ runs the vkprt binary and checks exit codes and messages.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(vkprt_cpu_tests
+  cpu/gltf_test.cpp
+  cpu/probe_test.cpp
+  cpu/image_io_test.cpp
+  cpu/sh_test.cpp
+  cpu/camera_test.cpp
+  cpu/cli_parse_test.cpp)
+target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core GTest::gtest_main)
+target_compile_definitions(vkprt_cpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+gtest_discover_tests(vkprt_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
+
+add_executable(vkprt_gpu_tests
+  gpu/gpu_fixture.cpp
+  gpu/validation_test.cpp
+  gpu/layout_test.cpp
+  gpu/render_test.cpp)
+target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core GTest::gtest)
+gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 300)
+
+prt_add_shaders(vkprt_test_shaders
+  tests/gpu/shaders/layout_echo.comp
+  tests/gpu/shaders/sh_eval.comp)
+add_dependencies(vkprt_gpu_tests vkprt_test_shaders)

@@ -1,0 +1,283 @@
+// tests/cpu/gltf_test.cpp: glTF loading: the default scene's published counts, node hierarchies and their
+// transforms, primitive kinds, computed normals, and one-line errors for malformed files.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "scene/scene.h"
+
+using namespace vkprt;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tempDir(const std::string& name) {
+    fs::path dir = fs::temp_directory_path() / ("vkprt_gltf_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+void writeText(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+std::string base64(const std::vector<uint8_t>& in) {
+    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < in.size(); i += 3) {
+        uint32_t v = uint32_t(in[i]) << 16 | (i + 1 < in.size() ? uint32_t(in[i + 1]) << 8 : 0) |
+                     (i + 2 < in.size() ? in[i + 2] : 0);
+        out += t[(v >> 18) & 63];
+        out += t[(v >> 12) & 63];
+        out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
+        out += i + 2 < in.size() ? t[v & 63] : '=';
+    }
+    return out;
+}
+
+// A glTF buffer under construction: each add() appends a bufferView + accessor and returns the accessor.
+struct GltfBuilder {
+    std::vector<uint8_t> bin;
+    std::string views, accessors;
+    int count = 0;
+
+    int add(const void* data, size_t bytes, size_t elements, const char* type, int componentType,
+            const std::string& extra = "") {
+        while (bin.size() % 4) bin.push_back(0);
+        size_t offset = bin.size();
+        bin.insert(bin.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+        if (count) { views += ","; accessors += ","; }
+        views += "{\"buffer\":0,\"byteOffset\":" + std::to_string(offset) + ",\"byteLength\":" + std::to_string(bytes) + "}";
+        accessors += "{\"bufferView\":" + std::to_string(count) + ",\"componentType\":" + std::to_string(componentType) +
+                     ",\"count\":" + std::to_string(elements) + ",\"type\":\"" + type + "\"" + extra + "}";
+        return count++;
+    }
+    int positions(const std::vector<glm::vec3>& p) {
+        glm::vec3 lo(1e30f), hi(-1e30f);
+        for (auto& v : p) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
+        std::string mm = ",\"min\":[" + std::to_string(lo.x) + "," + std::to_string(lo.y) + "," + std::to_string(lo.z) +
+                         "],\"max\":[" + std::to_string(hi.x) + "," + std::to_string(hi.y) + "," + std::to_string(hi.z) + "]";
+        return add(p.data(), p.size() * 12, p.size(), "VEC3", 5126, mm);
+    }
+    int indices(const std::vector<uint16_t>& i) { return add(i.data(), i.size() * 2, i.size(), "SCALAR", 5123); }
+
+    // The document with `meshes`, `nodes`, `scenes` JSON given; buffer embedded as a data URI or at `binUri`.
+    std::string json(const std::string& body, const std::string& binUri = "") const {
+        std::string uri = binUri.empty() ? "data:application/octet-stream;base64," + base64(bin) : binUri;
+        return "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":" + std::to_string(bin.size()) +
+               ",\"uri\":\"" + uri + "\"}],\"bufferViews\":[" + views + "],\"accessors\":[" + accessors + "]," + body + "}";
+    }
+};
+
+const std::vector<glm::vec3> kTriangle = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+
+std::string sceneRoot() { return PRT_SOURCE_DIR "/scenes/sphere_cube.gltf"; }
+
+} // namespace
+
+TEST(Gltf, DefaultSceneHasThePublishedVertexCounts) {
+    Result<Scene> scene = loadScene(sceneRoot());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    const std::pair<const char*, size_t> expected[] = {
+        {"Wall1", 1520}, {"Wall2", 1520}, {"Floor", 4784}, {"Sphere", 1090}, {"Cube", 1536}};
+    ASSERT_EQ(scene->objects.size(), 5u);
+    for (auto [name, count] : expected) {
+        const Object* o = scene->findObject(name);
+        ASSERT_NE(o, nullptr) << name;
+        EXPECT_EQ(scene->meshes[o->mesh].positions.size(), count) << name;
+    }
+    EXPECT_EQ(scene->vertexCount(), 10450u);
+    EXPECT_TRUE(scene->warnings.empty());
+    // The two walls are one mesh placed twice.
+    EXPECT_EQ(scene->findObject("Wall1")->mesh, scene->findObject("Wall2")->mesh);
+    EXPECT_EQ(scene->meshes.size(), 4u);
+}
+
+TEST(Gltf, DefaultSceneIsLaidOutAsDesigned) {
+    Scene scene = loadScene(sceneRoot()).value();
+    auto worldBounds = [&](const char* name) {
+        const Object* o = scene.findObject(name);
+        return scene.meshes[o->mesh].bounds.transformed(o->worldFromObject);
+    };
+    Bounds floor = worldBounds("Floor"), wall1 = worldBounds("Wall1"), wall2 = worldBounds("Wall2");
+    EXPECT_NEAR(floor.min.y, 0.0f, 1e-6f);
+    EXPECT_NEAR(floor.max.y, 0.0f, 1e-6f);
+    EXPECT_NEAR(wall1.min.z, -2.0f, 1e-5f); // back wall
+    EXPECT_NEAR(wall1.max.z, -2.0f, 1e-5f);
+    EXPECT_NEAR(wall2.min.x, -3.5f, 1e-5f); // left wall
+    EXPECT_NEAR(wall2.max.x, -3.5f, 1e-5f);
+    // Wall2 faces +x: its object-space +z normal is rotated onto world +x.
+    glm::vec3 n = glm::mat3(scene.findObject("Wall2")->worldFromObject) * glm::vec3(0, 0, 1);
+    EXPECT_NEAR(n.x, 1.0f, 1e-6f);
+    // The sphere and the cube stand on the floor.
+    EXPECT_NEAR(worldBounds("Sphere").min.y, 0.0f, 1e-3f);
+    EXPECT_NEAR(worldBounds("Cube").min.y, 0.0f, 1e-5f);
+    EXPECT_GT(scene.findObject("Sphere")->baseColor.r, 0.5f);
+}
+
+TEST(Gltf, NestedHierarchyComposesMatrixAndTrsTransforms) {
+    GltfBuilder b;
+    int pos = b.positions(kTriangle);
+    std::string body =
+        "\"meshes\":[{\"name\":\"Tri\",\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) + "}}]}],"
+        "\"nodes\":["
+        "{\"name\":\"Root\",\"translation\":[1,0,0],\"rotation\":[0,0.7071067811865476,0,0.7071067811865476],\"scale\":[2,2,2],\"children\":[1]},"
+        "{\"name\":\"Middle\",\"matrix\":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,3,0,1],\"children\":[2]},"
+        "{\"name\":\"Leaf\",\"mesh\":0,\"translation\":[0,0,1]}],"
+        "\"scenes\":[{\"nodes\":[0]}],\"scene\":0";
+    fs::path dir = tempDir("nested");
+    writeText(dir / "nested.gltf", b.json(body));
+    Result<Scene> scene = loadScene((dir / "nested.gltf").string());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    ASSERT_EQ(scene->objects.size(), 1u);
+    const Object& leaf = scene->objects[0];
+    EXPECT_EQ(leaf.name, "Leaf");
+    glm::mat4 root = glm::translate(glm::mat4(1), {1, 0, 0}) * glm::rotate(glm::mat4(1), glm::radians(90.0f), {0, 1, 0}) *
+                     glm::scale(glm::mat4(1), glm::vec3(2));
+    glm::mat4 expected = root * glm::translate(glm::mat4(1), {0, 3, 0}) * glm::translate(glm::mat4(1), {0, 0, 1});
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) EXPECT_NEAR(leaf.worldFromObject[c][r], expected[c][r], 1e-6f) << c << "," << r;
+    // Vertex (1,0,0) of the leaf: +1 z, +3 y, then scale 2, rotate +x onto -z, translate +1 x.
+    glm::vec3 p = glm::vec3(leaf.worldFromObject * glm::vec4(1, 0, 0, 1));
+    EXPECT_NEAR(p.x, 1.0f + 2.0f, 1e-5f); // z = 1 becomes x = +2 after the rotation, plus 1
+    EXPECT_NEAR(p.y, 6.0f, 1e-5f);
+    EXPECT_NEAR(p.z, -2.0f, 1e-5f);
+    EXPECT_TRUE(scene->meshes[0].normalsComputed);
+    EXPECT_NEAR(scene->meshes[0].normals[0].z, 1.0f, 1e-6f);
+}
+
+TEST(Gltf, BinaryGlbLoadsLikeText) {
+    GltfBuilder b;
+    int pos = b.positions(kTriangle);
+    int idx = b.indices({0, 1, 2});
+    std::string json = b.json("\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) +
+                                  "},\"indices\":" + std::to_string(idx) + "}]}],\"nodes\":[{\"name\":\"A\",\"mesh\":0}]",
+                              "x");
+    // A GLB's buffer 0 has no uri: drop it.
+    json.replace(json.find(",\"uri\":\"x\""), std::strlen(",\"uri\":\"x\""), "");
+    while (json.size() % 4) json += ' ';
+    std::vector<uint8_t> bin = b.bin;
+    while (bin.size() % 4) bin.push_back(0);
+    std::vector<uint8_t> glb;
+    auto put32 = [&](uint32_t v) { for (int i = 0; i < 4; ++i) glb.push_back(uint8_t(v >> (8 * i))); };
+    put32(0x46546C67); put32(2); put32(uint32_t(12 + 8 + json.size() + 8 + bin.size()));
+    put32(uint32_t(json.size())); put32(0x4E4F534A);
+    glb.insert(glb.end(), json.begin(), json.end());
+    put32(uint32_t(bin.size())); put32(0x004E4942);
+    glb.insert(glb.end(), bin.begin(), bin.end());
+    fs::path dir = tempDir("glb");
+    std::ofstream(dir / "tri.glb", std::ios::binary).write(reinterpret_cast<char*>(glb.data()), std::streamsize(glb.size()));
+    Result<Scene> scene = loadScene((dir / "tri.glb").string());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    ASSERT_EQ(scene->objects.size(), 1u);
+    EXPECT_EQ(scene->meshes[0].indices, (std::vector<uint32_t>{0, 1, 2}));
+    EXPECT_EQ(scene->meshes[0].positions[1], glm::vec3(1, 0, 0));
+}
+
+TEST(Gltf, ExternalBufferStripsFansAndNonTrianglePrimitives) {
+    GltfBuilder b;
+    std::vector<glm::vec3> quad = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+    int pos = b.positions(quad);
+    std::string p = std::to_string(pos);
+    std::string body =
+        "\"meshes\":[{\"name\":\"M\",\"primitives\":["
+        "{\"attributes\":{\"POSITION\":" + p + "},\"mode\":5},"   // strip: 2 triangles
+        "{\"attributes\":{\"POSITION\":" + p + "},\"mode\":6},"   // fan: 2 triangles
+        "{\"attributes\":{\"POSITION\":" + p + "},\"mode\":1}]}]," // lines: reported, skipped
+        "\"materials\":[],\"nodes\":[{\"name\":\"N\",\"mesh\":0}]";
+    fs::path dir = tempDir("external");
+    std::ofstream(dir / "data.bin", std::ios::binary).write(reinterpret_cast<const char*>(b.bin.data()), std::streamsize(b.bin.size()));
+    writeText(dir / "prims.gltf", b.json(body, "data.bin"));
+    Result<Scene> scene = loadScene((dir / "prims.gltf").string());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    ASSERT_EQ(scene->objects.size(), 2u);
+    EXPECT_EQ(scene->objects[0].name, "N/0");
+    EXPECT_EQ(scene->objects[1].name, "N/1");
+    EXPECT_EQ(scene->meshes[scene->objects[0].mesh].indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3}));
+    EXPECT_EQ(scene->meshes[scene->objects[1].mesh].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+    ASSERT_EQ(scene->warnings.size(), 1u);
+    EXPECT_NE(scene->warnings[0].find("LINES"), std::string::npos);
+    EXPECT_NE(scene->warnings[0].find("'N'"), std::string::npos);
+    // Every strip triangle faces +z (counter-clockwise seen from +z).
+    const Mesh& strip = scene->meshes[scene->objects[0].mesh];
+    for (size_t t = 0; t < strip.indices.size(); t += 3) {
+        glm::vec3 n = glm::cross(strip.positions[strip.indices[t + 1]] - strip.positions[strip.indices[t]],
+                                 strip.positions[strip.indices[t + 2]] - strip.positions[strip.indices[t]]);
+        EXPECT_GT(n.z, 0.0f);
+    }
+}
+
+TEST(Gltf, ComputedNormalsAreAreaWeighted) {
+    Mesh m;
+    // Vertex 0 is shared by a large triangle facing +z (area 2) and a small one facing +x (area 0.5).
+    m.positions = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 1, 0}, {0, 0, 1}};
+    m.indices = {0, 1, 2, 0, 3, 4};
+    computeNormals(m);
+    glm::vec3 expected = glm::normalize(glm::vec3(0.5f * 2, 0, 2.0f * 2)); // cross products: (1,0,0)*1 and (0,0,1)*4
+    EXPECT_NEAR(m.normals[0].x, expected.x, 1e-6f);
+    EXPECT_NEAR(m.normals[0].z, expected.z, 1e-6f);
+    EXPECT_NEAR(m.normals[1].z, 1.0f, 1e-6f);
+    EXPECT_NEAR(m.normals[4].x, 1.0f, 1e-6f);
+}
+
+TEST(Gltf, BaseColorFactorAndDuplicateNamesAreKept) {
+    GltfBuilder b;
+    int pos = b.positions(kTriangle);
+    std::string body = "\"materials\":[{\"name\":\"Red\",\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.9,0.1,0.2,1]}}],"
+                       "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) +
+                       "},\"material\":0}]}],\"nodes\":[{\"name\":\"Twin\",\"mesh\":0},{\"name\":\"Twin\",\"mesh\":0}],"
+                       "\"scenes\":[{\"nodes\":[0,1]}]";
+    fs::path dir = tempDir("material");
+    writeText(dir / "m.gltf", b.json(body));
+    Scene scene = loadScene((dir / "m.gltf").string()).value();
+    ASSERT_EQ(scene.objects.size(), 2u);
+    EXPECT_EQ(scene.objects[0].name, "Twin");
+    EXPECT_EQ(scene.objects[1].name, "Twin#1");
+    EXPECT_EQ(scene.objects[0].mesh, scene.objects[1].mesh);
+    EXPECT_NEAR(scene.objects[0].baseColor.r, 0.9f, 1e-6f);
+    EXPECT_NEAR(scene.objects[0].baseColor.b, 0.2f, 1e-6f);
+    EXPECT_EQ(scene.objects[0].material, "Red");
+}
+
+// Each malformed file gives one line that names the file, and no crash.
+TEST(Gltf, MalformedFilesGiveOneLineErrors) {
+    fs::path dir = tempDir("bad");
+    GltfBuilder b;
+    int pos = b.positions(kTriangle);
+    std::string p = std::to_string(pos);
+    std::string tri = "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + p + "}";
+    struct Case { const char* name; std::string text; const char* expect; };
+    std::vector<Case> cases = {
+        {"empty.gltf", "", "empty"},
+        {"garbage.gltf", "this is not json {", "malformed"},
+        {"nomesh.gltf", b.json("\"nodes\":[{\"name\":\"A\"}]"), "no triangle meshes"},
+        {"badindex.gltf", b.json(tri + ",\"indices\":" + std::to_string(b.indices({0, 1, 7})) + "}]}],\"nodes\":[{\"mesh\":0}]"), "past the last vertex"},
+        {"cycle.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0,\"children\":[1]},{\"children\":[0]}],\"scenes\":[{\"nodes\":[0]}]"), "cycle"},
+        {"draco.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0}],\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],\"extensionsRequired\":[\"KHR_draco_mesh_compression\"]"), "KHR_draco_mesh_compression"},
+        {"shortbin.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0}]", "missing.bin"), "malformed"},
+        {"badmesh.gltf", b.json("\"nodes\":[{\"mesh\":4}]"), "mesh 4"},
+        {"wrong.obj", "v 0 0 0", "not a glTF file"},
+    };
+    // An accessor that claims more elements than its bufferView holds.
+    std::string overrun = b.json(tri + "}]}],\"nodes\":[{\"mesh\":0}]");
+    overrun.replace(overrun.find("\"count\":3"), 9, "\"count\":300");
+    cases.push_back({"overrun.gltf", overrun, "past the end"});
+    for (const Case& c : cases) {
+        fs::path path = dir / c.name;
+        writeText(path, c.text);
+        Result<Scene> scene = loadScene(path.string());
+        ASSERT_FALSE(scene.ok()) << c.name;
+        const std::string& msg = scene.error().message;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+        EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+        EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+    }
+    Result<Scene> missing = loadScene((dir / "nope.gltf").string());
+    ASSERT_FALSE(missing.ok());
+    EXPECT_NE(missing.error().message.find("file not found"), std::string::npos);
+}

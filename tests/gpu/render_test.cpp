@@ -1,0 +1,168 @@
+// tests/gpu/render_test.cpp: headless renders on the device checked against analytic values: a plane under a
+// constant probe is uniform, a linear sky gives the exact irradiance per facing, the background shows the
+// probe in the documented orientation, and the default scene renders.
+#include "gpu_fixture.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "render/renderer.h"
+
+using namespace vkprt;
+using vkprt::test::GpuTest;
+
+namespace {
+
+// A square plane of half-size `half` centred at the origin facing `normal`, as a one-object scene.
+Scene planeScene(glm::vec3 normal, glm::vec4 color, float half = 10.0f) {
+    glm::vec3 t = std::abs(normal.y) > 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+    glm::vec3 u = glm::normalize(glm::cross(t, normal)), v = glm::cross(normal, u);
+    Mesh m;
+    m.name = "plane";
+    for (int i = 0; i < 4; ++i) {
+        float a = (i & 1) ? half : -half, b = (i & 2) ? half : -half;
+        m.positions.push_back(a * u + b * v);
+        m.normals.push_back(normal);
+    }
+    m.indices = {0, 1, 3, 0, 3, 2};
+    computeBounds(m);
+    Scene s;
+    s.meshes.push_back(m);
+    Object o;
+    o.name = "Plane";
+    o.baseColor = color;
+    s.objects.push_back(o);
+    return s;
+}
+
+// A camera 2 units in front of the plane looking straight at it: the plane fills the view.
+ViewSettings facing(glm::vec3 normal, uint32_t size = 48) {
+    ViewSettings v;
+    v.width = v.height = size;
+    v.camera.eye = 2.0f * normal;
+    v.camera.target = glm::vec3(0.0f);
+    v.camera.up = std::abs(normal.y) > 0.9f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
+    v.camera.nearPlane = 0.1f;
+    v.camera.farPlane = 10.0f;
+    return v;
+}
+
+uint8_t srgb8(float linear) {
+    return static_cast<uint8_t>(std::lround(gpu::linearToSrgbChannel(std::clamp(linear, 0.0f, 1.0f)) * 255.0f));
+}
+
+// A lat-long probe with L(s) = 1 + s.y: exactly representable in bands 0-1.
+Probe linearSky() {
+    Probe p = makeConstantProbe(glm::vec3(1.0f), 256, 128);
+    for (uint32_t y = 0; y < p.height; ++y) {
+        float up = std::cos((y + 0.5f) / p.height * std::numbers::pi_v<float>);
+        for (uint32_t x = 0; x < p.width; ++x)
+            for (int c = 0; c < 3; ++c) p.rgb[3 * (size_t(y) * p.width + x) + c] = 1.0f + up;
+    }
+    return p;
+}
+
+} // namespace
+
+TEST_F(GpuTest, PlaneUnderConstantProbeIsUniform) {
+    vk::Context& ctx = context();
+    const glm::vec3 radiance(0.8f, 0.6f, 0.4f);
+    const glm::vec4 albedo(0.5f, 0.75f, 1.0f, 1.0f);
+    Scene scene = planeScene({0, 1, 0}, albedo);
+    GpuScene gpuScene(ctx, scene);
+    ScenePass pass(ctx);
+    pass.setProbe(makeConstantProbe(radiance, 64, 32));
+    ToneMapPass toneMap(ctx);
+    ViewSettings view = facing({0, 1, 0});
+    RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    // Unoccluded diffuse under constant radiance L: outgoing radiance = albedo * L.
+    glm::vec3 expected = glm::vec3(albedo) * radiance;
+    for (uint32_t i = 0; i < view.width * view.height; ++i) {
+        for (int c = 0; c < 3; ++c) {
+            ASSERT_NEAR(frame.hdr.rgba[4 * i + c], expected[c], 2e-3f) << "pixel " << i << " channel " << c;
+            ASSERT_NEAR(int(frame.rgba8[4 * i + c]), int(srgb8(expected[c])), 1) << "pixel " << i << " channel " << c;
+        }
+        ASSERT_EQ(frame.rgba8[4 * i + 3], 255);
+    }
+}
+
+// E(n) = pi + (2 pi / 3) n.y under L = 1 + s.y, so albedo * E / pi is 5/3, 1 and 1/3 of the albedo for a
+// plane facing up, sideways and down: this pins the SH projection, the irradiance convolution, the y-up
+// axes and the shader's normal transform together.
+TEST_F(GpuTest, LinearSkyShadesEachFacingExactly) {
+    vk::Context& ctx = context();
+    ScenePass pass(ctx);
+    pass.setProbe(linearSky());
+    ToneMapPass toneMap(ctx);
+    const float albedo = 0.3f;
+    const std::pair<glm::vec3, float> cases[] = {
+        {{0, 1, 0}, 5.0f / 3.0f}, {{1, 0, 0}, 1.0f}, {{0, 0, 1}, 1.0f}, {{0, -1, 0}, 1.0f / 3.0f}};
+    for (auto [normal, factor] : cases) {
+        Scene scene = planeScene(normal, glm::vec4(albedo, albedo, albedo, 1.0f));
+        GpuScene gpuScene(ctx, scene);
+        ViewSettings view = facing(normal, 16);
+        RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+        for (uint32_t i = 0; i < view.width * view.height; ++i)
+            ASSERT_NEAR(frame.hdr.rgba[4 * i + 1], albedo * factor, 2e-3f)
+                << "normal " << normal.x << "," << normal.y << "," << normal.z << " pixel " << i;
+    }
+}
+
+// With no geometry in view the image is the probe: looking along -z at the centre of a lat-long probe whose
+// left half is red and right half green, the left of the image is red and the right green (u grows toward +x),
+// and looking up sees row 0.
+TEST_F(GpuTest, BackgroundShowsTheProbeInItsConvention) {
+    vk::Context& ctx = context();
+    Probe probe = makeConstantProbe(glm::vec3(0.0f), 64, 32);
+    for (uint32_t y = 0; y < probe.height; ++y)
+        for (uint32_t x = 0; x < probe.width; ++x) {
+            glm::vec3 c = y < 2 ? glm::vec3(0, 0, 1) : (x < probe.width / 2 ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0));
+            for (int k = 0; k < 3; ++k) probe.rgb[3 * (size_t(y) * probe.width + x) + k] = c[k];
+        }
+    Scene scene = planeScene({0, 1, 0}, glm::vec4(1.0f), 0.01f);
+    scene.objects[0].worldFromObject[3] = glm::vec4(0, -50, 0, 1); // far below, out of view
+    GpuScene gpuScene(ctx, scene);
+    ScenePass pass(ctx);
+    pass.setProbe(probe);
+    ToneMapPass toneMap(ctx);
+    ViewSettings view;
+    view.width = 64;
+    view.height = 32;
+    view.camera.eye = glm::vec3(0.0f);
+    view.camera.target = glm::vec3(0, 0, -1);
+    view.camera.fovYDegrees = 40.0f;
+    RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    auto at = [&](uint32_t x, uint32_t y) { return glm::vec3(frame.hdr.rgba[4 * (y * 64 + x)], frame.hdr.rgba[4 * (y * 64 + x) + 1], frame.hdr.rgba[4 * (y * 64 + x) + 2]); };
+    EXPECT_GT(at(8, 16).r, 0.99f);
+    EXPECT_LT(at(8, 16).g, 0.01f);
+    EXPECT_GT(at(56, 16).g, 0.99f);
+    EXPECT_LT(at(56, 16).r, 0.01f);
+    view.camera.target = glm::vec3(0, 1, 0);
+    view.camera.up = glm::vec3(0, 0, -1);
+    frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    EXPECT_GT(at(32, 16).b, 0.99f) << "looking straight up sees the top rows";
+}
+
+TEST_F(GpuTest, DefaultSceneRendersItsObjectsInTheirColours) {
+    vk::Context& ctx = context();
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    GpuScene gpuScene(ctx, *scene);
+    ScenePass pass(ctx);
+    pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
+    ToneMapPass toneMap(ctx);
+    ViewSettings view;
+    view.width = 160;
+    view.height = 90;
+    view.camera = frameBounds(scene->worldBounds(), 160.0f / 90.0f);
+    RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    // Under a constant white probe, unshadowed diffuse is exactly the base colour: the sphere's centre pixel.
+    const Object* sphere = scene->findObject("Sphere");
+    glm::vec4 clip = view.camera.clipFromWorld(160.0f / 90.0f) * sphere->worldFromObject * glm::vec4(0, 0, 0, 1);
+    glm::vec2 ndc = glm::vec2(clip) / clip.w;
+    uint32_t px = uint32_t((ndc.x * 0.5f + 0.5f) * 160), py = uint32_t((ndc.y * 0.5f + 0.5f) * 90);
+    const float* p = &frame.hdr.rgba[4 * (py * 160 + px)];
+    EXPECT_NEAR(p[0], sphere->baseColor.r, 5e-3f);
+    EXPECT_NEAR(p[1], sphere->baseColor.g, 5e-3f);
+    EXPECT_NEAR(p[2], sphere->baseColor.b, 5e-3f);
+}

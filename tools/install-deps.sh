@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages vkprt builds, tests and runs with, and only those that are missing.
+# Quiet when everything is present; runs `apt-get update` only when something must be installed.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ pkg-config          # build tools
+  glslang-tools                             # GLSL -> SPIR-V at build time
+  libvulkan-dev mesa-vulkan-drivers         # Vulkan loader and lavapipe (the CPU device)
+  vulkan-validationlayers                   # VK_LAYER_KHRONOS_validation, on in every test
+  libglfw3-dev libglm-dev                   # window, maths
+  libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
+  libgtest-dev                              # tests
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+if [[ $(id -u) -eq 0 ]]; then
+  sudo=()
+elif command -v sudo >/dev/null; then
+  sudo=(sudo)
+else
+  echo "install-deps: missing packages (${missing[*]}) and not root; install them or run as root" >&2
+  exit 1
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"
