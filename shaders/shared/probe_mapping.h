@@ -30,7 +30,8 @@ PRT_FN vec3 directionFromLatLongUv(vec2 uv) {
 PRT_FN vec2 angularUvFromDirection(vec3 d) {
     float planar = sqrt(d.x * d.x + d.y * d.y);
     float r = acos(clamp(-d.z, -1.0f, 1.0f)) / PRT_PI; // 0 at -z, 1 at +z
-    float scale = planar > 1e-8f ? r / planar : 0.0f;
+    if (planar < 1e-8f) return d.z > 0.0f ? vec2(1.0f, 0.5f) : vec2(0.5f, 0.5f); // +z: any rim point; -z: centre
+    float scale = r / planar;
     return vec2(0.5f + 0.5f * d.x * scale, 0.5f - 0.5f * d.y * scale);
 }
 

@@ -35,9 +35,11 @@ Result<Probe> loadProbeArg(const cli::Args& args) {
     std::string path = args.has("--probe") ? args.get("--probe") : resolveDataPath(kDefaultProbe);
     std::string layout = args.get("--probe-layout", "auto");
     ProbeLayoutRequest request = ProbeLayoutRequest::Auto;
-    if (layout == "latlong") request = ProbeLayoutRequest::LatLong;
-    else if (layout == "angular") request = ProbeLayoutRequest::Angular;
-    else if (layout != "auto") return Error{"--probe-layout: '" + layout + "' is not one of auto, latlong, angular"};
+    if (layout != "auto") {
+        Result<ProbeLayout> parsed = parseProbeLayout(layout);
+        if (!parsed) return parsed.error();
+        request = *parsed == ProbeLayout::Angular ? ProbeLayoutRequest::Angular : ProbeLayoutRequest::LatLong;
+    }
     return loadProbe(path, request);
 }
 

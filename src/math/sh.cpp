@@ -6,7 +6,6 @@
 
 #include "core/check.h"
 #include "scene/probe.h"
-#include "shared/probe_mapping.h"
 
 namespace vkprt::sh {
 
@@ -23,14 +22,13 @@ ShRgb projectProbe(const Probe& probe, int bands) {
     float y[SH_MAX_COEFFS];
     for (uint32_t py = 0; py < probe.height; ++py) {
         for (uint32_t px = 0; px < probe.width; ++px) {
-            double weight = probeTexelSolidAngle(probe, px, py);
-            if (weight <= 0.0) continue;
-            glm::vec2 uv((px + 0.5f) / probe.width, (py + 0.5f) / probe.height);
-            glm::vec3 d = probe.layout == ProbeLayout::Angular ? gpu::directionFromAngularUv(uv)
-                                                               : gpu::directionFromLatLongUv(uv);
-            evaluate(d, bands, y);
-            glm::dvec3 radiance = glm::dvec3(probe.texel(px, py)) * weight;
-            for (int i = 0; i < n; ++i) sum[i] += radiance * double(y[i]);
+            glm::dvec3 radiance(probe.texel(px, py));
+            for (const TexelPoint& p : probeTexelQuadrature(probe, px, py)) {
+                if (p.weight <= 0.0) continue;
+                evaluate(p.direction, bands, y);
+                glm::dvec3 weighted = radiance * p.weight;
+                for (int i = 0; i < n; ++i) sum[i] += weighted * double(y[i]);
+            }
         }
     }
     ShRgb out(bands);

@@ -32,7 +32,7 @@ struct ShRgb {
     explicit ShRgb(int b = 3) : bands(b), c(static_cast<size_t>(b) * b, glm::vec3(0.0f)) {}
 };
 
-// Exact projection of a probe: every texel weighted by its true solid angle (probeTexelSolidAngle).
+// Projection of a probe, each texel a constant over its true solid angle, integrated by probeTexelQuadrature.
 ShRgb projectProbe(const Probe& probe, int bands);
 
 // Zonal coefficients of the clamped cosine max(cos theta, 0) convolution: E_lm = A_l L_lm, with A_0 = pi,

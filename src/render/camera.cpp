@@ -20,14 +20,24 @@ glm::mat4 Camera::clipFromView(float aspect) const {
 Camera frameBounds(const Bounds& bounds, float aspect, float fovYDegrees) {
     Camera c;
     c.fovYDegrees = fovYDegrees;
-    glm::vec3 center = bounds.empty() ? glm::vec3(0.0f) : bounds.center();
-    float radius = bounds.empty() ? 1.0f : std::max(0.5f * glm::length(bounds.extent()), 1e-3f);
-    float halfY = glm::radians(fovYDegrees) * 0.5f;
-    float halfX = std::atan(std::tan(halfY) * aspect);
-    float distance = radius / std::sin(std::min(halfX, halfY));
-    glm::vec3 direction = glm::normalize(glm::vec3(0.35f, 0.45f, 1.0f));
+    Bounds box = bounds;
+    if (box.empty()) box.extend(glm::vec3(0.0f));
+    glm::vec3 center = box.center();
+    glm::vec3 back = glm::normalize(glm::vec3(0.35f, 0.45f, 1.0f)); // from the target toward the eye
+    glm::vec3 right = glm::normalize(glm::cross(c.up, back)), up = glm::cross(back, right);
+    // The nearest eye distance at which every box corner lies inside the view, with a 5% margin:
+    // a corner at p (relative to the target) needs distance >= |p.right| / tan(halfX) + p.back, same for up.
+    float tanY = std::tan(glm::radians(fovYDegrees) * 0.5f) * 0.95f, tanX = tanY * aspect;
+    float distance = 1e-3f;
+    for (int i = 0; i < 8; ++i) {
+        glm::vec3 p = glm::vec3((i & 1) ? box.max.x : box.min.x, (i & 2) ? box.max.y : box.min.y,
+                                (i & 4) ? box.max.z : box.min.z) - center;
+        distance = std::max(distance, std::abs(glm::dot(p, right)) / tanX + glm::dot(p, back));
+        distance = std::max(distance, std::abs(glm::dot(p, up)) / tanY + glm::dot(p, back));
+    }
+    distance = std::max(distance, 0.5f * glm::length(box.extent()) * 1.05f + 1e-3f); // stay outside the box
     c.target = center;
-    c.eye = center + direction * distance;
+    c.eye = center + back * distance;
     return fitDepthRange(c, bounds);
 }
 

@@ -196,6 +196,39 @@ double probeTexelSolidAngle(const Probe& probe, uint32_t x, uint32_t y) {
     return probe.layout == ProbeLayout::Angular ? angularSolidAngle(probe, x, y) : latLongSolidAngle(probe, y);
 }
 
+std::array<TexelPoint, 4> probeTexelQuadrature(const Probe& probe, uint32_t x, uint32_t y) {
+    constexpr double kNode = 0.57735026918962576; // 1/sqrt(3): 2-point Gauss-Legendre on [-1, 1]
+    std::array<TexelPoint, 4> out;
+    const double total = probeTexelSolidAngle(probe, x, y);
+    if (probe.layout == ProbeLayout::LatLong) {
+        const double z0 = std::cos(kPi * y / probe.height), z1 = std::cos(kPi * (y + 1) / probe.height);
+        for (int i = 0; i < 4; ++i) {
+            double z = 0.5 * (z0 + z1) + ((i & 1) ? 0.5 : -0.5) * (z1 - z0) * kNode;
+            double u = (x + 0.5 + ((i & 2) ? 0.5 : -0.5) * kNode) / probe.width;
+            double v = std::acos(std::clamp(z, -1.0, 1.0)) / kPi;
+            out[i] = {gpu::directionFromLatLongUv(glm::vec2(float(u), float(v))), 0.25 * total};
+        }
+        return out;
+    }
+    double sum = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        double u = (x + 0.5 + ((i & 1) ? 0.5 : -0.5) * kNode) / probe.width;
+        double v = (y + 0.5 + ((i & 2) ? 0.5 : -0.5) * kNode) / probe.height;
+        double a = 2.0 * u - 1.0, b = 1.0 - 2.0 * v;
+        double w = a * a + b * b <= 1.0 ? angularJacobian(a, b) : 0.0;
+        out[i] = {gpu::directionFromAngularUv(glm::vec2(float(u), float(v))), w};
+        sum += w;
+    }
+    if (sum <= 0.0) { // a rim texel whose Gauss points all fall outside the disc: its centre carries it
+        glm::vec2 centre((x + 0.5f) / probe.width, (y + 0.5f) / probe.height);
+        out[0] = {gpu::directionFromAngularUv(centre), total};
+        for (int i = 1; i < 4; ++i) out[i] = {out[0].direction, 0.0};
+        return out;
+    }
+    for (TexelPoint& p : out) p.weight *= total / sum;
+    return out;
+}
+
 Result<ProbeLayout> parseProbeLayout(std::string_view name) {
     std::string lower(name);
     std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });

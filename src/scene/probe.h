@@ -3,6 +3,7 @@
 // shaders/shared/probe_mapping.h so that the shaders sample exactly where the CPU does.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -50,6 +51,18 @@ Probe makeConstantProbe(glm::vec3 radiance, uint32_t width = 64, uint32_t height
 //    mostly the black surround of the disc, not sky. The Jacobian vanishes at the rim, so the slivers left
 //    out are tiny: the sum is within 4e-4 of 4 pi from 16x16 up (7e-5 at 64x64, 7e-6 at 256x256).
 double probeTexelSolidAngle(const Probe& probe, uint32_t x, uint32_t y);
+
+// Four directions and weights over texel (x, y) for integrating a smooth function f against the probe:
+// sum(weight * f(direction)) approximates the integral of f over the texel's solid angle, and the weights
+// sum to probeTexelSolidAngle. Lat-long: 2x2 Gauss-Legendre in (cos theta, phi), whose area element is the
+// solid angle itself. Angular: 2x2 Gauss-Legendre in image coordinates weighted by the mapping's Jacobian
+// (points outside the disc weigh 0). SH projection uses this, so a piecewise-constant probe projects with an
+// error of the fourth order in the texel size instead of the second order of texel-centre sampling.
+struct TexelPoint {
+    glm::vec3 direction;
+    double weight;
+};
+std::array<TexelPoint, 4> probeTexelQuadrature(const Probe& probe, uint32_t x, uint32_t y);
 
 // "latlong" or "angular" (any case), for --probe-layout; the CLI handles "auto" itself.
 Result<ProbeLayout> parseProbeLayout(std::string_view name);

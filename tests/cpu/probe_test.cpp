@@ -289,8 +289,9 @@ TEST_F(ProbeTest, MalformedFilesGiveOneLineErrors) {
     std::vector<uint8_t> garbage(4096);
     for (size_t i = 0; i < garbage.size(); ++i) garbage[i] = uint8_t((i * 2654435761u) >> 13);
     writeBytes(path("garbage.exr"), garbage);
-    std::vector<uint8_t> fakeMagic = {0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0}; // EXR magic and version, then junk
-    fakeMagic.insert(fakeMagic.end(), garbage.begin(), garbage.end());
+    std::vector<uint8_t> fakeMagic = garbage;
+    const uint8_t exrMagicAndVersion[8] = {0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0}; // then junk
+    std::copy_n(exrMagicAndVersion, 8, fakeMagic.begin());
     writeBytes(path("fake_magic.exr"), fakeMagic);
     writeBytes(path("text.hdr"), std::vector<uint8_t>{'h', 'e', 'l', 'l', 'o', '\n'});
     std::vector<uint8_t> rgba8(8 * 4 * 4, 200);

@@ -109,6 +109,14 @@ TEST(ShProjection, ConstantProbeProjectsToBandZeroOnly) {
     for (int i = 1; i < 9; ++i) EXPECT_NEAR(glm::length(c.c[i]), 0.0, 1e-5) << i;
 }
 
+TEST(ShProjection, ConstantAngularMapProjectsToBandZeroOnly) {
+    Probe probe = makeConstantProbe(glm::vec3(1.0f), 256, 256);
+    probe.layout = ProbeLayout::Angular;
+    sh::ShRgb c = sh::projectProbe(probe, 4);
+    EXPECT_NEAR(c.c[0].r, 2 * std::sqrt(kPi), 1e-4);
+    for (int i = 1; i < 16; ++i) EXPECT_NEAR(glm::length(c.c[i]), 0.0, 1e-4) << i;
+}
+
 TEST(ShIrradiance, ClampedCosineBandsAreRamamoorthiHanrahan) {
     EXPECT_NEAR(sh::clampedCosineBand(0), kPi, 1e-12);
     EXPECT_NEAR(sh::clampedCosineBand(1), 2 * kPi / 3, 1e-12);
