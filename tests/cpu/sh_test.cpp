@@ -114,7 +114,8 @@ TEST(ShProjection, ConstantAngularMapProjectsToBandZeroOnly) {
     probe.layout = ProbeLayout::Angular;
     sh::ShRgb c = sh::projectProbe(probe, 4);
     EXPECT_NEAR(c.c[0].r, 2 * std::sqrt(kPi), 1e-4);
-    for (int i = 1; i < 16; ++i) EXPECT_NEAR(glm::length(c.c[i]), 0.0, 1e-4) << i;
+    // The rim (+z) is squeezed into a thin ring of partly covered texels: a little less exact than lat-long.
+    for (int i = 1; i < 16; ++i) EXPECT_NEAR(glm::length(c.c[i]), 0.0, 2e-4) << i;
 }
 
 TEST(ShIrradiance, ClampedCosineBandsAreRamamoorthiHanrahan) {
