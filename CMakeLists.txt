@@ -43,7 +43,11 @@ prt_add_shaders(vkprt_shaders
   shaders/sh_shade.frag
   shaders/background.vert
   shaders/background.frag
-  compute/tonemap.comp)
+  compute/tonemap.comp
+  compute/sh_project_rows.comp
+  compute/sh_project_combine.comp
+  compute/sh_project_texels.comp
+  compute/sh_project_reduce.comp)
 
 # ---- the engine ---------------------------------------------------------------------------------------
 add_library(vkprt_core STATIC
@@ -51,12 +55,15 @@ add_library(vkprt_core STATIC
   src/core/log.cpp
   src/core/file_io.cpp
   src/math/sh.cpp
+  src/math/sh_projection.cpp
+  src/math/sh_rotation.cpp
   src/scene/scene.cpp
   src/scene/gltf_load.cpp
   src/scene/probe.cpp
   src/render/image_io.cpp
   src/render/camera.cpp
   src/render/renderer.cpp
+  src/render/sh_project_pass.cpp
   src/vk/context.cpp
   src/vk/resources.cpp
   src/vk/pipeline.cpp
@@ -80,3 +87,8 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# ---- benchmarks (tools/) ------------------------------------------------------------------------------
+add_executable(bench_sh tools/bench_sh.cpp)
+target_link_libraries(bench_sh PRIVATE vkprt_core)
+set_target_properties(bench_sh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)

@@ -8,6 +8,7 @@ add_executable(vkprt_cpu_tests
   cpu/probe_test.cpp
   cpu/image_io_test.cpp
   cpu/sh_test.cpp
+  cpu/sh_rotation_test.cpp cpu/reference_data.cpp
   cpu/camera_test.cpp
   cpu/cli_parse_test.cpp)
 target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core GTest::gtest_main)
@@ -18,7 +19,8 @@ add_executable(vkprt_gpu_tests
   gpu/gpu_fixture.cpp
   gpu/validation_test.cpp
   gpu/layout_test.cpp
-  gpu/render_test.cpp)
+  gpu/render_test.cpp
+  gpu/sh_project_test.cpp)
 target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core GTest::gtest)
 gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 

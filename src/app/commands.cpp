@@ -9,7 +9,9 @@
 #include "core/check.h"
 #include "core/file_io.h"
 #include "core/log.h"
+#include "math/sh_projection.h"
 #include "render/renderer.h"
+#include "render/sh_project_pass.h"
 #include "vk/context.h"
 
 namespace vkprt::app {
@@ -211,6 +213,75 @@ int runDemo(const cli::Args& args) {
     return context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
 }
 
+// ---- sh -----------------------------------------------------------------------------------------------
+
+const cli::Command kShSpec = {
+    "sh", "PROBE", 1, 1, "project a light probe to SH and report its coefficients and ringing",
+    "Projects PROBE (.exr or .hdr) to spherical harmonics exactly (each texel weighted by its true solid\n"
+    "angle), on the device with compute shaders (or on the CPU with --cpu), optionally windows the result\n"
+    "against ringing, and prints a summary, then one JSON object on the last line of stdout:\n"
+    "{\"bands\": B, \"coefficients\": [[r,g,b], ... B*B entries in index order l(l+1)+m], \"min_lighting\": ...,\n"
+    "\"min_irradiance\": ...}: the most negative reconstructed radiance and irradiance over the sphere.",
+    {
+        {"--bands", "B", "SH bands, 1 to 8 (B*B coefficients per colour)", "3"},
+        {"--window", "none|hanning|lanczos", "deringing window applied to the coefficients", "none"},
+        {"--window-strength", "W", "window strength: 0 none, 1 zero at the first band not kept, more cuts harder", "1"},
+        {"--probe-layout", "auto|latlong|angular", "probe layout; auto takes 2:1 as lat-long, square as angular", "auto"},
+        {"--cpu", "", "project on the CPU instead of the Vulkan device", ""},
+    }};
+
+std::string jsonNumber(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.9g", v);
+    return buffer;
+}
+
+int runSh(const cli::Args& args) {
+    applyVerbosity(args);
+    Result<long> bands = args.getInt("--bands", 3, 1, sh::kMaxBands);
+    if (!bands) return userError(bands.error());
+    Result<double> strength = args.getFloat("--window-strength", 1.0, 0.0, 8.0);
+    if (!strength) return userError(strength.error());
+    std::string windowName = args.get("--window", "none");
+    sh::Window window = sh::Window::None;
+    if (windowName == "hanning") window = sh::Window::Hanning;
+    else if (windowName == "lanczos") window = sh::Window::Lanczos;
+    else if (windowName != "none")
+        return userError(Error{"--window: '" + windowName + "' is not one of none, hanning, lanczos"});
+    cli::Args probeArgs = args;
+    probeArgs.values["--probe"] = args.positional[0];
+    Result<Probe> probe = loadProbeArg(probeArgs);
+    if (!probe) return userError(probe.error());
+
+    sh::ShRgb coefficients;
+    std::string where = "CPU";
+    if (args.has("--cpu")) {
+        coefficients = sh::projectProbe(*probe, int(*bands));
+    } else {
+        Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+        if (!ctx) return userError(ctx.error());
+        ShProjectPass pass(**ctx);
+        coefficients = pass.project(*probe, int(*bands));
+        where = (*ctx)->deviceInfo().name;
+        if ((*ctx)->validationMessageCount() != 0) return kExitFailure;
+    }
+    coefficients = sh::applyWindow(coefficients, window, *strength);
+    sh::RingingReport ring = sh::ringing(coefficients);
+    std::printf("%s: %ux%u %s, %ld bands, projected on %s, window %s (strength %g)\n", probe->path.c_str(),
+                probe->width, probe->height, probe->layout == ProbeLayout::Angular ? "angular map" : "lat-long",
+                *bands, where.c_str(), windowName.c_str(), *strength);
+    std::printf("most negative radiance %.6g, most negative irradiance %.6g\n", ring.minLighting, ring.minIrradiance);
+    std::string json = "{\"bands\": " + std::to_string(*bands) + ", \"coefficients\": [";
+    for (size_t i = 0; i < coefficients.c.size(); ++i) {
+        const glm::vec3& c = coefficients.c[i];
+        json += (i ? ", [" : "[") + jsonNumber(c.r) + ", " + jsonNumber(c.g) + ", " + jsonNumber(c.b) + "]";
+    }
+    json += "], \"min_lighting\": " + jsonNumber(ring.minLighting) +
+            ", \"min_irradiance\": " + jsonNumber(ring.minIrradiance) + "}";
+    std::printf("%s\n", json.c_str());
+    return kExitOk;
+}
+
 // ---- devices ------------------------------------------------------------------------------------------
 
 const cli::Command kDevicesSpec = {
@@ -239,6 +310,7 @@ int runDevices(const cli::Args& args) {
 const std::vector<CommandEntry>& commands() {
     static const std::vector<CommandEntry> all = {
         {kRenderSpec, runRender},
+        {kShSpec, runSh},
         {kDemoSpec, runDemo},
         {kDevicesSpec, runDevices},
     };

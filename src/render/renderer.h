@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "math/sh.h"
+#include "math/sh_projection.h"
 #include "render/camera.h"
 #include "render/image_io.h"
 #include "scene/probe.h"

@@ -12,7 +12,7 @@
 #include "core/file_io.h"
 #include "core/log.h"
 #include "render/image_io.h"
-#include "shared/probe_mapping.h"
+#include "shared/probe_quadrature.h"
 
 namespace vkprt {
 
@@ -93,54 +93,6 @@ double latLongSolidAngle(const Probe& probe, uint32_t y) {
     return (2.0 * kPi / probe.width) * (std::cos(theta0) - std::cos(theta1));
 }
 
-// Solid angle per unit area of the disc coordinates (a, b) = (2u - 1, 1 - 2v): the angle from -z is pi*r, so
-// d(omega) = sin(pi r) * pi dr * dphi = (pi sin(pi r) / r) da db.
-double angularJacobian(double a, double b) {
-    double r = std::sqrt(a * a + b * b);
-    return r > 1e-12 ? kPi * std::sin(kPi * r) / r : kPi * kPi;
-}
-
-// 4-point Gauss-Legendre in each direction; exact for polynomials of degree 7, and the Jacobian is smooth
-// (analytic in a and b) inside the disc.
-double gaussRectangle(double a0, double a1, double b0, double b1) {
-    static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                        0.8611363115940526};
-    static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                          0.3478548451374538};
-    const double ha = 0.5 * (a1 - a0), hb = 0.5 * (b1 - b0);
-    const double ca = 0.5 * (a0 + a1), cb = 0.5 * (b0 + b1);
-    double sum = 0.0;
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j)
-            sum += kWeight[i] * kWeight[j] * angularJacobian(ca + ha * kNode[i], cb + hb * kNode[j]);
-    return sum * ha * hb;
-}
-
-// Midpoint sub-sampling of the part of the rectangle inside the unit disc. The Jacobian falls to 0 at the
-// rim, so cutting it off there costs little accuracy.
-double coveredRectangle(double a0, double a1, double b0, double b1) {
-    constexpr int kSubSamples = 32;
-    const double da = (a1 - a0) / kSubSamples, db = (b1 - b0) / kSubSamples;
-    double sum = 0.0;
-    for (int i = 0; i < kSubSamples; ++i) {
-        for (int j = 0; j < kSubSamples; ++j) {
-            double a = a0 + (i + 0.5) * da, b = b0 + (j + 0.5) * db;
-            if (a * a + b * b <= 1.0) sum += angularJacobian(a, b);
-        }
-    }
-    return sum * da * db;
-}
-
-double angularSolidAngle(const Probe& probe, uint32_t x, uint32_t y) {
-    const double a0 = 2.0 * x / probe.width - 1.0, a1 = 2.0 * (x + 1) / probe.width - 1.0;
-    const double b0 = 1.0 - 2.0 * (y + 1) / probe.height, b1 = 1.0 - 2.0 * y / probe.height;
-    const double ac = 0.5 * (a0 + a1), bc = 0.5 * (b0 + b1);
-    if (ac * ac + bc * bc > 1.0) return 0.0;
-    const double farA = std::max(std::abs(a0), std::abs(a1)), farB = std::max(std::abs(b0), std::abs(b1));
-    if (farA * farA + farB * farB <= 1.0) return gaussRectangle(a0, a1, b0, b1);
-    return coveredRectangle(a0, a1, b0, b1);
-}
-
 } // namespace
 
 glm::vec3 Probe::texel(uint32_t x, uint32_t y) const {
@@ -193,7 +145,8 @@ Probe makeConstantProbe(glm::vec3 radiance, uint32_t width, uint32_t height) {
 
 double probeTexelSolidAngle(const Probe& probe, uint32_t x, uint32_t y) {
     PRT_ASSERT(x < probe.width && y < probe.height, "probeTexelSolidAngle: texel out of range");
-    return probe.layout == ProbeLayout::Angular ? angularSolidAngle(probe, x, y) : latLongSolidAngle(probe, y);
+    return probe.layout == ProbeLayout::Angular ? gpu::angularTexelSolidAngle(x, y, probe.width, probe.height)
+                                                : latLongSolidAngle(probe, y);
 }
 
 std::array<TexelPoint, 4> probeTexelQuadrature(const Probe& probe, uint32_t x, uint32_t y) {
@@ -212,12 +165,9 @@ std::array<TexelPoint, 4> probeTexelQuadrature(const Probe& probe, uint32_t x, u
     }
     double sum = 0.0;
     for (int i = 0; i < 4; ++i) {
-        double u = (x + 0.5 + ((i & 1) ? 0.5 : -0.5) * kNode) / probe.width;
-        double v = (y + 0.5 + ((i & 2) ? 0.5 : -0.5) * kNode) / probe.height;
-        double a = 2.0 * u - 1.0, b = 1.0 - 2.0 * v;
-        double w = a * a + b * b <= 1.0 ? angularJacobian(a, b) : 0.0;
-        out[i] = {gpu::directionFromAngularUv(glm::vec2(float(u), float(v))), w};
-        sum += w;
+        glm::vec4 p = gpu::angularTexelGaussPoint(x, y, probe.width, probe.height, i);
+        out[i] = {glm::vec3(p), p.w};
+        sum += p.w;
     }
     if (sum <= 0.0) { // a rim texel whose Gauss points all fall outside the disc: its centre carries it
         glm::vec2 centre((x + 0.5f) / probe.width, (y + 0.5f) / probe.height);

@@ -341,6 +341,13 @@ Status Context::init(const ContextOptions& options) {
 
     Queue q;
     q.family = chosen->queueFamily;
+    {
+        uint32_t familyCount = 0;
+        vkGetPhysicalDeviceQueueFamilyProperties(physical_, &familyCount, nullptr);
+        std::vector<VkQueueFamilyProperties> families(familyCount);
+        vkGetPhysicalDeviceQueueFamilyProperties(physical_, &familyCount, families.data());
+        q.timestampValidBits = families[q.family].timestampValidBits;
+    }
     vkGetDeviceQueue(device_, q.family, 0, &q.handle);
     VkSemaphoreTypeCreateInfo timelineInfo{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
     timelineInfo.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;

@@ -63,6 +63,7 @@ struct Queue {
     uint32_t family = 0;
     VkSemaphore timeline = VK_NULL_HANDLE;
     uint64_t lastSubmitted = 0;
+    uint32_t timestampValidBits = 0; // 0: this queue cannot write timestamps
 };
 
 // Counts validation warnings and errors; any non-zero count fails a test.

@@ -86,16 +86,33 @@ VkDescriptorSet allocateDescriptorSet(Context& ctx, VkDescriptorPool pool, VkDes
 
 DescriptorWriter& DescriptorWriter::buffer(uint32_t binding, VkDescriptorType type, VkBuffer buffer,
                                            VkDeviceSize offset, VkDeviceSize range) {
-    pending_.push_back({binding, type, false, buffers_.size()});
+    pending_.push_back({binding, type, Kind::Buffer, buffers_.size()});
     buffers_.push_back({buffer, offset, range});
     return *this;
 }
 
 DescriptorWriter& DescriptorWriter::image(uint32_t binding, VkDescriptorType type, VkImageView view,
                                           VkImageLayout layout, VkSampler sampler) {
-    pending_.push_back({binding, type, true, images_.size()});
+    pending_.push_back({binding, type, Kind::Image, images_.size()});
     images_.push_back({sampler, view, layout});
     return *this;
+}
+
+DescriptorWriter& DescriptorWriter::texelBuffer(uint32_t binding, VkDescriptorType type, VkBufferView view) {
+    pending_.push_back({binding, type, Kind::TexelBuffer, texelViews_.size()});
+    texelViews_.push_back(view);
+    return *this;
+}
+
+BufferView createBufferView(Context& ctx, VkBuffer buffer, VkFormat format, VkDeviceSize offset, VkDeviceSize range) {
+    VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    info.buffer = buffer;
+    info.format = format;
+    info.offset = offset;
+    info.range = range;
+    VkBufferView view;
+    VK_CHECK(vkCreateBufferView(ctx.device(), &info, nullptr, &view));
+    return BufferView(ctx.device(), view);
 }
 
 void DescriptorWriter::update(Context& ctx) {
@@ -106,10 +123,11 @@ void DescriptorWriter::update(Context& ctx) {
         w.dstBinding = p.binding;
         w.descriptorCount = 1;
         w.descriptorType = p.type;
-        if (p.isImage)
-            w.pImageInfo = &images_[p.index];
-        else
-            w.pBufferInfo = &buffers_[p.index];
+        switch (p.kind) {
+        case Kind::Image: w.pImageInfo = &images_[p.index]; break;
+        case Kind::Buffer: w.pBufferInfo = &buffers_[p.index]; break;
+        case Kind::TexelBuffer: w.pTexelBufferView = &texelViews_[p.index]; break;
+        }
         writes.push_back(w);
     }
     vkUpdateDescriptorSets(ctx.device(), static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);

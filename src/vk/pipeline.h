@@ -55,6 +55,11 @@ using DescriptorSetLayout = Owned<VkDescriptorSetLayout, vkDestroyDescriptorSetL
 using DescriptorPool = Owned<VkDescriptorPool, vkDestroyDescriptorPool>;
 using PipelineLayout = Owned<VkPipelineLayout, vkDestroyPipelineLayout>;
 using Pipeline = Owned<VkPipeline, vkDestroyPipeline>;
+using BufferView = Owned<VkBufferView, vkDestroyBufferView>;
+
+// A texel view of `buffer` (a uniform or storage texel buffer) in `format`, over [offset, offset + range).
+BufferView createBufferView(Context& ctx, VkBuffer buffer, VkFormat format, VkDeviceSize offset = 0,
+                            VkDeviceSize range = VK_WHOLE_SIZE);
 
 ShaderModule createShaderModule(Context& ctx, const std::string& name);
 
@@ -80,13 +85,16 @@ public:
                              VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE);
     DescriptorWriter& image(uint32_t binding, VkDescriptorType type, VkImageView view, VkImageLayout layout,
                             VkSampler sampler = VK_NULL_HANDLE);
+    DescriptorWriter& texelBuffer(uint32_t binding, VkDescriptorType type, VkBufferView view);
     void update(Context& ctx);
 
 private:
     VkDescriptorSet set_;
     std::vector<VkDescriptorBufferInfo> buffers_;
     std::vector<VkDescriptorImageInfo> images_;
-    struct Pending { uint32_t binding; VkDescriptorType type; bool isImage; size_t index; };
+    std::vector<VkBufferView> texelViews_;
+    enum class Kind { Buffer, Image, TexelBuffer };
+    struct Pending { uint32_t binding; VkDescriptorType type; Kind kind; size_t index; };
     std::vector<Pending> pending_;
 };
 

@@ -7,7 +7,9 @@
 #include <random>
 
 #include "math/sh.h"
+#include "math/sh_projection.h"
 #include "scene/probe.h"
+#include "shared/probe_mapping.h"
 
 using namespace vkprt;
 
@@ -138,4 +140,135 @@ TEST(ShIrradiance, LinearSkyGivesTheExactIrradiance) {
     sh::ShRgb e = sh::irradiance(sh::projectProbe(probe, 3));
     for (glm::vec3 n : {glm::vec3(0, 1, 0), glm::vec3(0, -1, 0), glm::vec3(1, 0, 0), glm::normalize(glm::vec3(1, 1, 1))})
         EXPECT_NEAR(sh::reconstruct(e, n).g, kPi + 2 * kPi / 3 * n.y, 2e-4) << n.x << "," << n.y << "," << n.z;
+}
+
+namespace {
+// A lat-long probe whose texels hold f = sum c_i Y_i sampled at their centres.
+Probe synthesize(const sh::ShRgb& c, uint32_t width, uint32_t height) {
+    Probe p = makeConstantProbe(glm::vec3(0.0f), width, height);
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x) {
+            glm::vec3 v = sh::reconstruct(c, gpu::directionFromLatLongUv(glm::vec2((x + 0.5f) / width, (y + 0.5f) / height)));
+            for (int k = 0; k < 3; ++k) p.rgb[3 * (size_t(y) * width + x) + k] = v[k];
+        }
+    return p;
+}
+
+sh::ShRgb randomCoefficients(int bands, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> n;
+    sh::ShRgb c(bands);
+    for (glm::vec3& v : c.c) v = 0.3f * glm::vec3(n(rng), n(rng), n(rng));
+    return c;
+}
+
+double maxError(const sh::ShRgb& a, const sh::ShRgb& b) {
+    double e = 0.0;
+    for (size_t i = 0; i < a.c.size(); ++i) e = std::max(e, double(glm::length(a.c[i] - b.c[i])));
+    return e;
+}
+} // namespace
+
+TEST(ShProjection, SynthesizedProbeProjectsBackToItsCoefficients) {
+    for (int bands : {3, 5}) {
+        sh::ShRgb c = randomCoefficients(bands, 5);
+        double e = maxError(sh::projectProbe(synthesize(c, 512, 256), bands), c);
+        EXPECT_LT(e, 1e-4) << bands << " bands";
+    }
+    // At 8 bands the texel grid itself costs more than 1e-4 at 512x256, but the error is second order in the
+    // texel size: it falls about fourfold when the resolution doubles.
+    sh::ShRgb c = randomCoefficients(8, 6);
+    double coarse = maxError(sh::projectProbe(synthesize(c, 512, 256), 8), c);
+    double fine = maxError(sh::projectProbe(synthesize(c, 1024, 512), 8), c);
+    std::printf("8-band round trip: max error %.3g at 512x256, %.3g at 1024x512\n", coarse, fine);
+    EXPECT_LT(coarse, 1e-3);
+    EXPECT_LT(fine, coarse / 3.0);
+}
+
+TEST(ShProjection, EachBasisFunctionProjectsToItsUnitVector) {
+    constexpr uint32_t kWidth = 512, kHeight = 256;
+    std::vector<float> basis(size_t(kWidth) * kHeight * 64); // every texel's 64 basis values, computed once
+    for (uint32_t y = 0; y < kHeight; ++y)
+        for (uint32_t x = 0; x < kWidth; ++x)
+            sh::evaluate(gpu::directionFromLatLongUv(glm::vec2((x + 0.5f) / kWidth, (y + 0.5f) / kHeight)), 8,
+                         &basis[(size_t(y) * kWidth + x) * 64]);
+    Probe p = makeConstantProbe(glm::vec3(0.0f), kWidth, kHeight);
+    for (int i = 0; i < 64; ++i) {
+        for (size_t t = 0; t < size_t(kWidth) * kHeight; ++t) p.rgb[3 * t] = p.rgb[3 * t + 1] = p.rgb[3 * t + 2] = basis[t * 64 + i];
+        sh::ShRgb back = sh::projectProbe(p, 8);
+        for (int j = 0; j < 64; ++j) ASSERT_NEAR(back.c[j].g, i == j ? 1.0f : 0.0f, 1e-3f) << "Y" << i << " -> " << j;
+    }
+}
+
+TEST(ShLights, ConstantSkyIsBandZeroOnly) {
+    sh::ShRgb c = sh::projectConstant(glm::vec3(1.0f, 0.5f, 2.0f), 8);
+    EXPECT_NEAR(c.c[0].r, 2 * std::sqrt(kPi), 1e-6);
+    EXPECT_NEAR(c.c[0].b, 4 * std::sqrt(kPi), 1e-5);
+    for (int i = 1; i < 64; ++i) EXPECT_EQ(glm::length(c.c[i]), 0.0f);
+}
+
+// The closed-form cap coefficients against a synthesized probe holding the disc, projected numerically.
+TEST(ShLights, DiscLightMatchesItsNumericalProjection) {
+    sh::DirectionalLight light;
+    light.direction = glm::normalize(glm::vec3(0.4f, 0.7f, -0.3f));
+    light.irradiance = glm::vec3(2.0f);
+    light.angularRadius = 0.35f;
+    sh::ShRgb exact = sh::projectDirectional(light, 6);
+    float radiance = 2.0f / float(kPi * std::sin(0.35) * std::sin(0.35));
+    Probe p = makeConstantProbe(glm::vec3(0.0f), 2048, 1024);
+    for (uint32_t y = 0; y < p.height; ++y)
+        for (uint32_t x = 0; x < p.width; ++x) {
+            glm::vec3 d = gpu::directionFromLatLongUv(glm::vec2((x + 0.5f) / p.width, (y + 0.5f) / p.height));
+            float v = glm::dot(d, light.direction) >= std::cos(0.35f) ? radiance : 0.0f;
+            for (int k = 0; k < 3; ++k) p.rgb[3 * (size_t(y) * p.width + x) + k] = v;
+        }
+    sh::ShRgb numeric = sh::projectProbe(p, 6);
+    for (int i = 0; i < 36; ++i) EXPECT_NEAR(exact.c[i].g, numeric.c[i].g, 2e-3 * 2.0) << i;
+    // Its irradiance at normal incidence is the stated one, up to the clamped cosine's bands 6 and up that a
+    // 6-band set leaves out (about 2% for a disc this wide).
+    EXPECT_NEAR(sh::reconstruct(sh::irradiance(exact), light.direction).g, 2.0f, 0.05f);
+}
+
+TEST(ShLights, DeltaIsTheLimitOfSmallDiscsAndSunSkyAdds) {
+    sh::DirectionalLight delta;
+    delta.direction = glm::normalize(glm::vec3(-0.2f, 0.9f, 0.4f));
+    delta.irradiance = glm::vec3(3.0f, 2.0f, 1.0f);
+    sh::DirectionalLight disc = delta;
+    disc.angularRadius = 0.0047f; // the sun
+    sh::ShRgb a = sh::projectDirectional(delta, 8), b = sh::projectDirectional(disc, 8);
+    float y[64];
+    sh::evaluate(delta.direction, 8, y);
+    for (int i = 0; i < 64; ++i) {
+        EXPECT_NEAR(a.c[i].r, 3.0f * y[i], 1e-5f) << i; // a delta projects to E Y_i(direction)
+        EXPECT_NEAR(a.c[i].r, b.c[i].r, 1e-3f * std::abs(a.c[i].r) + 1e-5f) << i;
+    }
+    sh::ShRgb both = sh::projectSunSky(delta, glm::vec3(0.5f), 8);
+    EXPECT_NEAR(both.c[0].g, a.c[0].g + 0.5f * 2 * std::sqrt(kPi), 1e-5);
+    EXPECT_NEAR(both.c[5].g, a.c[5].g, 1e-6);
+    // The hemisphere sky: irradiance pi L facing up, 0 facing down (band-limited: approximately).
+    sh::ShRgb sky = sh::irradiance(sh::projectHemisphereSky(glm::vec3(1.0f), 8));
+    EXPECT_NEAR(sh::reconstruct(sky, glm::vec3(0, 1, 0)).g, kPi, 0.02);
+    EXPECT_NEAR(sh::reconstruct(sky, glm::vec3(0, -1, 0)).g, 0.0, 0.02);
+    EXPECT_NEAR(sh::reconstruct(sky, glm::vec3(1, 0, 0)).g, kPi / 2, 1e-4);
+}
+
+TEST(ShWindow, KeepsBandZeroAndReducesRinging) {
+    sh::DirectionalLight sun;
+    sun.direction = glm::vec3(0, 1, 0);
+    sun.irradiance = glm::vec3(10.0f);
+    sh::ShRgb raw = sh::projectDirectional(sun, 8);
+    sh::RingingReport before = sh::ringing(raw);
+    EXPECT_LT(before.minLighting, -0.1f); // a delta rings hard at 8 bands
+    for (sh::Window w : {sh::Window::Hanning, sh::Window::Lanczos}) {
+        sh::ShRgb windowed = sh::applyWindow(raw, w, 1.0);
+        EXPECT_EQ(windowed.c[0], raw.c[0]);
+        sh::RingingReport after = sh::ringing(windowed);
+        EXPECT_GT(after.minLighting, before.minLighting * 0.5f) << "window " << int(w);
+        EXPECT_GE(after.minIrradiance, before.minIrradiance);
+        // Band weights fall monotonically and strength 0 is the identity.
+        for (int l = 1; l < 8; ++l) EXPECT_LE(sh::windowWeight(w, 1.0, l, 8), sh::windowWeight(w, 1.0, l - 1, 8));
+        EXPECT_EQ(maxError(sh::applyWindow(raw, w, 0.0), raw), 0.0);
+    }
+    EXPECT_NEAR(sh::windowWeight(sh::Window::Hanning, 1.0, 4, 8), 0.5, 1e-12); // (1 + cos(pi/2)) / 2
+    EXPECT_NEAR(sh::windowWeight(sh::Window::Lanczos, 1.0, 4, 8), 2.0 / kPi, 1e-12); // sin(pi/2) / (pi/2)
 }
