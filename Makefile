@@ -2,6 +2,7 @@
 # installs missing packages (tools/install-deps.sh), configures, builds, then runs.
 #   make run    the main job (today: the headless demo; images go to out/)
 #   make test   the whole test suite through ctest (GPU tests run on lavapipe with validation on)
+#   make bench  the benchmarks in tools/
 BUILD ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
@@ -10,7 +11,7 @@ JOBS ?= $(shell nproc)
 export XDG_RUNTIME_DIR ?= $(CURDIR)/$(BUILD)/xdg-runtime
 export PRT_REQUIRE_GPU ?= 1
 
-.PHONY: all deps configure build run test clean
+.PHONY: all deps configure build run test bench clean
 
 all: build
 
@@ -31,6 +32,10 @@ run: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# Speed figures (medians), printed with the device they ran on; never part of `make test`.
+bench: build
+	@$(BUILD)/tools/bench_sh
 
 clean:
 	@rm -rf $(BUILD) out

@@ -37,6 +37,14 @@ ShRgb irradiance(const ShRgb& radiance) {
     return out;
 }
 
+void unoccludedTransfer(glm::vec3 n, int bands, float* out) {
+    evaluate(n, bands, out);
+    for (int l = 0; l < bands; ++l) {
+        float a = static_cast<float>(clampedCosineBand(l) / std::numbers::pi);
+        for (int m = -l; m <= l; ++m) out[index(l, m)] *= a;
+    }
+}
+
 glm::vec3 reconstruct(const ShRgb& coefficients, glm::vec3 d) {
     float y[SH_MAX_COEFFS];
     evaluate(d, coefficients.bands, y);

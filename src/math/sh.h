@@ -1,5 +1,6 @@
-// src/math/sh.h: spherical harmonics on the CPU: basis evaluation, projection of light probes, the clamped-
-// cosine (irradiance) convolution and reconstruction.
+// src/math/sh.h: spherical harmonics on the CPU: basis evaluation, the clamped-cosine (irradiance)
+// convolution, reconstruction, analytic lights and deringing. Probe projection: sh_projection.h; rotation:
+// sh_rotation.h.
 // Convention (defined once, in shaders/shared/sh_basis.h, which the shaders include too): real orthonormal
 // SH, flat index i = l*(l+1)+m, Condon-Shortley phase included, polar axis +z, phi from +x toward +y,
 // directions in the scene's glTF axes (+y up). Radiance coefficients L_i = integral of L(s) Y_i(s) ds.
@@ -35,6 +36,10 @@ double clampedCosineBand(int l);
 
 // Irradiance E(n) = integral of L(s) max(n.s, 0) ds, as SH coefficients of the same band count.
 ShRgb irradiance(const ShRgb& radiance);
+
+// The transfer vector of an unoccluded point with unit normal n: T_i = (1/pi) integral of max(n.s, 0) Y_i(s)
+// ds = (A_l / pi) Y_i(n). Under constant radiance 1 (L_0 = 2 sqrt(pi)), sum L_i T_i = 1.
+void unoccludedTransfer(glm::vec3 n, int bands, float* out);
 
 // Sum of c_i Y_i(d).
 glm::vec3 reconstruct(const ShRgb& coefficients, glm::vec3 d);

@@ -74,12 +74,15 @@ sh::ShRgb ShProjectPass::project(const Probe& probe, int bands) {
     PRT_ASSERT(probe.width > 0 && probe.height > 0, "projecting an empty probe");
     const size_t texels = size_t(probe.width) * probe.height;
     PRT_ASSERT(texels <= ctx_.properties().limits.maxTexelBufferElements, "probe larger than a texel buffer");
-    std::vector<float> rgba(texels * 4, 0.0f);
-    for (size_t i = 0; i < texels; ++i)
-        for (size_t c = 0; c < 3; ++c) rgba[4 * i + c] = probe.rgb[3 * i + c];
     p_->probeView.reset(); // its buffer goes next
-    texels_ = vk::uploadBuffer(ctx_, std::span<const float>(rgba), VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
-                               "probe texels");
+    texels_ = vk::uploadBuffer(ctx_, texels * 16, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, "probe texels",
+                               [&](void* out) {
+                                   float* rgba = static_cast<float*>(out);
+                                   for (size_t i = 0; i < texels; ++i) {
+                                       for (size_t c = 0; c < 3; ++c) rgba[4 * i + c] = probe.rgb[3 * i + c];
+                                       rgba[4 * i + 3] = 0.0f;
+                                   }
+                               });
     p_->probeView = vk::createBufferView(ctx_, texels_.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     width_ = probe.width;
     height_ = probe.height;

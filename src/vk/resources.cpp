@@ -89,14 +89,19 @@ void Buffer::invalidate() const {
 
 Buffer uploadBuffer(Context& ctx, const void* bytes, VkDeviceSize sizeBytes, VkBufferUsageFlags usage,
                     const char* name) {
+    return uploadBuffer(ctx, sizeBytes, usage, name, [&](void* out) { std::memcpy(out, bytes, sizeBytes); });
+}
+
+Buffer uploadBuffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, const char* name,
+                    const std::function<void(void*)>& fill) {
     Buffer buffer(ctx, sizeBytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, name);
     if (buffer.mapped()) {
-        std::memcpy(buffer.mapped(), bytes, sizeBytes);
+        fill(buffer.mapped());
         buffer.flush();
         return buffer;
     }
     Buffer staging(ctx, sizeBytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::Upload, "staging");
-    std::memcpy(staging.mapped(), bytes, sizeBytes);
+    fill(staging.mapped());
     ctx.runOnce([&](VkCommandBuffer cmd) {
         VkBufferCopy copy{0, 0, sizeBytes};
         vkCmdCopyBuffer(cmd, staging.handle(), buffer.handle(), 1, &copy);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <span>
 
 #include <vulkan/vulkan.h>
@@ -50,6 +51,11 @@ private:
 // A device-local buffer holding `bytes`, staged through an upload buffer when it is not host-visible.
 Buffer uploadBuffer(Context& ctx, const void* bytes, VkDeviceSize sizeBytes, VkBufferUsageFlags usage,
                     const char* name = nullptr);
+
+// The same, with the contents written by `fill` straight into mapped memory (no intermediate copy on devices
+// whose device-local memory is host-visible, such as lavapipe).
+Buffer uploadBuffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, const char* name,
+                    const std::function<void(void*)>& fill);
 
 template <class T>
 Buffer uploadBuffer(Context& ctx, std::span<const T> data, VkBufferUsageFlags usage, const char* name = nullptr) {

@@ -23,7 +23,7 @@ expect_error() {
 
 # Help texts.
 "$vkprt" --help >"$tmp/help" || fail "vkprt --help failed"
-for c in render demo devices; do grep -q "$c" "$tmp/help" || fail "vkprt --help does not list $c"; done
+for c in render sh demo devices; do grep -q "$c" "$tmp/help" || fail "vkprt --help does not list $c"; done
 "$vkprt" render --help >"$tmp/rhelp" || fail "vkprt render --help failed"
 for o in --probe --probe-layout --out --width --height --camera --exposure --tonemap --no-background --device --validate; do
   grep -q -- "$o" "$tmp/rhelp" || fail "vkprt render --help does not describe $o"
@@ -46,6 +46,10 @@ expect_error 2 "--tonemap" render "$scene" --tonemap filmic
 expect_error 2 "--out" render "$scene" --out "$tmp/x.jpg"
 expect_error 2 "--device" render "$scene" --device no-such-device-anywhere
 expect_error 2 "frobnicate" frobnicate
+probe=$src/scenes/probes/potsdamer_platz_1k.hdr
+expect_error 2 "--bands" sh "$probe" --bands 9
+expect_error 2 "--window" sh "$probe" --window blackman
+expect_error 2 "$tmp/missing.hdr" sh "$tmp/missing.hdr"
 [[ ! -e "$tmp/x.jpg" ]] || fail "a rejected --out left a file behind"
 
 # A real headless render, validated: a PNG of the requested size, and an EXR.
@@ -63,6 +67,24 @@ PY
   fail "render to EXR failed: $(cat "$tmp/err")"
 [[ $(head -c 4 "$tmp/a.exr" | od -An -tx1 | tr -d ' ') == "762f3101" ]] || fail "the EXR lacks the OpenEXR magic"
 ls -a "$tmp" | grep -q '\.tmp' && fail "a temporary file was left behind"
+
+# vkprt sh: the last line is one JSON object; the device and the CPU agree; a window leaves band 0 alone and
+# lifts the most negative lighting of a sunny probe.
+"$vkprt" sh "$src/scenes/probes/rooitou_park_1k.hdr" --bands 5 --validate >"$tmp/sh_gpu" 2>"$tmp/err" || fail "sh failed: $(cat "$tmp/err")"
+"$vkprt" sh "$src/scenes/probes/rooitou_park_1k.hdr" --bands 5 --cpu >"$tmp/sh_cpu" || fail "sh --cpu failed"
+"$vkprt" sh "$src/scenes/probes/rooitou_park_1k.hdr" --bands 5 --window hanning --window-strength 1 >"$tmp/sh_win" ||
+  fail "sh --window failed"
+python3 - "$tmp/sh_gpu" "$tmp/sh_cpu" "$tmp/sh_win" <<'PY' || fail "vkprt sh output is wrong"
+import json, sys
+gpu, cpu, win = (json.loads(open(p).read().strip().splitlines()[-1]) for p in sys.argv[1:])
+assert gpu["bands"] == 5 and len(gpu["coefficients"]) == 25, gpu["bands"]
+for a, b in zip(gpu["coefficients"], cpu["coefficients"]):
+    for x, y in zip(a, b):
+        assert abs(x - y) <= 1e-4 * abs(cpu["coefficients"][0][1]), (x, y)
+assert win["coefficients"][0] == gpu["coefficients"][0]
+assert gpu["min_lighting"] < 0, "a 5-band sunny probe rings below zero"
+assert win["min_lighting"] > gpu["min_lighting"], (win["min_lighting"], gpu["min_lighting"])
+PY
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures CLI check(s) failed"

@@ -8,6 +8,10 @@
 
 #include "math/sh.h"
 #include "math/sh_projection.h"
+#include "math/sh_rotation.h"
+#include "reference_data.h"
+
+#include <glm/gtc/matrix_transform.hpp>
 #include "scene/probe.h"
 #include "shared/probe_mapping.h"
 
@@ -271,4 +275,44 @@ TEST(ShWindow, KeepsBandZeroAndReducesRinging) {
     }
     EXPECT_NEAR(sh::windowWeight(sh::Window::Hanning, 1.0, 4, 8), 0.5, 1e-12); // (1 + cos(pi/2)) / 2
     EXPECT_NEAR(sh::windowWeight(sh::Window::Lanczos, 1.0, 4, 8), 2.0 / kPi, 1e-12); // sin(pi/2) / (pi/2)
+}
+
+// The independent reference (numpy/scipy, tests/data/sh-reference.json): all 64 basis functions at its 38
+// directions, and the exact unoccluded transfer vectors.
+TEST(ShReference, BasisMatchesTheIndependentReference) {
+    test::ShReference ref = test::loadShReference();
+    ASSERT_EQ(ref.bands, 8);
+    ASSERT_EQ(ref.directions.size(), ref.values.size());
+    ASSERT_GE(ref.directions.size(), 38u);
+    float y[64];
+    for (size_t k = 0; k < ref.directions.size(); ++k) {
+        sh::evaluate(glm::vec3(glm::normalize(ref.directions[k])), 8, y);
+        for (int i = 0; i < 64; ++i) ASSERT_NEAR(y[i], ref.values[k][i], 1e-5) << "direction " << k << " Y" << i;
+    }
+}
+
+TEST(ShReference, UnoccludedTransferMatchesTheReference) {
+    test::ShReference ref = test::loadShReference();
+    ASSERT_FALSE(ref.unoccludedTransfer.empty());
+    float t[64];
+    for (const auto& [normal, expected] : ref.unoccludedTransfer) {
+        sh::unoccludedTransfer(glm::vec3(glm::normalize(normal)), 8, t);
+        for (int i = 0; i < 64; ++i) ASSERT_NEAR(t[i], expected[i], 1e-5) << "normal " << normal.x << "," << normal.y << "," << normal.z << " T" << i;
+        // With this normalisation constant radiance 1 shades to exactly 1.
+        EXPECT_NEAR(2.0 * std::sqrt(kPi) * t[0], 1.0, 1e-6);
+    }
+}
+
+TEST(ShLights, RotatedZonalEqualsTheZonalTurnedByAnShRotation) {
+    std::vector<double> zonal(6);
+    for (int l = 0; l < 6; ++l) zonal[l] = sh::capZonal(l, 0.6);
+    glm::vec3 axis = glm::normalize(glm::vec3(0.3f, -0.5f, 0.81f));
+    sh::ShRgb aboutZ = sh::rotateZonal(zonal, glm::vec3(0, 0, 1), glm::vec3(1.0f), 6);
+    // The rotation taking +z onto `axis` (about z x axis).
+    glm::vec3 k = glm::normalize(glm::cross(glm::vec3(0, 0, 1), axis));
+    float angle = std::acos(axis.z);
+    glm::mat3 r = glm::mat3(glm::rotate(glm::mat4(1.0f), angle, k));
+    sh::ShRgb turned = sh::ShRotation::fromMatrix(r, 6).apply(aboutZ);
+    sh::ShRgb direct = sh::rotateZonal(zonal, axis, glm::vec3(1.0f), 6);
+    for (int i = 0; i < 36; ++i) EXPECT_NEAR(turned.c[i].g, direct.c[i].g, 1e-5f) << i;
 }
