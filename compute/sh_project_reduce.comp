@@ -6,7 +6,7 @@
 
 layout(local_size_x = SH_PROJECT_COMBINE_THREADS) in;
 layout(set = 0, binding = 0, std430) readonly buffer Partials { vec4 partials[]; };
-layout(set = 0, binding = 1, std430) writeonly buffer Coefficients { vec4 coefficients[]; };
+layout(set = 0, binding = 2, std430) writeonly buffer Coefficients { vec4 coefficients[]; };
 layout(push_constant) uniform Push { ShProjectParams params; };
 
 shared vec3 partial[SH_PROJECT_COMBINE_THREADS];

@@ -14,7 +14,7 @@ layout(constant_id = 0) const int BANDS = 8;
 const int TERMS = 2 * BANDS - 1;
 
 layout(set = 0, binding = 0) uniform samplerBuffer probe;                            // RGBA32F, row 0 = top
-layout(set = 0, binding = 2, std430) writeonly buffer RowTerms { vec4 rowTerms[]; }; // [row * terms + term]
+layout(set = 0, binding = 1, std430) writeonly buffer RowTerms { vec4 rowTerms[]; }; // [row * terms + term]
 layout(push_constant) uniform Push { ShProjectParams params; };
 
 shared vec3 partial[SH_PROJECT_ROW_THREADS * TERMS];

@@ -15,6 +15,8 @@
 #define SH_PROJECT_COMBINE_THREADS 64 // threads per coefficient in sh_project_combine.comp
 #define SH_PROJECT_TEXEL_THREADS 64   // threads per workgroup in sh_project_texels.comp
 #define SH_PROJECT_MAX_TERMS (2 * SH_MAX_BANDS - 1)
+// Bindings: the first pass reads the probe (0, a texel buffer) and writes partial sums (1); the second reads
+// them (0) and an optional table (1), and writes the coefficients (2).
 
 PRT_NAMESPACE_BEGIN
 

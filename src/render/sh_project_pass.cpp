@@ -138,38 +138,44 @@ sh::ShRgb readCoefficients(const vk::Buffer& buffer, int bands) {
 }
 } // namespace
 
+sh::ShRgb ShProjectPass::runPasses(const Pass& first, const vk::Buffer& partials, const Pass& second,
+                                   const vk::Buffer* table, int bands) {
+    const uint32_t n = uint32_t(bands * bands);
+    vk::Buffer coefficients(ctx_, n * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Readback,
+                            "projection coefficients");
+    p_->probePool = vk::createDescriptorPool(ctx_, kProbeBindings, 1);
+    p_->reducePool = vk::createDescriptorPool(ctx_, kReduceBindings, 1);
+    VkDescriptorSet firstSet = vk::allocateDescriptorSet(ctx_, p_->probePool.handle(), p_->probeSetLayout.handle());
+    VkDescriptorSet secondSet = vk::allocateDescriptorSet(ctx_, p_->reducePool.handle(), p_->reduceSetLayout.handle());
+    vk::DescriptorWriter(firstSet)
+        .texelBuffer(0, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, p_->probeView.handle())
+        .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, partials.handle())
+        .update(ctx_);
+    vk::DescriptorWriter secondWriter(secondSet);
+    secondWriter.buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, partials.handle());
+    if (table) secondWriter.buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, table->handle());
+    secondWriter.buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, coefficients.handle()).update(ctx_);
+    lastGpuMs_ = timedRun(ctx_, p_->timestamps, [&](VkCommandBuffer cmd) {
+        bindAndDispatch(cmd, first.pipeline, p_->probeLayout.handle(), firstSet, first.params, first.groups);
+        computeToCompute(cmd); // partial sums written -> the second pass reads them
+        bindAndDispatch(cmd, second.pipeline, p_->reduceLayout.handle(), secondSet, second.params, second.groups);
+        computeToHost(cmd);    // coefficients written -> the host reads them
+    });
+    return readCoefficients(coefficients, bands);
+}
+
 sh::ShRgb ShProjectPass::projectLatLong(int bands) {
     if (tables_.bands != bands || tables_.width != width_ || tables_.height != height_) {
         tables_ = sh::makeLatLongTables(width_, height_, bands);
         rows_ = vk::uploadBuffer(ctx_, std::span<const float>(tables_.rows), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                  "projection rows");
     }
-    const uint32_t terms = uint32_t(2 * bands - 1), n = uint32_t(bands * bands);
+    const uint32_t terms = uint32_t(2 * bands - 1);
     vk::Buffer rowTerms(ctx_, VkDeviceSize(height_) * terms * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                         vk::MemoryKind::DeviceLocal, "projection row terms");
-    vk::Buffer coefficients(ctx_, n * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Readback,
-                            "projection coefficients");
-    p_->probePool = vk::createDescriptorPool(ctx_, kProbeBindings, 1);
-    p_->reducePool = vk::createDescriptorPool(ctx_, kReduceBindings, 1);
-    VkDescriptorSet rowSet = vk::allocateDescriptorSet(ctx_, p_->probePool.handle(), p_->probeSetLayout.handle());
-    VkDescriptorSet combineSet = vk::allocateDescriptorSet(ctx_, p_->reducePool.handle(), p_->reduceSetLayout.handle());
-    vk::DescriptorWriter(rowSet)
-        .texelBuffer(0, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, p_->probeView.handle())
-        .buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rowTerms.handle())
-        .update(ctx_);
-    vk::DescriptorWriter(combineSet)
-        .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rowTerms.handle())
-        .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rows_.handle())
-        .buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, coefficients.handle())
-        .update(ctx_);
     gpu::ShProjectParams params{width_, height_, uint32_t(bands), 0};
-    lastGpuMs_ = timedRun(ctx_, p_->timestamps, [&](VkCommandBuffer cmd) {
-        bindAndDispatch(cmd, p_->rows[bands].handle(), p_->probeLayout.handle(), rowSet, params, height_);
-        computeToCompute(cmd); // row terms written -> the combine pass reads them
-        bindAndDispatch(cmd, p_->combine.handle(), p_->reduceLayout.handle(), combineSet, params, n);
-        computeToHost(cmd);    // coefficients written -> the host reads them
-    });
-    return sh::probeFrameToScene(readCoefficients(coefficients, bands));
+    return sh::probeFrameToScene(runPasses({p_->rows[bands].handle(), params, height_}, rowTerms,
+                                           {p_->combine.handle(), params, uint32_t(bands * bands)}, &rows_, bands));
 }
 
 sh::ShRgb ShProjectPass::projectAngular(int bands) {
@@ -177,29 +183,10 @@ sh::ShRgb ShProjectPass::projectAngular(int bands) {
     const uint32_t groups = (width_ * height_ + kTexelsPerGroup - 1) / kTexelsPerGroup;
     vk::Buffer partials(ctx_, VkDeviceSize(groups) * n * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                         vk::MemoryKind::DeviceLocal, "projection partials");
-    vk::Buffer coefficients(ctx_, n * 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Readback,
-                            "projection coefficients");
-    p_->probePool = vk::createDescriptorPool(ctx_, kProbeBindings, 1);
-    p_->reducePool = vk::createDescriptorPool(ctx_, kReduceBindings, 1);
-    VkDescriptorSet texelSet = vk::allocateDescriptorSet(ctx_, p_->probePool.handle(), p_->probeSetLayout.handle());
-    VkDescriptorSet reduceSet = vk::allocateDescriptorSet(ctx_, p_->reducePool.handle(), p_->reduceSetLayout.handle());
-    vk::DescriptorWriter(texelSet)
-        .texelBuffer(0, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, p_->probeView.handle())
-        .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, partials.handle())
-        .update(ctx_);
-    vk::DescriptorWriter(reduceSet)
-        .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, partials.handle())
-        .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, coefficients.handle())
-        .update(ctx_);
     gpu::ShProjectParams texelParams{width_, height_, uint32_t(bands), kTexelsPerGroup};
     gpu::ShProjectParams reduceParams{width_, groups, uint32_t(bands), 0};
-    lastGpuMs_ = timedRun(ctx_, p_->timestamps, [&](VkCommandBuffer cmd) {
-        bindAndDispatch(cmd, p_->texels.handle(), p_->probeLayout.handle(), texelSet, texelParams, groups);
-        computeToCompute(cmd); // partial sums written -> the reduction reads them
-        bindAndDispatch(cmd, p_->reduce.handle(), p_->reduceLayout.handle(), reduceSet, reduceParams, n);
-        computeToHost(cmd);    // coefficients written -> the host reads them
-    });
-    return readCoefficients(coefficients, bands);
+    return runPasses({p_->texels.handle(), texelParams, groups}, partials, {p_->reduce.handle(), reduceParams, n},
+                     nullptr, bands);
 }
 
 } // namespace vkprt

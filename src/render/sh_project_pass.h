@@ -9,6 +9,7 @@
 #include "math/sh.h"
 #include "math/sh_projection.h"
 #include "scene/probe.h"
+#include "shared/sh_project_types.h"
 #include "vk/pipeline.h"
 #include "vk/resources.h"
 
@@ -38,6 +39,14 @@ private:
     vk::Buffer rows_;
     double lastGpuMs_ = 0.0;
 
+    struct Pass {
+        VkPipeline pipeline;
+        gpu::ShProjectParams params;
+        uint32_t groups;
+    };
+    // first (probe -> partials), then second (partials [+ table] -> coefficients), timed; reads back.
+    sh::ShRgb runPasses(const Pass& first, const vk::Buffer& partials, const Pass& second, const vk::Buffer* table,
+                        int bands);
     sh::ShRgb projectLatLong(int bands);
     sh::ShRgb projectAngular(int bands);
 };

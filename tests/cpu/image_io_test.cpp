@@ -2,6 +2,8 @@
 // (nothing left behind on failure) and one-line errors naming the real file.
 #include <gtest/gtest.h>
 
+#include "temp_dir_test.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,19 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class ImageIoTest : public ::testing::Test {
+class ImageIoTest : public test::TempDirTest {
 protected:
-    void SetUp() override {
-        const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-        dir_ = fs::path(::testing::TempDir()) / ("vkprt_image_io_" + name + "_" + std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
     // Every file name under the test folder, to show that failed writes leave nothing behind.
     std::vector<std::string> filesInFolder() const {
@@ -49,7 +40,6 @@ protected:
         return names;
     }
 
-    fs::path dir_;
 };
 
 std::vector<uint8_t> bytePattern(uint32_t width, uint32_t height) {

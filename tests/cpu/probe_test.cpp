@@ -2,6 +2,8 @@
 // texel clean-up, the sampling convention of shaders/shared/probe_mapping.h and texel solid angles.
 #include <gtest/gtest.h>
 
+#include "temp_dir_test.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,22 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 
-class ProbeTest : public ::testing::Test {
-protected:
-    void SetUp() override {
-        const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-        dir_ = fs::path(::testing::TempDir()) / ("vkprt_probe_" + name + "_" + std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-    fs::path dir_;
-};
+using ProbeTest = test::TempDirTest;
 
 // An EXR written directly with OpenEXR, for the variants writeExr never produces.
 struct ExrSpec {
