@@ -30,7 +30,6 @@ namespace fs = std::filesystem;
 
 class ImageIoTest : public test::TempDirTest {
 protected:
-
     // Every file name under the test folder, to show that failed writes leave nothing behind.
     std::vector<std::string> filesInFolder() const {
         std::vector<std::string> names;
