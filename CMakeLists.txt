@@ -41,29 +41,40 @@ endfunction()
 prt_add_shaders(vkprt_shaders
   shaders/sh_shade.vert
   shaders/sh_shade.frag
+  shaders/prt_shade.vert
   shaders/background.vert
   shaders/background.frag
   compute/tonemap.comp
   compute/sh_project_rows.comp
   compute/sh_project_combine.comp
   compute/sh_project_texels.comp
-  compute/sh_project_reduce.comp)
+  compute/sh_project_reduce.comp
+  compute/transfer_batch.comp)
 
 # ---- the engine ---------------------------------------------------------------------------------------
 add_library(vkprt_core STATIC
   src/core/check.cpp
   src/core/log.cpp
   src/core/file_io.cpp
+  src/core/npy.cpp
+  src/transfer/cache.cpp
   src/math/sh.cpp
   src/math/sh_projection.cpp
   src/math/sh_rotation.cpp
   src/scene/scene.cpp
   src/scene/gltf_load.cpp
   src/scene/probe.cpp
+  src/bvh/blas_build.cpp
+  src/bvh/tlas_build.cpp
+  src/bvh/traverse_cpu.cpp
   src/render/image_io.cpp
   src/render/camera.cpp
   src/render/renderer.cpp
   src/render/sh_project_pass.cpp
+  src/transfer/transfer.cpp
+  src/transfer/transfer_cpu.cpp
+  src/transfer/transfer_pass.cpp
+  src/transfer/bake.cpp
   src/vk/context.cpp
   src/vk/resources.cpp
   src/vk/pipeline.cpp
@@ -92,3 +103,6 @@ endif()
 add_executable(bench_sh tools/bench_sh.cpp)
 target_link_libraries(bench_sh PRIVATE vkprt_core)
 set_target_properties(bench_sh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
+add_executable(bench_bvh tools/bench_bvh.cpp)
+target_link_libraries(bench_bvh PRIVATE vkprt_core)
+set_target_properties(bench_bvh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)

@@ -10,7 +10,9 @@ add_executable(vkprt_cpu_tests
   cpu/sh_test.cpp
   cpu/sh_rotation_test.cpp cpu/reference_data.cpp
   cpu/camera_test.cpp
-  cpu/cli_parse_test.cpp)
+  cpu/cli_parse_test.cpp
+  cpu/bvh_test.cpp
+  cpu/cache_test.cpp cpu/npy_test.cpp)
 target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core GTest::gtest_main)
 target_compile_definitions(vkprt_cpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(vkprt_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
@@ -20,7 +22,9 @@ add_executable(vkprt_gpu_tests
   gpu/validation_test.cpp
   gpu/layout_test.cpp
   gpu/render_test.cpp
-  gpu/sh_project_test.cpp)
+  gpu/sh_project_test.cpp
+  gpu/transfer_test.cpp
+  cpu/reference_data.cpp)
 target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core GTest::gtest)
 gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 

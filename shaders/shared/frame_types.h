@@ -10,6 +10,7 @@
 #define SHADE_SET_FRAME 0
 #define SHADE_BINDING_FRAME 0
 #define SHADE_BINDING_PROBE 1
+#define SHADE_BINDING_LIGHTING 2 // prt_shade.vert: per object, the lighting's SH in its frame (vec4 rgb)
 #define SHADE_SET_SCENE 1
 #define SCENE_BINDING_OBJECTS 0
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 #define PRT_FN inline
+#define PRT_UNROLL
 #define PRT_CONST inline constexpr
 #define PRT_NAMESPACE_BEGIN \
     namespace vkprt::gpu {  \
@@ -22,6 +23,11 @@
 #define PRT_FLOATS(name, n) inline constexpr float name[n] = {
 #define PRT_END_FLOATS }
 #else
+// Loops over compile-time counts (band counts are specialization constants) are unrolled: lavapipe allows
+// every shader invocation only 65535 loop iterations in all (see transfer_batch.comp), and unrolled loops
+// do not count against that.
+#extension GL_EXT_control_flow_attributes : enable
+#define PRT_UNROLL [[unroll]]
 #define PRT_FN
 #define PRT_CONST const
 #define PRT_NAMESPACE_BEGIN

@@ -7,7 +7,8 @@
 // Evaluation: for each m, (x + i y)^m gives cos(m phi) sin^m(theta) and sin(m phi) sin^m(theta) without trig;
 // the fully normalised associated Legendre polynomials (with sin^m factored out) follow the standard three-
 // term recurrence in l, with the sqrt(2) of m != 0 folded into the diagonal start value. No pow, acos or sqrt
-// per call. tests/cpu/sh_test.cpp checks the tables below against their closed forms.
+// per call, and no loops: the recurrence is written out entry by entry (macros below). tests/cpu/sh_test.cpp
+// checks the tables below against their closed forms.
 #ifndef PRT_SH_BASIS_H
 #define PRT_SH_BASIS_H
 #include "shared/prelude.h"
@@ -51,36 +52,65 @@ struct ShBasis {
     float v[SH_MAX_COEFFS]; // v[l*(l+1)+m]; only the first bands*bands entries are written
 };
 
+// The whole evaluation as straight-line code: SH_BASIS_BODY(d, bands, EMIT) runs EMIT(i, value) for every
+// basis function i < bands^2 at the unit direction d. Every index and branch is a literal, so compilers fold
+// them: no local arrays (GPU compilers keep everything in registers) and no loops (lavapipe counts loop
+// iterations against a budget, see compute/transfer_batch.comp). shEvaluate collects the values; shaders
+// that only accumulate pass an EMIT that adds straight into their sums.
+// One entry (l, m >= 0) of the recurrence and its +-m pair; p1, p2 hold P~_(l-1)^m and P~_(l-2)^m.
+#define SH_ENTRY(l, m, EMIT)                                                                                  \
+    if (shBands_ > (l)) {                                                                                   \
+        float p = (l) == (m) ? shPmm_                                                                       \
+                : (l) == (m) + 1 ? SH_SUB[m] * shD_.z * shPmm_                                             \
+                : SH_REC_A[SH_TRI(l, m)] * (shD_.z * shP1_ - SH_REC_B[SH_TRI(l, m)] * shP2_);             \
+        if ((m) == 0) {                                                                                     \
+            EMIT((l) * ((l) + 1), p);                                                                       \
+        } else {                                                                                            \
+            EMIT((l) * ((l) + 1) + (m), p * shC_);                                                          \
+            EMIT((l) * ((l) + 1) - (m), p * shS_);                                                          \
+        }                                                                                                   \
+        shP2_ = shP1_;                                                                                      \
+        shP1_ = p;                                                                                          \
+    }
+// Starts order m: (c, s) = (x + i y)^m and pmm = P~_m^m; the entries l = m, m+1, ... follow.
+#define SH_ORDER(m)                                                                                           \
+    if (shBands_ > (m)) {                                                                                   \
+        if ((m) > 0) {                                                                                      \
+            shPmm_ *= SH_DIAG[m];                                                                           \
+            float cNext = shD_.x * shC_ - shD_.y * shS_;                                                    \
+            shS_ = shD_.x * shS_ + shD_.y * shC_;                                                           \
+            shC_ = cNext;                                                                                   \
+        }                                                                                                   \
+        shP1_ = 0.0f;                                                                                       \
+        shP2_ = 0.0f;                                                                                       \
+    }
+#define SH_BASIS_BODY(d, bands, EMIT)                                                                         \
+    {                                                                                                       \
+        vec3 shD_ = (d);                                                                                    \
+        int shBands_ = (bands);                                                                             \
+        float shC_ = 1.0f, shS_ = 0.0f; /* Re, Im of (x + i y)^m */                                        \
+        float shPmm_ = 0.282094791773878f; /* 1 / sqrt(4 pi) */                                            \
+        float shP1_ = 0.0f, shP2_ = 0.0f;                                                                   \
+        SH_ORDER(0) SH_ENTRY(0, 0, EMIT) SH_ENTRY(1, 0, EMIT) SH_ENTRY(2, 0, EMIT) SH_ENTRY(3, 0, EMIT)      \
+        SH_ENTRY(4, 0, EMIT) SH_ENTRY(5, 0, EMIT) SH_ENTRY(6, 0, EMIT) SH_ENTRY(7, 0, EMIT)                 \
+        SH_ORDER(1) SH_ENTRY(1, 1, EMIT) SH_ENTRY(2, 1, EMIT) SH_ENTRY(3, 1, EMIT) SH_ENTRY(4, 1, EMIT)      \
+        SH_ENTRY(5, 1, EMIT) SH_ENTRY(6, 1, EMIT) SH_ENTRY(7, 1, EMIT)                                      \
+        SH_ORDER(2) SH_ENTRY(2, 2, EMIT) SH_ENTRY(3, 2, EMIT) SH_ENTRY(4, 2, EMIT) SH_ENTRY(5, 2, EMIT)      \
+        SH_ENTRY(6, 2, EMIT) SH_ENTRY(7, 2, EMIT)                                                           \
+        SH_ORDER(3) SH_ENTRY(3, 3, EMIT) SH_ENTRY(4, 3, EMIT) SH_ENTRY(5, 3, EMIT) SH_ENTRY(6, 3, EMIT)      \
+        SH_ENTRY(7, 3, EMIT)                                                                                \
+        SH_ORDER(4) SH_ENTRY(4, 4, EMIT) SH_ENTRY(5, 4, EMIT) SH_ENTRY(6, 4, EMIT) SH_ENTRY(7, 4, EMIT)      \
+        SH_ORDER(5) SH_ENTRY(5, 5, EMIT) SH_ENTRY(6, 5, EMIT) SH_ENTRY(7, 5, EMIT)                           \
+        SH_ORDER(6) SH_ENTRY(6, 6, EMIT) SH_ENTRY(7, 6, EMIT)                                                \
+        SH_ORDER(7) SH_ENTRY(7, 7, EMIT)                                                                     \
+    }
+
+#define SH_STORE_BASIS(i, value) b.v[i] = (value);
+
 // All basis functions of bands 0..bands-1 at the unit direction d (1 <= bands <= SH_MAX_BANDS).
 PRT_FN ShBasis shEvaluate(vec3 d, int bands) {
     ShBasis b;
-    float c = 1.0f; // Re (x + i y)^m
-    float s = 0.0f; // Im (x + i y)^m
-    float pmm = 0.282094791773878f; // 1 / sqrt(4 pi)
-    for (int m = 0; m < bands; ++m) {
-        if (m > 0) {
-            pmm *= SH_DIAG[m];
-            float cNext = d.x * c - d.y * s;
-            s = d.x * s + d.y * c;
-            c = cNext;
-        }
-        float p1 = 0.0f; // P~_(l-1)^m
-        float p2 = 0.0f; // P~_(l-2)^m
-        for (int l = m; l < bands; ++l) {
-            float p = pmm;
-            if (l == m + 1) p = SH_SUB[m] * d.z * pmm;
-            if (l >= m + 2) p = SH_REC_A[SH_TRI(l, m)] * (d.z * p1 - SH_REC_B[SH_TRI(l, m)] * p2);
-            int center = l * (l + 1);
-            if (m == 0) {
-                b.v[center] = p;
-            } else {
-                b.v[center + m] = p * c;
-                b.v[center - m] = p * s;
-            }
-            p2 = p1;
-            p1 = p;
-        }
-    }
+    SH_BASIS_BODY(d, bands, SH_STORE_BASIS)
     return b;
 }
 

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <memory>
+#include <optional>
 
 #include "core/check.h"
 #include "core/file_io.h"
@@ -12,6 +14,7 @@
 #include "math/sh_projection.h"
 #include "render/renderer.h"
 #include "render/sh_project_pass.h"
+#include "transfer/bake.h"
 #include "vk/context.h"
 
 namespace vkprt::app {
@@ -63,14 +66,117 @@ void printWarnings(const Scene& scene) {
     for (const std::string& w : scene.warnings) log::warning(scene.path + ": " + w);
 }
 
+// ---- bake options, shared by bake and render ---------------------------------------------------------
+
+std::string defaultCacheDir() {
+    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/vkprt";
+    if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/vkprt";
+    return ".vkprt-cache";
+}
+
+const std::vector<cli::Option> kBakeOptions = {
+    {"--samples", "N", "sample directions per vertex, over the whole sphere (1 to 1048576)", "1024"},
+    {"--bands", "B", "SH bands of the transfer, 1 to 8", "5"},
+    {"--seed", "S", "seed of the per-vertex random rotations of the direction set", "1"},
+    {"--fp16", "", "keep the shown transfer in fp16 instead of fp32", ""},
+    {"--cpu", "", "bake with the CPU reference path instead of the Vulkan device", ""},
+    {"--batch", "V", "vertices per compute dispatch", "4096"},
+};
+
+Result<transfer::BakeRequest> bakeRequest(const cli::Args& args, const std::string& cacheDir) {
+    transfer::BakeRequest r;
+    Result<long> samples = args.getInt("--samples", 1024, 1, 1 << 20);
+    if (!samples) return samples.error();
+    Result<long> bands = args.getInt("--bands", 5, 1, sh::kMaxBands);
+    if (!bands) return bands.error();
+    Result<long> seed = args.getInt("--seed", 1, 0, 0xFFFFFFFFL);
+    if (!seed) return seed.error();
+    Result<long> batch = args.getInt("--batch", 4096, 1, 1 << 24);
+    if (!batch) return batch.error();
+    r.settings.samples = uint32_t(*samples);
+    r.settings.bands = int(*bands);
+    r.settings.seed = uint32_t(*seed);
+    r.settings.halfPrecision = args.has("--fp16");
+    r.cpu = args.has("--cpu");
+    r.batchVertices = uint32_t(*batch);
+    r.scenePath = args.positional[0];
+    r.cacheDir = cacheDir;
+    return r;
+}
+
+// ---- bake ---------------------------------------------------------------------------------------------
+
+std::vector<cli::Option> withBakeOptions(std::vector<cli::Option> own) {
+    own.insert(own.begin(), kBakeOptions.begin(), kBakeOptions.end());
+    return own;
+}
+
+const cli::Command kBakeSpec = {
+    "bake", "SCENE", 1, 1, "bake every vertex's shadowed SH transfer and print a summary",
+    "Builds the two-level BVH of SCENE and bakes every vertex's shadowed diffuse transfer vector\n"
+    "T_i = (1/pi) integral of max(N.s,0) V(s) Y_i(s) ds with compute shaders (or the CPU reference), in the\n"
+    "object's frame, with a progressive low-discrepancy direction set randomly rotated per vertex.",
+    withBakeOptions({
+        {"--cache", "DIR", "load the bake from DIR when it matches, else bake and save it there", "no cache"},
+        {"--export-npy", "PREFIX", "write PREFIX.transfer.npy (world-space transfer) and PREFIX.positions.npy", ""},
+        {"--json", "", "print the summary as one JSON object on the last line of stdout", ""},
+    })};
+
+int runBake(const cli::Args& args) {
+    applyVerbosity(args);
+    Result<transfer::BakeRequest> request = bakeRequest(args, args.get("--cache"));
+    if (!request) return userError(request.error());
+    Result<Scene> scene = loadScene(args.positional[0]);
+    if (!scene) return userError(scene.error());
+    printWarnings(*scene);
+    std::unique_ptr<vk::Context> context;
+    if (!request->cpu) {
+        Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+        if (!ctx) return userError(ctx.error());
+        context = std::move(ctx.value());
+    }
+    Result<transfer::Baked> baked = transfer::bakeScene(context.get(), *scene, *request);
+    if (!baked) return userError(baked.error());
+    if (args.has("--export-npy"))
+        if (Status s = transfer::exportNpy(args.get("--export-npy"), *scene, baked->result); !s) return userError(s.error());
+    const transfer::Result& r = baked->result;
+    double samples = double(r.vertexCount) * r.samples;
+    double seconds = std::max(r.seconds, 1e-9);
+    std::printf("%s: %zu objects, %u vertices, %zu triangles\n", scene->path.c_str(), scene->objects.size(),
+                r.vertexCount, scene->triangleCount());
+    if (baked->fromCache) {
+        std::printf("%s (baked earlier in %.3f s)\n", baked->cacheNote.c_str(), r.seconds);
+    } else {
+        std::printf("BVH: %.1f ms (%.2f M triangles/s)\n", baked->bvhSeconds * 1e3,
+                    scene->triangleCount() / std::max(baked->bvhSeconds, 1e-9) * 1e-6);
+        std::printf("bake on %s: %u samples x %d bands, %.3f s, %.2f M samples/s, %.2f M traced rays/s\n",
+                    r.device.c_str(), r.samples, r.bands, r.seconds, samples / seconds * 1e-6,
+                    double(r.raysTraced) / seconds * 1e-6);
+        if (!baked->cacheNote.empty()) std::printf("cache: %s\n", baked->cacheNote.c_str());
+    }
+    if (args.has("--json")) {
+        std::printf("{\"scene\": \"%s\", \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
+                    "\"samples_per_vertex\": %u, \"seed\": %u, \"rays_traced\": %llu, \"bvh_build_s\": %.6f, "
+                    "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": \"%s\", "
+                    "\"from_cache\": %s}\n",
+                    scene->path.c_str(), scene->objects.size(), r.vertexCount, scene->triangleCount(), r.bands,
+                    r.samples, request->settings.seed, (unsigned long long)r.raysTraced, baked->bvhSeconds, r.seconds,
+                    double(r.raysTraced) / seconds, samples / seconds, r.device.c_str(),
+                    baked->fromCache ? "true" : "false");
+    }
+    return context && context->validationMessageCount() != 0 ? kExitFailure : kExitOk;
+}
+
 // ---- render -------------------------------------------------------------------------------------------
 
 const cli::Command kRenderSpec = {
     "render", "SCENE", 1, 1, "render a scene offscreen into a PNG or EXR image",
-    "Renders SCENE (.gltf or .glb) offscreen, with no window: diffuse lighting from the probe's 3-band SH\n"
-    "irradiance (Ramamoorthi-Hanrahan) times each material's base colour, and the probe as background.\n"
+    "Renders SCENE (.gltf or .glb) offscreen, with no window: precomputed radiance transfer, i.e. soft\n"
+    "shadows from the probe (sum of L_i T_i per vertex, the lighting rotated into each object's frame, times\n"
+    "the base colour), with the transfer from the bake cache when it matches and baked otherwise; the probe\n"
+    "is the background. --unshadowed shades with the probe's 3-band irradiance instead.\n"
     ".png output is tone-mapped (exposure, curve, sRGB); .exr output is linear HDR radiance (half float).",
-    {
+    withBakeOptions({
         {"--probe", "FILE", "light probe, .exr or .hdr, lat-long or angular map", kDefaultProbe},
         {"--probe-layout", "auto|latlong|angular", "probe layout; auto takes 2:1 as lat-long, square as angular", "auto"},
         {"--out", "FILE", "output image, .png (tone-mapped) or .exr (linear)", "out/render.png"},
@@ -81,7 +187,10 @@ const cli::Command kRenderSpec = {
         {"--exposure", "EV", "exposure in stops for .png output (radiance is multiplied by 2^EV)", "0"},
         {"--tonemap", "clamp|reinhard|aces", "tone curve for .png output, applied after exposure", "clamp"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
-    }};
+        {"--unshadowed", "", "shade with the probe's unshadowed 3-band irradiance instead of baked transfer", ""},
+        {"--cache", "DIR", "bake cache folder: loaded when it matches the scene and settings, else written", "$XDG_CACHE_HOME/vkprt"},
+        {"--no-cache", "", "always bake, and do not write the cache", ""},
+    })};
 
 struct RenderJob {
     Scene scene;
@@ -139,6 +248,26 @@ int runRender(const cli::Args& args) {
     GpuScene gpuScene(context, job->scene);
     ScenePass pass(context);
     pass.setProbe(job->probe);
+    std::optional<transfer::Baked> baked;
+    vk::Buffer shown;
+    if (!args.has("--unshadowed")) {
+        Result<transfer::BakeRequest> request =
+            bakeRequest(args, args.has("--no-cache") ? "" : args.get("--cache", defaultCacheDir()));
+        if (!request) return userError(request.error());
+        Result<transfer::Baked> b = transfer::bakeScene(&context, job->scene, *request);
+        if (!b) return userError(b.error());
+        baked = std::move(b.value());
+        TransferView view{nullptr, request->settings.bands, request->settings.halfPrecision, 0};
+        if (baked->pass) {
+            view.buffer = &baked->pass->shownTransfer();
+            view.strideBytes = baked->pass->shownStrideBytes();
+        } else {
+            shown = transfer::uploadShownTransfer(context, baked->result, view.halfPrecision);
+            view.buffer = &shown;
+            view.strideBytes = transfer::coefficientStride(view.bands) * (view.halfPrecision ? 2 : 4);
+        }
+        pass.setTransfer(view);
+    }
     ToneMapPass toneMap(context);
     RenderedFrame frame = renderOffscreen(context, gpuScene, pass, toneMap, job->view, job->exposure, job->curve);
     if (Status s = writeImage(job->out, frame); !s) return userError(s.error());
@@ -310,6 +439,7 @@ int runDevices(const cli::Args& args) {
 const std::vector<CommandEntry>& commands() {
     static const std::vector<CommandEntry> all = {
         {kRenderSpec, runRender},
+        {kBakeSpec, runBake},
         {kShSpec, runSh},
         {kDemoSpec, runDemo},
         {kDevicesSpec, runDevices},

@@ -8,7 +8,9 @@
 #include <glm/gtc/packing.hpp>
 
 #include "core/check.h"
+#include "math/sh_rotation.h"
 #include "shared/probe_mapping.h"
+#include "transfer/transfer.h"
 
 namespace vkprt {
 
@@ -36,10 +38,10 @@ vk::DescriptorSetLayout createSceneSetLayout(vk::Context& ctx) { return vk::crea
 GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
     std::vector<glm::vec3> positions, normals;
     std::vector<uint32_t> indices;
-    struct Range { uint32_t firstIndex, indexCount; int32_t vertexOffset; };
+    struct Range { uint32_t firstIndex, indexCount, firstVertex; };
     std::vector<Range> ranges;
     for (const Mesh& m : scene.meshes) {
-        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), int32_t(positions.size())});
+        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size())});
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
@@ -60,14 +62,19 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
     vk::DescriptorWriter(set_)
         .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
         .update(ctx);
+    uint32_t objectFirstVertex = 0;
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
-        draws_.push_back({r.indexCount, r.firstIndex, r.vertexOffset, i});
+        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i});
+        objectFirstVertex += uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
+        worldFromFrame_.push_back(transfer::frameRotation(scene.objects[i].worldFromObject));
     }
 }
 
 void GpuScene::updateObjects(const Scene& scene) {
     PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
+    for (uint32_t i = 0; i < scene.objects.size(); ++i)
+        worldFromFrame_[i] = transfer::frameRotation(scene.objects[i].worldFromObject);
     std::vector<gpu::ObjectData> objects = objectData(scene);
     VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
     vk::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryKind::Upload, "objects staging");
@@ -91,6 +98,7 @@ namespace {
 const vk::Binding kShadeBindings[] = {
     {SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
     {SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+    {SHADE_BINDING_LIGHTING, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT},
 };
 
 // RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
@@ -164,20 +172,77 @@ void ScenePass::setProbe(const Probe& probe) {
                                                                   : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     probeSampler_ = vk::Sampler(ctx_, VK_FILTER_LINEAR, u, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     probeLayout_ = probe.layout;
-    radiance_ = sh::projectProbe(probe, 3);
+    radiance_ = sh::projectProbe(probe, sh::kMaxBands);
     vk::DescriptorWriter(set_)
         .image(SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, probeImage_.view(),
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, probeSampler_.handle())
         .update(ctx_);
 }
 
+void ScenePass::setTransfer(const TransferView& transfer) {
+    transfer_ = transfer;
+    prtShade_.reset();
+    if (!transfer.buffer) return;
+    PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
+    const uint32_t vec4s = (uint32_t(transfer.bands * transfer.bands) + 3) / 4;
+    vk::GraphicsPipelineDesc prt;
+    prt.vertexShader = "prt_shade.vert";
+    prt.fragmentShader = "sh_shade.frag";
+    prt.layout = layout_.handle();
+    prt.colorFormats = {kHdrFormat};
+    prt.depthFormat = kDepthFormat;
+    constexpr uint32_t kTransferLocations = 16; // prt_shade.vert's inTransfer[16]
+    if (ctx_.properties().limits.maxVertexInputAttributes < 2 + kTransferLocations)
+        throw std::runtime_error("this device has only " +
+                                 std::to_string(ctx_.properties().limits.maxVertexInputAttributes) +
+                                 " vertex attributes; precomputed transfer needs 18");
+    prt.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                          {2, transfer.strideBytes, VK_VERTEX_INPUT_RATE_VERTEX},
+                          {3, 0, VK_VERTEX_INPUT_RATE_VERTEX}}; // stride 0: every vertex reads the same zeros
+    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+    VkFormat format = transfer.halfPrecision ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
+    for (uint32_t k = 0; k < kTransferLocations; ++k) {
+        if (k < vec4s) prt.vertexAttributes.push_back({2 + k, 2, format, k * (transfer.halfPrecision ? 8u : 16u)});
+        else prt.vertexAttributes.push_back({2 + k, 3, VK_FORMAT_R32G32B32A32_SFLOAT, 0});
+    }
+    if (!zeros_) {
+        std::vector<float> zero(4, 0.0f);
+        zeros_ = vk::uploadBuffer(ctx_, std::span<const float>(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "zeros");
+    }
+    prt.specialization = {uint32_t(transfer.bands)};
+    prtShade_ = vk::createGraphicsPipeline(ctx_, prt);
+}
+
+void ScenePass::writeLighting(const GpuScene& scene) {
+    const int n = transfer_.bands * transfer_.bands;
+    const size_t objects = scene.worldFromFrame().size();
+    VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
+    if (!lighting_ || lighting_.size() < bytes) {
+        lighting_ = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Upload, "object lighting");
+        vk::DescriptorWriter(set_)
+            .buffer(SHADE_BINDING_LIGHTING, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, lighting_.handle())
+            .update(ctx_);
+    }
+    // Lighting seen from an object's frame: L_frame(s) = L_world(R s), i.e. rotated by R^T (sh_rotation.h).
+    std::vector<glm::mat3> frameFromWorld;
+    for (const glm::mat3& r : scene.worldFromFrame()) frameFromWorld.push_back(glm::transpose(r));
+    std::vector<glm::vec3> rotated(objects * n);
+    sh::rotateRgbMany(frameFromWorld, transfer_.bands, radiance_.c.data(), rotated.data());
+    glm::vec4* out = static_cast<glm::vec4*>(lighting_.mapped());
+    for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);
+    lighting_.flush();
+}
+
 void ScenePass::record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSettings& view,
                        const vk::Image& color, const vk::Image& depth) {
+    if (transfer_.buffer) writeLighting(scene); // the host writes it now; the submit makes it visible
     float aspect = float(view.width) / float(view.height);
     gpu::FrameUniforms frame{};
     frame.clipFromWorld = view.camera.clipFromWorld(aspect);
     frame.worldFromClip = glm::inverse(frame.clipFromWorld);
-    sh::ShRgb e = sh::irradiance(radiance_);
+    sh::ShRgb threeBands(3);
+    std::copy(radiance_.c.begin(), radiance_.c.begin() + 9, threeBands.c.begin());
+    sh::ShRgb e = sh::irradiance(threeBands);
     for (int i = 0; i < SHADE_LIGHT_COEFFS; ++i)
         frame.irradiance[i] = glm::vec4(e.c[i] / std::numbers::pi_v<float>, 0.0f);
     frame.probeLayout = static_cast<uint32_t>(probeLayout_);
@@ -234,13 +299,19 @@ void ScenePass::record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSet
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
         vkCmdDraw(cmd, 3, 1, 0, 0);
     }
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, shade_.handle());
-    VkBuffer vertexBuffers[] = {scene.positions().handle(), scene.normals().handle()};
-    VkDeviceSize offsets[] = {0, 0};
-    vkCmdBindVertexBuffers(cmd, 0, 2, vertexBuffers, offsets);
+    bool prt = transfer_.buffer != nullptr;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, prt ? prtShade_.handle() : shade_.handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
-    for (const GpuScene::Draw& d : scene.draws())
-        vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, d.object);
+    for (const GpuScene::Draw& d : scene.draws()) {
+        // Meshes may be shared, transfer is per object: each draw binds its own ranges of both.
+        VkBuffer buffers[] = {scene.positions().handle(), scene.normals().handle(),
+                              prt ? transfer_.buffer->handle() : scene.normals().handle(),
+                              prt ? zeros_.handle() : scene.normals().handle()};
+        VkDeviceSize offsets[] = {VkDeviceSize(d.meshFirstVertex) * 12, VkDeviceSize(d.meshFirstVertex) * 12,
+                                  prt ? VkDeviceSize(d.objectFirstVertex) * transfer_.strideBytes : 0, 0};
+        vkCmdBindVertexBuffers(cmd, 0, 4, buffers, offsets);
+        vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
+    }
     vkCmdEndRendering(cmd);
 }
 

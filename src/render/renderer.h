@@ -32,12 +32,15 @@ public:
     // the frames already submitted that read them.
     void updateObjects(const Scene& scene);
     VkDescriptorSet descriptorSet() const { return set_; } // SHADE_SET_SCENE
+    // Per object, the rotation from its frame to world (transfer::frameRotation), for rotating lighting.
+    const std::vector<glm::mat3>& worldFromFrame() const { return worldFromFrame_; }
 
     struct Draw {
         uint32_t indexCount;
-        uint32_t firstIndex;
-        int32_t vertexOffset;
-        uint32_t object; // becomes gl_InstanceIndex
+        uint32_t firstIndex;        // into indices(); indices are mesh-local
+        uint32_t meshFirstVertex;   // into positions() and normals()
+        uint32_t objectFirstVertex; // global vertex numbering of the bake (transfer::Inputs)
+        uint32_t object;            // becomes gl_InstanceIndex
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
@@ -52,6 +55,16 @@ private:
     vk::DescriptorPool pool_;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
     std::vector<Draw> draws_;
+    std::vector<glm::mat3> worldFromFrame_;
+};
+
+// Where the shading pass finds precomputed transfer: a buffer of per-vertex records (the bake's shown
+// transfer, transfer::coefficientStride(bands) coefficients each, fp32 or fp16), in the bake's vertex order.
+struct TransferView {
+    const vk::Buffer* buffer = nullptr; // null: unshadowed irradiance instead
+    int bands = 0;
+    bool halfPrecision = false;
+    uint32_t strideBytes = 0;
 };
 
 struct ViewSettings {
@@ -67,10 +80,13 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 class ScenePass {
 public:
     explicit ScenePass(vk::Context& ctx);
-    // Uploads the probe as the background texture and sets the lighting to its 3-band irradiance.
+    // Uploads the probe as the background texture and projects it to SH (8 bands): the unshadowed mode uses
+    // its 3-band irradiance, the transfer mode as many bands as the transfer has.
     // Call it only when no recorded frame of this pass is still pending on the GPU.
     void setProbe(const Probe& probe);
-    const sh::ShRgb& radiance() const { return radiance_; } // 3-band SH of the current probe
+    const sh::ShRgb& radiance() const { return radiance_; } // 8-band SH of the current probe
+    // Shades with precomputed transfer from now on (or unshadowed again with an empty view).
+    void setTransfer(const TransferView& transfer);
 
     // Records: uniforms update, then (color: UNDEFINED -> COLOR_ATTACHMENT) background and objects, leaving
     // `color` in COLOR_ATTACHMENT_OPTIMAL after the colour writes.
@@ -81,14 +97,18 @@ private:
     vk::Context& ctx_;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_;
     vk::PipelineLayout layout_;
-    vk::Pipeline shade_, background_;
+    vk::Pipeline shade_, background_, prtShade_;
+    TransferView transfer_;
+    vk::Buffer lighting_; // per object, bands^2 vec4: the lighting in the object's frame
+    vk::Buffer zeros_;    // the stride-0 vertex buffer behind prt_shade.vert's unused transfer locations
+    void writeLighting(const GpuScene& scene);
     vk::DescriptorPool pool_;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
     vk::Buffer frameBuffer_;
     vk::Image probeImage_;
     vk::Sampler probeSampler_;
     ProbeLayout probeLayout_ = ProbeLayout::LatLong;
-    sh::ShRgb radiance_{3};
+    sh::ShRgb radiance_{8};
 };
 
 class ToneMapPass {

@@ -1,0 +1,171 @@
+#version 460
+// transfer_batch.comp: one batch of the shadowed-transfer bake (estimator: shaders/shared/transfer_types.h).
+// One invocation per vertex of [firstVertex, firstVertex + vertexCount), samples [firstSample, sampleEnd) of
+// its direction sequence: occlusion rays through the two-level BVH (shaders/shared/bvh_types.h) with any-hit
+// early exit, SH accumulation of the unoccluded ones. Adds to the running sums and writes the estimate after
+// sampleEnd samples, so that batches over successive sample ranges refine the shown transfer progressively.
+// lavapipe (llvmpipe) lets one shader invocation take only 65535 loop back-edges in all, then silently
+// leaves every loop: the sentinel loop at the end detects that (it cannot run twice once the budget is
+// spent) and raises TRANSFER_BUDGET_FLAG, and the host re-runs with fewer samples per dispatch.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/bvh_types.h"
+#include "shared/sh_basis.h"
+#include "shared/transfer_types.h"
+
+layout(local_size_x = TRANSFER_THREADS) in;
+layout(constant_id = 0) const int BANDS = 5;
+layout(constant_id = 1) const bool HALF_OUTPUT = false;
+const int COEFFS = BANDS * BANDS;
+const int STRIDE = (COEFFS + 3) / 4 * 4; // coefficients per vertex in the shown-transfer buffer
+
+layout(set = 0, binding = 0) uniform samplerBuffer nodes; // bottom levels, then the top level
+layout(set = 0, binding = 1) uniform samplerBuffer triangles;
+layout(set = 0, binding = 3) uniform samplerBuffer instances;
+layout(set = 0, binding = 4) uniform samplerBuffer directions;
+layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
+layout(set = 0, binding = 6, std430) readonly buffer Objects { TransferObject objects[]; };
+layout(set = 0, binding = 7, std430) buffer Sums { float sums[]; };              // [vertex * COEFFS + i]
+layout(set = 0, binding = 8, std430) writeonly buffer Shown { float shown[]; };  // [vertex * STRIDE + i]
+layout(set = 0, binding = 9, std430) writeonly buffer ShownHalf { uint shownHalf[]; }; // fp16 pairs
+layout(set = 0, binding = 10, std430) buffer Visibility { uint visibility[]; };
+layout(set = 0, binding = 11, std430) buffer Counters { uint counters[TRANSFER_RAY_COUNTERS + 1]; };
+layout(push_constant) uniform Push { TransferParams params; };
+
+const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
+
+// Any hit in the whole scene; `hitObject` names the object whose triangle stopped the ray.
+// One loop walks both levels, and each iteration does one small step: test one triangle, enter one
+// instance, visit one node (both children's boxes) or pop the stack. Keeping the steps small and alike keeps
+// a subgroup's lanes doing the same work (on lavapipe a divergent branch costs every lane its time) and
+// every lane's loop short. Stack entries are inner nodes or leaves (LEAF_BIT, count in bits 28-30, first
+// primitive below); entering an instance remembers the stack depth at which its bottom level ends.
+const uint NONE = 0xFFFFFFFFu;
+const uint LEAF_BIT = 0x80000000u;
+
+uint childEntry(vec4 lo, vec4 hi) {
+    uint ref = floatBitsToUint(lo.w), count = floatBitsToUint(hi.w);
+    return count == 0u ? ref : LEAF_BIT | (count << 28) | ref;
+}
+
+bool occluded(vec3 oWorld, vec3 dWorld, out uint hitObject) {
+    hitObject = 0u;
+    vec3 invDWorld = safeInverse(dWorld);
+    vec3 o = oWorld, d = dWorld, invD = invDWorld;
+    uint stack[2 * BVH_MAX_STACK]; // both levels; a fixed size: lavapipe handles arrays sized by specialization
+                                   // constants far more slowly (measured 2x)
+    int sp = 0, blasBase = -1; // blasBase >= 0 while inside an instance
+    uint node = params.tlasRoot, leafFirst = 0u, leafCount = 0u;
+    while (true) {
+        if (leafCount > 0u) {
+            uint first = leafFirst;
+            ++leafFirst;
+            --leafCount;
+            if (blasBase >= 0) { // a triangle
+                uint tb = first * BVH_TRIANGLE_TEXELS;
+                if (rayHitsTriangle(o, d, texelFetch(triangles, int(tb)).xyz, texelFetch(triangles, int(tb + 1u)).xyz,
+                                    texelFetch(triangles, int(tb + 2u)).xyz, 0.0, kInf))
+                    return true;
+            } else { // an instance: the ray goes into its object space, the rest of its leaf waits
+                if (leafCount > 0u) stack[sp++] = LEAF_BIT | (leafCount << 28) | leafFirst;
+                leafCount = 0u;
+                uint ib = first * BVH_INSTANCE_TEXELS;
+                vec4 r0 = texelFetch(instances, int(ib)), r1 = texelFetch(instances, int(ib + 1u));
+                vec4 r2 = texelFetch(instances, int(ib + 2u));
+                uvec4 info = floatBitsToUint(texelFetch(instances, int(ib + 3u)));
+                o = transformPoint3x4(r0, r1, r2, oWorld);
+                d = transformVector3x4(r0, r1, r2, dWorld);
+                invD = safeInverse(d);
+                hitObject = info.y;
+                node = info.x;
+                blasBase = sp;
+            }
+        } else if (node != NONE) {
+            uint base = node * BVH_NODE_TEXELS; // both levels share the node array (see TransferPass)
+            vec4 aMin = texelFetch(nodes, int(base)), aMax = texelFetch(nodes, int(base + 1u));
+            vec4 bMin = texelFetch(nodes, int(base + 2u)), bMax = texelFetch(nodes, int(base + 3u));
+            float tA = rayBoxEntry(o, invD, aMin.xyz, aMax.xyz, kInf);
+            float tB = rayBoxEntry(o, invD, bMin.xyz, bMax.xyz, kInf);
+            uint first = NONE, second = NONE;
+            if (tA < kInf && tB < kInf) {
+                bool aFirst = tA <= tB;
+                first = childEntry(aFirst ? aMin : bMin, aFirst ? aMax : bMax);
+                second = childEntry(aFirst ? bMin : aMin, aFirst ? bMax : aMax);
+            } else if (tA < kInf) {
+                first = childEntry(aMin, aMax);
+            } else if (tB < kInf) {
+                first = childEntry(bMin, bMax);
+            }
+            if (second != NONE) stack[sp++] = second;
+            node = first;
+            if (first != NONE && (first & LEAF_BIT) != 0u) {
+                leafFirst = first & 0x0FFFFFFFu;
+                leafCount = (first >> 28) & 7u;
+                node = NONE;
+            }
+        } else if (sp == blasBase) { // the instance is done: back to world space and the top level
+            blasBase = -1;
+            o = oWorld;
+            d = dWorld;
+            invD = invDWorld;
+        } else if (sp == 0) {
+            return false;
+        } else {
+            uint entry = stack[--sp];
+            if ((entry & LEAF_BIT) != 0u) {
+                leafFirst = entry & 0x0FFFFFFFu;
+                leafCount = (entry >> 28) & 7u;
+            } else {
+                node = entry;
+            }
+        }
+    }
+}
+
+void main() {
+    uint local = gl_GlobalInvocationID.x;
+    if (local >= params.vertexCount) return;
+    uint v = params.firstVertex + local;
+    TransferVertex tv = vertices[v];
+    uint object = floatBitsToUint(tv.origin.w);
+    TransferObject to = objects[object];
+    float acc[SH_MAX_COEFFS]; // only COEFFS are used; a fixed size lets the unrolled code index it freely
+    PRT_UNROLL for (int i = 0; i < COEFFS; ++i) acc[i] = 0.0;
+    uint traced = 0u, lastHit = 0xFFFFFFFFu;
+    for (uint j = params.firstSample; j < params.sampleEnd; ++j) {
+        vec3 s = rotateByQuaternion(tv.rotation, texelFetch(directions, int(j)).xyz);
+        float c = preciseDot(tv.normal.xyz, s);
+        if (!(c > 0.0)) continue; // below the horizon: a sample, not a ray
+        vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+        ++traced;
+        uint hit;
+        if (occluded(tv.origin.xyz, d, hit)) {
+            if (hit != lastHit) { // consecutive hits are mostly the same object: one atomic for the run
+                atomicOr(visibility[object * params.visibilityWords + hit / 32u], 1u << (hit % 32u));
+                lastHit = hit;
+            }
+            continue;
+        }
+#define SH_ADD_WEIGHTED(i, value) acc[i] += c * (value);
+        SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
+    }
+    float scale = 4.0 / float(params.sampleEnd);
+    uint sumBase = v * uint(COEFFS);
+    bool firstBatch = params.firstSample == 0u;
+    PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
+        float total = firstBatch ? acc[i] : sums[sumBase + uint(i)] + acc[i];
+        sums[sumBase + uint(i)] = total;
+        acc[i] = total * scale;
+    }
+    if (HALF_OUTPUT) {
+        PRT_UNROLL for (int i = 0; i < STRIDE; i += 2) {
+            float a = i < COEFFS ? acc[i] : 0.0, b = i + 1 < COEFFS ? acc[i + 1] : 0.0;
+            shownHalf[(v * uint(STRIDE) + uint(i)) / 2u] = packHalf2x16(vec2(a, b));
+        }
+    } else {
+        PRT_UNROLL for (int i = 0; i < STRIDE; ++i) shown[v * uint(STRIDE) + uint(i)] = i < COEFFS ? acc[i] : 0.0;
+    }
+    atomicAdd(counters[gl_WorkGroupID.x % TRANSFER_RAY_COUNTERS], traced); // spread: 32 bits each
+    uint runs = 0u;
+    for (uint k = 0u; k < params.sentinel; ++k) ++runs;
+    if (runs != params.sentinel) counters[TRANSFER_BUDGET_FLAG] = 1u;
+}

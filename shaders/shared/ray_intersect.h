@@ -1,0 +1,75 @@
+// shaders/shared/ray_intersect.h: ray-box and ray-triangle tests shared by the GPU traversal and the CPU one.
+// The triangle test decides hits with multiplications, additions and comparisons only, each declared
+// `precise` in GLSL (no fused multiply-add) and compiled without contraction in C++: IEEE rounds these
+// identically everywhere, so the CPU reference and any Vulkan device agree on every hit, bit for bit. The slab
+// test uses a reciprocal (not correctly rounded on GPUs); padded boxes absorb that (bvh_types.h).
+#ifndef PRT_RAY_INTERSECT_H
+#define PRT_RAY_INTERSECT_H
+#include "shared/prelude.h"
+
+#ifdef __cplusplus
+#define PRT_PRECISE
+#else
+#define PRT_PRECISE precise
+#endif
+
+PRT_NAMESPACE_BEGIN
+
+// Component-wise reciprocal with zero components replaced by a tiny value of the same sign, so that the slab
+// test never computes 0 * inf.
+PRT_FN vec3 safeInverse(vec3 d) {
+    float tiny = 1e-30f;
+    vec3 s = vec3(abs(d.x) < tiny ? (d.x < 0.0f ? -tiny : tiny) : d.x,
+                  abs(d.y) < tiny ? (d.y < 0.0f ? -tiny : tiny) : d.y,
+                  abs(d.z) < tiny ? (d.z < 0.0f ? -tiny : tiny) : d.z);
+    return vec3(1.0f / s.x, 1.0f / s.y, 1.0f / s.z);
+}
+
+// Entry distance of the ray o + t d, t in [0, tMax], into the box, or a value > tMax when it misses.
+PRT_FN float rayBoxEntry(vec3 o, vec3 invD, vec3 bMin, vec3 bMax, float tMax) {
+    vec3 t0 = (bMin - o) * invD;
+    vec3 t1 = (bMax - o) * invD;
+    vec3 tNear = min(t0, t1), tFar = max(t0, t1);
+    float enter = max(max(tNear.x, tNear.y), max(tNear.z, 0.0f));
+    float leave = min(min(tFar.x, tFar.y), min(tFar.z, tMax));
+    return enter <= leave ? enter : tMax + 1.0f;
+}
+
+// Moeller-Trumbore without division: true when o + t d hits the triangle (v0, v0 + e1, v0 + e2), from either
+// side, at tMin < t < tMax. Scaled by det instead of divided: u' = u det, v' = v det, t' = t det.
+PRT_FN bool rayHitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tMin, float tMax) {
+    PRT_PRECISE vec3 p = vec3(d.y * e2.z - d.z * e2.y, d.z * e2.x - d.x * e2.z, d.x * e2.y - d.y * e2.x);
+    PRT_PRECISE float det = e1.x * p.x + e1.y * p.y + e1.z * p.z;
+    if (det == 0.0f) return false; // parallel
+    PRT_PRECISE float sign = det < 0.0f ? -1.0f : 1.0f;
+    PRT_PRECISE float absDet = det * sign;
+    PRT_PRECISE vec3 s = o - v0;
+    PRT_PRECISE float u = (s.x * p.x + s.y * p.y + s.z * p.z) * sign;
+    if (u < 0.0f || u > absDet) return false;
+    PRT_PRECISE vec3 q = vec3(s.y * e1.z - s.z * e1.y, s.z * e1.x - s.x * e1.z, s.x * e1.y - s.y * e1.x);
+    PRT_PRECISE float v = (d.x * q.x + d.y * q.y + d.z * q.z) * sign;
+    if (v < 0.0f || u + v > absDet) return false;
+    PRT_PRECISE float t = (e2.x * q.x + e2.y * q.y + e2.z * q.z) * sign;
+    return t > tMin * absDet && t < tMax * absDet;
+}
+
+// World space -> an instance's object space: p' = M p (+ translation) for the 3x4 matrix with rows r0, r1, r2
+// (BvhInstance::objectFromWorld*). The multiply-adds run left to right, ((x + y) + z) + w, each `precise`, so the
+// CPU traversal and every Vulkan device compute the same object-space ray bit for bit and so agree on every hit.
+// Directions are transformed without renormalising: t means the same point in both spaces.
+PRT_FN vec3 transformPoint3x4(vec4 r0, vec4 r1, vec4 r2, vec3 p) {
+    PRT_PRECISE float x = r0.x * p.x + r0.y * p.y + r0.z * p.z + r0.w;
+    PRT_PRECISE float y = r1.x * p.x + r1.y * p.y + r1.z * p.z + r1.w;
+    PRT_PRECISE float z = r2.x * p.x + r2.y * p.y + r2.z * p.z + r2.w;
+    return vec3(x, y, z);
+}
+
+PRT_FN vec3 transformVector3x4(vec4 r0, vec4 r1, vec4 r2, vec3 v) {
+    PRT_PRECISE float x = r0.x * v.x + r0.y * v.y + r0.z * v.z;
+    PRT_PRECISE float y = r1.x * v.x + r1.y * v.y + r1.z * v.z;
+    PRT_PRECISE float z = r2.x * v.x + r2.y * v.y + r2.z * v.z;
+    return vec3(x, y, z);
+}
+
+PRT_NAMESPACE_END
+#endif

@@ -1,0 +1,79 @@
+// shaders/shared/transfer_types.h: the records the shadowed-transfer bake reads and writes, on the GPU
+// (compute/transfer_batch.comp) and in the CPU reference (src/transfer/transfer_cpu.cpp), and the estimator
+// they share. Conventions:
+//  - Transfer of vertex p with unit normal N: T_i = (1/pi) * integral of max(N.s, 0) V(s) Y_i(s) ds, V(s) = 1
+//    when the ray from p toward s escapes the scene (every object, its own included). Unoccluded under
+//    constant radiance 1 (L_0 = 2 sqrt(pi)), sum L_i T_i = 1.
+//  - T lives in the object's frame: world directions turned by the inverse of the rotation part of
+//    worldFromObject (for rigid transforms: object space). Lighting is rotated into that frame to shade.
+//  - Estimator: N directions s_j = Q_v b_j, b_j a fixed progressive low-discrepancy sphere set (every prefix
+//    well spread), Q_v a random rotation per vertex (seeded), so each s_j is uniform on the sphere and the
+//    estimate T_i = (4/N) sum_j max(N.s_j, 0) V(s_j) Y_i(s_j) is unbiased for any prefix of the set.
+//    Directions below the horizon count as samples but are not traced.
+//  - Ray origin: the vertex's world position moved along its world normal by a scene-relative epsilon
+//    (TransferInputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity.
+#ifndef PRT_TRANSFER_TYPES_H
+#define PRT_TRANSFER_TYPES_H
+#include "shared/prelude.h"
+#include "shared/ray_intersect.h"
+
+#define TRANSFER_THREADS 64      // invocations per workgroup of transfer_batch.comp: one vertex each
+#define TRANSFER_RAY_COUNTERS 64 // 32-bit traced-ray counters, summed on the host (64 x 2^32 rays)
+#define TRANSFER_BUDGET_FLAG TRANSFER_RAY_COUNTERS // counter slot set to 1 when an invocation ran out of loop budget
+
+PRT_NAMESPACE_BEGIN
+
+struct TransferVertex {
+    vec4 origin;   // xyz: ray origin in world space (already offset); w: the object index (uint bits)
+    vec4 normal;   // xyz: unit normal in the object's frame; w: unused
+    vec4 rotation; // the vertex's random rotation Q_v as a unit quaternion (x, y, z, w)
+};
+
+struct TransferObject {
+    vec4 worldFromFrame0; // rows of the rotation taking frame directions to world directions (w unused)
+    vec4 worldFromFrame1;
+    vec4 worldFromFrame2;
+    uvec4 info;           // x: first global vertex, y: vertex count, z, w: unused
+};
+
+struct TransferParams {
+    uint firstVertex;   // global vertex range of this dispatch
+    uint vertexCount;
+    uint firstSample;   // sample range of this dispatch, within the vertex's sequence
+    uint sampleEnd;     // one past the last sample; the estimate after it uses sampleEnd samples
+    uint bands;         // SH bands (bands^2 coefficients per vertex)
+    uint objectCount;
+    uint visibilityWords; // uints per object in the visibility bitset: ceil(objectCount / 32)
+    uint tlasRoot;
+    uint sentinel;        // always 2: the trip count of the loop that detects lavapipe's loop budget running out
+    uint pad0, pad1, pad2;
+};
+
+// q v q^-1 for a unit quaternion, by multiplications and additions only (precise in GLSL).
+PRT_FN vec3 rotateByQuaternion(vec4 q, vec3 v) {
+    PRT_PRECISE vec3 t = vec3(2.0f * (q.y * v.z - q.z * v.y), 2.0f * (q.z * v.x - q.x * v.z),
+                              2.0f * (q.x * v.y - q.y * v.x));
+    PRT_PRECISE vec3 r = vec3(v.x + q.w * t.x + (q.y * t.z - q.z * t.y), v.y + q.w * t.y + (q.z * t.x - q.x * t.z),
+                              v.z + q.w * t.z + (q.x * t.y - q.y * t.x));
+    return r;
+}
+
+PRT_FN vec3 rotateByRows(vec4 r0, vec4 r1, vec4 r2, vec3 v) {
+    PRT_PRECISE vec3 r = vec3(r0.x * v.x + r0.y * v.y + r0.z * v.z, r1.x * v.x + r1.y * v.y + r1.z * v.z,
+                              r2.x * v.x + r2.y * v.y + r2.z * v.z);
+    return r;
+}
+
+PRT_FN float preciseDot(vec3 a, vec3 b) {
+    PRT_PRECISE float r = a.x * b.x + a.y * b.y + a.z * b.z;
+    return r;
+}
+
+PRT_NAMESPACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(vkprt::gpu::TransferVertex) == 48);
+static_assert(sizeof(vkprt::gpu::TransferObject) == 64);
+static_assert(sizeof(vkprt::gpu::TransferParams) == 48);
+#endif
+#endif

@@ -1,0 +1,98 @@
+// src/bvh/tlas_build.cpp: the top level: one world-space box per Scene::Object (its BLAS bounds' eight corners
+// under worldFromObject), a binned-SAH tree over them (buildNodes in blas_build.cpp) and the BvhInstance records
+// in leaf order. Cheap enough to run every frame that objects move: bottom levels are left alone.
+#include <bit>
+#include <chrono>
+#include <cmath>
+
+#include "bvh/bvh.h"
+#include "core/check.h"
+
+namespace vkprt::bvh {
+namespace {
+
+bool isFinite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// The world box of `object`: its BLAS bounds under worldFromObject, in double, as centre +- |M| halfExtent (the
+// box of the eight transformed corners; Arvo, Graphics Gems 1990). An object whose mesh has no triangles gets the
+// point at its origin (its BLAS root has two absent children, so it is never hit).
+BuildPrimitive instancePrimitive(const Object& object, const BlasInfo& blas, uint32_t index) {
+    const glm::mat4& m = object.worldFromObject;
+    Bounds b = blas.bounds.empty() ? Bounds{glm::vec3(0.0f), glm::vec3(0.0f)} : blas.bounds;
+    glm::dvec3 center = 0.5 * (glm::dvec3(b.min) + glm::dvec3(b.max)), half = 0.5 * (glm::dvec3(b.max) - glm::dvec3(b.min));
+    glm::dvec3 worldCenter(m[3]), worldHalf(0.0);
+    for (int c = 0; c < 3; ++c) { // column c of the 3x3 part
+        glm::dvec3 column(m[c]);
+        worldCenter += column * center[c];
+        worldHalf += glm::abs(column) * half[c];
+    }
+    glm::vec3 lo(worldCenter - worldHalf), hi(worldCenter + worldHalf);
+    PRT_ASSERT(isFinite(lo) && isFinite(hi), "non-finite world bounds for object " + object.name);
+    return {glm::vec4(lo, 0.0f), glm::vec4(hi, 0.0f), 0.5f * (lo + hi), index};
+}
+
+gpu::BvhInstance makeInstance(const Object& object, const BlasInfo& blas, uint32_t objectIndex) {
+    std::array<glm::vec4, 3> rows = objectFromWorldRows(object.worldFromObject);
+    gpu::BvhInstance instance;
+    instance.objectFromWorld0 = rows[0];
+    instance.objectFromWorld1 = rows[1];
+    instance.objectFromWorld2 = rows[2];
+    instance.info = glm::vec4(std::bit_cast<float>(blas.rootNode), std::bit_cast<float>(objectIndex),
+                              std::bit_cast<float>(0u), std::bit_cast<float>(0u));
+    return instance;
+}
+
+float maxAbsCoordinate(glm::vec3 lo, glm::vec3 hi) {
+    glm::vec3 m = glm::max(glm::abs(lo), glm::abs(hi));
+    return std::max(m.x, std::max(m.y, m.z));
+}
+
+} // namespace
+
+std::array<glm::vec4, 3> objectFromWorldRows(const glm::mat4& worldFromObject) {
+    // Affine inverse: [A t]^-1 = [A^-1, -A^-1 t]; A^-1 = adjugate / det, rows from cross products of A's columns.
+    glm::dvec3 c0(worldFromObject[0]), c1(worldFromObject[1]), c2(worldFromObject[2]), t(worldFromObject[3]);
+    glm::dvec3 r0 = glm::cross(c1, c2), r1 = glm::cross(c2, c0), r2 = glm::cross(c0, c1);
+    double det = glm::dot(c0, r0);
+    std::array<glm::vec4, 3> rows{glm::vec4(0.0f), glm::vec4(0.0f), glm::vec4(0.0f)};
+    if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return rows;
+    int r = 0;
+    for (glm::dvec3 row : {r0 / det, r1 / det, r2 / det})
+        rows[r++] = glm::vec4(float(row.x), float(row.y), float(row.z), float(-glm::dot(row, t)));
+    return rows;
+}
+
+void rebuildTopLevel(BvhScene& bvh, const Scene& scene) {
+    using Clock = std::chrono::steady_clock;
+    auto start = Clock::now();
+    PRT_ASSERT(bvh.blases.size() == scene.meshes.size(), "rebuildTopLevel: the scene's meshes changed");
+    uint32_t n = static_cast<uint32_t>(scene.objects.size());
+    std::vector<BuildPrimitive> prims(n);
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+    for (uint32_t i = 0; i < n; ++i) {
+        const Object& object = scene.objects[i];
+        PRT_ASSERT(object.mesh < bvh.blases.size(), "object " + object.name + " names a mesh that does not exist");
+        prims[i] = instancePrimitive(object, bvh.blases[object.mesh], i);
+        lo = glm::min(lo, glm::vec3(prims[i].lo));
+        hi = glm::max(hi, glm::vec3(prims[i].hi));
+    }
+    // The same formula as boxPadding(scene), on the instance boxes just computed.
+    bvh.padding = n ? kBoxPaddingRelative * std::max(glm::length(hi - lo), maxAbsCoordinate(lo, hi)) : 0.0f;
+    const BuildOptions& o = bvh.options;
+    SahParams params{o.bins, o.maxLeafInstances, o.maxDepth, o.tlasBinAllAxes, o.traversalCost, o.instanceCost};
+    bvh.tlasNodes.clear();
+    TreeInfo tree = buildNodes(prims, params, bvh.padding, 0, bvh.tlasNodes);
+    bvh.instances.resize(n);
+    for (uint32_t k = 0; k < n; ++k) {
+        const Object& object = scene.objects[prims[k].index];
+        bvh.instances[k] = makeInstance(object, bvh.blases[object.mesh], prims[k].index);
+    }
+    bvh.tlasDepth = tree.depth;
+    bvh.stats.tlasNodeCount = tree.nodeCount;
+    bvh.stats.tlasLeafCount = tree.leafCount;
+    bvh.stats.tlasSahCost = tree.sahCost;
+    bvh.stats.tlasForcedMedianSplits = tree.forcedMedianSplits;
+    bvh.stats.tlasSeconds = std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+} // namespace vkprt::bvh

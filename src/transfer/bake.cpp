@@ -1,0 +1,99 @@
+// src/transfer/bake.cpp: BVH, cache, bake and export for one scene.
+#include "transfer/bake.h"
+
+#include <chrono>
+#include <cstring>
+
+#include <glm/gtc/packing.hpp>
+
+#include "core/check.h"
+#include "core/log.h"
+#include "core/npy.h"
+#include "math/sh_rotation.h"
+#include "transfer/cache.h"
+
+namespace vkprt::transfer {
+
+vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeRequest& request) {
+    PRT_ASSERT(ctx || request.cpu, "a device bake needs a Vulkan context");
+    Baked out;
+    const uint32_t vertices = uint32_t(scene.vertexCount()), objects = uint32_t(scene.objects.size());
+    uint64_t key = 0;
+    if (!request.cacheDir.empty()) {
+        key = cacheKey(scene, request.settings);
+        out.cacheFile = cachePath(request.cacheDir, request.scenePath, request.settings);
+        CacheLoad load = loadCache(out.cacheFile, key, request.settings, vertices, objects);
+        switch (load.state) {
+        case CacheState::Loaded:
+            out.result = std::move(load.result);
+            out.fromCache = true;
+            out.cacheNote = "loaded " + out.cacheFile;
+            return out;
+        case CacheState::Missing: out.cacheNote = "no cache yet"; break;
+        case CacheState::Stale:
+        case CacheState::Corrupt:
+            log::warning(load.message);
+            out.cacheNote = load.message;
+            break;
+        }
+    }
+
+    auto t0 = std::chrono::steady_clock::now();
+    out.bvh = bvh::buildBvh(scene);
+    out.bvhSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    Inputs inputs = prepareInputs(scene, request.settings);
+    if (request.cpu) {
+        out.result = bakeCpu(inputs, out.bvh, request.settings);
+    } else {
+        out.pass = std::make_unique<TransferPass>(*ctx, out.bvh, inputs, request.settings);
+        out.result = out.pass->bake(request.batchVertices);
+    }
+    if (!out.cacheFile.empty()) {
+        if (Status s = saveCache(out.cacheFile, key, request.settings, out.result); !s) return s.error();
+        out.cacheNote += (out.cacheNote.empty() ? "" : "; ") + std::string("wrote ") + out.cacheFile;
+    }
+    return out;
+}
+
+vk::Buffer uploadShownTransfer(vk::Context& ctx, const Result& result, bool halfPrecision) {
+    const uint32_t n = uint32_t(result.bands * result.bands), stride = coefficientStride(result.bands);
+    const size_t bytes = size_t(result.vertexCount) * stride * (halfPrecision ? 2 : 4);
+    return vk::uploadBuffer(ctx, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                            "shown transfer", [&](void* mapped) {
+                                std::memset(mapped, 0, bytes);
+                                for (uint32_t v = 0; v < result.vertexCount; ++v)
+                                    for (uint32_t i = 0; i < n; ++i) {
+                                        float value = result.coefficients[size_t(v) * n + i];
+                                        size_t at = size_t(v) * stride + i;
+                                        if (halfPrecision)
+                                            static_cast<uint16_t*>(mapped)[at] = glm::packHalf1x16(value);
+                                        else
+                                            static_cast<float*>(mapped)[at] = value;
+                                    }
+                            });
+}
+
+Status exportNpy(const std::string& prefix, const Scene& scene, const Result& result) {
+    const int n = result.bands * result.bands;
+    std::vector<float> transferWorld(size_t(result.vertexCount) * n), positions(size_t(result.vertexCount) * 6);
+    uint32_t v = 0;
+    for (const Object& o : scene.objects) {
+        const Mesh& mesh = scene.meshes[o.mesh];
+        // T_world(w) = T_frame(R^-1 w): the rotation rule of sh_rotation.h with R = worldFromFrame.
+        sh::ShRotation toWorld = sh::ShRotation::fromMatrix(frameRotation(o.worldFromObject), result.bands);
+        glm::mat3 normalWorld = glm::transpose(glm::inverse(glm::mat3(o.worldFromObject)));
+        for (size_t k = 0; k < mesh.positions.size(); ++k, ++v) {
+            toWorld.apply(result.vertex(v), &transferWorld[size_t(v) * n]);
+            glm::vec3 p = glm::vec3(o.worldFromObject * glm::vec4(mesh.positions[k], 1.0f));
+            glm::vec3 nw = glm::normalize(normalWorld * mesh.normals[k]);
+            float* row = &positions[size_t(v) * 6];
+            row[0] = p.x, row[1] = p.y, row[2] = p.z, row[3] = nw.x, row[4] = nw.y, row[5] = nw.z;
+        }
+    }
+    PRT_ASSERT(v == result.vertexCount, "the export walks the bake's vertices");
+    if (Status s = writeNpyFloat32(prefix + ".transfer.npy", transferWorld.data(), {result.vertexCount, uint64_t(n)}); !s)
+        return s;
+    return writeNpyFloat32(prefix + ".positions.npy", positions.data(), {result.vertexCount, 6});
+}
+
+} // namespace vkprt::transfer

@@ -1,0 +1,283 @@
+// src/transfer/cache.cpp: the bake cache's key, writer and loader (format in cache.h). The loader treats the
+// file as hostile: it checks the length, the header fields and the checksum before it reads a value.
+#include "transfer/cache.h"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+
+#include <glm/gtc/packing.hpp>
+
+#include "core/file_io.h"
+#include "shared/sh_basis.h"
+
+namespace vkprt::transfer {
+
+namespace {
+
+constexpr uint8_t kMagic[8] = {'V', 'K', 'P', 'R', 'T', 'C', 0, 1};
+constexpr uint32_t kFlagHalf = 1u;   // the shown transfer was fp16 (Settings::halfPrecision)
+constexpr size_t kChecksumBytes = 8;
+constexpr float kHalfMax = 65504.0f; // the largest finite fp16
+
+// FNV-1a 64, fed integers and floats byte by byte in little-endian order whatever the host's order.
+struct Fnv1a64 {
+    uint64_t h = 0xcbf29ce484222325ull;
+
+    void byte(uint8_t b) { h = (h ^ b) * 0x100000001b3ull; }
+    void bytes(const uint8_t* p, size_t n) {
+        for (size_t i = 0; i < n; ++i) byte(p[i]);
+    }
+    void u32(uint32_t v) {
+        for (int i = 0; i < 4; ++i) byte(uint8_t(v >> (8 * i)));
+    }
+    void u64(uint64_t v) {
+        for (int i = 0; i < 8; ++i) byte(uint8_t(v >> (8 * i)));
+    }
+    void f32(float f) { u32(std::bit_cast<uint32_t>(f)); }
+};
+
+struct ByteWriter {
+    std::vector<uint8_t> out;
+
+    void u16(uint16_t v) { out.insert(out.end(), {uint8_t(v), uint8_t(v >> 8)}); }
+    void u32(uint32_t v) {
+        for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+    }
+    void u64(uint64_t v) {
+        for (int i = 0; i < 8; ++i) out.push_back(uint8_t(v >> (8 * i)));
+    }
+};
+
+uint16_t le16(const uint8_t* p) { return uint16_t(p[0] | p[1] << 8); }
+uint32_t le32(const uint8_t* p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+uint64_t le64(const uint8_t* p) { return uint64_t(le32(p)) | uint64_t(le32(p + 4)) << 32; }
+
+struct Header {
+    uint32_t formatVersion, headerBytes;
+    uint64_t key;
+    uint32_t bands, samples, seed, flags;
+    uint32_t vertexCount, objectCount, visibilityWords, reserved;
+    uint64_t raysTraced;
+    double bakeSeconds;
+};
+
+Header readHeader(const uint8_t* p) {
+    return Header{le32(p + 8),  le32(p + 12), le64(p + 16), le32(p + 24), le32(p + 28), le32(p + 32),
+                  le32(p + 36), le32(p + 40), le32(p + 44), le32(p + 48), le32(p + 52), le64(p + 56),
+                  std::bit_cast<double>(le64(p + 64))};
+}
+
+uint32_t wordsFor(uint64_t objectCount) { return uint32_t((objectCount + 31) / 32); }
+
+// Why `result` cannot be saved, or "" when it can.
+std::string unsavable(const Settings& settings, const Result& result) {
+    if (settings.bands < 1 || settings.bands > SH_MAX_BANDS) return "band count out of range";
+    if (result.bands != settings.bands || result.samples != settings.samples)
+        return "the result was baked with other settings than those given";
+    if (result.coefficients.size() != uint64_t(result.vertexCount) * uint64_t(result.bands * result.bands))
+        return "the coefficient count does not match the vertex count";
+    const uint64_t objectCount = result.visibilityWords ? result.visibility.size() / result.visibilityWords : 0;
+    if (objectCount > UINT32_MAX || objectCount * result.visibilityWords != result.visibility.size() ||
+        wordsFor(objectCount) != result.visibilityWords)
+        return "the visibility sets do not match the word count";
+    if (objectCount % 32 != 0)
+        for (uint64_t o = 0; o < objectCount; ++o)
+            if (result.visibility[(o + 1) * result.visibilityWords - 1] >> (objectCount % 32))
+                return "the visibility sets name objects past the last";
+    if (result.raysTraced > uint64_t(result.vertexCount) * result.samples) return "more rays traced than samples";
+    if (!std::isfinite(result.seconds) || result.seconds < 0.0) return "the bake time is not a finite duration";
+    for (float c : result.coefficients)
+        if (!(std::fabs(c) <= kHalfMax)) return "a coefficient is not finite or beyond fp16's range";
+    return "";
+}
+
+CacheLoad corrupt(const std::string& path, const std::string& why) {
+    return CacheLoad{CacheState::Corrupt, fileError(path, "corrupt cache (" + why + "); rebaking").message, {}};
+}
+
+CacheLoad stale(const std::string& path, const std::string& why) {
+    const std::string what = "stale cache (the scene or the settings changed" + why + "); rebaking";
+    return CacheLoad{CacheState::Stale, fileError(path, what).message, {}};
+}
+
+std::string changed(const char* what, uint64_t stored, uint64_t expected) {
+    return std::string(": ") + what + " " + std::to_string(stored) + ", now " + std::to_string(expected);
+}
+
+// Why `bytes` is not a sound cache file, or "" when it is: checks everything the payload's position and size
+// depend on, then the checksum over all of it, then the header's values.
+std::string structureProblem(const std::vector<uint8_t>& bytes, Header& h) {
+    const uint8_t* p = bytes.data();
+    if (bytes.empty()) return "empty file";
+    if (bytes.size() < kCacheHeaderBytes + kChecksumBytes)
+        return "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header";
+    if (std::memcmp(p, kMagic, sizeof kMagic) != 0) return "not a vkprt bake cache: wrong magic";
+    h = readHeader(p);
+    if (h.formatVersion != kCacheFormatVersion)
+        return "format version " + std::to_string(h.formatVersion) + ", this build reads " +
+               std::to_string(kCacheFormatVersion);
+    if (h.headerBytes != kCacheHeaderBytes) return "header size " + std::to_string(h.headerBytes);
+    if (h.bands < 1 || h.bands > SH_MAX_BANDS) return "band count " + std::to_string(h.bands);
+    if ((h.flags & ~kFlagHalf) != 0) return "unknown flags";
+    if (h.reserved != 0) return "reserved field not zero";
+    if (h.visibilityWords != wordsFor(h.objectCount)) return "visibility word count";
+    const uint64_t expectedBytes = kCacheHeaderBytes + uint64_t(h.vertexCount) * h.bands * h.bands * 2 +
+                                   uint64_t(h.objectCount) * h.visibilityWords * 4 + kChecksumBytes;
+    if (bytes.size() != expectedBytes)
+        return (bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") + std::to_string(bytes.size()) +
+               " bytes, the header says " + std::to_string(expectedBytes);
+    Fnv1a64 checksum;
+    checksum.bytes(p, bytes.size() - kChecksumBytes);
+    if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return "checksum mismatch";
+    if (h.raysTraced > uint64_t(h.vertexCount) * h.samples) return "more rays traced than samples";
+    if (!std::isfinite(h.bakeSeconds) || h.bakeSeconds < 0.0) return "bake time";
+    return "";
+}
+
+// How a sound file differs from the bake asked for ("" when only the key does), or nullopt when it is that bake.
+std::optional<std::string> staleReason(const Header& h, uint64_t key, const Settings& expected,
+                                       uint32_t expectedVertices, uint32_t expectedObjects) {
+    if (h.bands != uint32_t(expected.bands)) return changed("bands", h.bands, uint32_t(expected.bands));
+    if (h.samples != expected.samples) return changed("samples", h.samples, expected.samples);
+    if (h.seed != expected.seed) return changed("seed", h.seed, expected.seed);
+    if (((h.flags & kFlagHalf) != 0) != expected.halfPrecision)
+        return std::string(expected.halfPrecision ? ": fp32, now fp16" : ": fp16, now fp32");
+    if (h.vertexCount != expectedVertices) return changed("vertices", h.vertexCount, expectedVertices);
+    if (h.objectCount != expectedObjects) return changed("objects", h.objectCount, expectedObjects);
+    if (h.key != key) return std::string();
+    return std::nullopt;
+}
+
+// Decodes the payload of a sound file into `r`; returns why its values are bad, or "".
+std::string decodePayload(const uint8_t* p, const Header& h, Result& r) {
+    r.coefficients.resize(size_t(h.vertexCount) * h.bands * h.bands);
+    const uint8_t* at = p + kCacheHeaderBytes;
+    for (size_t i = 0; i < r.coefficients.size(); ++i, at += 2) {
+        uint16_t half = le16(at);
+        if ((half & 0x7c00u) == 0x7c00u) return "coefficient " + std::to_string(i) + " is not finite";
+        r.coefficients[i] = glm::unpackHalf1x16(half);
+    }
+    r.visibility.resize(size_t(h.objectCount) * h.visibilityWords);
+    for (size_t i = 0; i < r.visibility.size(); ++i, at += 4) r.visibility[i] = le32(at);
+    if (h.objectCount % 32 != 0) {
+        const uint32_t unused = ~0u << (h.objectCount % 32); // bits past the last object in each set
+        for (uint32_t o = 0; o < h.objectCount; ++o)
+            if (r.visibility[(size_t(o) + 1) * h.visibilityWords - 1] & unused)
+                return "visibility bits past the last object";
+    }
+    r.bands = int(h.bands);
+    r.samples = h.samples;
+    r.vertexCount = h.vertexCount;
+    r.visibilityWords = h.visibilityWords;
+    r.raysTraced = h.raysTraced;
+    r.seconds = h.bakeSeconds;
+    r.device = "cache";
+    return "";
+}
+
+CacheLoad loadCacheUnguarded(const std::string& path, uint64_t key, const Settings& expected,
+                             uint32_t expectedVertices, uint32_t expectedObjects) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status status = fs::status(path, ec);
+    if (status.type() == fs::file_type::not_found)
+        return CacheLoad{CacheState::Missing, fileError(path, "no cache yet; baking").message, {}};
+    if (ec) return corrupt(path, "cannot read: " + ec.message());
+    if (fs::is_directory(status)) return corrupt(path, "a folder, not a file");
+    if (!fs::is_regular_file(status)) return corrupt(path, "not a regular file"); // a FIFO would block the read
+    vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
+    if (!read) {
+        std::string why = read.error().message;
+        if (why.starts_with(path + ": ")) why.erase(0, path.size() + 2);
+        return corrupt(path, why);
+    }
+
+    Header h{};
+    if (std::string why = structureProblem(read.value(), h); !why.empty()) return corrupt(path, why);
+    if (std::optional<std::string> why = staleReason(h, key, expected, expectedVertices, expectedObjects))
+        return stale(path, *why);
+    CacheLoad load{CacheState::Loaded, fileError(path, "loaded the cached bake").message, {}};
+    if (std::string why = decodePayload(read.value().data(), h, load.result); !why.empty()) return corrupt(path, why);
+    return load;
+}
+
+} // namespace
+
+uint64_t cacheKey(const Scene& scene, const Settings& settings) {
+    Fnv1a64 hash;
+    hash.u32(kCacheFormatVersion);
+    hash.u64(scene.meshes.size());
+    for (const Mesh& mesh : scene.meshes) {
+        hash.u64(mesh.positions.size());
+        for (const glm::vec3& v : mesh.positions) { hash.f32(v.x); hash.f32(v.y); hash.f32(v.z); }
+        hash.u64(mesh.normals.size());
+        for (const glm::vec3& n : mesh.normals) { hash.f32(n.x); hash.f32(n.y); hash.f32(n.z); }
+        hash.u64(mesh.indices.size());
+        for (uint32_t i : mesh.indices) hash.u32(i);
+    }
+    hash.u64(scene.objects.size());
+    for (const Object& object : scene.objects) {
+        hash.u32(object.mesh);
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) hash.f32(object.worldFromObject[c][r]);
+    }
+    hash.u32(uint32_t(settings.bands));
+    hash.u32(settings.samples);
+    hash.u32(settings.seed);
+    hash.u32(settings.halfPrecision ? 1u : 0u);
+    return hash.h;
+}
+
+std::string cachePath(const std::string& dir, const std::string& scenePath, const Settings& settings) {
+    std::string stem = std::filesystem::path(scenePath).stem().string();
+    if (stem.empty()) stem = "scene";
+    std::string name = stem + ".b" + std::to_string(settings.bands) + ".s" + std::to_string(settings.samples) +
+                       ".seed" + std::to_string(settings.seed) + (settings.halfPrecision ? ".fp16" : "") + ".prtcache";
+    return (std::filesystem::path(dir) / name).string();
+}
+
+Status saveCache(const std::string& path, uint64_t key, const Settings& settings, const Result& result) {
+    if (std::string why = unsavable(settings, result); !why.empty())
+        return fileError(path, "cannot cache the bake: " + why);
+    const uint32_t objectCount = result.visibilityWords ? uint32_t(result.visibility.size() / result.visibilityWords) : 0;
+    ByteWriter w;
+    w.out.reserve(kCacheHeaderBytes + result.coefficients.size() * 2 + result.visibility.size() * 4 + kChecksumBytes);
+    w.out.assign(std::begin(kMagic), std::end(kMagic));
+    w.u32(kCacheFormatVersion);
+    w.u32(kCacheHeaderBytes);
+    w.u64(key);
+    w.u32(uint32_t(settings.bands));
+    w.u32(settings.samples);
+    w.u32(settings.seed);
+    w.u32(settings.halfPrecision ? kFlagHalf : 0u);
+    w.u32(result.vertexCount);
+    w.u32(objectCount);
+    w.u32(result.visibilityWords);
+    w.u32(0);
+    w.u64(result.raysTraced);
+    w.u64(std::bit_cast<uint64_t>(result.seconds));
+    for (float c : result.coefficients) w.u16(uint16_t(glm::packHalf1x16(c)));
+    for (uint32_t word : result.visibility) w.u32(word);
+    Fnv1a64 checksum;
+    checksum.bytes(w.out.data(), w.out.size());
+    w.u64(checksum.h);
+    return writeBytesAtomically(path, w.out.data(), w.out.size());
+}
+
+CacheLoad loadCache(const std::string& path, uint64_t key, const Settings& expected, uint32_t expectedVertices,
+                    uint32_t expectedObjects) {
+    // The one catch in this module: a cache is an optimisation, so running out of memory while reading one
+    // (a huge file at the path) must cost a rebake, not the run.
+    try {
+        return loadCacheUnguarded(path, key, expected, expectedVertices, expectedObjects);
+    } catch (const std::exception& e) {
+        return corrupt(path, std::string("cannot read: ") + e.what());
+    }
+}
+
+} // namespace vkprt::transfer

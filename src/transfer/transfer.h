@@ -1,0 +1,76 @@
+// src/transfer/transfer.h: the shadowed-transfer bake's inputs and results, shared by the GPU path
+// (transfer_pass.h, compute/transfer_batch.comp) and the CPU reference (bakeCpu). The estimator and its
+// conventions are written down once, in shaders/shared/transfer_types.h.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/scene.h"
+#include "shared/transfer_types.h"
+
+namespace vkprt::bvh {
+struct BvhScene;
+}
+
+namespace vkprt::transfer {
+
+struct Settings {
+    uint32_t samples = 1024; // directions per vertex (over the whole sphere; those below the horizon are free)
+    int bands = 5;           // SH bands: bands^2 coefficients per vertex
+    uint32_t seed = 1;       // picks every vertex's random rotation of the direction set
+    bool halfPrecision = false; // store the shown transfer as fp16 instead of fp32
+};
+
+// The first `count` directions b_j of the progressive set: the R2 sequence (Roberts 2018, generalised golden
+// ratio) in [0,1)^2 mapped to the sphere by the area-preserving z = 1 - 2u, phi = 2 pi v. Any prefix is well
+// spread, so the first 32 or 64 directions already make a fair estimate.
+std::vector<glm::vec4> baseDirections(uint32_t count);
+
+// Q_v: a uniformly random rotation (Shoemake's method) from a hash of the seed, the object and the vertex.
+glm::vec4 vertexRotation(uint32_t seed, uint32_t object, uint32_t vertex);
+
+// Rotation part of worldFromObject (columns normalised and orthogonalised; a mirror is negated into a proper
+// rotation): the object's frame, in which transfer vectors live.
+glm::mat3 frameRotation(const glm::mat4& worldFromObject);
+
+// Global vertex numbering: objects in Scene order, each object's vertices in mesh order.
+struct Inputs {
+    std::vector<gpu::TransferVertex> vertices;
+    std::vector<gpu::TransferObject> objects;
+    std::vector<glm::vec4> directions;
+    float epsilon = 0.0f;       // the ray-origin offset along the normal (world units)
+    uint32_t visibilityWords = 0;
+};
+Inputs prepareInputs(const Scene& scene, const Settings& settings);
+// Recomputes the vertices and objects of `objects` (after they moved or deformed), keeping the directions.
+void updateInputs(const Scene& scene, const Settings& settings, const std::vector<uint32_t>& objects, Inputs& inputs);
+
+constexpr uint32_t coefficientStride(int bands) { return (uint32_t(bands * bands) + 3u) / 4u * 4u; }
+
+struct Result {
+    int bands = 0;
+    uint32_t samples = 0;
+    uint32_t vertexCount = 0;
+    std::vector<float> coefficients; // [globalVertex * bands^2 + i], in each object's frame
+    std::vector<uint32_t> visibility; // [object * visibilityWords + word]: bit b set when that object's rays hit
+                                      // object 32 * word + b (itself included)
+    uint32_t visibilityWords = 0;
+    uint64_t raysTraced = 0;          // directions above the horizon (traced), of vertexCount * samples
+    double seconds = 0.0;             // bake time (no BVH build, no set-up)
+    std::string device;
+    bool loopBudgetExceeded = false;  // lavapipe cut a dispatch short: these values are not to be used
+
+    bool sees(uint32_t object, uint32_t other) const {
+        return (visibility[size_t(object) * visibilityWords + other / 32] >> (other % 32)) & 1u;
+    }
+    const float* vertex(uint32_t globalVertex) const { return &coefficients[size_t(globalVertex) * bands * bands]; }
+};
+
+// The reference: the same estimator on the same flattened BVH, on `threads` CPU threads (0: all cores).
+Result bakeCpu(const Inputs& inputs, const bvh::BvhScene& bvh, const Settings& settings, unsigned threads = 0);
+
+} // namespace vkprt::transfer
