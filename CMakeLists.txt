@@ -85,6 +85,7 @@ target_compile_definitions(vkprt_core PUBLIC
   PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
 target_compile_options(vkprt_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+target_compile_options(vkprt_core PUBLIC -ffp-contract=off) # no FMA fusion: C++ matches GLSL `precise` (shared/ray_intersect.h)
 target_link_libraries(vkprt_core PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR
   Threads::Threads glfw)
 add_dependencies(vkprt_core vkprt_shaders)

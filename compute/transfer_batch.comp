@@ -63,7 +63,7 @@ bool occluded(vec3 oWorld, vec3 dWorld, out uint hitObject) {
             if (blasBase >= 0) { // a triangle
                 uint tb = first * BVH_TRIANGLE_TEXELS;
                 if (rayHitsTriangle(o, d, texelFetch(triangles, int(tb)).xyz, texelFetch(triangles, int(tb + 1u)).xyz,
-                                    texelFetch(triangles, int(tb + 2u)).xyz, 0.0, kInf))
+                                    texelFetch(triangles, int(tb + 2u)).xyz, params.contact, kInf))
                     return true;
             } else { // an instance: the ray goes into its object space, the rest of its leaf waits
                 if (leafCount > 0u) stack[sp++] = LEAF_BIT | (leafCount << 28) | leafFirst;
@@ -83,8 +83,8 @@ bool occluded(vec3 oWorld, vec3 dWorld, out uint hitObject) {
             uint base = node * BVH_NODE_TEXELS; // both levels share the node array (see TransferPass)
             vec4 aMin = texelFetch(nodes, int(base)), aMax = texelFetch(nodes, int(base + 1u));
             vec4 bMin = texelFetch(nodes, int(base + 2u)), bMax = texelFetch(nodes, int(base + 3u));
-            float tA = rayBoxEntry(o, invD, aMin.xyz, aMax.xyz, kInf);
-            float tB = rayBoxEntry(o, invD, bMin.xyz, bMax.xyz, kInf);
+            float tA = rayBoxEntry(o, invD, aMin.xyz, aMax.xyz, -params.contact, kInf);
+            float tB = rayBoxEntry(o, invD, bMin.xyz, bMax.xyz, -params.contact, kInf);
             uint first = NONE, second = NONE;
             if (tA < kInf && tB < kInf) {
                 bool aFirst = tA <= tB;
@@ -131,10 +131,20 @@ void main() {
     float acc[SH_MAX_COEFFS]; // only COEFFS are used; a fixed size lets the unrolled code index it freely
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) acc[i] = 0.0;
     uint traced = 0u, lastHit = 0xFFFFFFFFu;
-    for (uint j = params.firstSample; j < params.sampleEnd; ++j) {
-        vec3 s = rotateByQuaternion(tv.rotation, texelFetch(directions, int(j)).xyz);
-        float c = preciseDot(tv.normal.xyz, s);
-        if (!(c > 0.0)) continue; // below the horizon: a sample, not a ray
+    // Each pass of the loop traces one ray per lane: a lane first skips, on its own, the directions below its
+    // horizon (samples, not rays), so that lanes whose next direction is below it do not sit idle while the
+    // others trace.
+    uint j = params.firstSample;
+    while (true) {
+        vec3 s = vec3(0.0);
+        float c = 0.0;
+        for (; j < params.sampleEnd; ++j) {
+            s = rotateByQuaternion(tv.rotation, texelFetch(directions, int(j)).xyz);
+            c = preciseDot(tv.normal.xyz, s);
+            if (c > 0.0) break;
+        }
+        if (j >= params.sampleEnd) break;
+        ++j;
         vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
         ++traced;
         uint hit;

@@ -1,4 +1,5 @@
-// tools/bench_bvh.cpp: the BVH module's speed, as medians over repeated runs on one CPU core of this machine:
+// tools/bench_bvh.cpp: the BVH module's speed, as medians over repeated runs on one CPU core of this machine, in
+// thread CPU time (so that other processes on a shared machine inflate the numbers less than wall time would):
 //  - BLAS build triangles/s on the default scene and on a 1M-triangle UV sphere, binning all three axes and only
 //    the largest one, with the SAH cost each reaches;
 //  - TLAS rebuild time for 1,000 instances of the default scene's meshes (median of 101);
@@ -6,8 +7,8 @@
 // Usage: bench_bvh [--scene FILE] [--runs N] [--sweep]. --sweep adds a table over leaf sizes and SAH costs.
 // The last line of stdout is one JSON object.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -22,7 +23,6 @@
 #include "scene/scene.h"
 
 using namespace vkprt;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -31,10 +31,16 @@ double median(std::vector<double> v) {
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+double threadSeconds() {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 double secondsOf(const std::function<void()>& f) {
-    auto t0 = Clock::now();
+    double t0 = threadSeconds();
     f();
-    return std::chrono::duration<double>(Clock::now() - t0).count();
+    return threadSeconds() - t0;
 }
 
 Scene uvSphereScene(int rings, int segments) {
@@ -43,7 +49,8 @@ Scene uvSphereScene(int rings, int segments) {
     for (int r = 0; r <= rings; ++r)
         for (int s = 0; s <= segments; ++s) {
             double theta = M_PI * r / rings, phi = 2.0 * M_PI * s / segments;
-            mesh.positions.emplace_back(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+            mesh.positions.emplace_back(std::sin(theta) * std::cos(phi), std::cos(theta),
+                                        std::sin(theta) * std::sin(phi));
         }
     for (int r = 0; r < rings; ++r)
         for (int s = 0; s < segments; ++s) {
@@ -66,7 +73,8 @@ Scene manyInstances(const Scene& base, int count) {
     std::uniform_real_distribution<float> u(-20.0f, 20.0f), s(0.2f, 1.0f);
     for (int i = 0; i < count; ++i) {
         glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(u(rng), u(rng), u(rng)));
-        m = glm::scale(m * glm::mat4_cast(glm::normalize(glm::quat(n(rng), n(rng), n(rng), n(rng)))), glm::vec3(s(rng)));
+        m = m * glm::mat4_cast(glm::normalize(glm::quat(n(rng), n(rng), n(rng), n(rng))));
+        m = glm::scale(m, glm::vec3(s(rng)));
         scene.objects.push_back(Object{.name = "i" + std::to_string(i), .mesh = uint32_t(i % base.meshes.size()),
                                        .worldFromObject = m});
     }
@@ -105,12 +113,16 @@ struct BuildResult {
 BuildResult benchBuild(const Scene& scene, const bvh::BuildOptions& options, int runs) {
     std::vector<double> seconds;
     bvh::BvhScene last;
-    for (int r = 0; r < runs; ++r) {
-        last = bvh::buildBvh(scene, options);
-        seconds.push_back(last.stats.blasSeconds);
-    }
     double triangles = 0.0;
-    for (const bvh::BlasInfo& b : last.blases) triangles += b.triangleCount;
+    for (const Mesh& mesh : scene.meshes) triangles += mesh.triangleCount();
+    for (int r = 0; r < runs; ++r) {
+        seconds.push_back(secondsOf([&] {
+            std::vector<gpu::BvhNode> nodes;
+            std::vector<gpu::BvhTriangle> tris;
+            for (const Mesh& mesh : scene.meshes) bvh::buildBlas(mesh, options, 1e-5f, nodes, tris);
+        }));
+    }
+    last = bvh::buildBvh(scene, options);
     return {triangles / median(seconds), last.stats.blasSahCost, last.stats.blasNodeCount, last.maxBlasDepth};
 }
 
@@ -138,11 +150,10 @@ void sweep(const Scene& scene, const std::vector<ShadowRay>& rays, float tMin, i
                 o.traversalCost = ct;
                 o.binAllAxes = all;
                 BuildResult b = benchBuild(scene, o, runs);
-                auto [raysPerSecond, share] = benchOcclusion(bvh::buildBvh(scene, o), rays, tMin, std::max(1, runs / 4));
-                std::printf("  leaf %u  Ct %.1f  %-7s SAH %6.2f  nodes %6u  depth %2u  build %5.2f Mtri/s  %5.2f Mrays/s\n",
-                            leaf, ct, all ? "xyz" : "largest", b.sahCost, b.nodes, b.depth, b.trianglesPerSecond / 1e6,
-                            raysPerSecond / 1e6);
-                (void)share;
+                double raysPerSecond = benchOcclusion(bvh::buildBvh(scene, o), rays, tMin, std::max(1, runs / 4)).first;
+                std::printf("  leaf %u  Ct %.1f  %-7s SAH %6.2f  nodes %6u  depth %2u  build %5.2f Mtri/s  "
+                            "%5.2f Mrays/s\n", leaf, ct, all ? "xyz" : "largest", b.sahCost, b.nodes, b.depth,
+                            b.trianglesPerSecond / 1e6, raysPerSecond / 1e6);
             }
 }
 
@@ -179,23 +190,27 @@ int main(int argc, char** argv) {
                 bigXyz.sahCost, bigXyz.depth, bigLargest.trianglesPerSecond / 1e6, bigLargest.sahCost);
 
     Scene many = manyInstances(scene, 1000);
-    bvh::BvhScene manyBvh = bvh::buildBvh(many);
-    std::vector<double> rebuildUs;
-    for (int r = 0; r < 101; ++r)
+    bvh::BuildOptions tlasAllAxes;
+    tlasAllAxes.tlasBinAllAxes = true;
+    bvh::BvhScene manyBvh = bvh::buildBvh(many), manyAllAxes = bvh::buildBvh(many, tlasAllAxes);
+    std::vector<double> rebuildUs, rebuildAllAxesUs;
+    for (int r = 0; r < 101; ++r) {
         rebuildUs.push_back(1e6 * secondsOf([&] { bvh::rebuildTopLevel(manyBvh, many); }));
-    std::printf("TLAS rebuild, 1000 instances: %.1f us (depth %u, SAH %.2f)\n", median(rebuildUs), manyBvh.tlasDepth,
-                manyBvh.stats.tlasSahCost);
+        rebuildAllAxesUs.push_back(1e6 * secondsOf([&] { bvh::rebuildTopLevel(manyAllAxes, many); }));
+    }
+    std::printf("TLAS rebuild, 1000 instances: %.1f us, fastest %.1f us (depth %u, SAH %.2f; all axes: %.1f us, "
+                "SAH %.2f)\n", median(rebuildUs), *std::min_element(rebuildUs.begin(), rebuildUs.end()),
+                manyBvh.tlasDepth, manyBvh.stats.tlasSahCost, median(rebuildAllAxesUs), manyAllAxes.stats.tlasSahCost);
 
     float tMin = 1e-4f * glm::length(scene.worldBounds().extent());
     std::vector<ShadowRay> rays = hemisphereRays(scene, 32);
     bvh::BvhScene bvhXyz = bvh::buildBvh(scene, xyz), bvhLargest = bvh::buildBvh(scene, largest);
     int rayRuns = std::max(3, runs / 2);
     auto [rps, share] = benchOcclusion(bvhXyz, rays, tMin, rayRuns);
-    auto [rpsLargest, shareLargest] = benchOcclusion(bvhLargest, rays, tMin, rayRuns);
+    double rpsLargest = benchOcclusion(bvhLargest, rays, tMin, rayRuns).first;
     std::printf("CPU occlusion, default scene, %zu hemisphere rays from its vertices (tMin %.2g): %.2f Mrays/s, %.1f%% "
                 "occluded (largest-axis BVH: %.2f Mrays/s)\n", rays.size(), tMin, rps / 1e6, 100.0 * share,
                 rpsLargest / 1e6);
-    (void)shareLargest;
     if (doSweep) sweep(scene, rays, tMin, std::max(3, runs / 2));
 
     std::printf("{\"blas_default_tris_per_s\": %.0f, \"blas_default_sah\": %.3f, \"blas_1m_tris_per_s\": %.0f, "

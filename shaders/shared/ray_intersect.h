@@ -25,19 +25,26 @@ PRT_FN vec3 safeInverse(vec3 d) {
     return vec3(1.0f / s.x, 1.0f / s.y, 1.0f / s.z);
 }
 
-// Entry distance of the ray o + t d, t in [0, tMax], into the box, or a value > tMax when it misses.
-PRT_FN float rayBoxEntry(vec3 o, vec3 invD, vec3 bMin, vec3 bMax, float tMax) {
+// Entry distance of the ray o + t d, t in [tMin, tMax], into the box, or a value > tMax when it misses.
+// tMin may be negative: rays look a contact band behind their origin (see rayHitsTriangle).
+PRT_FN float rayBoxEntry(vec3 o, vec3 invD, vec3 bMin, vec3 bMax, float tMin, float tMax) {
     vec3 t0 = (bMin - o) * invD;
     vec3 t1 = (bMax - o) * invD;
     vec3 tNear = min(t0, t1), tFar = max(t0, t1);
-    float enter = max(max(tNear.x, tNear.y), max(tNear.z, 0.0f));
+    float enter = max(max(tNear.x, tNear.y), max(tNear.z, tMin));
     float leave = min(min(tFar.x, tFar.y), min(tFar.z, tMax));
     return enter <= leave ? enter : tMax + 1.0f;
 }
 
-// Moeller-Trumbore without division: true when o + t d hits the triangle (v0, v0 + e1, v0 + e2), from either
-// side, at tMin < t < tMax. Scaled by det instead of divided: u' = u det, v' = v det, t' = t det.
-PRT_FN bool rayHitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tMin, float tMax) {
+// Moeller-Trumbore without division: true when o + t d hits the triangle (v0, v0 + e1, v0 + e2)
+//  - at tContact < t < tMax, from either side (surfaces are thin two-sided occluders), or
+//  - at -tContact <= t <= tContact through its front (counter-clockwise) face only: a surface that touches the
+//    ray's origin blocks what lies behind it but not what lies in front of it. Where a wall stands on a floor,
+//    the floor's vertices along the wall then see the room but not through the wall, and the wall's vertices
+//    along the floor do not see through the floor (without it, rays that start on the other surface's plane
+//    meet it at t = 0 and slip through, and the crease shows as a bright line).
+// Scaled by det instead of divided: u' = u det, v' = v det, t' = t det. det > 0 when d enters the front face.
+PRT_FN bool rayHitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact, float tMax) {
     PRT_PRECISE vec3 p = vec3(d.y * e2.z - d.z * e2.y, d.z * e2.x - d.x * e2.z, d.x * e2.y - d.y * e2.x);
     PRT_PRECISE float det = e1.x * p.x + e1.y * p.y + e1.z * p.z;
     if (det == 0.0f) return false; // parallel
@@ -50,7 +57,8 @@ PRT_FN bool rayHitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tMi
     PRT_PRECISE float v = (d.x * q.x + d.y * q.y + d.z * q.z) * sign;
     if (v < 0.0f || u + v > absDet) return false;
     PRT_PRECISE float t = (e2.x * q.x + e2.y * q.y + e2.z * q.z) * sign;
-    return t > tMin * absDet && t < tMax * absDet;
+    PRT_PRECISE float band = tContact * absDet;
+    return t < tMax * absDet && (t > band || (det > 0.0f && t >= -band));
 }
 
 // World space -> an instance's object space: p' = M p (+ translation) for the 3x4 matrix with rows r0, r1, r2

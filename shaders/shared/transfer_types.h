@@ -11,7 +11,9 @@
 //    estimate T_i = (4/N) sum_j max(N.s_j, 0) V(s_j) Y_i(s_j) is unbiased for any prefix of the set.
 //    Directions below the horizon count as samples but are not traced.
 //  - Ray origin: the vertex's world position moved along its world normal by a scene-relative epsilon
-//    (TransferInputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity.
+//    (Inputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity, with a contact band
+//    of 2 epsilon in which only front faces block (ray_intersect.h): surfaces that touch the vertex, such as
+//    the floor under a wall's bottom row, block only what lies behind them.
 #ifndef PRT_TRANSFER_TYPES_H
 #define PRT_TRANSFER_TYPES_H
 #include "shared/prelude.h"
@@ -46,7 +48,8 @@ struct TransferParams {
     uint visibilityWords; // uints per object in the visibility bitset: ceil(objectCount / 32)
     uint tlasRoot;
     uint sentinel;        // always 2: the trip count of the loop that detects lavapipe's loop budget running out
-    uint pad0, pad1, pad2;
+    float contact;        // rayHitsTriangle's contact band: 2 epsilon
+    uint pad0, pad1;
 };
 
 // q v q^-1 for a unit quaternion, by multiplications and additions only (precise in GLSL).

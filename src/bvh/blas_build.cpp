@@ -5,7 +5,8 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(PRT_NO_SIMD) // PRT_NO_SIMD builds the portable path on x86 too
+#define PRT_BVH_SSE 1
 #include <emmintrin.h>
 #endif
 
@@ -19,11 +20,12 @@ constexpr float kMaxFloat = std::numeric_limits<float>::max();
 
 // Four float lanes (w unused) for boxes: with SSE (part of x86-64) a box grows by one minps and one maxps, which
 // GCC does not make of glm's per-lane min; elsewhere glm. Growing boxes is most of the build time.
-#if defined(__SSE2__)
+#ifdef PRT_BVH_SSE
 using V4 = __m128;
 V4 splat(float f) { return _mm_set1_ps(f); }
 V4 load4(const glm::vec4& v) { return _mm_loadu_ps(&v.x); }
 V4 point4(glm::vec3 p) { return _mm_setr_ps(p.x, p.y, p.z, 0.0f); }
+V4 centroid4(const BuildPrimitive& q) { return _mm_loadu_ps(&q.centroid.x); } // w: the index's bits, unused
 V4 min4(V4 a, V4 b) { return _mm_min_ps(a, b); }
 V4 max4(V4 a, V4 b) { return _mm_max_ps(a, b); }
 glm::vec4 vec4Of(V4 v) {
@@ -35,7 +37,8 @@ glm::vec4 vec4Of(V4 v) {
 using V4 = glm::vec4;
 V4 splat(float f) { return V4(f); }
 V4 load4(const glm::vec4& v) { return v; }
-V4 point4(glm::vec3 p) { return V4(p, 0.0f); }
+[[maybe_unused]] V4 point4(glm::vec3 p) { return V4(p, 0.0f); }
+V4 centroid4(const BuildPrimitive& q) { return V4(q.centroid, 0.0f); }
 V4 min4(V4 a, V4 b) { return glm::min(a, b); }
 V4 max4(V4 a, V4 b) { return glm::max(a, b); }
 glm::vec4 vec4Of(V4 v) { return v; }
@@ -52,10 +55,16 @@ struct Box {
     glm::vec3 max() const { return glm::vec3(vec4Of(hi)); }
 };
 
-// Half the surface area: SAH needs only ratios.
+// Half the surface area, (dx dy + dy dz) + dz dx: SAH needs only ratios.
 float halfArea(const Box& b) {
-    glm::vec4 d = vec4Of(b.hi) - vec4Of(b.lo);
+#ifdef PRT_BVH_SSE
+    V4 d = _mm_sub_ps(b.hi, b.lo);
+    V4 p = _mm_mul_ps(d, _mm_shuffle_ps(d, d, _MM_SHUFFLE(3, 0, 2, 1))); // dx dy, dy dz, dz dx, -
+    return _mm_cvtss_f32(_mm_add_ss(_mm_add_ss(p, _mm_shuffle_ps(p, p, 1)), _mm_movehl_ps(p, p)));
+#else
+    glm::vec4 d = b.hi - b.lo;
     return d.x * d.y + d.y * d.z + d.z * d.x;
+#endif
 }
 
 int largestAxis(glm::vec3 extent) {
@@ -66,9 +75,10 @@ bool isFinite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && 
 
 uint32_t ceilLog2(uint32_t n) { return n <= 1 ? 0 : 32 - std::countl_zero(n - 1); }
 
+// Left uninitialised on purpose: findSplit resets only the bins it uses.
 struct Bin {
-    Box box;
-    uint32_t count = 0;
+    V4 lo, hi;
+    uint32_t count;
 };
 
 // Ranges this small get the exact SAH sweep (every split of the centroid order) instead of bins: it is cheaper
@@ -77,11 +87,12 @@ constexpr uint32_t kExactSahMax = 16;
 
 struct Split {
     int axis = -1;          // -1: no plane separates the centroids
-    bool exact = false;     // exact sweep: left child = the first leftCount in centroid order along axis
+    bool exact = false;     // exact sweep: left child = the first leftCount of `order`
     uint32_t plane = 0;     // left child = bins [0, plane)
     float cost = kMaxFloat; // not divided by the node's area: traversal A + primitive (A_L n_L + A_R n_R)
     uint32_t leftCount = 0;
     float binLo = 0.0f, binScale = 0.0f; // bin(c) = min(bins - 1, (c - binLo) * binScale)
+    uint8_t order[kExactSahMax];         // exact: the range's primitives (offsets) in centroid order along axis
     Box left, right;
 };
 
@@ -122,17 +133,21 @@ private:
     bool fits(uint32_t depth, uint32_t childCount) const {
         return childCount <= p_.maxLeaf || depth + need(childCount) <= p_.maxDepth;
     }
+    // min((c - lo) scale, bins - 1), truncated: the SSE binning loop computes the same per lane.
     uint32_t binOf(float c, float lo, float scale) const {
-        return std::min(p_.bins - 1, static_cast<uint32_t>((c - lo) * scale));
+        float k = (c - lo) * scale, top = static_cast<float>(p_.bins - 1);
+        return static_cast<uint32_t>(k < top ? k : top);
     }
     Range rangeOf(uint32_t begin, uint32_t end) const;
     Split findSplit(const Range& r) const;
     Split findSplitExact(const Range& r) const;
+    Split splitPair(const Range& r, int axis, float nodeArea) const;
     bool before(int axis, const BuildPrimitive& a, const BuildPrimitive& b) const {
         return a.centroid[axis] < b.centroid[axis] || (a.centroid[axis] == b.centroid[axis] && a.index < b.index);
     }
     void sweep(const Bin* bins, int axis, float nodeArea, Split& best) const;
     void partitionAt(const Range& r, const Split& split, Range& left, Range& right);
+    void applyOrder(const Range& r, const Split& split, Range& left, Range& right);
     void splitSorted(const Range& r, int axis, uint32_t leftCount, Range& left, Range& right);
     void medianSplit(const Range& r, Range& left, Range& right);
     Slot leaf(const Range& r);
@@ -151,7 +166,7 @@ private:
 Range Builder::rangeOf(uint32_t begin, uint32_t end) const {
     Range r{begin, end};
     for (uint32_t i = begin; i < end; ++i) {
-        V4 c = point4(prims_[i].centroid);
+        V4 c = centroid4(prims_[i]);
         r.box.extend(load4(prims_[i].lo), load4(prims_[i].hi));
         r.cbox.extend(c, c);
     }
@@ -171,14 +186,27 @@ Split Builder::findSplit(const Range& r) const {
     }
     if (!use[0] && !use[1] && !use[2]) return {};
     Bin bins[3][kMaxBins];
+    for (int a = 0; a < 3; ++a)
+        for (uint32_t b = 0; use[a] && b < p_.bins; ++b) bins[a][b] = {splat(kMaxFloat), splat(-kMaxFloat), 0};
+#ifdef PRT_BVH_SSE
+    V4 cmin4 = point4(cmin), scale4 = point4(scale), top = splat(static_cast<float>(p_.bins - 1));
+#endif
     for (uint32_t i = r.begin; i < r.end; ++i) {
         const BuildPrimitive& q = prims_[i];
         V4 lo = load4(q.lo), hi = load4(q.hi);
+        alignas(16) int32_t bin[4];
+#ifdef PRT_BVH_SSE
+        V4 k = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(centroid4(q), cmin4), scale4), top);
+        _mm_store_si128(reinterpret_cast<__m128i*>(bin), _mm_cvttps_epi32(k));
+#else
+        for (int a = 0; a < 3; ++a) bin[a] = use[a] ? int32_t(binOf(q.centroid[a], cmin[a], scale[a])) : 0;
+#endif
         for (int a = 0; a < 3; ++a) {
             if (!use[a]) continue;
-            Bin& bin = bins[a][binOf(q.centroid[a], cmin[a], scale[a])];
-            bin.box.extend(lo, hi);
-            ++bin.count;
+            Bin& b = bins[a][bin[a]];
+            b.lo = min4(b.lo, lo);
+            b.hi = max4(b.hi, hi);
+            ++b.count;
         }
     }
     Split best;
@@ -192,7 +220,7 @@ Split Builder::findSplit(const Range& r) const {
     if (best.axis >= 0) { // the two children's boxes, from the winning axis's bins
         best.left = best.right = Box{};
         for (uint32_t b = 0; b < p_.bins; ++b)
-            (b < best.plane ? best.left : best.right).extend(bins[best.axis][b].box);
+            (b < best.plane ? best.left : best.right).extend(bins[best.axis][b].lo, bins[best.axis][b].hi);
     }
     return best;
 }
@@ -203,11 +231,13 @@ Split Builder::findSplitExact(const Range& r) const {
     uint32_t n = r.size(), order[kExactSahMax];
     glm::vec3 extent = r.cbox.max() - r.cbox.min();
     int largest = largestAxis(extent);
-    float nodeArea = halfArea(r.box), rightArea[kExactSahMax], key[kExactSahMax];
+    float nodeArea = halfArea(r.box), key[kExactSahMax];
+    if (n == 2) return splitPair(r, extent[largest] > 0.0f ? largest : -1, nodeArea);
     uint32_t tie[kExactSahMax];
+    Box rightBox[kExactSahMax];
     Split best;
     for (int a = 0; a < 3; ++a) {
-        if (!(p_.allAxes || a == largest || n == 2) || !(extent[a] > 0.0f)) continue;
+        if (!(p_.allAxes || a == largest) || !(extent[a] > 0.0f)) continue;
         for (uint32_t k = 0; k < n; ++k) { // insertion sort by (centroid, index), the order splitSorted uses
             float c = prims_[r.begin + k].centroid[a];
             uint32_t index = prims_[r.begin + k].index, j = k;
@@ -220,22 +250,40 @@ Split Builder::findSplitExact(const Range& r) const {
         Box acc;
         for (uint32_t k = n - 1; k > 0; --k) {
             acc.extend(load4(prims_[r.begin + order[k]].lo), load4(prims_[r.begin + order[k]].hi));
-            rightArea[k] = halfArea(acc);
+            rightBox[k] = acc;
         }
         acc = Box{};
         for (uint32_t k = 1; k < n; ++k) {
             acc.extend(load4(prims_[r.begin + order[k - 1]].lo), load4(prims_[r.begin + order[k - 1]].hi));
-            float cost = p_.traversalCost * nodeArea + p_.primitiveCost * (halfArea(acc) * k + rightArea[k] * (n - k));
+            float cost =
+                p_.traversalCost * nodeArea + p_.primitiveCost * (halfArea(acc) * k + halfArea(rightBox[k]) * (n - k));
             if (cost < best.cost) {
                 best.axis = a;
                 best.cost = cost;
                 best.leftCount = k;
+                best.left = acc;
+                best.right = rightBox[k];
             }
         }
-        if (n == 2) break;
+        for (uint32_t m = 0; best.axis == a && m < n; ++m) best.order[m] = static_cast<uint8_t>(order[m]);
     }
     best.exact = best.axis >= 0;
     return best;
+}
+
+// Two primitives have one split whatever the axis; they stay in place.
+Split Builder::splitPair(const Range& r, int axis, float nodeArea) const {
+    Split s;
+    if (axis < 0) return s;
+    s.axis = axis;
+    s.exact = true;
+    s.leftCount = 1;
+    s.order[0] = 0;
+    s.order[1] = 1;
+    s.left.extend(load4(prims_[r.begin].lo), load4(prims_[r.begin].hi));
+    s.right.extend(load4(prims_[r.begin + 1].lo), load4(prims_[r.begin + 1].hi));
+    s.cost = p_.traversalCost * nodeArea + p_.primitiveCost * (halfArea(s.left) + halfArea(s.right));
+    return s;
 }
 
 // Tries the planes between adjacent bins; keeps the first cheapest (ties: lower axis, lower plane).
@@ -245,7 +293,7 @@ void Builder::sweep(const Bin* bins, int axis, float nodeArea, Split& best) cons
     Box acc;
     uint32_t count = 0;
     for (uint32_t i = p_.bins - 1; i > 0; --i) {
-        acc.extend(bins[i].box);
+        acc.extend(bins[i].lo, bins[i].hi);
         count += bins[i].count;
         rightArea[i] = count ? halfArea(acc) : 0.0f;
         rightCount[i] = count;
@@ -253,7 +301,7 @@ void Builder::sweep(const Bin* bins, int axis, float nodeArea, Split& best) cons
     acc = Box{};
     count = 0;
     for (uint32_t i = 1; i < p_.bins; ++i) {
-        acc.extend(bins[i - 1].box);
+        acc.extend(bins[i - 1].lo, bins[i - 1].hi);
         count += bins[i - 1].count;
         if (count == 0 || rightCount[i] == 0) continue;
         float cost = p_.traversalCost * nodeArea +
@@ -274,15 +322,36 @@ void Builder::partitionAt(const Range& r, const Split& split, Range& left, Range
     };
     uint32_t i = r.begin, j = r.end;
     for (;;) {
-        for (; i < j && isLeft(prims_[i]); ++i) left.cbox.extend(point4(prims_[i].centroid), point4(prims_[i].centroid));
+        for (; i < j && isLeft(prims_[i]); ++i) left.cbox.extend(centroid4(prims_[i]), centroid4(prims_[i]));
         for (; i < j && !isLeft(prims_[j - 1]); --j)
-            right.cbox.extend(point4(prims_[j - 1].centroid), point4(prims_[j - 1].centroid));
+            right.cbox.extend(centroid4(prims_[j - 1]), centroid4(prims_[j - 1]));
         if (i >= j) break;
         std::swap(prims_[i], prims_[j - 1]);
     }
     PRT_ASSERT(i == r.begin + split.leftCount, "partition disagrees with the bin counts");
     left.begin = r.begin;
     left.end = right.begin = i;
+    right.end = r.end;
+    left.box = split.left;
+    right.box = split.right;
+}
+
+// Puts an exact split's range into its centroid order; the first leftCount go left.
+void Builder::applyOrder(const Range& r, const Split& split, Range& left, Range& right) {
+    BuildPrimitive sorted[kExactSahMax];
+    uint32_t n = r.size();
+    bool moved = false;
+    for (uint32_t k = 0; k < n; ++k) moved |= split.order[k] != k;
+    if (moved) {
+        for (uint32_t k = 0; k < n; ++k) sorted[k] = prims_[r.begin + split.order[k]];
+        std::copy(sorted, sorted + n, prims_.begin() + r.begin);
+    }
+    for (uint32_t k = 0; k < n; ++k) {
+        V4 c = centroid4(prims_[r.begin + k]);
+        (k < split.leftCount ? left : right).cbox.extend(c, c);
+    }
+    left.begin = r.begin;
+    left.end = right.begin = r.begin + split.leftCount;
     right.end = r.end;
     left.box = split.left;
     right.box = split.right;
@@ -326,7 +395,7 @@ uint32_t Builder::makeNode(const Range& r, const Split& split, uint32_t depth) {
     sah_ += double(p_.traversalCost) * halfArea(r.box);
     Range left, right;
     if (split.axis >= 0 && fits(depth, split.leftCount) && fits(depth, r.size() - split.leftCount)) {
-        if (split.exact) splitSorted(r, split.axis, split.leftCount, left, right);
+        if (split.exact) applyOrder(r, split, left, right);
         else partitionAt(r, split, left, right);
     } else {
         if (split.axis >= 0) ++info_.forcedMedianSplits;

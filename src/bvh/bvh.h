@@ -56,15 +56,27 @@ inline bool isDegenerateTriangle(glm::vec3 e1, glm::vec3 e2) {
     return glm::dot(n, n) <= kDegenerateSine * kDegenerateSine * glm::dot(a, a) * glm::dot(b, b);
 }
 
+// Binned SAH (ranges of at most 16 primitives get the exact sweep over their sorted centroids). The defaults, as
+// measured by tools/bench_bvh (--sweep) on the default scene and a 1M-triangle sphere:
+//  - traversalCost = intersectionCost = 1: a node visit fetches 64 bytes and runs two slab tests, a triangle
+//    fetches 48 bytes and runs one test; the GPU traversal is bound by those fetches.
+//  - BLASes: 32 bins on all three axes. 32 bins lower the SAH cost by 4% (default scene) and 1% (sphere) against
+//    16, for ~6% more build time; all axes lower it by 1.5% and 3.5% against the largest centroid axis alone,
+//    for ~1.3x the build time. BLASes are built once per scene load, and traced billions of times.
+//  - The TLAS is rebuilt whenever objects move: 16 bins on the largest axis only (2% higher SAH cost, half the
+//    rebuild time of all axes).
+//  - Leaves: up to 4 triangles and up to 2 instances, where SAH says so; entering an instance (a ray transform
+//    and its BLAS root's visit) costs about 4 node visits.
 struct BuildOptions {
-    uint32_t bins = 16;              // SAH bins per axis (at most kMaxBins)
-    bool binAllAxes = true;          // BLAS: try all three axes (false: only the largest centroid extent)
-    bool tlasBinAllAxes = false;     // TLAS: rebuilt whenever objects move, so speed first
-    uint32_t maxLeafTriangles = 4;   // a BLAS leaf holds 1..maxLeafTriangles, fewer when SAH says so
-    uint32_t maxLeafInstances = 2;   // the same for TLAS leaves
-    float traversalCost = 1.0f;      // one node visit (two box tests), in units of one triangle test
-    float intersectionCost = 1.0f;   // one triangle test
-    float instanceCost = 4.0f;       // entering an instance: ray transform + its BLAS root visit
+    uint32_t bins = 32;                // BLAS SAH bins per axis (at most kMaxBins)
+    uint32_t tlasBins = 16;
+    bool binAllAxes = true;            // BLAS: all three axes (false: only the largest centroid extent)
+    bool tlasBinAllAxes = false;
+    uint32_t maxLeafTriangles = 4;     // a BLAS leaf holds 1..maxLeafTriangles
+    uint32_t maxLeafInstances = 2;     // a TLAS leaf holds 1..maxLeafInstances
+    float traversalCost = 1.0f;        // one node visit (two box tests), in units of one triangle test
+    float intersectionCost = 1.0f;     // one triangle test
+    float instanceCost = 4.0f;         // entering an instance
     uint32_t maxDepth = BVH_MAX_STACK; // deeper subtrees switch to median splits (tests lower it)
 };
 inline constexpr uint32_t kMaxBins = 64;
@@ -76,7 +88,8 @@ struct BlasInfo {
     uint32_t degenerateTriangles = 0; // stored with zero edges (isDegenerateTriangle)
     Bounds bounds;        // the triangles' object-space bounds, unpadded (empty for a mesh without triangles)
     float padding = 0.0f; // object-space padding of this BLAS's boxes
-    float sahCost = 0.0f; // SAH cost relative to one triangle test per ray hitting the root box
+    float sahCost = 0.0f; // SAH cost: expected node visits + triangle tests (weighted as above) per ray
+                          // through the root's box, rays uniformly distributed
 };
 
 struct BuildStats {
@@ -123,8 +136,8 @@ std::array<glm::vec4, 3> objectFromWorldRows(const glm::mat4& worldFromObject);
 
 // ---- the builder both levels share (blas_build.cpp) --------------------------------------------------------
 
-// One primitive to build over: its box (w unused, 0: four lanes let the compiler use SIMD min/max), the point it
-// is binned by, and its caller-side index.
+// One primitive to build over: its box (w unused, 0: four lanes for SIMD min and max), the point it is binned by,
+// and its caller-side index.
 struct BuildPrimitive {
     glm::vec4 lo, hi;
     glm::vec3 centroid;
@@ -169,9 +182,10 @@ inline ChildSlot childB(const gpu::BvhNode& node) {
 inline bool isAbsent(const ChildSlot& child) { return child.lo.x == kInf && child.hi.y == -kInf; }
 
 // ---- CPU traversal (traverse_cpu.cpp) -----------------------------------------------------------------------
-// Rays are origin + t * direction with 0 <= tMin < t < tMax (rayHitsTriangle's bounds; tMax may be +inf); the
-// direction need not be unit length and is never renormalised, so t is the same in world and object space. Both
-// ignore triangle facing. The TLAS root is tlasNodes[0]. A child counts as hit when rayBoxEntry(...) < tMax
+// Rays are origin + t * direction, hits decided by rayHitsTriangle with tMin as its contact band: either side at
+// tMin < t < tMax (tMax may be +inf), front faces only within [-tMin, tMin]; boxes are entered from t = -tMin. The
+// direction need not be unit length and is never renormalised, so t is the same in world and object space.
+// The TLAS root is tlasNodes[0]. A child counts as hit when rayBoxEntry(...) < tMax
 // (strictly: its miss value tMax + 1 rounds to tMax once tMax >= 2^24, and is +inf for tMax = +inf; a box entered
 // only at tMax cannot hold a hit below tMax, padding included). Nearer child first; ties: child A.
 

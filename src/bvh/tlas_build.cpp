@@ -19,7 +19,8 @@ bool isFinite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && 
 BuildPrimitive instancePrimitive(const Object& object, const BlasInfo& blas, uint32_t index) {
     const glm::mat4& m = object.worldFromObject;
     Bounds b = blas.bounds.empty() ? Bounds{glm::vec3(0.0f), glm::vec3(0.0f)} : blas.bounds;
-    glm::dvec3 center = 0.5 * (glm::dvec3(b.min) + glm::dvec3(b.max)), half = 0.5 * (glm::dvec3(b.max) - glm::dvec3(b.min));
+    glm::dvec3 center = 0.5 * (glm::dvec3(b.min) + glm::dvec3(b.max));
+    glm::dvec3 half = 0.5 * (glm::dvec3(b.max) - glm::dvec3(b.min));
     glm::dvec3 worldCenter(m[3]), worldHalf(0.0);
     for (int c = 0; c < 3; ++c) { // column c of the 3x3 part
         glm::dvec3 column(m[c]);
@@ -50,15 +51,26 @@ float maxAbsCoordinate(glm::vec3 lo, glm::vec3 hi) {
 } // namespace
 
 std::array<glm::vec4, 3> objectFromWorldRows(const glm::mat4& worldFromObject) {
-    // Affine inverse: [A t]^-1 = [A^-1, -A^-1 t]; A^-1 = adjugate / det, rows from cross products of A's columns.
-    glm::dvec3 c0(worldFromObject[0]), c1(worldFromObject[1]), c2(worldFromObject[2]), t(worldFromObject[3]);
-    glm::dvec3 r0 = glm::cross(c1, c2), r1 = glm::cross(c2, c0), r2 = glm::cross(c0, c1);
-    double det = glm::dot(c0, r0);
+    // Affine inverse: [A t]^-1 = [A^-1, -A^-1 t], with A^-1's rows the cross products of A's columns over det A.
+    const glm::mat4& m = worldFromObject; // m[column][row]
+    double a[3][3], t[3], inv[3][3];
+    for (int c = 0; c < 3; ++c) {
+        for (int r = 0; r < 3; ++r) a[c][r] = m[c][r];
+        t[c] = m[3][c];
+    }
+    for (int i = 0; i < 3; ++i) { // row i of the adjugate = column (i + 1) x column (i + 2)
+        const double *u = a[(i + 1) % 3], *v = a[(i + 2) % 3];
+        inv[i][0] = u[1] * v[2] - u[2] * v[1];
+        inv[i][1] = u[2] * v[0] - u[0] * v[2];
+        inv[i][2] = u[0] * v[1] - u[1] * v[0];
+    }
+    double det = a[0][0] * inv[0][0] + a[0][1] * inv[0][1] + a[0][2] * inv[0][2];
     std::array<glm::vec4, 3> rows{glm::vec4(0.0f), glm::vec4(0.0f), glm::vec4(0.0f)};
     if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return rows;
-    int r = 0;
-    for (glm::dvec3 row : {r0 / det, r1 / det, r2 / det})
-        rows[r++] = glm::vec4(float(row.x), float(row.y), float(row.z), float(-glm::dot(row, t)));
+    for (int r = 0; r < 3; ++r) {
+        double x = inv[r][0] / det, y = inv[r][1] / det, z = inv[r][2] / det;
+        rows[r] = glm::vec4(float(x), float(y), float(z), float(-(x * t[0] + y * t[1] + z * t[2])));
+    }
     return rows;
 }
 
@@ -79,7 +91,7 @@ void rebuildTopLevel(BvhScene& bvh, const Scene& scene) {
     // The same formula as boxPadding(scene), on the instance boxes just computed.
     bvh.padding = n ? kBoxPaddingRelative * std::max(glm::length(hi - lo), maxAbsCoordinate(lo, hi)) : 0.0f;
     const BuildOptions& o = bvh.options;
-    SahParams params{o.bins, o.maxLeafInstances, o.maxDepth, o.tlasBinAllAxes, o.traversalCost, o.instanceCost};
+    SahParams params{o.tlasBins, o.maxLeafInstances, o.maxDepth, o.tlasBinAllAxes, o.traversalCost, o.instanceCost};
     bvh.tlasNodes.clear();
     TreeInfo tree = buildNodes(prims, params, bvh.padding, 0, bvh.tlasNodes);
     bvh.instances.resize(n);

@@ -42,8 +42,8 @@ bool walk(const gpu::BvhNode* nodes, uint32_t root, const Ray& ray, float& tMax,
     while (size > 0) {
         const gpu::BvhNode& node = nodes[stack[--size]];
         ChildSlot near = childA(node), far = childB(node);
-        float nearT = gpu::rayBoxEntry(ray.o, ray.invD, near.lo, near.hi, tMax);
-        float farT = gpu::rayBoxEntry(ray.o, ray.invD, far.lo, far.hi, tMax);
+        float nearT = gpu::rayBoxEntry(ray.o, ray.invD, near.lo, near.hi, -ray.tMin, tMax);
+        float farT = gpu::rayBoxEntry(ray.o, ray.invD, far.lo, far.hi, -ray.tMin, tMax);
         if (farT < nearT) {
             std::swap(near, far);
             std::swap(nearT, farT);
@@ -106,7 +106,7 @@ void nearestTriangle(const gpu::BvhTriangle* triangles, uint32_t first, uint32_t
 
 bool occluded(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWorld, float tMin, float tMax,
               uint32_t* hitObject) {
-    PRT_ASSERT(tMin >= 0.0f, "rays start at t >= 0 (box tests clip there)");
+    PRT_ASSERT(tMin >= 0.0f, "tMin is the contact band, not negative (rayHitsTriangle)");
     if (bvh.tlasNodes.empty()) return false;
     Ray ray = makeRay(originWorld, directionWorld, tMin);
     float tLimit = tMax; // any-hit never lowers it
@@ -130,7 +130,7 @@ bool occluded(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWor
 
 std::optional<RayHit> closestHit(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWorld, float tMin,
                                  float tMax) {
-    PRT_ASSERT(tMin >= 0.0f, "rays start at t >= 0 (box tests clip there)");
+    PRT_ASSERT(tMin >= 0.0f, "tMin is the contact band, not negative (rayHitsTriangle)");
     if (bvh.tlasNodes.empty()) return std::nullopt;
     Ray ray = makeRay(originWorld, directionWorld, tMin);
     Closest best;

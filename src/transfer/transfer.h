@@ -49,6 +49,9 @@ Inputs prepareInputs(const Scene& scene, const Settings& settings);
 // Recomputes the vertices and objects of `objects` (after they moved or deformed), keeping the directions.
 void updateInputs(const Scene& scene, const Settings& settings, const std::vector<uint32_t>& objects, Inputs& inputs);
 
+// The rays' contact band (rayHitsTriangle): twice the origin offset.
+inline float contactBand(const Inputs& inputs) { return 2.0f * inputs.epsilon; }
+
 constexpr uint32_t coefficientStride(int bands) { return (uint32_t(bands * bands) + 3u) / 4u * 4u; }
 
 struct Result {

@@ -57,6 +57,7 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
                            const transfer::Settings& settings)
     : ctx_(ctx), settings_(settings), d_(std::make_unique<Device>()) {
     vertexCount_ = uint32_t(inputs.vertices.size());
+    contact_ = transfer::contactBand(inputs);
     objectCount_ = uint32_t(inputs.objects.size());
     visibilityWords_ = inputs.visibilityWords;
     PRT_ASSERT(vertexCount_ > 0, "a bake needs vertices");
@@ -209,7 +210,7 @@ void TransferPass::recordBatch(VkCommandBuffer cmd, uint32_t firstVertex, uint32
     const uint32_t groups = std::max(1u, (vertexCount + TRANSFER_THREADS - 1) / TRANSFER_THREADS);
     PRT_ASSERT(firstSample < sampleEnd && sampleEnd <= settings_.samples, "batch sample range out of order");
     gpu::TransferParams params{firstVertex, vertexCount, firstSample, sampleEnd, uint32_t(settings_.bands),
-                               objectCount_, visibilityWords_, tlasRoot_, 2u, 0u, 0u, 0u};
+                               objectCount_, visibilityWords_, tlasRoot_, 2u, contact_, 0u, 0u};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->pipeline.handle());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &d_->set, 0, nullptr);
     vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);

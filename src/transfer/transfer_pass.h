@@ -49,6 +49,7 @@ private:
     transfer::Settings settings_;
     uint32_t vertexCount_ = 0, objectCount_ = 0, visibilityWords_ = 0, tlasRoot_ = 0;
     uint32_t samplesPerDispatch_ = 0;
+    float contact_ = 0.0f;
     std::unique_ptr<Device> d_;
     vk::Buffer shown_;
 

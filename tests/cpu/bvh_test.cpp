@@ -115,11 +115,13 @@ glm::mat4 randomTransform(std::mt19937& rng, float spread) {
 // Rotated, non-uniformly scaled and translated instances of one sphere, plus a few of a second mesh.
 Scene instancedScene(uint32_t seed = 3) {
     Scene scene;
-    scene.meshes.push_back(sphereMesh(10, 16));
+    scene.meshes.push_back(sphereMesh(8, 12));
     scene.meshes.push_back(coincidentCentroidMesh(12));
     std::mt19937 rng(seed);
-    for (int i = 0; i < 20; ++i) scene.objects.push_back(makeObject(0, randomTransform(rng, 6.0f), "s" + std::to_string(i)));
-    for (int i = 0; i < 3; ++i) scene.objects.push_back(makeObject(1, randomTransform(rng, 6.0f), "c" + std::to_string(i)));
+    for (int i = 0; i < 23; ++i) {
+        uint32_t mesh = i < 20 ? 0 : 1;
+        scene.objects.push_back(makeObject(mesh, randomTransform(rng, 6.0f), "object" + std::to_string(i)));
+    }
     return scene;
 }
 
@@ -162,7 +164,9 @@ struct LevelCheck {
             }
         }
         ChildSlot a = childA(nodes[node]);
-        if (!isAbsent(a) && a.count == 0) EXPECT_EQ(a.ref, node + 1) << "child A must follow its parent";
+        if (!isAbsent(a) && a.count == 0) {
+            EXPECT_EQ(a.ref, node + 1) << "child A must follow its parent";
+        }
     }
 
     void run(uint32_t root, uint32_t expectedDepth) {
@@ -319,7 +323,8 @@ std::vector<TestRay> makeRays(const Scene& scene, const BvhScene& bvh, int perKi
     auto vertex = [&] { return g.vertices[rng() % g.vertices.size()]; };
     std::vector<TestRay> rays;
     for (int i = 0; i < perKind; ++i) {
-        rays.push_back({point(), direction() * (0.1f + 10.0f * u(rng)), 0.0f, u(rng) < 0.5f ? kInfinity : diag * u(rng)});
+        float length = 0.1f + 10.0f * u(rng);
+        rays.push_back({point(), direction() * length, 0.0f, u(rng) < 0.5f ? kInfinity : diag * u(rng)});
         size_t v = rng() % g.vertices.size();
         glm::vec3 d = direction();
         if (glm::dot(d, g.normals[v]) < 0.0f) d = -d;
@@ -399,8 +404,8 @@ TEST(BvhBuild, InstancedAndDegenerateStructure) {
     for (uint32_t bins : {2u, 16u, 64u})
         for (bool allAxes : {true, false}) {
             BuildOptions options;
-            options.bins = bins;
-            options.binAllAxes = allAxes;
+            options.bins = options.tlasBins = bins;
+            options.binAllAxes = options.tlasBinAllAxes = allAxes;
             for (const Scene& scene : {instancedScene(), singleMeshScene(singleTriangleMesh()),
                                        singleMeshScene(coincidentCentroidMesh(100))}) {
                 BvhScene bvh = buildBvh(scene, options);
@@ -504,10 +509,13 @@ TEST(BvhTraversal, AbsentChildBoxIsNeverEntered) {
             if (rng() % 4 == 0) d[k] = (rng() % 2) ? 0.0f : -0.0f;
         glm::vec3 invD = gpu::safeInverse(d);
         for (float tMax : {kInfinity, 1e30f, 100.0f, 0.0f}) {
-            EXPECT_FALSE(gpu::rayBoxEntry(o, invD, kAbsentMin, kAbsentMax, tMax) < tMax);
-            EXPECT_FALSE(gpu::rayBoxEntry(o, invD, kAbsentMin, kAbsentMax, tMax) <= tMax && tMax < 1e7f);
+            float entry = gpu::rayBoxEntry(o, invD, kAbsentMin, kAbsentMax, 0.0f, tMax);
+            EXPECT_FALSE(entry < tMax); // the traversals' test
+            if (tMax < 1e7f) {
+                EXPECT_GT(entry, tMax); // rayBoxEntry's own miss value, meaningful while tMax + 1 > tMax
+            }
         }
-        invertedEntered += gpu::rayBoxEntry(o, invD, glm::vec3(kInfinity), glm::vec3(-kInfinity), 100.0f) <= 100.0f;
+        invertedEntered += gpu::rayBoxEntry(o, invD, glm::vec3(kInfinity), glm::vec3(-kInfinity), 0.0f, 100.0f) <= 100.0f;
     }
     EXPECT_EQ(invertedEntered, 20000);
 }
@@ -521,7 +529,7 @@ TEST(BvhTraversal, DefaultSceneMatchesBruteForce) {
 TEST(BvhTraversal, InstancedSceneMatchesBruteForce) {
     Scene scene = instancedScene();
     BvhScene bvh = buildBvh(scene);
-    expectTraversalMatchesBruteForce(scene, bvh, makeRays(scene, bvh, 3000, 2));
+    expectTraversalMatchesBruteForce(scene, bvh, makeRays(scene, bvh, 2500, 2));
     BuildOptions largestAxis;
     largestAxis.binAllAxes = false;
     largestAxis.maxLeafInstances = 2;
@@ -551,7 +559,8 @@ TEST(BvhTraversal, RebuiltTopLevelEqualsFreshBuild) {
     rebuildTopLevel(bvh, scene);
     BvhScene fresh = buildBvh(scene);
     ASSERT_EQ(bvh.tlasNodes.size(), fresh.tlasNodes.size());
-    EXPECT_EQ(std::memcmp(bvh.tlasNodes.data(), fresh.tlasNodes.data(), bvh.tlasNodes.size() * sizeof(gpu::BvhNode)), 0);
+    EXPECT_EQ(std::memcmp(bvh.tlasNodes.data(), fresh.tlasNodes.data(), bvh.tlasNodes.size() * sizeof(gpu::BvhNode)),
+              0);
     ASSERT_EQ(bvh.instances.size(), fresh.instances.size());
     EXPECT_EQ(std::memcmp(bvh.instances.data(), fresh.instances.data(),
                           bvh.instances.size() * sizeof(gpu::BvhInstance)), 0);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -209,4 +210,68 @@ TEST_F(GpuTest, DefaultSceneVisibilitySetsFollowItsGeometry) {
     EXPECT_TRUE(r.sees(sphere, floor));
     for (uint32_t o : {floor, wall1, wall2}) EXPECT_TRUE(r.sees(cube, o)) << o;
     for (uint32_t o : {wall1, wall2, floor, sphere, cube}) EXPECT_FALSE(r.sees(o, o)) << o;
+}
+
+namespace {
+// Every `step`-th vertex of the bake's inputs: the estimator needs only each vertex's own record.
+transfer::Inputs subset(const transfer::Inputs& in, uint32_t step) {
+    transfer::Inputs out = in;
+    out.vertices.clear();
+    for (size_t v = 0; v < in.vertices.size(); v += step) out.vertices.push_back(in.vertices[v]);
+    return out;
+}
+
+// A stratified set: one jittered point per cell of an n x n grid over (u, v), mapped like baseDirections.
+std::vector<glm::vec4> stratifiedDirections(uint32_t n, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> jitter(0.0, 1.0);
+    std::vector<glm::vec4> out;
+    for (uint32_t i = 0; i < n; ++i)
+        for (uint32_t j = 0; j < n; ++j) {
+            double u = (i + jitter(rng)) / n, v = (j + jitter(rng)) / n;
+            double z = 1 - 2 * u, r = std::sqrt(std::max(0.0, 1 - z * z)), phi = 2 * kPi * v;
+            out.push_back(glm::vec4(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z), 0.0f));
+        }
+    return out;
+}
+
+std::vector<double> constantLightValues(vk::Context& ctx, const bvh::BvhScene& bvh, const transfer::Inputs& inputs,
+                                        const transfer::Settings& settings) {
+    TransferPass pass(ctx, bvh, inputs, settings);
+    transfer::Result r = pass.bake(4096);
+    std::vector<double> out;
+    for (uint32_t v = 0; v < r.vertexCount; ++v) out.push_back(constantLight(r.vertex(v)));
+    return out;
+}
+} // namespace
+
+// The estimator is unbiased and at least as good as the usual alternative: against a 65,536-sample bake of
+// the default scene (every 40th vertex, to keep the test short), a 1,024-sample bake's constant-light values
+// have a mean signed error under 0.002, and an RMSE no larger than that of a stratified 32 x 32 set randomly
+// rotated per vertex with the same count.
+TEST_F(GpuTest, EstimatorIsUnbiasedAndBeatsARotatedStratifiedSet) {
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok());
+    bvh::BvhScene bvh = bvh::buildBvh(*scene);
+    transfer::Settings reference{65536, 1, 11, false}, coarse{1024, 1, 11, false};
+    transfer::Inputs all = transfer::prepareInputs(*scene, reference);
+    transfer::Inputs inputs = subset(all, 40);
+    std::vector<double> truth = constantLightValues(context(), bvh, inputs, reference);
+    inputs.directions.resize(1024);
+    std::vector<double> ours = constantLightValues(context(), bvh, inputs, coarse);
+    inputs.directions = stratifiedDirections(32, 5);
+    std::vector<double> stratified = constantLightValues(context(), bvh, inputs, coarse);
+    double bias = 0, mseOurs = 0, mseStratified = 0;
+    for (size_t v = 0; v < truth.size(); ++v) {
+        bias += ours[v] - truth[v];
+        mseOurs += (ours[v] - truth[v]) * (ours[v] - truth[v]);
+        mseStratified += (stratified[v] - truth[v]) * (stratified[v] - truth[v]);
+    }
+    bias /= double(truth.size());
+    double rmseOurs = std::sqrt(mseOurs / truth.size()), rmseStratified = std::sqrt(mseStratified / truth.size());
+    std::printf("1,024 samples vs 65,536 over %zu vertices: mean signed error %.5f; RMSE %.5f (R2, rotated per "
+                "vertex) vs %.5f (stratified 32x32, rotated per vertex)\n",
+                truth.size(), bias, rmseOurs, rmseStratified);
+    EXPECT_LT(std::abs(bias), 0.002);
+    EXPECT_LE(rmseOurs, rmseStratified);
 }
