@@ -67,6 +67,7 @@ add_library(vkprt_core STATIC
   src/bvh/blas_build.cpp
   src/bvh/tlas_build.cpp
   src/bvh/traverse_cpu.cpp
+  src/bvh/convexity.cpp
   src/render/image_io.cpp
   src/render/camera.cpp
   src/render/renderer.cpp

@@ -47,7 +47,7 @@ uint childEntry(vec4 lo, vec4 hi) {
     return count == 0u ? ref : LEAF_BIT | (count << 28) | ref;
 }
 
-bool occluded(vec3 oWorld, vec3 dWorld, out uint hitObject) {
+bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
     hitObject = 0u;
     vec3 invDWorld = safeInverse(dWorld);
     vec3 o = oWorld, d = dWorld, invD = invDWorld;
@@ -72,6 +72,7 @@ bool occluded(vec3 oWorld, vec3 dWorld, out uint hitObject) {
                 vec4 r0 = texelFetch(instances, int(ib)), r1 = texelFetch(instances, int(ib + 1u));
                 vec4 r2 = texelFetch(instances, int(ib + 2u));
                 uvec4 info = floatBitsToUint(texelFetch(instances, int(ib + 3u)));
+                if (info.y == selfObject && (info.w & BVH_INSTANCE_CONVEX) != 0u) continue; // cannot shadow itself
                 o = transformPoint3x4(r0, r1, r2, oWorld);
                 d = transformVector3x4(r0, r1, r2, dWorld);
                 invD = safeInverse(d);
@@ -148,7 +149,7 @@ void main() {
         vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
         ++traced;
         uint hit;
-        if (occluded(tv.origin.xyz, d, hit)) {
+        if (occluded(tv.origin.xyz, d, object, hit)) {
             if (hit != lastHit) { // consecutive hits are mostly the same object: one atomic for the run
                 atomicOr(visibility[object * params.visibilityWords + hit / 32u], 1u << (hit % 32u));
                 lastHit = hit;

@@ -37,8 +37,12 @@ struct BvhInstance {
     vec4 objectFromWorld0; // rows of the 3x4 matrix taking world points into the instance's object space
     vec4 objectFromWorld1;
     vec4 objectFromWorld2;
-    vec4 info;             // uint bits: x = root node of its bottom level, y = object index, z, w unused (0)
+    vec4 info;             // uint bits: x = root node of its bottom level, y = object index, z = 0,
+                           // w = flags (BVH_INSTANCE_CONVEX)
 };
+
+// The instance's mesh cannot shadow itself (bvh::cannotShadowItself): rays from its own vertices skip it.
+#define BVH_INSTANCE_CONVEX 1u
 
 PRT_NAMESPACE_END
 

@@ -506,6 +506,7 @@ BlasInfo buildBlas(const Mesh& mesh, const BuildOptions& options, float paddingO
     info.forcedMedianSplits = tree.forcedMedianSplits;
     info.bounds = tree.bounds;
     info.sahCost = tree.sahCost;
+    info.convex = cannotShadowItself(mesh);
     return info;
 }
 

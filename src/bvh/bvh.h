@@ -90,7 +90,13 @@ struct BlasInfo {
     float padding = 0.0f; // object-space padding of this BLAS's boxes
     float sahCost = 0.0f; // SAH cost: expected node visits + triangle tests (weighted as above) per ray
                           // through the root's box, rays uniformly distributed
+    bool convex = false;  // cannotShadowItself(mesh): rays from its own vertices skip it
 };
+
+// True when no ray from one of the mesh's vertices, above its tangent plane, can hit the mesh again: the mesh
+// is planar, or closed (vertices welded by position), connected and locally convex. Then BvhInstance::info.w
+// has BVH_INSTANCE_CONVEX and traversals that know the ray's own object skip that instance.
+bool cannotShadowItself(const Mesh& mesh);
 
 struct BuildStats {
     double blasSeconds = 0.0, tlasSeconds = 0.0;
@@ -189,9 +195,12 @@ inline bool isAbsent(const ChildSlot& child) { return child.lo.x == kInf && chil
 // (strictly: its miss value tMax + 1 rounds to tMax once tMax >= 2^24, and is +inf for tMax = +inf; a box entered
 // only at tMax cannot hold a hit below tMax, padding included). Nearer child first; ties: child A.
 
-// Any hit, with early exit. `hitObject` (if given) receives the Scene::objects index of the object hit.
+// Any hit, with early exit. `hitObject` (if given) receives the Scene::objects index of the object hit. A ray
+// from a vertex of object `selfObject` (above that vertex's horizon) skips that object when it cannot shadow
+// itself (BlasInfo::convex); pass kNoObject for rays from elsewhere.
+inline constexpr uint32_t kNoObject = 0xFFFFFFFFu;
 bool occluded(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWorld, float tMin, float tMax,
-              uint32_t* hitObject = nullptr);
+              uint32_t* hitObject = nullptr, uint32_t selfObject = kNoObject);
 
 struct RayHit {
     float t = 0.0f;        // exact (divided) distance parameter of the nearest hit

@@ -39,7 +39,7 @@ gpu::BvhInstance makeInstance(const Object& object, const BlasInfo& blas, uint32
     instance.objectFromWorld1 = rows[1];
     instance.objectFromWorld2 = rows[2];
     instance.info = glm::vec4(std::bit_cast<float>(blas.rootNode), std::bit_cast<float>(objectIndex),
-                              std::bit_cast<float>(0u), std::bit_cast<float>(0u));
+                              std::bit_cast<float>(0u), std::bit_cast<float>(blas.convex ? BVH_INSTANCE_CONVEX : 0u));
     return instance;
 }
 

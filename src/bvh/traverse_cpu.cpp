@@ -105,7 +105,7 @@ void nearestTriangle(const gpu::BvhTriangle* triangles, uint32_t first, uint32_t
 } // namespace
 
 bool occluded(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWorld, float tMin, float tMax,
-              uint32_t* hitObject) {
+              uint32_t* hitObject, uint32_t selfObject) {
     PRT_ASSERT(tMin >= 0.0f, "tMin is the contact band, not negative (rayHitsTriangle)");
     if (bvh.tlasNodes.empty()) return false;
     Ray ray = makeRay(originWorld, directionWorld, tMin);
@@ -113,6 +113,7 @@ bool occluded(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWor
     return walk(bvh.tlasNodes.data(), 0, ray, tLimit, [&](uint32_t first, uint32_t count, float& t) {
         for (uint32_t i = first; i < first + count; ++i) {
             const gpu::BvhInstance& instance = bvh.instances[i];
+            if (bitsOf(instance.info.y) == selfObject && (bitsOf(instance.info.w) & BVH_INSTANCE_CONVEX)) continue;
             Ray local = toObject(instance, ray);
             float tLocal = t;
             bool hit = walk(bvh.blasNodes.data(), bitsOf(instance.info.x), local, tLocal,

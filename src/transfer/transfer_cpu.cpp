@@ -36,7 +36,8 @@ struct Worker {
             glm::vec3 d = gpu::rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
             ++traced;
             uint32_t hit = 0;
-            if (bvh::occluded(bvh, glm::vec3(tv.origin), d, contactBand(in), std::numeric_limits<float>::infinity(), &hit)) {
+            if (bvh::occluded(bvh, glm::vec3(tv.origin), d, contactBand(in), std::numeric_limits<float>::infinity(), &hit,
+                              object)) {
                 if (hit != lastHit) {
                     visibility[size_t(object) * in.visibilityWords + hit / 32].fetch_or(1u << (hit % 32));
                     lastHit = hit;

@@ -576,3 +576,51 @@ TEST(BvhTraversal, RebuiltTopLevelEqualsFreshBuild) {
 
 } // namespace
 } // namespace vkprt::bvh
+
+namespace {
+vkprt::Mesh uvSphere(int rings, int segments, glm::vec3 center, float radius) {
+    vkprt::Mesh m;
+    m.positions.push_back(center + glm::vec3(0, radius, 0));
+    for (int r = 1; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            float t = 3.14159265f * r / rings, p = 6.2831853f * s / segments;
+            m.positions.push_back(center + radius * glm::vec3(std::sin(t) * std::cos(p), std::cos(t), std::sin(t) * std::sin(p)));
+        }
+    m.positions.push_back(center - glm::vec3(0, radius, 0));
+    uint32_t south = uint32_t(m.positions.size() - 1);
+    auto ring = [&](int r, int s) { return uint32_t(1 + (r - 1) * segments + (s % segments)); };
+    for (int s = 0; s < segments; ++s) m.indices.insert(m.indices.end(), {0u, ring(1, s + 1), ring(1, s)});
+    for (int r = 1; r + 1 < rings; ++r)
+        for (int s = 0; s < segments; ++s)
+            m.indices.insert(m.indices.end(), {ring(r, s), ring(r, s + 1), ring(r + 1, s), ring(r, s + 1), ring(r + 1, s + 1), ring(r + 1, s)});
+    for (int s = 0; s < segments; ++s) m.indices.insert(m.indices.end(), {south, ring(rings - 1, s), ring(rings - 1, s + 1)});
+    vkprt::computeNormals(m);
+    vkprt::computeBounds(m);
+    return m;
+}
+} // namespace
+
+// The bake skips a ray's own object only when that object provably cannot shadow itself.
+TEST(BvhConvexity, KnowsWhichMeshesCannotShadowThemselves) {
+    vkprt::Result<vkprt::Scene> scene = vkprt::loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok());
+    for (const vkprt::Mesh& m : scene->meshes) EXPECT_TRUE(vkprt::bvh::cannotShadowItself(m)) << m.name; // planes, sphere, cube
+    EXPECT_TRUE(vkprt::bvh::cannotShadowItself(uvSphere(12, 16, glm::vec3(0), 1.0f)));
+    // Two spheres: each convex, together not (one shadows the other).
+    vkprt::Mesh two = uvSphere(8, 8, glm::vec3(0), 1.0f), other = uvSphere(8, 8, glm::vec3(3, 0, 0), 1.0f);
+    uint32_t offset = uint32_t(two.positions.size());
+    two.positions.insert(two.positions.end(), other.positions.begin(), other.positions.end());
+    for (uint32_t i : other.indices) two.indices.push_back(i + offset);
+    vkprt::computeNormals(two);
+    vkprt::computeBounds(two);
+    EXPECT_FALSE(vkprt::bvh::cannotShadowItself(two));
+    // An open hemisphere bowl (not closed) and a sphere with a dent (not locally convex).
+    vkprt::Mesh bowl = uvSphere(8, 8, glm::vec3(0), 1.0f);
+    bowl.indices.resize(bowl.indices.size() / 2);
+    vkprt::computeBounds(bowl);
+    EXPECT_FALSE(vkprt::bvh::cannotShadowItself(bowl));
+    vkprt::Mesh dented = uvSphere(8, 8, glm::vec3(0), 1.0f);
+    dented.positions[0] = glm::vec3(0, 0.2f, 0); // the north pole pushed deep inside
+    vkprt::computeBounds(dented);
+    EXPECT_FALSE(vkprt::bvh::cannotShadowItself(dented));
+}
