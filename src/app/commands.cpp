@@ -66,6 +66,16 @@ void printWarnings(const Scene& scene) {
     for (const std::string& w : scene.warnings) log::warning(scene.path + ": " + w);
 }
 
+Result<std::pair<sh::Window, double>> parseWindow(const cli::Args& args, const char* fallback) {
+    Result<double> strength = args.getFloat("--window-strength", 1.0, 0.0, 8.0);
+    if (!strength) return strength.error();
+    std::string name = args.get("--window", fallback);
+    if (name == "none") return std::pair{sh::Window::None, *strength};
+    if (name == "hanning") return std::pair{sh::Window::Hanning, *strength};
+    if (name == "lanczos") return std::pair{sh::Window::Lanczos, *strength};
+    return Error{"--window: '" + name + "' is not one of none, hanning, lanczos"};
+}
+
 // ---- bake options, shared by bake and render ---------------------------------------------------------
 
 std::string defaultCacheDir() {
@@ -188,6 +198,8 @@ const cli::Command kRenderSpec = {
         {"--tonemap", "clamp|reinhard|aces", "tone curve for .png output, applied after exposure", "clamp"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
         {"--unshadowed", "", "shade with the probe's unshadowed 3-band irradiance instead of baked transfer", ""},
+        {"--window", "none|hanning|lanczos", "deringing window on the lighting: without it hard suns ring into negative light", "hanning"},
+        {"--window-strength", "W", "window strength: 0 none, 1 zero at the first band not kept", "1"},
         {"--cache", "DIR", "bake cache folder: loaded when it matches the scene and settings, else written", "$XDG_CACHE_HOME/vkprt"},
         {"--no-cache", "", "always bake, and do not write the cache", ""},
     })};
@@ -267,6 +279,9 @@ int runRender(const cli::Args& args) {
             view.strideBytes = transfer::coefficientStride(view.bands) * (view.halfPrecision ? 2 : 4);
         }
         pass.setTransfer(view);
+        Result<std::pair<sh::Window, double>> window = parseWindow(args, "hanning");
+        if (!window) return userError(window.error());
+        pass.setLightingWindow(window->first, window->second);
     }
     ToneMapPass toneMap(context);
     RenderedFrame frame = renderOffscreen(context, gpuScene, pass, toneMap, job->view, job->exposure, job->curve);
@@ -281,8 +296,9 @@ int runRender(const cli::Args& args) {
 
 const cli::Command kDemoSpec = {
     "demo", "", 0, 0, "the headless demo `make run` runs: the default scene under every bundled probe",
-    "Renders scenes/sphere_cube.gltf under the default probe (PNG and EXR) and under each bundled probe in\n"
-    "scenes/probes/ (PNG), into the output folder, and prints where the images are.",
+    "Bakes scenes/sphere_cube.gltf's shadowed transfer (1,024 samples, 5 bands, cached in DIR/cache) and renders\n"
+    "it under the default probe (PNG and EXR) and under each bundled probe in scenes/probes/ (PNG), with soft\n"
+    "shadows, into the output folder, and prints where the images are.",
     {
         {"--out-dir", "DIR", "folder for the images", "out"},
         {"--width", "W", "image width in pixels", "1280"},
@@ -315,8 +331,25 @@ int runDemo(const cli::Args& args) {
     Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
     if (!ctx) return userError(ctx.error());
     vk::Context& context = **ctx;
+    transfer::BakeRequest request;
+    request.scenePath = scene->path;
+    request.cacheDir = dir + "/cache";
+    Result<transfer::Baked> baked = transfer::bakeScene(&context, *scene, request);
+    if (!baked) return userError(baked.error());
+    vk::Buffer shown;
+    TransferView transferView{nullptr, request.settings.bands, false, 0};
+    if (baked->pass) {
+        transferView.buffer = &baked->pass->shownTransfer();
+        transferView.strideBytes = baked->pass->shownStrideBytes();
+    } else {
+        shown = transfer::uploadShownTransfer(context, baked->result, false);
+        transferView.buffer = &shown;
+        transferView.strideBytes = transfer::coefficientStride(request.settings.bands) * 4;
+    }
     GpuScene gpuScene(context, *scene);
     ScenePass pass(context);
+    pass.setTransfer(transferView);
+    pass.setLightingWindow(sh::Window::Hanning, 1.0); // the bundled suns ring at 5 bands without it
     ToneMapPass toneMap(context);
     ViewSettings view;
     view.width = static_cast<uint32_t>(*width);
@@ -325,6 +358,8 @@ int runDemo(const cli::Args& args) {
 
     std::printf("vkprt demo: %s, %zu objects, %zu vertices, device: %s\n", scene->path.c_str(),
                 scene->objects.size(), scene->vertexCount(), context.deviceInfo().name.c_str());
+    std::printf("  transfer: %u samples x %d bands, %s\n", request.settings.samples, request.settings.bands,
+                baked->fromCache ? "from the cache" : ("baked in " + std::to_string(baked->result.seconds) + " s").c_str());
     for (size_t i = 0; i < probes.size(); ++i) {
         Result<Probe> probe = loadProbe(probes[i]);
         if (!probe) return userError(probe.error());
@@ -369,14 +404,11 @@ int runSh(const cli::Args& args) {
     applyVerbosity(args);
     Result<long> bands = args.getInt("--bands", 3, 1, sh::kMaxBands);
     if (!bands) return userError(bands.error());
-    Result<double> strength = args.getFloat("--window-strength", 1.0, 0.0, 8.0);
-    if (!strength) return userError(strength.error());
+    Result<std::pair<sh::Window, double>> parsedWindow = parseWindow(args, "none");
+    if (!parsedWindow) return userError(parsedWindow.error());
+    auto [window, strengthValue] = *parsedWindow;
+    std::optional<double> strength = strengthValue;
     std::string windowName = args.get("--window", "none");
-    sh::Window window = sh::Window::None;
-    if (windowName == "hanning") window = sh::Window::Hanning;
-    else if (windowName == "lanczos") window = sh::Window::Lanczos;
-    else if (windowName != "none")
-        return userError(Error{"--window: '" + windowName + "' is not one of none, hanning, lanczos"});
     cli::Args probeArgs = args;
     probeArgs.values["--probe"] = args.positional[0];
     Result<Probe> probe = loadProbeArg(probeArgs);

@@ -226,8 +226,11 @@ void ScenePass::writeLighting(const GpuScene& scene) {
     // Lighting seen from an object's frame: L_frame(s) = L_world(R s), i.e. rotated by R^T (sh_rotation.h).
     std::vector<glm::mat3> frameFromWorld;
     for (const glm::mat3& r : scene.worldFromFrame()) frameFromWorld.push_back(glm::transpose(r));
+    sh::ShRgb lighting(transfer_.bands);
+    std::copy(radiance_.c.begin(), radiance_.c.begin() + n, lighting.c.begin());
+    lighting = sh::applyWindow(lighting, window_, windowStrength_); // per band: commutes with the rotation
     std::vector<glm::vec3> rotated(objects * n);
-    sh::rotateRgbMany(frameFromWorld, transfer_.bands, radiance_.c.data(), rotated.data());
+    sh::rotateRgbMany(frameFromWorld, transfer_.bands, lighting.c.data(), rotated.data());
     glm::vec4* out = static_cast<glm::vec4*>(lighting_.mapped());
     for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);
     lighting_.flush();

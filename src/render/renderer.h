@@ -87,6 +87,11 @@ public:
     const sh::ShRgb& radiance() const { return radiance_; } // 8-band SH of the current probe
     // Shades with precomputed transfer from now on (or unshadowed again with an empty view).
     void setTransfer(const TransferView& transfer);
+    // Deringing of the lighting the transfer is shaded with (sh::applyWindow); none by default.
+    void setLightingWindow(sh::Window window, double strength) {
+        window_ = window;
+        windowStrength_ = strength;
+    }
 
     // Records: uniforms update, then (color: UNDEFINED -> COLOR_ATTACHMENT) background and objects, leaving
     // `color` in COLOR_ATTACHMENT_OPTIMAL after the colour writes.
@@ -101,6 +106,8 @@ private:
     TransferView transfer_;
     vk::Buffer lighting_; // per object, bands^2 vec4: the lighting in the object's frame
     vk::Buffer zeros_;    // the stride-0 vertex buffer behind prt_shade.vert's unused transfer locations
+    sh::Window window_ = sh::Window::None;
+    double windowStrength_ = 1.0;
     void writeLighting(const GpuScene& scene);
     vk::DescriptorPool pool_;
     VkDescriptorSet set_ = VK_NULL_HANDLE;

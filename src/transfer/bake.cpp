@@ -49,8 +49,10 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
         out.result = out.pass->bake(request.batchVertices);
     }
     if (!out.cacheFile.empty()) {
-        if (Status s = saveCache(out.cacheFile, key, request.settings, out.result); !s) return s.error();
-        out.cacheNote += (out.cacheNote.empty() ? "" : "; ") + std::string("wrote ") + out.cacheFile;
+        // A cache that cannot be written costs the next run a bake, nothing more: a warning, not a failure.
+        Status s = saveCache(out.cacheFile, key, request.settings, out.result);
+        if (!s) log::warning(s.error().message);
+        out.cacheNote += (out.cacheNote.empty() ? "" : "; ") + (s ? "wrote " + out.cacheFile : s.error().message);
     }
     return out;
 }

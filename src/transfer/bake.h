@@ -32,7 +32,7 @@ struct Baked {
 };
 
 // `ctx` may be null only with request.cpu. A cache that is stale or corrupt is reported (cacheNote, and a
-// warning) and rebuilt; an unwritable cache folder is an Error.
+// warning) and rebuilt; one that cannot be written is a warning too.
 vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeRequest& request);
 
 // The shown-transfer layout (coefficientStride per vertex, fp32 or fp16) filled from a Result, for shading a

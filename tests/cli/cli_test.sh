@@ -6,6 +6,7 @@ vkprt=$1
 src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+export XDG_CACHE_HOME=$tmp/xdg-cache # renders bake into a cache; keep it out of the user's home
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
@@ -23,7 +24,7 @@ expect_error() {
 
 # Help texts.
 "$vkprt" --help >"$tmp/help" || fail "vkprt --help failed"
-for c in render sh demo devices; do grep -q "$c" "$tmp/help" || fail "vkprt --help does not list $c"; done
+for c in render bake sh demo devices; do grep -q "$c" "$tmp/help" || fail "vkprt --help does not list $c"; done
 "$vkprt" render --help >"$tmp/rhelp" || fail "vkprt render --help failed"
 for o in --probe --probe-layout --out --width --height --camera --exposure --tonemap --no-background --device --validate; do
   grep -q -- "$o" "$tmp/rhelp" || fail "vkprt render --help does not describe $o"
@@ -50,10 +51,17 @@ probe=$src/scenes/probes/potsdamer_platz_1k.hdr
 expect_error 2 "--bands" sh "$probe" --bands 9
 expect_error 2 "--window" sh "$probe" --window blackman
 expect_error 2 "$tmp/missing.hdr" sh "$tmp/missing.hdr"
+expect_error 2 "--samples" bake "$scene" --samples 0
+expect_error 2 "--bands" bake "$scene" --bands 9
+expect_error 2 "$tmp/missing.gltf" bake "$tmp/missing.gltf"
+"$vkprt" bake --help >"$tmp/bhelp" || fail "vkprt bake --help failed"
+for o in --samples --bands --seed --export-npy --cache --json --fp16 --cpu --batch; do
+  grep -q -- "$o" "$tmp/bhelp" || fail "vkprt bake --help does not describe $o"
+done
 [[ ! -e "$tmp/x.jpg" ]] || fail "a rejected --out left a file behind"
 
 # A real headless render, validated: a PNG of the requested size, and an EXR.
-"$vkprt" render "$scene" --validate --width 96 --height 54 --out "$tmp/a.png" >"$tmp/out" 2>"$tmp/err" ||
+"$vkprt" render "$scene" --validate --samples 64 --width 96 --height 54 --out "$tmp/a.png" >"$tmp/out" 2>"$tmp/err" ||
   fail "render to PNG failed: $(cat "$tmp/err")"
 [[ -s "$tmp/err" ]] && fail "render printed on stderr: $(cat "$tmp/err")"
 python3 - "$tmp/a.png" <<'PY' || fail "the PNG is not a 96x54 image"
@@ -63,7 +71,8 @@ assert d[:8] == b'\x89PNG\r\n\x1a\n'
 w, h = struct.unpack('>II', d[16:24])
 assert (w, h) == (96, 54), (w, h)
 PY
-"$vkprt" render "$scene" --validate --width 32 --height 32 --out "$tmp/a.exr" >/dev/null 2>"$tmp/err" ||
+ls "$tmp"/xdg-cache/vkprt/sphere_cube.b5.s64.seed1.prtcache >/dev/null 2>&1 || fail "render did not cache its bake"
+"$vkprt" render "$scene" --validate --samples 64 --width 32 --height 32 --out "$tmp/a.exr" >/dev/null 2>"$tmp/err" ||
   fail "render to EXR failed: $(cat "$tmp/err")"
 [[ $(head -c 4 "$tmp/a.exr" | od -An -tx1 | tr -d ' ') == "762f3101" ]] || fail "the EXR lacks the OpenEXR magic"
 ls -a "$tmp" | grep -q '\.tmp' && fail "a temporary file was left behind"
@@ -85,6 +94,39 @@ assert win["coefficients"][0] == gpu["coefficients"][0]
 assert gpu["min_lighting"] < 0, "a 5-band sunny probe rings below zero"
 assert win["min_lighting"] > gpu["min_lighting"], (win["min_lighting"], gpu["min_lighting"])
 PY
+
+# vkprt bake: the JSON summary, the world-space export, and the cache (loaded, then rebuilt when corrupt).
+"$vkprt" bake "$scene" --validate --samples 64 --bands 4 --json --export-npy "$tmp/npy/scene" --cache "$tmp/cache" \
+  >"$tmp/bake1" 2>"$tmp/err" || fail "bake failed: $(cat "$tmp/err")"
+"$vkprt" bake "$scene" --samples 64 --bands 4 --json --cache "$tmp/cache" >"$tmp/bake2" 2>"$tmp/err2" || fail "cached bake failed"
+python3 - "$tmp/bake1" "$tmp/bake2" "$tmp/npy/scene" <<'PY' || fail "bake output is wrong"
+import json, struct, sys
+first, second = (json.loads(open(p).read().strip().splitlines()[-1]) for p in sys.argv[1:3])
+for key in ("vertices", "samples_per_vertex", "rays_traced", "bvh_build_s", "bake_s", "traced_rays_per_s",
+            "samples_per_s", "device"):
+    assert key in first, key
+assert first["vertices"] == 10450 and first["samples_per_vertex"] == 64, first
+assert 0.3 * 10450 * 64 < first["rays_traced"] < 0.7 * 10450 * 64, first["rays_traced"]
+assert first["from_cache"] is False and second["from_cache"] is True, (first["from_cache"], second["from_cache"])
+def npy(path):
+    d = open(path, "rb").read()
+    assert d[:8] == b"\x93NUMPY\x01\x00", d[:8]
+    n = struct.unpack("<H", d[8:10])[0]
+    header = d[10:10 + n].decode()
+    assert (10 + n) % 64 == 0 and "'<f4'" in header, header
+    shape = tuple(int(x) for x in header.split("(")[1].split(")")[0].split(",") if x.strip())
+    assert len(d) == 10 + n + 4 * shape[0] * shape[1], (len(d), shape)
+    return shape
+assert npy(sys.argv[3] + ".transfer.npy") == (10450, 16)
+assert npy(sys.argv[3] + ".positions.npy") == (10450, 6)
+PY
+cache=$(ls "$tmp"/cache/*.prtcache)
+printf '\xff\xff\xff\xff' | dd of="$cache" bs=1 seek=200 conv=notrunc status=none
+"$vkprt" bake "$scene" --samples 64 --bands 4 --json --cache "$tmp/cache" >"$tmp/bake3" 2>"$tmp/err3" || fail "bake over a corrupt cache failed"
+[[ $(wc -l <"$tmp/err3") -eq 1 ]] && grep -q "corrupt cache" "$tmp/err3" || fail "a corrupt cache was not reported in one line: $(cat "$tmp/err3")"
+grep -q '"from_cache": false' "$tmp/bake3" || fail "a corrupt cache was used"
+"$vkprt" bake "$scene" --samples 64 --bands 4 --json --cache "$tmp/cache" >"$tmp/bake4" 2>/dev/null
+grep -q '"from_cache": true' "$tmp/bake4" || fail "the corrupt cache was not rebuilt"
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures CLI check(s) failed"

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "render/renderer.h"
+#include "transfer/bake.h"
 
 using namespace vkprt;
 using vkprt::test::GpuTest;
@@ -165,4 +166,42 @@ TEST_F(GpuTest, DefaultSceneRendersItsObjectsInTheirColours) {
     EXPECT_NEAR(p[0], sphere->baseColor.r, 5e-3f);
     EXPECT_NEAR(p[1], sphere->baseColor.g, 5e-3f);
     EXPECT_NEAR(p[2], sphere->baseColor.b, 5e-3f);
+}
+
+// With baked transfer the default scene shows the thesis's shadows: under a constant sky, the floor beside
+// the sphere, and each wall beside the cube, are darker than open floor and open wall.
+TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
+    vk::Context& ctx = context();
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok());
+    transfer::BakeRequest request;
+    request.settings = {512, 3, 1, false};
+    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
+    ASSERT_TRUE(baked.ok());
+    GpuScene gpuScene(ctx, *scene);
+    ScenePass pass(ctx);
+    pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
+    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+    ToneMapPass toneMap(ctx);
+    ViewSettings view;
+    view.width = 320;
+    view.height = 180;
+    view.camera = frameBounds(scene->worldBounds(), 320.0f / 180.0f);
+    RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    glm::mat4 clip = view.camera.clipFromWorld(320.0f / 180.0f);
+    auto shade = [&](glm::vec3 world) {
+        glm::vec4 c = clip * glm::vec4(world, 1.0f);
+        glm::vec2 ndc = glm::vec2(c) / c.w;
+        uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * 320), y = uint32_t((ndc.y * 0.5f + 0.5f) * 180);
+        return frame.hdr.rgba[4 * (y * 320 + x) + 1];
+    };
+    float besideSphere = shade({0.6f, 0.0f, 0.9f}), openFloor = shade({2.5f, 0.0f, 1.5f});
+    // Points the camera sees beside (not behind) the cube, and the same heights far from it.
+    float wall1BesideCube = shade({-2.0f, 0.3f, -2.0f}), wall1Open = shade({-0.8f, 0.3f, -2.0f});
+    float wall2BesideCube = shade({-3.5f, 0.3f, -0.5f}), wall2Open = shade({-3.5f, 0.3f, 1.0f});
+    EXPECT_LT(besideSphere, 0.85f * openFloor) << "the sphere shadows the floor";
+    EXPECT_LT(wall1BesideCube, 0.9f * wall1Open) << "the cube shadows the back wall";
+    EXPECT_LT(wall2BesideCube, 0.9f * wall2Open) << "the cube shadows the left wall";
+    // Open floor far from the walls still sees most of the sky: 0.8 (its albedo) times most of 1.
+    EXPECT_GT(openFloor, 0.8f * 0.8f);
 }
