@@ -36,6 +36,8 @@ test: build
 # Speed figures (medians), printed with the device they ran on; never part of `make test`.
 bench: build
 	@$(BUILD)/tools/bench_sh
+	@$(BUILD)/tools/bench_bvh
+	@python3 tools/bench_bake.py
 
 clean:
 	@rm -rf $(BUILD) out
