@@ -76,6 +76,22 @@ Result<std::pair<sh::Window, double>> parseWindow(const cli::Args& args, const c
     return Error{"--window: '" + name + "' is not one of none, hanning, lanczos"};
 }
 
+// A bake's shown transfer for ScenePass: the device pass's own buffer when it baked on the device, else one
+// uploaded from the result (a cached or CPU bake) into `upload`, which must outlive the view.
+TransferView shownTransferView(vk::Context& ctx, transfer::Baked& baked, const transfer::Settings& settings,
+                               vk::Buffer& upload) {
+    TransferView view{nullptr, settings.bands, settings.halfPrecision, 0};
+    if (baked.pass) {
+        view.buffer = &baked.pass->shownTransfer();
+        view.strideBytes = baked.pass->shownStrideBytes();
+    } else {
+        upload = transfer::uploadShownTransfer(ctx, baked.result, settings.halfPrecision);
+        view.buffer = &upload;
+        view.strideBytes = transfer::coefficientStride(settings.bands) * (settings.halfPrecision ? 2 : 4);
+    }
+    return view;
+}
+
 // ---- bake options, shared by bake and render ---------------------------------------------------------
 
 std::string defaultCacheDir() {
@@ -269,16 +285,7 @@ int runRender(const cli::Args& args) {
         Result<transfer::Baked> b = transfer::bakeScene(&context, job->scene, *request);
         if (!b) return userError(b.error());
         baked = std::move(b.value());
-        TransferView view{nullptr, request->settings.bands, request->settings.halfPrecision, 0};
-        if (baked->pass) {
-            view.buffer = &baked->pass->shownTransfer();
-            view.strideBytes = baked->pass->shownStrideBytes();
-        } else {
-            shown = transfer::uploadShownTransfer(context, baked->result, view.halfPrecision);
-            view.buffer = &shown;
-            view.strideBytes = transfer::coefficientStride(view.bands) * (view.halfPrecision ? 2 : 4);
-        }
-        pass.setTransfer(view);
+        pass.setTransfer(shownTransferView(context, *baked, request->settings, shown));
         Result<std::pair<sh::Window, double>> window = parseWindow(args, "hanning");
         if (!window) return userError(window.error());
         pass.setLightingWindow(window->first, window->second);
@@ -337,18 +344,9 @@ int runDemo(const cli::Args& args) {
     Result<transfer::Baked> baked = transfer::bakeScene(&context, *scene, request);
     if (!baked) return userError(baked.error());
     vk::Buffer shown;
-    TransferView transferView{nullptr, request.settings.bands, false, 0};
-    if (baked->pass) {
-        transferView.buffer = &baked->pass->shownTransfer();
-        transferView.strideBytes = baked->pass->shownStrideBytes();
-    } else {
-        shown = transfer::uploadShownTransfer(context, baked->result, false);
-        transferView.buffer = &shown;
-        transferView.strideBytes = transfer::coefficientStride(request.settings.bands) * 4;
-    }
     GpuScene gpuScene(context, *scene);
     ScenePass pass(context);
-    pass.setTransfer(transferView);
+    pass.setTransfer(shownTransferView(context, *baked, request.settings, shown));
     pass.setLightingWindow(sh::Window::Hanning, 1.0); // the bundled suns ring at 5 bands without it
     ToneMapPass toneMap(context);
     ViewSettings view;
