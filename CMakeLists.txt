@@ -76,6 +76,7 @@ add_library(vkprt_core STATIC
   src/transfer/transfer_cpu.cpp
   src/transfer/transfer_pass.cpp
   src/transfer/bake.cpp
+  src/schedule/scheduler.cpp
   src/vk/context.cpp
   src/vk/resources.cpp
   src/vk/pipeline.cpp

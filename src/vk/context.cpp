@@ -325,39 +325,52 @@ Status Context::init(const ContextOptions& options) {
     optional_.storageBuffer16BitAccess = have11.storageBuffer16BitAccess;
     optional_.shaderInt64 = have.features.shaderInt64;
 
+    uint32_t familyCount = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &familyCount, nullptr);
+    std::vector<VkQueueFamilyProperties> families(familyCount);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &familyCount, families.data());
+    // A compute family without graphics, when there is one, runs the transfer batches beside the frames.
+    int computeFamily = -1;
+    for (uint32_t f = 0; f < familyCount && options.asyncCompute; ++f)
+        if ((families[f].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(families[f].queueFlags & VK_QUEUE_GRAPHICS_BIT) &&
+            families[f].timestampValidBits > 0) {
+            computeFamily = int(f);
+            break;
+        }
     float priority = 1.0f;
-    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    queueInfo.queueFamilyIndex = chosen->queueFamily;
-    queueInfo.queueCount = 1;
-    queueInfo.pQueuePriorities = &priority;
+    VkDeviceQueueCreateInfo queueInfos[2] = {{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO},
+                                             {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO}};
+    queueInfos[0].queueFamilyIndex = chosen->queueFamily;
+    queueInfos[0].queueCount = 1;
+    queueInfos[0].pQueuePriorities = &priority;
+    queueInfos[1].queueFamilyIndex = uint32_t(computeFamily);
+    queueInfos[1].queueCount = 1;
+    queueInfos[1].pQueuePriorities = &priority;
     std::vector<const char*> deviceExtensions;
     for (auto& e : options.deviceExtensions) deviceExtensions.push_back(e.c_str());
     VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &want};
-    deviceInfo.queueCreateInfoCount = 1;
-    deviceInfo.pQueueCreateInfos = &queueInfo;
+    deviceInfo.queueCreateInfoCount = computeFamily >= 0 ? 2 : 1;
+    deviceInfo.pQueueCreateInfos = queueInfos;
     deviceInfo.enabledExtensionCount = static_cast<uint32_t>(deviceExtensions.size());
     deviceInfo.ppEnabledExtensionNames = deviceExtensions.data();
     VK_CHECK(vkCreateDevice(physical_, &deviceInfo, nullptr, &device_));
 
-    Queue q;
-    q.family = chosen->queueFamily;
-    {
-        uint32_t familyCount = 0;
-        vkGetPhysicalDeviceQueueFamilyProperties(physical_, &familyCount, nullptr);
-        std::vector<VkQueueFamilyProperties> families(familyCount);
-        vkGetPhysicalDeviceQueueFamilyProperties(physical_, &familyCount, families.data());
+    for (int family : {int(chosen->queueFamily), computeFamily}) {
+        if (family < 0) continue;
+        Queue q;
+        q.family = uint32_t(family);
         q.timestampValidBits = families[q.family].timestampValidBits;
+        vkGetDeviceQueue(device_, q.family, 0, &q.handle);
+        VkSemaphoreTypeCreateInfo timelineInfo{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
+        timelineInfo.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;
+        VkSemaphoreCreateInfo semInfo{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO, &timelineInfo};
+        VK_CHECK(vkCreateSemaphore(device_, &semInfo, nullptr, &q.timeline));
+        queues_.push_back(q);
     }
-    vkGetDeviceQueue(device_, q.family, 0, &q.handle);
-    VkSemaphoreTypeCreateInfo timelineInfo{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
-    timelineInfo.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;
-    VkSemaphoreCreateInfo semInfo{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO, &timelineInfo};
-    VK_CHECK(vkCreateSemaphore(device_, &semInfo, nullptr, &q.timeline));
-    queues_.push_back(q);
 
     VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     poolInfo.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
-    poolInfo.queueFamilyIndex = q.family;
+    poolInfo.queueFamilyIndex = queues_[0].family;
     VK_CHECK(vkCreateCommandPool(device_, &poolInfo, nullptr, &oneShotPool_));
     log::info("device: " + info_.name + " (" + deviceTypeName(info_.type) + ", " + info_.driver + ")");
     return {};

@@ -30,6 +30,7 @@ struct ContextOptions {
     std::vector<std::string> instanceExtensions; // extra ones, e.g. what GLFW needs for a window surface
     std::vector<std::string> deviceExtensions;   // extra ones, e.g. VK_KHR_swapchain
     bool quietValidation = false;           // count validation messages without printing them (tests that expect one)
+    bool asyncCompute = true;               // create a second queue on a compute-only family when there is one
 };
 
 struct DeviceInfo {
@@ -99,6 +100,13 @@ public:
     const VkPhysicalDeviceProperties& properties() const { return properties_; }
     const OptionalFeatures& optionalFeatures() const { return optional_; }
     Queue& graphicsQueue() { return queues_[0]; }
+    // The queue transfer batches go to: a compute-only family's queue when the device has one (async compute,
+    // index kComputeQueue), else the graphics queue (index kGraphicsQueue: one queue does everything, as on
+    // lavapipe).
+    static constexpr uint32_t kGraphicsQueue = 0, kComputeQueue = 1;
+    bool hasAsyncCompute() const { return queues_.size() > 1; }
+    uint32_t computeQueueIndex() const { return hasAsyncCompute() ? kComputeQueue : kGraphicsQueue; }
+    const Queue& queue(uint32_t index) const { return queues_.at(index); }
     bool validationEnabled() const { return validation_ != nullptr; }
 
     uint32_t validationMessageCount() const { return validation_ ? validation_->count() : 0; }

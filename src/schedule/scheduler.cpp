@@ -1,0 +1,159 @@
+// src/schedule/scheduler.cpp: frame slots, their submits and timestamps, and deferred destruction.
+#include "schedule/scheduler.h"
+
+#include "core/check.h"
+
+namespace vkprt {
+
+namespace {
+VkCommandPool createPool(vk::Context& ctx, uint32_t family) {
+    VkCommandPoolCreateInfo info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    info.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+    info.queueFamilyIndex = family;
+    VkCommandPool pool;
+    VK_CHECK(vkCreateCommandPool(ctx.device(), &info, nullptr, &pool));
+    return pool;
+}
+
+VkCommandBuffer allocate(vk::Context& ctx, VkCommandPool pool) {
+    VkCommandBufferAllocateInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    info.commandPool = pool;
+    info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    info.commandBufferCount = 1;
+    VkCommandBuffer cmd;
+    VK_CHECK(vkAllocateCommandBuffers(ctx.device(), &info, &cmd));
+    return cmd;
+}
+
+void begin(VkCommandBuffer cmd) {
+    VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_CHECK(vkBeginCommandBuffer(cmd, &info));
+}
+} // namespace
+
+Scheduler::Scheduler(vk::Context& ctx) : ctx_(ctx) {
+    for (Slot& s : slots_) {
+        s.graphicsPool = createPool(ctx, ctx.queue(vk::Context::kGraphicsQueue).family);
+        s.computePool = createPool(ctx, ctx.queue(ctx.computeQueueIndex()).family);
+        s.graphics = allocate(ctx, s.graphicsPool);
+        s.compute = allocate(ctx, s.computePool);
+        VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+        q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+        q.queryCount = 4;
+        VK_CHECK(vkCreateQueryPool(ctx.device(), &q, nullptr, &s.queries));
+    }
+}
+
+Scheduler::~Scheduler() {
+    waitAll();
+    retired_.clear();
+    for (Slot& s : slots_) {
+        vkDestroyQueryPool(ctx_.device(), s.queries, nullptr);
+        vkDestroyCommandPool(ctx_.device(), s.graphicsPool, nullptr);
+        vkDestroyCommandPool(ctx_.device(), s.computePool, nullptr);
+    }
+}
+
+void Scheduler::waitAll() {
+    for (Slot& s : slots_) {
+        wait(s.computeTicket);
+        wait(s.graphicsTicket);
+    }
+    collect();
+}
+
+void Scheduler::beginFrame() {
+    PRT_ASSERT(!open_, "beginFrame twice without endFrame");
+    ++frame_;
+    Slot& s = slots_[frame_ % kMaxFramesInFlight];
+    if (s.used) {
+        // The frame loop's one blocking wait: the slot's frame from kMaxFramesInFlight frames ago.
+        wait(s.graphicsTicket);
+        wait(s.computeTicket);
+        readTimes(s);
+    }
+    collect();
+    VK_CHECK(vkResetCommandPool(ctx_.device(), s.graphicsPool, 0));
+    VK_CHECK(vkResetCommandPool(ctx_.device(), s.computePool, 0));
+    begin(s.compute);
+    begin(s.graphics);
+    vkCmdResetQueryPool(s.compute, s.queries, 0, 2);
+    vkCmdResetQueryPool(s.graphics, s.queries, 2, 2);
+    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits)
+        vkCmdWriteTimestamp2(s.compute, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 0);
+    if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits)
+        vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 2);
+    s.frame = frame_;
+    s.used = true;
+    open_ = true;
+}
+
+VkCommandBuffer Scheduler::computeCommands() const { return slots_[frame_ % kMaxFramesInFlight].compute; }
+VkCommandBuffer Scheduler::graphicsCommands() const { return slots_[frame_ % kMaxFramesInFlight].graphics; }
+
+Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWaits) {
+    PRT_ASSERT(open_, "endFrame without beginFrame");
+    open_ = false;
+    Slot& s = slots_[frame_ % kMaxFramesInFlight];
+    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits)
+        vkCmdWriteTimestamp2(s.compute, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, s.queries, 1);
+    if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits)
+        vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, s.queries, 3);
+    VK_CHECK(vkEndCommandBuffer(s.compute));
+    VK_CHECK(vkEndCommandBuffer(s.graphics));
+    Submitted out;
+    out.compute = ctx_.submit(ctx_.computeQueueIndex(), s.compute);
+    out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits);
+    s.computeTicket = out.compute;
+    s.graphicsTicket = out.graphics;
+    return out;
+}
+
+double Scheduler::ticksToMs(uint64_t a, uint64_t b, uint32_t queue) const {
+    uint32_t bits = ctx_.queue(queue).timestampValidBits;
+    if (!bits) return 0.0;
+    uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+    return double((b - a) & mask) * ctx_.properties().limits.timestampPeriod * 1e-6;
+}
+
+void Scheduler::readTimes(Slot& s) {
+    uint64_t ticks[4] = {};
+    VkResult r = vkGetQueryPoolResults(ctx_.device(), s.queries, 0, 4, sizeof ticks, ticks, sizeof(uint64_t),
+                                       VK_QUERY_RESULT_64_BIT);
+    switch (r) {
+    case VK_SUCCESS: break;
+    case VK_NOT_READY: return; // queues without timestamps leave the queries unwritten
+    default: throw VulkanError(__FILE__, __LINE__, "vkGetQueryPoolResults(device, slot queries, 0, 4, ...)", r);
+    }
+    finished_.push_back({s.frame, ticksToMs(ticks[0], ticks[1], ctx_.computeQueueIndex()),
+                         ticksToMs(ticks[2], ticks[3], vk::Context::kGraphicsQueue)});
+}
+
+std::vector<Scheduler::FrameTimes> Scheduler::takeFinishedTimes() {
+    std::vector<FrameTimes> out;
+    out.swap(finished_);
+    return out;
+}
+
+void Scheduler::retire(vk::Buffer&& buffer, GpuTicket after) {
+    retired_.push_back({std::move(buffer), vk::Image{}, nullptr, after});
+}
+
+void Scheduler::retire(vk::Image&& image, GpuTicket after) {
+    retired_.push_back({vk::Buffer{}, std::move(image), nullptr, after});
+}
+
+void Scheduler::retire(std::shared_ptr<void> anything, GpuTicket after) {
+    retired_.push_back({vk::Buffer{}, vk::Image{}, std::move(anything), after});
+}
+
+void Scheduler::collect() {
+    // Tickets of one queue pass in order, but two queues interleave: test each.
+    for (auto it = retired_.begin(); it != retired_.end();) {
+        if (passed(it->after)) it = retired_.erase(it);
+        else ++it;
+    }
+}
+
+} // namespace vkprt

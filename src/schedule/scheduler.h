@@ -1,0 +1,98 @@
+// src/schedule/scheduler.h: frames and compute work on one or two queues, ordered by timeline semaphores.
+//  - Every submit signals its queue's timeline (vk::Context::submit); the returned ticket is the only handle
+//    to the work. A frame waits (on the GPU) for exactly the tickets it consumes; nothing here calls
+//    vkQueueWaitIdle or vkDeviceWaitIdle, and the CPU blocks only on the ticket of the frame slot it reuses.
+//  - kMaxFramesInFlight frame slots, each with a graphics command buffer, a compute command buffer (on the
+//    compute queue when the device has a separate one, else on the graphics queue, as on lavapipe) and
+//    timestamp queries, read back without waiting when the slot comes round again.
+//  - retire() keeps a resource alive until a ticket has passed; nothing else delays destruction.
+//  - Not thread-safe: use it from the thread that owns the Context.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "vk/context.h"
+#include "vk/resources.h"
+
+namespace vkprt {
+
+using vk::GpuTicket;
+
+class Scheduler {
+public:
+    static constexpr uint32_t kMaxFramesInFlight = 2;
+
+    explicit Scheduler(vk::Context& ctx);
+    ~Scheduler(); // waits for every ticket it handed out (shutdown only)
+    Scheduler(const Scheduler&) = delete;
+    Scheduler& operator=(const Scheduler&) = delete;
+
+    // Device times of one frame, known once it has finished (timestamps); 0 where the queue has none.
+    struct FrameTimes {
+        uint64_t frame = 0;      // frame index
+        double computeMs = 0.0;  // the frame's compute submission
+        double graphicsMs = 0.0; // the frame's graphics submission (transfer copies and rendering)
+    };
+
+    // Starts frame `index`: waits until the slot's previous frame has finished (the one blocking wait of
+    // the frame loop), collects its timestamps (see takeFinishedTimes), frees retired resources whose tickets
+    // passed, and opens the slot's two command buffers.
+    void beginFrame();
+    VkCommandBuffer computeCommands() const;  // record batches and their uploads here
+    VkCommandBuffer graphicsCommands() const; // record transfer copies and the frame here
+    // Submits the compute commands (always, so that their timestamps exist; an empty one costs nothing), then
+    // the graphics commands, which wait (on the GPU) for `graphicsWaits` only: the tickets of the batches
+    // whose results the frame shows. Returns both tickets.
+    struct Submitted {
+        GpuTicket compute; // value 0 when nothing was recorded
+        GpuTicket graphics;
+    };
+    Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {});
+    uint64_t frameIndex() const { return frame_; } // of the frame begun last
+
+    // Frames that finished since the last call, oldest first.
+    std::vector<FrameTimes> takeFinishedTimes();
+
+    bool passed(GpuTicket ticket) const { return ticket.value == 0 || ctx_.passed(ticket); }
+    void wait(GpuTicket ticket) { if (ticket.value) ctx_.wait(ticket); }
+    void waitAll(); // every submitted ticket (for captures and shutdown, never in the frame loop)
+
+    void retire(vk::Buffer&& buffer, GpuTicket after);
+    void retire(vk::Image&& image, GpuTicket after);
+    void retire(std::shared_ptr<void> anything, GpuTicket after); // e.g. a replaced BVH's bindings
+
+    vk::Context& context() { return ctx_; }
+    uint32_t computeQueue() const { return ctx_.computeQueueIndex(); }
+
+private:
+    struct Slot {
+        VkCommandPool graphicsPool = VK_NULL_HANDLE, computePool = VK_NULL_HANDLE;
+        VkCommandBuffer graphics = VK_NULL_HANDLE, compute = VK_NULL_HANDLE;
+        VkQueryPool queries = VK_NULL_HANDLE; // 0-1 compute, 2-3 graphics
+        GpuTicket computeTicket, graphicsTicket;
+        uint64_t frame = 0;
+        bool used = false, computeRecorded = false;
+    };
+    void collect();
+    void readTimes(Slot& slot);
+    double ticksToMs(uint64_t a, uint64_t b, uint32_t queue) const;
+
+    vk::Context& ctx_;
+    Slot slots_[kMaxFramesInFlight];
+    uint64_t frame_ = 0;
+    bool open_ = false;
+    std::vector<FrameTimes> finished_;
+    struct Retired {
+        vk::Buffer buffer;
+        vk::Image image;
+        std::shared_ptr<void> other;
+        GpuTicket after;
+    };
+    std::deque<Retired> retired_;
+};
+
+} // namespace vkprt
