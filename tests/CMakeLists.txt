@@ -32,6 +32,8 @@ gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME plot_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_bench_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_bench PROPERTIES LABELS cli TIMEOUT 120)
 
 prt_add_shaders(vkprt_test_shaders
   tests/gpu/shaders/layout_echo.comp
