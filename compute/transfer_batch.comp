@@ -1,9 +1,10 @@
 #version 460
 // transfer_batch.comp: one batch of the shadowed-transfer bake (estimator: shaders/shared/transfer_types.h).
-// One invocation per vertex of [firstVertex, firstVertex + vertexCount), samples [firstSample, sampleEnd) of
-// its direction sequence: occlusion rays through the two-level BVH (shaders/shared/bvh_types.h) with any-hit
-// early exit, SH accumulation of the unoccluded ones. Adds to the running sums and writes the estimate after
-// sampleEnd samples, so that batches over successive sample ranges refine the shown transfer progressively.
+// One workgroup per job (TransferJob: up to 64 consecutive vertices and a sample range), one invocation per
+// vertex, samples [firstSample, sampleEnd) of its direction sequence: occlusion rays through the two-level BVH
+// (shaders/shared/bvh_types.h) with any-hit early exit, SH accumulation of the unoccluded ones. Adds to the
+// running sums and writes the estimate after sampleEnd samples into the output records, so that jobs over
+// successive sample ranges refine the transfer progressively (the host copies outputs to the shown transfer).
 // lavapipe (llvmpipe) lets one shader invocation take only 65535 loop back-edges in all, then silently
 // leaves every loop: the sentinel loop at the end detects that (it cannot run twice once the budget is
 // spent) and raises TRANSFER_BUDGET_FLAG, and the host re-runs with fewer samples per dispatch.
@@ -25,10 +26,11 @@ layout(set = 0, binding = 4) uniform samplerBuffer directions;
 layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
 layout(set = 0, binding = 6, std430) readonly buffer Objects { TransferObject objects[]; };
 layout(set = 0, binding = 7, std430) buffer Sums { float sums[]; };              // [vertex * COEFFS + i]
-layout(set = 0, binding = 8, std430) writeonly buffer Shown { float shown[]; };  // [vertex * STRIDE + i]
-layout(set = 0, binding = 9, std430) writeonly buffer ShownHalf { uint shownHalf[]; }; // fp16 pairs
+layout(set = 0, binding = 8, std430) writeonly buffer Output { float outputs[]; }; // [record * STRIDE + i]
+layout(set = 0, binding = 9, std430) writeonly buffer OutputHalf { uint outputsHalf[]; }; // fp16 pairs
 layout(set = 0, binding = 10, std430) buffer Visibility { uint visibility[]; };
 layout(set = 0, binding = 11, std430) buffer Counters { uint counters[TRANSFER_RAY_COUNTERS + 1]; };
+layout(set = 0, binding = 12, std430) readonly buffer Jobs { TransferJob jobs[]; };
 layout(push_constant) uniform Push { TransferParams params; };
 
 const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
@@ -123,9 +125,14 @@ bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
 }
 
 void main() {
-    uint local = gl_GlobalInvocationID.x;
-    if (local >= params.vertexCount) return;
-    uint v = params.firstVertex + local;
+    TransferJob job = jobs[params.jobBase + gl_WorkGroupID.x];
+    if (params.sampleEnd != 0u) {
+        job.firstSample = params.firstSample;
+        job.sampleEnd = params.sampleEnd;
+    }
+    uint local = gl_LocalInvocationID.x;
+    if (local >= job.vertexCount) return;
+    uint v = job.firstVertex + local;
     TransferVertex tv = vertices[v];
     uint object = floatBitsToUint(tv.origin.w);
     TransferObject to = objects[object];
@@ -135,16 +142,16 @@ void main() {
     // Each pass of the loop traces one ray per lane: a lane first skips, on its own, the directions below its
     // horizon (samples, not rays), so that lanes whose next direction is below it do not sit idle while the
     // others trace.
-    uint j = params.firstSample;
+    uint j = job.firstSample;
     while (true) {
         vec3 s = vec3(0.0);
         float c = 0.0;
-        for (; j < params.sampleEnd; ++j) {
+        for (; j < job.sampleEnd; ++j) {
             s = rotateByQuaternion(tv.rotation, texelFetch(directions, int(j)).xyz);
             c = preciseDot(tv.normal.xyz, s);
             if (c > 0.0) break;
         }
-        if (j >= params.sampleEnd) break;
+        if (j >= job.sampleEnd) break;
         ++j;
         vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
         ++traced;
@@ -159,21 +166,22 @@ void main() {
 #define SH_ADD_WEIGHTED(i, value) acc[i] += c * (value);
         SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
     }
-    float scale = 4.0 / float(params.sampleEnd);
+    float scale = 4.0 / float(job.sampleEnd);
     uint sumBase = v * uint(COEFFS);
-    bool firstBatch = params.firstSample == 0u;
+    bool firstBatch = job.firstSample == 0u;
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
         float total = firstBatch ? acc[i] : sums[sumBase + uint(i)] + acc[i];
         sums[sumBase + uint(i)] = total;
         acc[i] = total * scale;
     }
+    uint record = params.outputBase + v;
     if (HALF_OUTPUT) {
         PRT_UNROLL for (int i = 0; i < STRIDE; i += 2) {
             float a = i < COEFFS ? acc[i] : 0.0, b = i + 1 < COEFFS ? acc[i + 1] : 0.0;
-            shownHalf[(v * uint(STRIDE) + uint(i)) / 2u] = packHalf2x16(vec2(a, b));
+            outputsHalf[(record * uint(STRIDE) + uint(i)) / 2u] = packHalf2x16(vec2(a, b));
         }
     } else {
-        PRT_UNROLL for (int i = 0; i < STRIDE; ++i) shown[v * uint(STRIDE) + uint(i)] = i < COEFFS ? acc[i] : 0.0;
+        PRT_UNROLL for (int i = 0; i < STRIDE; ++i) outputs[record * uint(STRIDE) + uint(i)] = i < COEFFS ? acc[i] : 0.0;
     }
     atomicAdd(counters[gl_WorkGroupID.x % TRANSFER_RAY_COUNTERS], traced); // spread: 32 bits each
     uint runs = 0u;

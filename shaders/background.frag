@@ -14,7 +14,7 @@ void main() {
     vec4 nearPoint = frame.worldFromClip * vec4(inNdc, 0.0, 1.0);
     vec4 farPoint = frame.worldFromClip * vec4(inNdc, 1.0, 1.0);
     vec3 dir = normalize(farPoint.xyz / farPoint.w - nearPoint.xyz / nearPoint.w);
-    vec2 uv = probeUvFromDirection(dir, frame.probeLayout);
+    vec2 uv = probeUvFromDirection(mat3(frame.probeFromWorld) * dir, frame.probeLayout);
     // Explicit LOD: the lat-long seam would otherwise make the derivatives (and the mip choice) jump.
     outColor = vec4(textureLod(probe, uv, 0.0).rgb * frame.backgroundScale, 1.0);
 }

@@ -19,6 +19,8 @@ PRT_NAMESPACE_BEGIN
 struct FrameUniforms {
     mat4 clipFromWorld;
     mat4 worldFromClip;                      // inverse of clipFromWorld: background view rays
+    mat4 probeFromWorld;                     // the lighting's rotation (rotation part only): the background looks
+                                             // the probe up along probeFromWorld * (world view ray)
     vec4 irradiance[SHADE_LIGHT_COEFFS];     // rgb: E_lm / pi, so that sum(c_i Y_i(n)) * albedo is radiance
     uint probeLayout;                        // PROBE_LAYOUT_LATLONG or PROBE_LAYOUT_ANGULAR
     float backgroundScale;                   // multiplies the probe seen as background (0 hides it)
@@ -36,8 +38,8 @@ PRT_NAMESPACE_END
 
 #ifdef __cplusplus
 #include <cstddef>
-static_assert(sizeof(vkprt::gpu::FrameUniforms) == 128 + 16 * SHADE_LIGHT_COEFFS + 16);
-static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 128 + 16 * SHADE_LIGHT_COEFFS);
+static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS + 16);
+static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 144);
 #endif
 #endif

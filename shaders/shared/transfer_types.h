@@ -38,12 +38,22 @@ struct TransferObject {
     uvec4 info;           // x: first global vertex, y: vertex count, z, w: unused
 };
 
+// One workgroup's work: up to TRANSFER_THREADS consecutive global vertices, samples [firstSample, sampleEnd).
+// A dispatch takes a list of them (any mix of vertex and sample ranges), so that one frame's batches, however
+// scattered, run as one dispatch.
+struct TransferJob {
+    uint firstVertex;
+    uint vertexCount;   // 1 .. TRANSFER_THREADS
+    uint firstSample;   // 0 restarts the vertex's running sums
+    uint sampleEnd;     // one past the last sample; the estimate written uses sampleEnd samples
+};
+
 struct TransferParams {
-    uint firstVertex;   // global vertex range of this dispatch
-    uint vertexCount;
-    uint firstSample;   // sample range of this dispatch, within the vertex's sequence
-    uint sampleEnd;     // one past the last sample; the estimate after it uses sampleEnd samples
-    uint bands;         // SH bands (bands^2 coefficients per vertex)
+    uint jobBase;         // the dispatch's jobs are jobs[jobBase + workgroup]
+    uint outputBase;      // the estimates go to output record outputBase + vertex
+    uint firstSample;     // with sampleEnd != 0: every job's sample range instead of its own
+    uint sampleEnd;
+    uint bands;           // SH bands (bands^2 coefficients per vertex)
     uint objectCount;
     uint visibilityWords; // uints per object in the visibility bitset: ceil(objectCount / 32)
     uint tlasRoot;
@@ -78,5 +88,6 @@ PRT_NAMESPACE_END
 static_assert(sizeof(vkprt::gpu::TransferVertex) == 48);
 static_assert(sizeof(vkprt::gpu::TransferObject) == 64);
 static_assert(sizeof(vkprt::gpu::TransferParams) == 48);
+static_assert(sizeof(vkprt::gpu::TransferJob) == 16);
 #endif
 #endif

@@ -71,25 +71,27 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
     }
 }
 
-void GpuScene::updateObjects(const Scene& scene) {
+void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene) {
     PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
     for (uint32_t i = 0; i < scene.objects.size(); ++i)
         worldFromFrame_[i] = transfer::frameRotation(scene.objects[i].worldFromObject);
     std::vector<gpu::ObjectData> objects = objectData(scene);
     VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
-    vk::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryKind::Upload, "objects staging");
-    std::memcpy(staging.mapped(), objects.data(), bytes);
-    ctx_.runOnce([&](VkCommandBuffer cmd) {
-        // earlier frames' vertex shaders read the table -> the copy overwrites it
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0,
-                          VK_PIPELINE_STAGE_2_COPY_BIT, 0);
-        VkBufferCopy copy{0, 0, bytes};
-        vkCmdCopyBuffer(cmd, staging.handle(), objects_.handle(), 1, &copy);
-        // the copy writes the table -> later frames read it
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                          VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
-    });
+    vk::UploadArena::Slice staged = uploads.stage(objects.data(), bytes);
+    // earlier frames' vertex shaders read the table -> the copy overwrites it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0,
+                      VK_PIPELINE_STAGE_2_COPY_BIT, 0);
+    VkBufferCopy copy{staged.offset, 0, bytes};
+    vkCmdCopyBuffer(cmd, staged.buffer, objects_.handle(), 1, &copy);
+    // the copy writes the table -> later frames read it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+}
+
+void GpuScene::updateObjects(const Scene& scene) {
+    vk::UploadArena uploads(ctx_, scene.objects.size() * sizeof(gpu::ObjectData), "objects staging");
+    ctx_.runOnce([&](VkCommandBuffer cmd) { recordUpdateObjects(cmd, uploads, scene); });
 }
 
 // ---- ScenePass ----------------------------------------------------------------------------------------
@@ -137,14 +139,9 @@ ScenePass::ScenePass(vk::Context& ctx) : ctx_(ctx) {
     background.depthWrite = false;
     background_ = vk::createGraphicsPipeline(ctx, background);
 
-    pool_ = vk::createDescriptorPool(ctx, kShadeBindings, 1);
-    set_ = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
     frameBuffer_ = vk::Buffer(ctx, sizeof(gpu::FrameUniforms),
                               VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                               vk::MemoryKind::DeviceLocal, "frame uniforms");
-    vk::DescriptorWriter(set_)
-        .buffer(SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, frameBuffer_.handle())
-        .update(ctx);
     setProbe(makeConstantProbe(glm::vec3(1.0f), 8, 4));
 }
 
@@ -163,20 +160,34 @@ void ScenePass::setProbe(const Probe& probe) {
             for (int c = 0; c < 3; ++c) rgba[4 * i + c] = glm::packHalf1x16(std::min(probe.rgb[3 * i + c], 65504.0f));
         bytes.assign(reinterpret_cast<uint8_t*>(rgba.data()), reinterpret_cast<uint8_t*>(rgba.data() + rgba.size()));
     }
-    probeImage_ = vk::Image(ctx_, {probe.width, probe.height, format,
-                                   VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
-                            "probe");
-    vk::uploadImage(ctx_, probeImage_, bytes.data(), bytes.size());
+    auto texture = std::make_shared<ProbeTexture>();
+    texture->image = vk::Image(ctx_, {probe.width, probe.height, format,
+                                      VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+                               "probe");
+    vk::uploadImage(ctx_, texture->image, bytes.data(), bytes.size());
     // Lat-long wraps around in u; the angular map's outside is never looked up.
     VkSamplerAddressMode u = probe.layout == ProbeLayout::LatLong ? VK_SAMPLER_ADDRESS_MODE_REPEAT
                                                                   : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    probeSampler_ = vk::Sampler(ctx_, VK_FILTER_LINEAR, u, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
+    texture->sampler = vk::Sampler(ctx_, VK_FILTER_LINEAR, u, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     probeLayout_ = probe.layout;
     radiance_ = sh::projectProbe(probe, sh::kMaxBands);
-    vk::DescriptorWriter(set_)
-        .image(SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, probeImage_.view(),
-               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, probeSampler_.handle())
-        .update(ctx_);
+    rebind(std::move(texture), bindings_ ? bindings_->lighting : nullptr);
+}
+
+void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting) {
+    auto b = std::make_shared<Bindings>();
+    b->probe = std::move(probe);
+    b->lighting = std::move(lighting);
+    b->pool = vk::createDescriptorPool(ctx_, kShadeBindings, 1);
+    b->set = vk::allocateDescriptorSet(ctx_, b->pool.handle(), setLayout_.handle());
+    vk::DescriptorWriter w(b->set);
+    w.buffer(SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, frameBuffer_.handle())
+        .image(SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, b->probe->image.view(),
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, b->probe->sampler.handle());
+    if (b->lighting) w.buffer(SHADE_BINDING_LIGHTING, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, b->lighting->handle());
+    w.update(ctx_);
+    if (bindings_) retire_(std::move(bindings_));
+    bindings_ = std::move(b);
 }
 
 void ScenePass::setTransfer(const TransferView& transfer) {
@@ -213,39 +224,51 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     prtShade_ = vk::createGraphicsPipeline(ctx_, prt);
 }
 
-void ScenePass::writeLighting(const GpuScene& scene) {
+void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
     const int n = transfer_.bands * transfer_.bands;
     const size_t objects = scene.worldFromFrame().size();
     VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
-    if (!lighting_ || lighting_.size() < bytes) {
-        lighting_ = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Upload, "object lighting");
-        vk::DescriptorWriter(set_)
-            .buffer(SHADE_BINDING_LIGHTING, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, lighting_.handle())
-            .update(ctx_);
+    if (!bindings_->lighting || bindings_->lighting->size() < bytes) {
+        auto lighting = std::make_shared<vk::Buffer>(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                                     VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                     vk::MemoryKind::DeviceLocal, "object lighting");
+        rebind(bindings_->probe, std::move(lighting));
     }
-    // Lighting seen from an object's frame: L_frame(s) = L_world(R s), i.e. rotated by R^T (sh_rotation.h).
-    std::vector<glm::mat3> frameFromWorld;
-    for (const glm::mat3& r : scene.worldFromFrame()) frameFromWorld.push_back(glm::transpose(r));
+    // Lighting seen from an object's frame: L_frame(s) = L_world(R s), i.e. rotated by R^T (sh_rotation.h), and
+    // the world's is the probe's turned by worldFromProbe: together, frame from probe = R^T worldFromProbe.
+    std::vector<glm::mat3> frameFromProbe;
+    for (const glm::mat3& r : scene.worldFromFrame()) frameFromProbe.push_back(glm::transpose(r) * worldFromProbe_);
     sh::ShRgb lighting(transfer_.bands);
     std::copy(radiance_.c.begin(), radiance_.c.begin() + n, lighting.c.begin());
     lighting = sh::applyWindow(lighting, window_, windowStrength_); // per band: commutes with the rotation
     std::vector<glm::vec3> rotated(objects * n);
-    sh::rotateRgbMany(frameFromWorld, transfer_.bands, lighting.c.data(), rotated.data());
-    glm::vec4* out = static_cast<glm::vec4*>(lighting_.mapped());
+    sh::rotateRgbMany(frameFromProbe, transfer_.bands, lighting.c.data(), rotated.data());
+    vk::UploadArena::Slice staged = uploads.allocate(bytes);
+    glm::vec4* out = static_cast<glm::vec4*>(staged.mapped);
     for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);
-    lighting_.flush();
+    // earlier frames' vertex shaders read the lighting -> the copy overwrites it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT, 0);
+    VkBufferCopy copy{staged.offset, 0, bytes};
+    vkCmdCopyBuffer(cmd, staged.buffer, bindings_->lighting->handle(), 1, &copy);
+    // the copy writes it -> this frame's vertex shaders read it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
 }
 
-void ScenePass::record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSettings& view,
-                       const vk::Image& color, const vk::Image& depth) {
-    if (transfer_.buffer) writeLighting(scene); // the host writes it now; the submit makes it visible
+void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
+                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth) {
+    if (transfer_.buffer) recordLighting(cmd, uploads, scene);
     float aspect = float(view.width) / float(view.height);
     gpu::FrameUniforms frame{};
     frame.clipFromWorld = view.camera.clipFromWorld(aspect);
     frame.worldFromClip = glm::inverse(frame.clipFromWorld);
+    frame.probeFromWorld = glm::mat4(glm::transpose(worldFromProbe_));
     sh::ShRgb threeBands(3);
     std::copy(radiance_.c.begin(), radiance_.c.begin() + 9, threeBands.c.begin());
-    sh::ShRgb e = sh::irradiance(threeBands);
+    const glm::mat3 worldFromProbe[] = {worldFromProbe_};
+    sh::ShRgb worldThree(3);
+    sh::rotateRgbMany(worldFromProbe, 3, threeBands.c.data(), worldThree.c.data());
+    sh::ShRgb e = sh::irradiance(worldThree);
     for (int i = 0; i < SHADE_LIGHT_COEFFS; ++i)
         frame.irradiance[i] = glm::vec4(e.c[i] / std::numbers::pi_v<float>, 0.0f);
     frame.probeLayout = static_cast<uint32_t>(probeLayout_);
@@ -296,7 +319,7 @@ void ScenePass::record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSet
     VkRect2D scissor{{0, 0}, {view.width, view.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
-    VkDescriptorSet sets[] = {set_, scene.descriptorSet()};
+    VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     if (view.background) {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
@@ -367,8 +390,9 @@ RenderedFrame renderOffscreen(vk::Context& ctx, const GpuScene& scene, ScenePass
     size_t pixels = size_t(view.width) * view.height;
     vk::Buffer hdrOut(ctx, pixels * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback, "hdr readback");
     vk::Buffer ldrOut(ctx, pixels * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Readback, "ldr readback");
+    vk::UploadArena uploads(ctx, 1 << 16, "frame uploads");
     ctx.runOnce([&](VkCommandBuffer cmd) {
-        pass.record(cmd, scene, view, color, depth);
+        pass.record(cmd, uploads, scene, view, color, depth);
         // colour writes -> the copy to the HDR readback reads them
         vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                       VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include "math/sh.h"
@@ -29,7 +31,8 @@ class GpuScene {
 public:
     GpuScene(vk::Context& ctx, const Scene& scene);
     // Rewrites transforms and colours in place (object count and meshes must be unchanged), ordered after
-    // the frames already submitted that read them.
+    // the frames already submitted that read them: recorded into a frame's commands, or submitted and waited.
+    void recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene);
     void updateObjects(const Scene& scene);
     VkDescriptorSet descriptorSet() const { return set_; } // SHADE_SET_SCENE
     // Per object, the rotation from its frame to world (transfer::frameRotation), for rotating lighting.
@@ -80,11 +83,18 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 class ScenePass {
 public:
     explicit ScenePass(vk::Context& ctx);
-    // Uploads the probe as the background texture and projects it to SH (8 bands): the unshadowed mode uses
-    // its 3-band irradiance, the transfer mode as many bands as the transfer has.
-    // Call it only when no recorded frame of this pass is still pending on the GPU.
+    // Where replaced resources (the old probe texture, bindings, lighting buffer) go while recorded frames
+    // may still use them: a Scheduler's retire. By default they are destroyed at once, which is right only
+    // when no recorded frame of this pass is pending.
+    void setRetire(std::function<void(std::shared_ptr<void>)> retire) { retire_ = std::move(retire); }
+    // Uploads the probe as the background texture (waiting for that upload only) and projects it to SH (8
+    // bands): the unshadowed mode uses its 3-band irradiance, the transfer mode as many bands as the transfer has.
     void setProbe(const Probe& probe);
-    const sh::ShRgb& radiance() const { return radiance_; } // 8-band SH of the current probe
+    const sh::ShRgb& radiance() const { return radiance_; } // 8-band SH of the current probe, in probe axes
+    // Turns the lighting (probe and background together) by `worldFromProbe`: a world direction d sees the
+    // probe's radiance from direction transpose(worldFromProbe) * d. Identity by default.
+    void setLightingRotation(const glm::mat3& worldFromProbe) { worldFromProbe_ = worldFromProbe; }
+    const glm::mat3& lightingRotation() const { return worldFromProbe_; }
     // Shades with precomputed transfer from now on (or unshadowed again with an empty view).
     void setTransfer(const TransferView& transfer);
     // Deringing of the lighting the transfer is shaded with (sh::applyWindow); none by default.
@@ -93,29 +103,42 @@ public:
         windowStrength_ = strength;
     }
 
-    // Records: uniforms update, then (color: UNDEFINED -> COLOR_ATTACHMENT) background and objects, leaving
-    // `color` in COLOR_ATTACHMENT_OPTIMAL after the colour writes.
-    void record(VkCommandBuffer cmd, const GpuScene& scene, const ViewSettings& view, const vk::Image& color,
-                const vk::Image& depth);
+    // Records: uniforms and lighting updates (staged in `uploads`), then (color: UNDEFINED ->
+    // COLOR_ATTACHMENT) background and objects, leaving `color` in COLOR_ATTACHMENT_OPTIMAL after the colour
+    // writes. Every update is ordered after the frames recorded before.
+    void record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene, const ViewSettings& view,
+                const vk::Image& color, const vk::Image& depth);
 
 private:
+    struct ProbeTexture {
+        vk::Image image;
+        vk::Sampler sampler;
+    };
+    // The pass's descriptor set and what it points at; replaced as a whole when the probe or the lighting
+    // buffer changes, the old one retired.
+    struct Bindings {
+        vk::DescriptorPool pool;
+        VkDescriptorSet set = VK_NULL_HANDLE;
+        std::shared_ptr<ProbeTexture> probe;
+        std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame
+    };
+    void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting);
+    void recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
+
     vk::Context& ctx_;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_;
     vk::PipelineLayout layout_;
     vk::Pipeline shade_, background_, prtShade_;
     TransferView transfer_;
-    vk::Buffer lighting_; // per object, bands^2 vec4: the lighting in the object's frame
     vk::Buffer zeros_;    // the stride-0 vertex buffer behind prt_shade.vert's unused transfer locations
     sh::Window window_ = sh::Window::None;
     double windowStrength_ = 1.0;
-    void writeLighting(const GpuScene& scene);
-    vk::DescriptorPool pool_;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    std::function<void(std::shared_ptr<void>)> retire_ = [](std::shared_ptr<void>) {};
+    std::shared_ptr<Bindings> bindings_;
     vk::Buffer frameBuffer_;
-    vk::Image probeImage_;
-    vk::Sampler probeSampler_;
     ProbeLayout probeLayout_ = ProbeLayout::LatLong;
     sh::ShRgb radiance_{8};
+    glm::mat3 worldFromProbe_{1.0f};
 };
 
 class ToneMapPass {

@@ -34,6 +34,7 @@ void begin(VkCommandBuffer cmd) {
 
 Scheduler::Scheduler(vk::Context& ctx) : ctx_(ctx) {
     for (Slot& s : slots_) {
+        s.uploads = std::make_unique<vk::UploadArena>(ctx, 1 << 20, "frame uploads");
         s.graphicsPool = createPool(ctx, ctx.queue(vk::Context::kGraphicsQueue).family);
         s.computePool = createPool(ctx, ctx.queue(ctx.computeQueueIndex()).family);
         s.graphics = allocate(ctx, s.graphicsPool);
@@ -47,6 +48,7 @@ Scheduler::Scheduler(vk::Context& ctx) : ctx_(ctx) {
 
 Scheduler::~Scheduler() {
     waitAll();
+    retiredThisFrame_.clear();
     retired_.clear();
     for (Slot& s : slots_) {
         vkDestroyQueryPool(ctx_.device(), s.queries, nullptr);
@@ -74,6 +76,7 @@ void Scheduler::beginFrame() {
         readTimes(s);
     }
     collect();
+    s.uploads->reset();
     VK_CHECK(vkResetCommandPool(ctx_.device(), s.graphicsPool, 0));
     VK_CHECK(vkResetCommandPool(ctx_.device(), s.computePool, 0));
     begin(s.compute);
@@ -91,8 +94,10 @@ void Scheduler::beginFrame() {
 
 VkCommandBuffer Scheduler::computeCommands() const { return slots_[frame_ % kMaxFramesInFlight].compute; }
 VkCommandBuffer Scheduler::graphicsCommands() const { return slots_[frame_ % kMaxFramesInFlight].graphics; }
+vk::UploadArena& Scheduler::uploads() { return *slots_[frame_ % kMaxFramesInFlight].uploads; }
 
-Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWaits) {
+Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWaits,
+                                         std::span<const GpuTicket> computeWaits) {
     PRT_ASSERT(open_, "endFrame without beginFrame");
     open_ = false;
     Slot& s = slots_[frame_ % kMaxFramesInFlight];
@@ -103,10 +108,12 @@ Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWait
     VK_CHECK(vkEndCommandBuffer(s.compute));
     VK_CHECK(vkEndCommandBuffer(s.graphics));
     Submitted out;
-    out.compute = ctx_.submit(ctx_.computeQueueIndex(), s.compute);
     out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits);
-    s.computeTicket = out.compute;
-    s.graphicsTicket = out.graphics;
+    out.compute = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
+    s.computeTicket = lastCompute_ = out.compute;
+    s.graphicsTicket = lastGraphics_ = out.graphics;
+    for (std::shared_ptr<void>& r : retiredThisFrame_) retired_.push_back({std::move(r), out.graphics, out.compute});
+    retiredThisFrame_.clear();
     return out;
 }
 
@@ -126,8 +133,12 @@ void Scheduler::readTimes(Slot& s) {
     case VK_NOT_READY: return; // queues without timestamps leave the queries unwritten
     default: throw VulkanError(__FILE__, __LINE__, "vkGetQueryPoolResults(device, slot queries, 0, 4, ...)", r);
     }
-    finished_.push_back({s.frame, ticksToMs(ticks[0], ticks[1], ctx_.computeQueueIndex()),
-                         ticksToMs(ticks[2], ticks[3], vk::Context::kGraphicsQueue)});
+    FrameTimes t;
+    t.frame = s.frame;
+    t.computeMs = ticksToMs(ticks[0], ticks[1], ctx_.computeQueueIndex());
+    t.graphicsMs = ticksToMs(ticks[2], ticks[3], vk::Context::kGraphicsQueue);
+    t.graphicsEndMs = ticksToMs(0, ticks[3], vk::Context::kGraphicsQueue);
+    finished_.push_back(t);
 }
 
 std::vector<Scheduler::FrameTimes> Scheduler::takeFinishedTimes() {
@@ -136,22 +147,15 @@ std::vector<Scheduler::FrameTimes> Scheduler::takeFinishedTimes() {
     return out;
 }
 
-void Scheduler::retire(vk::Buffer&& buffer, GpuTicket after) {
-    retired_.push_back({std::move(buffer), vk::Image{}, nullptr, after});
-}
-
-void Scheduler::retire(vk::Image&& image, GpuTicket after) {
-    retired_.push_back({vk::Buffer{}, std::move(image), nullptr, after});
-}
-
-void Scheduler::retire(std::shared_ptr<void> anything, GpuTicket after) {
-    retired_.push_back({vk::Buffer{}, vk::Image{}, std::move(anything), after});
+void Scheduler::retire(std::shared_ptr<void> anything) {
+    if (open_) retiredThisFrame_.push_back(std::move(anything));
+    else retired_.push_back({std::move(anything), lastGraphics_, lastCompute_});
 }
 
 void Scheduler::collect() {
     // Tickets of one queue pass in order, but two queues interleave: test each.
     for (auto it = retired_.begin(); it != retired_.end();) {
-        if (passed(it->after)) it = retired_.erase(it);
+        if (passed(it->graphics) && passed(it->compute)) it = retired_.erase(it);
         else ++it;
     }
 }

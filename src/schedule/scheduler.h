@@ -36,6 +36,8 @@ public:
         uint64_t frame = 0;      // frame index
         double computeMs = 0.0;  // the frame's compute submission
         double graphicsMs = 0.0; // the frame's graphics submission (transfer copies and rendering)
+        double graphicsEndMs = 0.0; // when the graphics submission ended, on the device's clock (ms): the
+                                    // difference between two frames' values is the interval between them
     };
 
     // Starts frame `index`: waits until the slot's previous frame has finished (the one blocking wait of
@@ -44,14 +46,19 @@ public:
     void beginFrame();
     VkCommandBuffer computeCommands() const;  // record batches and their uploads here
     VkCommandBuffer graphicsCommands() const; // record transfer copies and the frame here
-    // Submits the compute commands (always, so that their timestamps exist; an empty one costs nothing), then
-    // the graphics commands, which wait (on the GPU) for `graphicsWaits` only: the tickets of the batches
-    // whose results the frame shows. Returns both tickets.
+    vk::UploadArena& uploads();               // staging for this frame's copies (both command buffers)
+    uint32_t slot() const { return uint32_t(frame_ % kMaxFramesInFlight); } // of the frame begun last
+
+    // Submits the graphics commands, which wait (on the GPU) for `graphicsWaits` only (the tickets of the
+    // batches whose results the frame shows), then the compute commands, which wait for `computeWaits` only
+    // (the frames that read what the batches overwrite). The compute commands go even when empty, so that
+    // their timestamps exist. On one queue the graphics of a frame thus run before its batches: the frame is
+    // done as early as it can be, and the batches fill the time until the next one.
     struct Submitted {
-        GpuTicket compute; // value 0 when nothing was recorded
         GpuTicket graphics;
+        GpuTicket compute;
     };
-    Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {});
+    Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {}, std::span<const GpuTicket> computeWaits = {});
     uint64_t frameIndex() const { return frame_; } // of the frame begun last
 
     // Frames that finished since the last call, oldest first.
@@ -61,15 +68,16 @@ public:
     void wait(GpuTicket ticket) { if (ticket.value) ctx_.wait(ticket); }
     void waitAll(); // every submitted ticket (for captures and shutdown, never in the frame loop)
 
-    void retire(vk::Buffer&& buffer, GpuTicket after);
-    void retire(vk::Image&& image, GpuTicket after);
-    void retire(std::shared_ptr<void> anything, GpuTicket after); // e.g. a replaced BVH's bindings
+    // Keeps `anything` (a replaced buffer, a BVH's bindings) alive until every command recorded so far has
+    // finished: those of the open frame, or with no frame open, those submitted.
+    void retire(std::shared_ptr<void> anything);
 
     vk::Context& context() { return ctx_; }
     uint32_t computeQueue() const { return ctx_.computeQueueIndex(); }
 
 private:
     struct Slot {
+        std::unique_ptr<vk::UploadArena> uploads;
         VkCommandPool graphicsPool = VK_NULL_HANDLE, computePool = VK_NULL_HANDLE;
         VkCommandBuffer graphics = VK_NULL_HANDLE, compute = VK_NULL_HANDLE;
         VkQueryPool queries = VK_NULL_HANDLE; // 0-1 compute, 2-3 graphics
@@ -87,12 +95,12 @@ private:
     bool open_ = false;
     std::vector<FrameTimes> finished_;
     struct Retired {
-        vk::Buffer buffer;
-        vk::Image image;
-        std::shared_ptr<void> other;
-        GpuTicket after;
+        std::shared_ptr<void> object;
+        GpuTicket graphics, compute;
     };
     std::deque<Retired> retired_;
+    std::vector<std::shared_ptr<void>> retiredThisFrame_;
+    GpuTicket lastGraphics_, lastCompute_;
 };
 
 } // namespace vkprt

@@ -14,8 +14,8 @@ namespace vkprt {
 
 namespace {
 enum Binding : uint32_t {
-    kNodes, kTriangles, kUnused, kInstances, kDirections, kVertices, kObjects, kSums, kShown, kShownHalf,
-    kVisibility, kCounters, kBindingCount
+    kNodes, kTriangles, kUnused, kInstances, kDirections, kVertices, kObjects, kSums, kOutput, kOutputHalf,
+    kVisibility, kCounters, kJobs, kBindingCount
 };
 
 std::vector<vk::Binding> bindings() {
@@ -33,24 +33,59 @@ std::vector<vk::Binding> bindings() {
 struct TexelArray {
     vk::Buffer buffer;
     vk::BufferView view;
-    void upload(vk::Context& ctx, const void* bytes, size_t sizeBytes, const char* name) {
+    void upload(vk::Context& ctx, const void* bytes, size_t sizeBytes, const char* name,
+                std::span<const uint32_t> families) {
         view.reset();
         buffer = vk::uploadBuffer(ctx, bytes, std::max<size_t>(sizeBytes, 16),
-                                  VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, name);
+                                  VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, name,
+                                  families);
         view = vk::createBufferView(ctx, buffer.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     }
 };
+
+// The queue families that touch the pass's buffers: the graphics queue (set-up, offline bakes, copies to the
+// shown transfer) and the compute queue when it is another family. Shared buffers are concurrent, so that no
+// queue-family ownership transfers are needed.
+std::vector<uint32_t> queueFamilies(vk::Context& ctx) {
+    std::vector<uint32_t> families = {ctx.queue(vk::Context::kGraphicsQueue).family};
+    uint32_t compute = ctx.queue(ctx.computeQueueIndex()).family;
+    if (compute != families[0]) families.push_back(compute);
+    return families;
+}
+
+// Every later compute-shader access -> waits for the copies, fills and dispatches recorded before it.
+void computeAfterEverything(VkCommandBuffer cmd) {
+    vk::memoryBarrier(cmd,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
+                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+}
+// Copies and fills that overwrite what earlier dispatches read or wrote.
+void transferAfterCompute(VkCommandBuffer cmd) {
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_TRANSFER_READ_BIT);
+}
 } // namespace
 
+// The BVH arrays and the descriptor set that binds them (with every other buffer): replaced as a whole when
+// a deformation rebuilds bottom levels, while dispatches recorded earlier still use the old one.
+struct TransferPass::BvhBinding {
+    TexelArray nodes, triangles, instances;
+    uint32_t blasNodeCount = 0, tlasCapacity = 0, tlasRoot = 0; // nodes: bottom levels, then the top level
+    vk::DescriptorPool pool;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+};
+
 struct TransferPass::Device {
-    TexelArray nodes, triangles, instances, directions;
-    uint32_t blasNodeCount = 0, tlasCapacity = 0; // nodes: [0, blasNodeCount) bottom levels, then the top level
-    vk::Buffer vertices, objects, sums, visibility, counters;
+    TexelArray directions;
+    vk::Buffer vertices, objects, sums, outputs, visibility, counters, jobs;
+    vk::Buffer statistics[kSlots];
     vk::DescriptorSetLayout setLayout;
     vk::PipelineLayout layout;
     vk::Pipeline pipeline;
-    vk::DescriptorPool pool;
-    VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
 TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const transfer::Inputs& inputs,
@@ -62,48 +97,60 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     visibilityWords_ = inputs.visibilityWords;
     PRT_ASSERT(vertexCount_ > 0, "a bake needs vertices");
     PRT_ASSERT(inputs.directions.size() >= settings.samples, "the direction set is shorter than the sample count");
-    uploadBvh(bvh);
-    d_->directions.upload(ctx, inputs.directions.data(), inputs.directions.size() * 16, "directions");
-    uploadInputs(inputs);
+    families_ = queueFamilies(ctx);
+    const std::span<const uint32_t> families = families_;
+    d_->directions.upload(ctx, inputs.directions.data(), inputs.directions.size() * 16, "directions", families);
+    d_->vertices = vk::uploadBuffer(ctx, std::span<const gpu::TransferVertex>(inputs.vertices),
+                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "transfer vertices", families);
+    d_->objects = vk::uploadBuffer(ctx, std::span<const gpu::TransferObject>(inputs.objects),
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "transfer objects", families);
     const uint32_t n = uint32_t(settings.bands * settings.bands);
     d_->sums = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * n * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                          vk::MemoryKind::DeviceLocal, "transfer sums");
+                          vk::MemoryKind::DeviceLocal, "transfer sums", families);
+    d_->outputs = vk::Buffer(ctx, VkDeviceSize(kSlots) * vertexCount_ * shownStrideBytes(),
+                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                             vk::MemoryKind::DeviceLocal, "transfer outputs", families);
     shown_ = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * shownStrideBytes(),
                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
-                            VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                        vk::MemoryKind::DeviceLocal, "shown transfer");
-    d_->visibility = vk::Buffer(ctx, std::max<VkDeviceSize>(VkDeviceSize(objectCount_) * visibilityWords_ * 4, 4),
+                            VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                        vk::MemoryKind::DeviceLocal, "shown transfer", families);
+    const VkDeviceSize visibilityBytes = std::max<VkDeviceSize>(VkDeviceSize(objectCount_) * visibilityWords_ * 4, 4);
+    d_->visibility = vk::Buffer(ctx, visibilityBytes,
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                                vk::MemoryKind::DeviceLocal, "visibility sets");
+                                vk::MemoryKind::DeviceLocal, "visibility sets", families);
     // A loop budget only on llvmpipe; elsewhere one dispatch may take every sample.
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
     vkGetPhysicalDeviceProperties2(ctx.physicalDevice(), &props);
     samplesPerDispatch_ = driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE ? std::min(settings.samples, 256u)
                                                                         : settings.samples;
-    d_->counters = vk::Buffer(ctx, (TRANSFER_RAY_COUNTERS + 1) * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-                                           VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                              vk::MemoryKind::DeviceLocal, "ray counter");
+    d_->counters = vk::Buffer(ctx, (TRANSFER_RAY_COUNTERS + 1) * 4,
+                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                                  VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                              vk::MemoryKind::DeviceLocal, "ray counter", families);
+    // Jobs: a list per slot, each long enough for every vertex in its own job (jobs never span objects in a
+    // Session, so one more job per object).
+    jobCapacity_ = (vertexCount_ + TRANSFER_THREADS - 1) / TRANSFER_THREADS + objectCount_;
+    d_->jobs = vk::Buffer(ctx, VkDeviceSize(kSlots) * jobCapacity_ * sizeof(gpu::TransferJob),
+                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Upload, "transfer jobs", families);
+    for (vk::Buffer& b : d_->statistics)
+        b = vk::Buffer(ctx, d_->counters.size() + visibilityBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                       vk::MemoryKind::Readback, "transfer statistics", families);
 
     std::vector<vk::Binding> b = bindings();
     d_->setLayout = vk::createDescriptorSetLayout(ctx, b);
     VkDescriptorSetLayout sets[] = {d_->setLayout.handle()};
     d_->layout = vk::createPipelineLayout(ctx, sets, sizeof(gpu::TransferParams), VK_SHADER_STAGE_COMPUTE_BIT);
-    // The shader's stack holds BVH_MAX_STACK entries per level; the builders keep every depth below that.
-    PRT_ASSERT(bvh.maxBlasDepth <= BVH_MAX_STACK && bvh.tlasDepth < BVH_MAX_STACK, "BVH deeper than the stack");
     const uint32_t spec[] = {uint32_t(settings.bands), settings.halfPrecision ? 1u : 0u};
-    // The shader packs leaves into stack entries: at most 7 primitives and 2^28 of them.
-    PRT_ASSERT(bvh.options.maxLeafTriangles <= 7 && bvh.options.maxLeafInstances <= 7, "leaves too large");
-    PRT_ASSERT(bvh.triangles.size() < (1u << 28) && bvh.instances.size() < (1u << 28), "BVH too large");
     d_->pipeline = vk::createComputePipeline(ctx, "transfer_batch.comp", d_->layout.handle(), spec);
-    d_->pool = vk::createDescriptorPool(ctx, b, 1);
-    d_->set = vk::allocateDescriptorSet(ctx, d_->pool.handle(), d_->setLayout.handle());
-    writeDescriptors();
-    // One empty batch: lavapipe compiles a pipeline's machine code at its first dispatch, which is set-up,
-    // not baking. Every invocation of it returns at once.
+    bvh_ = createBvhBinding(bvh);
+    // One empty dispatch: lavapipe compiles a pipeline's machine code at its first dispatch, which is set-up,
+    // not baking. Its one job has no vertices.
+    static_cast<gpu::TransferJob*>(d_->jobs.mapped())[0] = {0, 0, 0, 1};
     ctx.runOnce([&](VkCommandBuffer cmd) {
-        recordBatch(cmd, 0, 0, 0, 1);
+        recordClearStatistics(cmd);
+        recordDispatch(cmd, 0, 1, 0, 0, 0);
         recordClearStatistics(cmd);
     });
 }
@@ -112,6 +159,12 @@ TransferPass::~TransferPass() = default;
 
 uint32_t TransferPass::shownStrideBytes() const {
     return transfer::coefficientStride(settings_.bands) * (settings_.halfPrecision ? 2u : 4u);
+}
+
+void TransferPass::halveSamplesPerDispatch() {
+    PRT_ASSERT(samplesPerDispatch_ > 1, "one sample per dispatch exceeds lavapipe's loop budget");
+    samplesPerDispatch_ = std::max(1u, samplesPerDispatch_ / 2);
+    log::info("lavapipe's loop budget ran out; now " + std::to_string(samplesPerDispatch_) + " samples per dispatch");
 }
 
 namespace {
@@ -129,119 +182,250 @@ std::vector<gpu::BvhNode> shiftedTopLevel(const bvh::BvhScene& bvh, uint32_t off
 }
 } // namespace
 
-void TransferPass::uploadBvh(const bvh::BvhScene& bvh) {
+std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const bvh::BvhScene& bvh) {
+    // The shader's stack holds BVH_MAX_STACK entries per level; the builders keep every depth below that.
+    PRT_ASSERT(bvh.maxBlasDepth <= BVH_MAX_STACK && bvh.tlasDepth < BVH_MAX_STACK, "BVH deeper than the stack");
+    // The shader packs leaves into stack entries: at most 7 primitives and 2^28 of them.
+    PRT_ASSERT(bvh.options.maxLeafTriangles <= 7 && bvh.options.maxLeafInstances <= 7, "leaves too large");
+    PRT_ASSERT(bvh.triangles.size() < (1u << 28) && bvh.instances.size() < (1u << 28), "BVH too large");
+    PRT_ASSERT(bvh.instances.size() == objectCount_, "one instance per object");
+    auto b = std::make_shared<BvhBinding>();
     // One node array for both levels, so that the traversal fetches nodes from one place whatever the level.
     // A binary top level over N instances has at most max(N - 1, 1) nodes: room for every rebuild.
-    d_->blasNodeCount = uint32_t(bvh.blasNodes.size());
-    d_->tlasCapacity = std::max<uint32_t>(uint32_t(bvh.instances.size()), 2u);
+    b->blasNodeCount = uint32_t(bvh.blasNodes.size());
+    b->tlasCapacity = std::max<uint32_t>(uint32_t(bvh.instances.size()), 2u);
+    b->tlasRoot = b->blasNodeCount;
     std::vector<gpu::BvhNode> all = bvh.blasNodes;
-    std::vector<gpu::BvhNode> top = shiftedTopLevel(bvh, d_->blasNodeCount, d_->tlasCapacity);
+    std::vector<gpu::BvhNode> top = shiftedTopLevel(bvh, b->blasNodeCount, b->tlasCapacity);
     all.insert(all.end(), top.begin(), top.end());
-    d_->nodes.upload(ctx_, all.data(), all.size() * sizeof(gpu::BvhNode), "bvh nodes");
-    d_->triangles.upload(ctx_, bvh.triangles.data(), bvh.triangles.size() * sizeof(gpu::BvhTriangle), "triangles");
-    d_->instances.upload(ctx_, bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance), "instances");
-    tlasRoot_ = d_->blasNodeCount;
-}
+    b->nodes.upload(ctx_, all.data(), all.size() * sizeof(gpu::BvhNode), "bvh nodes", families_);
+    b->triangles.upload(ctx_, bvh.triangles.data(), bvh.triangles.size() * sizeof(gpu::BvhTriangle), "triangles",
+                        families_);
+    b->instances.upload(ctx_, bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance), "instances",
+                        families_);
 
-void TransferPass::uploadTopLevel(const bvh::BvhScene& bvh) {
-    PRT_ASSERT(bvh.tlasNodes.size() <= d_->tlasCapacity, "the top level outgrew its room");
-    std::vector<gpu::BvhNode> top = shiftedTopLevel(bvh, d_->blasNodeCount, d_->tlasCapacity);
-    vk::Buffer staging(ctx_, top.size() * sizeof(gpu::BvhNode), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                       vk::MemoryKind::Upload, "top level staging");
-    std::memcpy(staging.mapped(), top.data(), top.size() * sizeof(gpu::BvhNode));
-    vk::Buffer instanceStaging(ctx_, bvh.instances.size() * sizeof(gpu::BvhInstance), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                               vk::MemoryKind::Upload, "instances staging");
-    std::memcpy(instanceStaging.mapped(), bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance));
-    ctx_.runOnce([&](VkCommandBuffer cmd) {
-        // earlier batches read the top level -> the copies overwrite it
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT, 0);
-        VkBufferCopy nodes{0, VkDeviceSize(d_->blasNodeCount) * sizeof(gpu::BvhNode), staging.size()};
-        vkCmdCopyBuffer(cmd, staging.handle(), d_->nodes.buffer.handle(), 1, &nodes);
-        VkBufferCopy instances{0, 0, instanceStaging.size()};
-        vkCmdCopyBuffer(cmd, instanceStaging.handle(), d_->instances.buffer.handle(), 1, &instances);
-        // the copies write -> later batches read
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-    });
-}
-
-void TransferPass::uploadInputs(const transfer::Inputs& inputs) {
-    PRT_ASSERT(inputs.vertices.size() == vertexCount_ && inputs.objects.size() == objectCount_,
-               "the inputs keep their sizes");
-    d_->vertices = vk::uploadBuffer(ctx_, std::span<const gpu::TransferVertex>(inputs.vertices),
-                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "transfer vertices");
-    d_->objects = vk::uploadBuffer(ctx_, std::span<const gpu::TransferObject>(inputs.objects),
-                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "transfer objects");
-    if (d_->set) writeDescriptors();
-}
-
-void TransferPass::writeDescriptors() {
+    std::vector<vk::Binding> layout = bindings();
+    b->pool = vk::createDescriptorPool(ctx_, layout, 1);
+    b->set = vk::allocateDescriptorSet(ctx_, b->pool.handle(), d_->setLayout.handle());
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, storage = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    vk::DescriptorWriter(d_->set)
-        .texelBuffer(kNodes, texel, d_->nodes.view.handle())
-        .texelBuffer(kTriangles, texel, d_->triangles.view.handle())
-        .texelBuffer(kInstances, texel, d_->instances.view.handle())
+    vk::DescriptorWriter(b->set)
+        .texelBuffer(kNodes, texel, b->nodes.view.handle())
+        .texelBuffer(kTriangles, texel, b->triangles.view.handle())
+        .texelBuffer(kInstances, texel, b->instances.view.handle())
         .texelBuffer(kDirections, texel, d_->directions.view.handle())
         .buffer(kVertices, storage, d_->vertices.handle())
         .buffer(kObjects, storage, d_->objects.handle())
         .buffer(kSums, storage, d_->sums.handle())
-        .buffer(kShown, storage, shown_.handle())     // the shader writes one of these two views,
-        .buffer(kShownHalf, storage, shown_.handle()) // by its HALF_OUTPUT constant
+        .buffer(kOutput, storage, d_->outputs.handle())     // the shader writes one of these two views,
+        .buffer(kOutputHalf, storage, d_->outputs.handle()) // by its HALF_OUTPUT constant
         .buffer(kVisibility, storage, d_->visibility.handle())
         .buffer(kCounters, storage, d_->counters.handle())
+        .buffer(kJobs, storage, d_->jobs.handle())
         .update(ctx_);
+    return b;
+}
+
+std::shared_ptr<void> TransferPass::replaceBvh(const bvh::BvhScene& bvh) {
+    std::shared_ptr<void> old = bvh_;
+    bvh_ = createBvhBinding(bvh);
+    return old;
+}
+
+void TransferPass::recordUploadTopLevel(VkCommandBuffer cmd, vk::UploadArena& arena, const bvh::BvhScene& bvh) {
+    PRT_ASSERT(bvh.tlasNodes.size() <= bvh_->tlasCapacity, "the top level outgrew its room");
+    PRT_ASSERT(bvh.instances.size() == objectCount_, "one instance per object");
+    std::vector<gpu::BvhNode> top = shiftedTopLevel(bvh, bvh_->blasNodeCount, bvh_->tlasCapacity);
+    vk::UploadArena::Slice nodes = arena.stage(top.data(), top.size() * sizeof(gpu::BvhNode));
+    vk::UploadArena::Slice instances = arena.stage(bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance));
+    transferAfterCompute(cmd); // earlier dispatches read the top level -> the copies overwrite it
+    VkBufferCopy n{nodes.offset, VkDeviceSize(bvh_->blasNodeCount) * sizeof(gpu::BvhNode), top.size() * sizeof(gpu::BvhNode)};
+    vkCmdCopyBuffer(cmd, nodes.buffer, bvh_->nodes.buffer.handle(), 1, &n);
+    VkBufferCopy i{instances.offset, 0, bvh.instances.size() * sizeof(gpu::BvhInstance)};
+    vkCmdCopyBuffer(cmd, instances.buffer, bvh_->instances.buffer.handle(), 1, &i);
+    // (recordJobs orders its dispatch after these copies)
+}
+
+void TransferPass::recordUploadInputs(VkCommandBuffer cmd, vk::UploadArena& arena, const transfer::Inputs& inputs,
+                                      std::span<const uint32_t> objects) {
+    PRT_ASSERT(inputs.vertices.size() == vertexCount_ && inputs.objects.size() == objectCount_,
+               "the inputs keep their sizes");
+    transferAfterCompute(cmd); // earlier dispatches read the inputs -> the copies overwrite them
+    for (uint32_t o : objects) {
+        PRT_ASSERT(o < objectCount_, "object index out of range");
+        uint32_t first = inputs.objects[o].info.x, count = inputs.objects[o].info.y;
+        if (count == 0) continue;
+        VkDeviceSize bytes = VkDeviceSize(count) * sizeof(gpu::TransferVertex);
+        vk::UploadArena::Slice s = arena.stage(&inputs.vertices[first], bytes);
+        VkBufferCopy c{s.offset, VkDeviceSize(first) * sizeof(gpu::TransferVertex), bytes};
+        vkCmdCopyBuffer(cmd, s.buffer, d_->vertices.handle(), 1, &c);
+    }
+    VkDeviceSize bytes = inputs.objects.size() * sizeof(gpu::TransferObject);
+    vk::UploadArena::Slice s = arena.stage(inputs.objects.data(), bytes);
+    VkBufferCopy c{s.offset, 0, bytes};
+    vkCmdCopyBuffer(cmd, s.buffer, d_->objects.handle(), 1, &c);
+}
+
+void TransferPass::uploadTopLevel(const bvh::BvhScene& bvh) {
+    vk::UploadArena arena(ctx_, 1 << 16, "top level staging");
+    ctx_.runOnce([&](VkCommandBuffer cmd) {
+        recordUploadTopLevel(cmd, arena, bvh);
+        computeAfterEverything(cmd);
+    });
+}
+
+void TransferPass::uploadInputs(const transfer::Inputs& inputs) {
+    std::vector<uint32_t> all(objectCount_);
+    for (uint32_t i = 0; i < objectCount_; ++i) all[i] = i;
+    vk::UploadArena arena(ctx_, 1 << 20, "inputs staging");
+    ctx_.runOnce([&](VkCommandBuffer cmd) {
+        recordUploadInputs(cmd, arena, inputs, all);
+        computeAfterEverything(cmd);
+    });
+}
+
+void TransferPass::recordClearVisibility(VkCommandBuffer cmd, std::span<const uint32_t> objects) {
+    if (objects.empty()) return;
+    transferAfterCompute(cmd); // earlier dispatches' atomics -> the fills
+    for (uint32_t o : objects) {
+        PRT_ASSERT(o < objectCount_, "object index out of range");
+        vkCmdFillBuffer(cmd, d_->visibility.handle(), VkDeviceSize(o) * visibilityWords_ * 4,
+                        VkDeviceSize(visibilityWords_) * 4, 0);
+    }
 }
 
 void TransferPass::recordClearStatistics(VkCommandBuffer cmd) {
-    // earlier batches' atomics -> the clears
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    transferAfterCompute(cmd); // earlier dispatches' atomics -> the clears
     vkCmdFillBuffer(cmd, d_->visibility.handle(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, d_->counters.handle(), 0, VK_WHOLE_SIZE, 0);
-    // the clears -> later batches' atomics
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+    computeAfterEverything(cmd); // the clears -> later dispatches' atomics
 }
 
-void TransferPass::recordBatch(VkCommandBuffer cmd, uint32_t firstVertex, uint32_t vertexCount, uint32_t firstSample,
-                               uint32_t sampleEnd) {
-    PRT_ASSERT(firstVertex + vertexCount <= vertexCount_, "batch past the last vertex");
-    const uint32_t groups = std::max(1u, (vertexCount + TRANSFER_THREADS - 1) / TRANSFER_THREADS);
-    PRT_ASSERT(firstSample < sampleEnd && sampleEnd <= settings_.samples, "batch sample range out of order");
-    gpu::TransferParams params{firstVertex, vertexCount, firstSample, sampleEnd, uint32_t(settings_.bands),
-                               objectCount_, visibilityWords_, tlasRoot_, 2u, contact_, 0u, 0u};
+void TransferPass::recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
+                                  uint32_t firstSample, uint32_t sampleEnd) {
+    gpu::TransferParams params{jobBase, outputBase, firstSample, sampleEnd, uint32_t(settings_.bands),
+                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, 0u, 0u};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->pipeline.handle());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &d_->set, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &bvh_->set, 0, nullptr);
     vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
-    vkCmdDispatch(cmd, groups, 1, 1);
+    vkCmdDispatch(cmd, jobCount, 1, 1);
+}
+
+void TransferPass::recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<const gpu::TransferJob> jobs) {
+    PRT_ASSERT(slot < kSlots, "slot out of range");
+    PRT_ASSERT(jobs.size() <= jobCapacity_, "more jobs than one list holds");
+    if (jobs.empty()) return;
+    for (const gpu::TransferJob& j : jobs) {
+        PRT_ASSERT(j.vertexCount >= 1 && j.vertexCount <= TRANSFER_THREADS && j.firstVertex + j.vertexCount <= vertexCount_,
+                   "job vertex range out of range");
+        PRT_ASSERT(j.firstSample < j.sampleEnd && j.sampleEnd <= settings_.samples, "job sample range out of order");
+        PRT_ASSERT(j.sampleEnd - j.firstSample <= samplesPerDispatch_, "job longer than a dispatch may be");
+    }
+    // The slot's list was last read by the dispatch of kSlots frames ago, which has finished (Scheduler).
+    gpu::TransferJob* list = static_cast<gpu::TransferJob*>(d_->jobs.mapped()) + size_t(slot) * jobCapacity_;
+    std::memcpy(list, jobs.data(), jobs.size_bytes());
+    d_->jobs.flush();
+    // Uploads and earlier dispatches (sums, atomics) -> this dispatch. On one queue the barrier also orders the
+    // output writes after the graphics copies that read this slot before (write after read).
+    vk::memoryBarrier(cmd,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
+                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    recordDispatch(cmd, slot * jobCapacity_, uint32_t(jobs.size()), slot * vertexCount_, 0, 0);
+}
+
+void TransferPass::recordStatistics(VkCommandBuffer cmd, uint32_t slot) {
+    PRT_ASSERT(slot < kSlots, "slot out of range");
+    // the dispatches' atomics -> the copies read them
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    VkBufferCopy counters{0, 0, d_->counters.size()};
+    vkCmdCopyBuffer(cmd, d_->counters.handle(), d_->statistics[slot].handle(), 1, &counters);
+    VkBufferCopy visibility{0, d_->counters.size(), d_->visibility.size()};
+    vkCmdCopyBuffer(cmd, d_->visibility.handle(), d_->statistics[slot].handle(), 1, &visibility);
+    // the copy read the counters -> the clear overwrites them
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_CLEAR_BIT, 0);
+    vkCmdFillBuffer(cmd, d_->counters.handle(), 0, VK_WHOLE_SIZE, 0);
+    // the copies write -> the host reads, after the submission's ticket
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+                      VK_ACCESS_2_HOST_READ_BIT);
+}
+
+TransferPass::Statistics TransferPass::readStatistics(uint32_t slot) const {
+    PRT_ASSERT(slot < kSlots, "slot out of range");
+    const vk::Buffer& b = d_->statistics[slot];
+    b.invalidate();
+    const uint32_t* words = static_cast<const uint32_t*>(b.mapped());
+    Statistics s;
+    for (int i = 0; i < TRANSFER_RAY_COUNTERS; ++i) s.rays += words[i];
+    s.loopBudgetExceeded = words[TRANSFER_BUDGET_FLAG] != 0;
+    const uint32_t* vis = words + TRANSFER_RAY_COUNTERS + 1;
+    s.visibility.assign(vis, vis + size_t(objectCount_) * visibilityWords_);
+    return s;
+}
+
+void TransferPass::recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<const gpu::TransferJob> jobs) {
+    PRT_ASSERT(slot < kSlots, "slot out of range");
+    if (jobs.empty()) return;
+    const VkDeviceSize stride = shownStrideBytes();
+    std::vector<VkBufferCopy> copies;
+    copies.reserve(jobs.size());
+    for (const gpu::TransferJob& j : jobs) {
+        VkDeviceSize at = VkDeviceSize(j.firstVertex) * stride;
+        if (!copies.empty() && copies.back().dstOffset + copies.back().size == at) { // adjacent: one copy
+            copies.back().size += VkDeviceSize(j.vertexCount) * stride;
+            continue;
+        }
+        copies.push_back({VkDeviceSize(slot) * vertexCount_ * stride + at, at, VkDeviceSize(j.vertexCount) * stride});
+    }
+    // earlier frames' vertex fetches read the shown transfer -> the copies overwrite it; the batches wrote the
+    // outputs -> the copies read them (across queues the semaphore wait orders it; on one queue this does)
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                      VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), uint32_t(copies.size()), copies.data());
+    // the copies write -> this frame's vertex fetches read
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
 }
 
 transfer::Result TransferPass::bake(uint32_t batchVertices) {
     PRT_ASSERT(batchVertices > 0, "batches need vertices");
+    // Every vertex in 64-vertex jobs in list 0; the sample ranges come from the push constants.
+    std::vector<gpu::TransferJob> jobs;
+    for (uint32_t first = 0; first < vertexCount_; first += TRANSFER_THREADS)
+        jobs.push_back({first, std::min<uint32_t>(TRANSFER_THREADS, vertexCount_ - first), 0, 0});
+    std::memcpy(d_->jobs.mapped(), jobs.data(), jobs.size() * sizeof(gpu::TransferJob));
+    d_->jobs.flush();
+    const uint32_t perDispatch = std::max<uint32_t>(1, (batchVertices + TRANSFER_THREADS - 1) / TRANSFER_THREADS);
     auto start = std::chrono::steady_clock::now();
     for (;;) {
         ctx_.runOnce([&](VkCommandBuffer cmd) {
             recordClearStatistics(cmd);
             for (uint32_t s0 = 0; s0 < settings_.samples; s0 += samplesPerDispatch_) {
                 uint32_t s1 = std::min(settings_.samples, s0 + samplesPerDispatch_);
-                // Batches write disjoint vertices and only atomics overlap: no barriers between them.
-                for (uint32_t first = 0; first < vertexCount_; first += batchVertices)
-                    recordBatch(cmd, first, std::min(batchVertices, vertexCount_ - first), s0, s1);
-                // this sample range's sums -> the next range adds to them
-                vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                                  VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                                  VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+                // Dispatches write disjoint vertices and only atomics overlap: no barriers between them.
+                for (uint32_t j = 0; j < jobs.size(); j += perDispatch)
+                    recordDispatch(cmd, j, std::min<uint32_t>(perDispatch, uint32_t(jobs.size()) - j), 0, s0, s1);
+                computeAfterEverything(cmd); // this sample range's sums -> the next range adds to them
             }
+            // the last range's outputs -> the copy into the shown transfer
+            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
+                              VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                              VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
+            VkBufferCopy all{0, 0, shown_.size()};
+            vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), 1, &all);
+            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                              VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                              VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT);
         });
         double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         transfer::Result r = readBack();
         r.seconds = seconds;
         if (!r.loopBudgetExceeded) return r;
-        PRT_ASSERT(samplesPerDispatch_ > 1, "one sample per dispatch exceeds lavapipe's loop budget");
-        samplesPerDispatch_ = std::max(1u, samplesPerDispatch_ / 2);
-        log::info("lavapipe's loop budget ran out; baking again with " + std::to_string(samplesPerDispatch_) +
-                  " samples per dispatch");
+        halveSamplesPerDispatch();
     }
 }
 
@@ -251,8 +435,9 @@ transfer::Result TransferPass::readBack() const {
     vk::Buffer readback(ctx_, shownBytes + visibilityBytes + counterBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                         vk::MemoryKind::Readback, "transfer readback");
     ctx_.runOnce([&](VkCommandBuffer cmd) {
-        // batches write -> the copies read
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+        // dispatches and copies write -> the copies read
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
         VkBufferCopy copies[3] = {{0, 0, shownBytes}, {0, shownBytes, visibilityBytes}, {0, shownBytes + visibilityBytes, counterBytes}};
         vkCmdCopyBuffer(cmd, shown_.handle(), readback.handle(), 1, &copies[0]);

@@ -1,14 +1,22 @@
 // src/transfer/transfer_pass.h: the shadowed-transfer bake on the device: owns the BVH and per-vertex inputs
-// on the GPU, the running sums, the shown transfer (fp32 or fp16, read by the shading pass as vertex
-// attributes), the visibility sets and the ray counter; records batches of compute/transfer_batch.comp.
-//  - A batch is a vertex range times a sample range; batches over one vertex range must come in sample order
-//    starting at 0 (the shader restarts the sums at sample 0 and writes the estimate after sampleEnd samples).
-//  - recordBatch() only records; bake() submits every batch and waits, for the offline `vkprt bake`.
-//  - Upload methods rewrite device buffers in place: call them only when no batch or frame that reads those
-//    buffers is pending.
+// on the GPU, the running sums, the job outputs, the shown transfer (fp32 or fp16, read by the shading pass as
+// vertex attributes), the visibility sets and the ray counter; records dispatches of compute/transfer_batch.comp.
+//  - Work comes as jobs (gpu::TransferJob: up to 64 consecutive vertices and a sample range). Jobs over one
+//    vertex must come in sample order starting at 0 (the shader restarts the sums at sample 0); one dispatch
+//    takes any list of jobs over distinct vertices.
+//  - A dispatch writes its estimates into one of kSlots output areas (one per frame slot); recordShow() copies
+//    them into the shown transfer. So a frame in flight never sees a half-written estimate, and the batches of
+//    frame N can run while frame N reads the shown transfer.
+//  - Queues: dispatches, uploads of inputs and the statistics readback go to the compute queue, recordShow()
+//    to the graphics queue; the output areas are shared concurrently when those are two queue families. The
+//    caller orders the two by timeline semaphores (Session): the graphics frame that shows slot s waits for
+//    the compute submission that wrote it, and the next dispatch into slot s waits for that frame. Every
+//    buffer is shared concurrently when the two queues are different families (no ownership transfers).
+//  - bake() is the offline path (`vkprt bake`): it submits every job and waits.
 #pragma once
 
 #include <memory>
+#include <span>
 
 #include "bvh/bvh.h"
 #include "transfer/transfer.h"
@@ -19,42 +27,75 @@ namespace vkprt {
 
 class TransferPass {
 public:
+    static constexpr uint32_t kSlots = 2; // output areas and job lists: one per frame in flight
+
     TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const transfer::Inputs& inputs,
                  const transfer::Settings& settings);
     ~TransferPass();
 
-    void uploadInputs(const transfer::Inputs& inputs); // vertices and objects (after updateInputs)
-    void uploadTopLevel(const bvh::BvhScene& bvh);     // after bvh::rebuildTopLevel (same instance count)
-
-    // Records one batch; the visibility bits and the ray counter accumulate until clearStatistics().
-    void recordBatch(VkCommandBuffer cmd, uint32_t firstVertex, uint32_t vertexCount, uint32_t firstSample,
-                     uint32_t sampleEnd);
-    void recordClearStatistics(VkCommandBuffer cmd);
-
-    // Bakes every vertex with every sample, `batchVertices` vertices per batch, and reads the result back.
-    // On lavapipe, whose shader invocations may take only 65535 loop iterations, a batch covers at most
-    // samplesPerDispatch() samples; if even that runs out, the bake halves it and starts again.
+    // ---- offline ----
+    // Bakes every vertex with every sample, about `batchVertices` vertices per dispatch (64-vertex jobs), and
+    // reads the result back. On lavapipe, whose shader invocations
+    // may take only 65535 loop iterations, a dispatch covers at most samplesPerDispatch() samples; if even that
+    // runs out, the bake halves it and starts again. Leaves the result in the shown transfer.
     transfer::Result bake(uint32_t batchVertices = 4096);
-    uint32_t samplesPerDispatch() const { return samplesPerDispatch_; }
-    // Reads back the shown transfer, the visibility sets and the ray count as they are now.
+    // Reads back the shown transfer, the visibility sets and the ray count as they are now (waits).
     transfer::Result readBack() const;
+    // Blocking uploads, for use between offline bakes (no frame in flight).
+    void uploadInputs(const transfer::Inputs& inputs);
+    void uploadTopLevel(const bvh::BvhScene& bvh);
 
+    // ---- in a frame loop: recording only ----
+    // Compute queue, before recordJobs: the top level and instances after bvh::rebuildTopLevel (same instance
+    // count), the vertices of `objects` and the object table after transfer::updateInputs.
+    void recordUploadTopLevel(VkCommandBuffer cmd, vk::UploadArena& arena, const bvh::BvhScene& bvh);
+    void recordUploadInputs(VkCommandBuffer cmd, vk::UploadArena& arena, const transfer::Inputs& inputs,
+                            std::span<const uint32_t> objects);
+    // A new BVH of any shape (after a deformation rebuilt bottom levels): new device arrays and bindings for
+    // the dispatches recorded from now on. Returns the old ones, to be kept until the work using them is done.
+    [[nodiscard]] std::shared_ptr<void> replaceBvh(const bvh::BvhScene& bvh);
+    // Compute queue: clears the visibility rows of `objects` (their recompute starts over).
+    void recordClearVisibility(VkCommandBuffer cmd, std::span<const uint32_t> objects);
+    // Compute queue: one dispatch of `jobs` into output slot `slot`, with the barriers that order it after the
+    // earlier dispatches, uploads and (same queue) graphics copies.
+    void recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<const gpu::TransferJob> jobs);
+    // Compute queue, after the slot's jobs: copies the ray counters, the loop-budget flag and the visibility
+    // sets into the slot's readback buffer and clears the counters.
+    void recordStatistics(VkCommandBuffer cmd, uint32_t slot);
+    struct Statistics {
+        uint64_t rays = 0;
+        bool loopBudgetExceeded = false;
+        std::vector<uint32_t> visibility; // as transfer::Result::visibility
+    };
+    // The slot's readback, once the compute submission that recorded it has finished.
+    Statistics readStatistics(uint32_t slot) const;
+    // Graphics queue: copies the estimates `jobs` wrote into output slot `slot` into the shown transfer.
+    void recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<const gpu::TransferJob> jobs);
+
+    uint32_t samplesPerDispatch() const { return samplesPerDispatch_; }
+    void halveSamplesPerDispatch();
+    uint32_t vertexCount() const { return vertexCount_; }
     const vk::Buffer& shownTransfer() const { return shown_; }
     uint32_t shownStrideBytes() const; // per vertex, in the shown-transfer buffer
     const transfer::Settings& settings() const { return settings_; }
 
 private:
     struct Device;
+    struct BvhBinding;
     vk::Context& ctx_;
     transfer::Settings settings_;
-    uint32_t vertexCount_ = 0, objectCount_ = 0, visibilityWords_ = 0, tlasRoot_ = 0;
+    uint32_t vertexCount_ = 0, objectCount_ = 0, visibilityWords_ = 0, jobCapacity_ = 0;
     uint32_t samplesPerDispatch_ = 0;
     float contact_ = 0.0f;
+    std::vector<uint32_t> families_;
     std::unique_ptr<Device> d_;
+    std::shared_ptr<BvhBinding> bvh_;
     vk::Buffer shown_;
 
-    void uploadBvh(const bvh::BvhScene& bvh);
-    void writeDescriptors();
+    std::shared_ptr<BvhBinding> createBvhBinding(const bvh::BvhScene& bvh);
+    void recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
+                        uint32_t firstSample, uint32_t sampleEnd);
+    void recordClearStatistics(VkCommandBuffer cmd);
 };
 
 } // namespace vkprt

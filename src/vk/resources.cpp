@@ -1,6 +1,7 @@
 // src/vk/resources.cpp: Buffer, Image, Sampler, barriers and staging copies.
 #include "vk/resources.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "core/check.h"
@@ -9,13 +10,19 @@ namespace vkprt::vk {
 
 // ---- Buffer -------------------------------------------------------------------------------------------
 
-Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, MemoryKind kind, const char* name)
+Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, MemoryKind kind, const char* name,
+               std::span<const uint32_t> sharedFamilies)
     : device_(ctx.device()), size_(sizeBytes) {
     PRT_ASSERT(sizeBytes > 0, "buffers must not be empty");
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = sizeBytes;
     info.usage = usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    if (sharedFamilies.size() > 1) {
+        info.sharingMode = VK_SHARING_MODE_CONCURRENT;
+        info.queueFamilyIndexCount = uint32_t(sharedFamilies.size());
+        info.pQueueFamilyIndices = sharedFamilies.data();
+    }
     VK_CHECK(vkCreateBuffer(device_, &info, nullptr, &buffer_));
     if (name) ctx.setObjectName(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buffer_), name);
 
@@ -88,13 +95,15 @@ void Buffer::invalidate() const {
 }
 
 Buffer uploadBuffer(Context& ctx, const void* bytes, VkDeviceSize sizeBytes, VkBufferUsageFlags usage,
-                    const char* name) {
-    return uploadBuffer(ctx, sizeBytes, usage, name, [&](void* out) { std::memcpy(out, bytes, sizeBytes); });
+                    const char* name, std::span<const uint32_t> sharedFamilies) {
+    return uploadBuffer(ctx, sizeBytes, usage, name, [&](void* out) { std::memcpy(out, bytes, sizeBytes); },
+                        sharedFamilies);
 }
 
 Buffer uploadBuffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, const char* name,
-                    const std::function<void(void*)>& fill) {
-    Buffer buffer(ctx, sizeBytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, name);
+                    const std::function<void(void*)>& fill, std::span<const uint32_t> sharedFamilies) {
+    Buffer buffer(ctx, sizeBytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, name,
+                  sharedFamilies);
     if (buffer.mapped()) {
         fill(buffer.mapped());
         buffer.flush();
@@ -107,6 +116,30 @@ Buffer uploadBuffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usa
         vkCmdCopyBuffer(cmd, staging.handle(), buffer.handle(), 1, &copy);
     });
     return buffer;
+}
+
+// ---- UploadArena --------------------------------------------------------------------------------------
+
+UploadArena::UploadArena(Context& ctx, VkDeviceSize initialBytes, const char* name)
+    : ctx_(ctx), name_(name),
+      buffer_(ctx, std::max<VkDeviceSize>(initialBytes, 256), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::Upload, name) {}
+
+UploadArena::Slice UploadArena::allocate(VkDeviceSize bytes, VkDeviceSize alignment) {
+    VkDeviceSize at = (used_ + alignment - 1) / alignment * alignment;
+    if (at + bytes > buffer_.size()) {
+        VkDeviceSize size = buffer_.size();
+        while (size < bytes) size *= 2;
+        outgrown_.push_back(std::move(buffer_));
+        buffer_ = Buffer(ctx_, size * 2, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::Upload, name_);
+        at = 0;
+    }
+    used_ = at + bytes;
+    return {buffer_.handle(), at, static_cast<uint8_t*>(buffer_.mapped()) + at};
+}
+
+void UploadArena::reset() {
+    outgrown_.clear();
+    used_ = 0;
 }
 
 // ---- Image --------------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <functional>
 #include <span>
+#include <vector>
 
 #include <vulkan/vulkan.h>
 
@@ -22,7 +23,10 @@ enum class MemoryKind {
 class Buffer {
 public:
     Buffer() = default;
-    Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, MemoryKind kind, const char* name = nullptr);
+    // `sharedFamilies`: the queue families that use the buffer when there are several (concurrent sharing, no
+    // ownership transfers); empty or one family: exclusive.
+    Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, MemoryKind kind, const char* name = nullptr,
+           std::span<const uint32_t> sharedFamilies = {});
     Buffer(Buffer&& other) noexcept;
     Buffer& operator=(Buffer&& other) noexcept;
     Buffer(const Buffer&) = delete;
@@ -50,17 +54,47 @@ private:
 
 // A device-local buffer holding `bytes`, staged through an upload buffer when it is not host-visible.
 Buffer uploadBuffer(Context& ctx, const void* bytes, VkDeviceSize sizeBytes, VkBufferUsageFlags usage,
-                    const char* name = nullptr);
+                    const char* name = nullptr, std::span<const uint32_t> sharedFamilies = {});
 
 // The same, with the contents written by `fill` straight into mapped memory (no intermediate copy on devices
 // whose device-local memory is host-visible, such as lavapipe).
 Buffer uploadBuffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, const char* name,
-                    const std::function<void(void*)>& fill);
+                    const std::function<void(void*)>& fill, std::span<const uint32_t> sharedFamilies = {});
 
 template <class T>
-Buffer uploadBuffer(Context& ctx, std::span<const T> data, VkBufferUsageFlags usage, const char* name = nullptr) {
-    return uploadBuffer(ctx, data.data(), data.size_bytes(), usage, name);
+Buffer uploadBuffer(Context& ctx, std::span<const T> data, VkBufferUsageFlags usage, const char* name = nullptr,
+                    std::span<const uint32_t> sharedFamilies = {}) {
+    return uploadBuffer(ctx, data.data(), data.size_bytes(), usage, name, sharedFamilies);
 }
+
+// A host-visible staging ring for uploads recorded into command buffers: stage() copies bytes into it and
+// returns where they sit, for a vkCmdCopyBuffer in the same frame. reset() forgets everything staged; call it
+// only once the GPU has finished every command that reads it (a Scheduler keeps one per frame slot). It grows
+// by doubling; a buffer it outgrew lives until the next reset().
+class UploadArena {
+public:
+    UploadArena(Context& ctx, VkDeviceSize initialBytes, const char* name);
+    struct Slice {
+        VkBuffer buffer = VK_NULL_HANDLE;
+        VkDeviceSize offset = 0;
+        void* mapped = nullptr;
+    };
+    Slice allocate(VkDeviceSize bytes, VkDeviceSize alignment = 16);
+    Slice stage(const void* data, VkDeviceSize bytes) {
+        Slice s = allocate(bytes);
+        std::memcpy(s.mapped, data, bytes);
+        return s;
+    }
+    void reset();
+    VkDeviceSize used() const { return used_; }
+
+private:
+    Context& ctx_;
+    const char* name_;
+    Buffer buffer_;
+    std::vector<Buffer> outgrown_;
+    VkDeviceSize used_ = 0;
+};
 
 struct ImageDesc {
     uint32_t width = 1;

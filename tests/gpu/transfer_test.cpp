@@ -124,7 +124,8 @@ TEST_F(GpuTest, DeviceBakeEqualsTheCpuReferenceOnTheDefaultScene) {
         << "vertex " << worst / 25 << " coefficient " << worst % 25;
 }
 
-// Batches over successive sample ranges give the full bake; fp16 output is the fp32 one rounded.
+// Jobs over successive sample ranges, mixed in one dispatch, give the full bake; fp16 output is the fp32 one
+// rounded.
 TEST_F(GpuTest, ProgressiveSampleRangesAndFp16MatchTheFullBake) {
     Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
     ASSERT_TRUE(scene.ok());
@@ -133,22 +134,43 @@ TEST_F(GpuTest, ProgressiveSampleRangesAndFp16MatchTheFullBake) {
     transfer::Inputs inputs = transfer::prepareInputs(*scene, settings);
     TransferPass full(context(), bvh, inputs, settings);
     transfer::Result reference = full.bake(4096);
+    // Three "frames" of jobs over mixed sample ranges: even 64-vertex chunks go 0-32-100-192, odd ones
+    // 0-32-192; each frame's outputs land in alternating slots and are shown by copies.
     TransferPass steps(context(), bvh, inputs, settings);
     const uint32_t n = uint32_t(inputs.vertices.size());
-    context().runOnce([&](VkCommandBuffer cmd) {
-        steps.recordClearStatistics(cmd);
-        for (auto [first, end] : {std::pair{0u, 32u}, {32u, 100u}, {100u, 192u}}) {
-            steps.recordBatch(cmd, 0, n, first, end);
-            // this range's sums -> the next range adds to them
-            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                              VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                              VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+    std::vector<std::vector<gpu::TransferJob>> frames(3);
+    for (uint32_t first = 0, chunk = 0; first < n; first += TRANSFER_THREADS, ++chunk) {
+        uint32_t count = std::min<uint32_t>(TRANSFER_THREADS, n - first);
+        frames[0].push_back({first, count, 0, 32});
+        if (chunk % 2 == 0) {
+            frames[1].push_back({first, count, 32, 100});
+            frames[2].push_back({first, count, 100, 192});
+        } else {
+            frames[1].push_back({first, count, 32, 192});
         }
-    });
+    }
+    uint64_t rays = 0;
+    for (uint32_t f = 0; f < frames.size(); ++f) {
+        context().runOnce([&](VkCommandBuffer cmd) {
+            steps.recordJobs(cmd, f % 2, frames[f]);
+            steps.recordStatistics(cmd, f % 2);
+            steps.recordShow(cmd, f % 2, frames[f]);
+        });
+        TransferPass::Statistics stats = steps.readStatistics(f % 2);
+        EXPECT_FALSE(stats.loopBudgetExceeded);
+        rays += stats.rays;
+        if (f == 0) { // after the first frame, the shown transfer holds the 32-sample estimates
+            transfer::Result coarse = steps.readBack();
+            double diff = 0.0;
+            for (size_t i = 0; i < reference.coefficients.size(); ++i)
+                diff = std::max(diff, double(std::abs(coarse.coefficients[i] - reference.coefficients[i])));
+            EXPECT_GT(diff, 1e-3) << "32 samples should differ from 192";
+        }
+    }
     transfer::Result progressive = steps.readBack();
     for (size_t i = 0; i < reference.coefficients.size(); ++i)
         ASSERT_NEAR(progressive.coefficients[i], reference.coefficients[i], 1e-5f) << i;
-    EXPECT_EQ(progressive.raysTraced, reference.raysTraced);
+    EXPECT_EQ(rays, reference.raysTraced);
     transfer::Settings half = settings;
     half.halfPrecision = true;
     TransferPass fp16(context(), bvh, inputs, half);

@@ -20,6 +20,7 @@ void putV(vec4 v) { for (int i = 0; i < 4; ++i) putF(v[i]); }
 void main() {
     putM(frame.clipFromWorld);
     putM(frame.worldFromClip);
+    putM(frame.probeFromWorld);
     for (int i = 0; i < SHADE_LIGHT_COEFFS; ++i) putV(frame.irradiance[i]);
     putU(frame.probeLayout);
     putF(frame.backgroundScale);
