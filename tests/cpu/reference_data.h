@@ -26,7 +26,7 @@ struct ShReference {
 };
 
 // Reads PRT_SOURCE_DIR "/tests/data/sh-reference.json"; throws std::runtime_error naming the file and the
-// offset on a missing file, malformed JSON or a field of the wrong shape.
+// line and column on a missing file, malformed JSON or a field of the wrong shape.
 ShReference loadShReference();
 
 } // namespace vkprt::test
