@@ -57,6 +57,7 @@ add_library(vkprt_core STATIC
   src/core/log.cpp
   src/core/file_io.cpp
   src/core/npy.cpp
+  src/core/json.cpp
   src/transfer/cache.cpp
   src/math/sh.cpp
   src/math/sh_projection.cpp
@@ -64,6 +65,11 @@ add_library(vkprt_core STATIC
   src/scene/scene.cpp
   src/scene/gltf_load.cpp
   src/scene/probe.cpp
+  src/scene/deform.cpp
+  src/session/script.cpp
+  src/session/update_planner.cpp
+  src/session/change_set.cpp
+  src/session/session.cpp
   src/bvh/blas_build.cpp
   src/bvh/tlas_build.cpp
   src/bvh/traverse_cpu.cpp

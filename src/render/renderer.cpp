@@ -361,14 +361,19 @@ ToneMapPass::ToneMapPass(vk::Context& ctx) : ctx_(ctx) {
                            VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
 }
 
-void ToneMapPass::record(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Buffer& pixels, float exposure,
-                         uint32_t curve) {
+void ToneMapPass::setTargets(const vk::Image& hdr, const vk::Buffer& pixels) {
     vk::DescriptorWriter(set_)
         .image(0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, hdr.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                sampler_.handle())
         .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, pixels.handle())
         .update(ctx_);
-    gpu::ToneMapParams params{hdr.desc().width, hdr.desc().height, std::exp2(exposure), curve};
+    width_ = hdr.desc().width;
+    height_ = hdr.desc().height;
+}
+
+void ToneMapPass::record(VkCommandBuffer cmd, float exposure, uint32_t curve) {
+    PRT_ASSERT(width_ > 0, "ToneMapPass::record before setTargets");
+    gpu::ToneMapParams params{width_, height_, std::exp2(exposure), curve};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.handle());
     VkDescriptorSet sets[] = {set_};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_.handle(), 0, 1, sets, 0, nullptr);

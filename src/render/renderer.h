@@ -144,8 +144,17 @@ private:
 class ToneMapPass {
 public:
     explicit ToneMapPass(vk::Context& ctx);
-    // Records the tone map of `hdr` (in SHADER_READ_ONLY_OPTIMAL) into `pixels` (width*height uint32 RGBA8).
-    void record(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Buffer& pixels, float exposure, uint32_t curve);
+    // Points the pass at `hdr` and `pixels` (a frame loop does it once: the descriptor set must not change
+    // while recorded frames use it).
+    void setTargets(const vk::Image& hdr, const vk::Buffer& pixels);
+    // Records the tone map of the target image (in SHADER_READ_ONLY_OPTIMAL) into the target pixels
+    // (width*height uint32 RGBA8).
+    void record(VkCommandBuffer cmd, float exposure, uint32_t curve);
+    // Both, for one-off frames.
+    void record(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Buffer& pixels, float exposure, uint32_t curve) {
+        setTargets(hdr, pixels);
+        record(cmd, exposure, curve);
+    }
 
 private:
     vk::Context& ctx_;
@@ -155,6 +164,7 @@ private:
     vk::DescriptorPool pool_;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
     vk::Sampler sampler_;
+    uint32_t width_ = 0, height_ = 0;
 };
 
 struct RenderedFrame {

@@ -91,11 +91,11 @@ float sceneEpsilon(const Scene& scene) {
 }
 } // namespace
 
-Inputs prepareInputs(const Scene& scene, const Settings& settings) {
+Inputs prepareInputs(const Scene& scene, const Settings& settings, float epsilon) {
     PRT_ASSERT(settings.bands >= 1 && settings.bands <= SH_MAX_BANDS, "SH band count out of range");
     PRT_ASSERT(settings.samples >= 1, "at least one sample per vertex");
     Inputs in;
-    in.epsilon = sceneEpsilon(scene);
+    in.epsilon = epsilon > 0.0f ? epsilon : sceneEpsilon(scene);
     in.vertices.resize(scene.vertexCount());
     in.objects.resize(scene.objects.size());
     in.directions = baseDirections(settings.samples);

@@ -45,7 +45,9 @@ struct Inputs {
     float epsilon = 0.0f;       // the ray-origin offset along the normal (world units)
     uint32_t visibilityWords = 0;
 };
-Inputs prepareInputs(const Scene& scene, const Settings& settings);
+// `epsilon` > 0 replaces the scene-relative offset (a Session keeps the one of the scene it loaded, so that a
+// from-scratch bake of an edited scene that must equal its progressive update uses the same rays).
+Inputs prepareInputs(const Scene& scene, const Settings& settings, float epsilon = 0.0f);
 // Recomputes the vertices and objects of `objects` (after they moved or deformed), keeping the directions.
 void updateInputs(const Scene& scene, const Settings& settings, const std::vector<uint32_t>& objects, Inputs& inputs);
 

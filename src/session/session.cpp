@@ -1,0 +1,379 @@
+// src/session/session.cpp: the frame loop of a live scene and its progressive transfer update.
+#include "session/session.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "core/check.h"
+#include "core/log.h"
+#include "render/image_io.h"
+
+namespace vkprt {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double nowMs() { return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count(); }
+
+std::vector<std::pair<uint32_t, uint32_t>> objectRanges(const transfer::Inputs& inputs) {
+    std::vector<std::pair<uint32_t, uint32_t>> r;
+    for (const gpu::TransferObject& o : inputs.objects) r.emplace_back(o.info.x, o.info.y);
+    return r;
+}
+
+UpdatePlanner::Settings plannerSettings(const SessionOptions& o, uint32_t maxStep) {
+    return {o.settings.samples, std::min(o.coarseSamples, o.settings.samples), maxStep};
+}
+} // namespace
+
+Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const SessionOptions& options)
+    : ctx_(ctx), options_(options), scene_(std::move(scene)), bvh_(bvh::buildBvh(scene_)),
+      inputs_(transfer::prepareInputs(scene_, options.settings)), scheduler_(std::make_unique<Scheduler>(ctx)),
+      transfer_(std::make_unique<TransferPass>(ctx, bvh_, inputs_, options.settings)),
+      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx), toneMap_(ctx),
+      planner_(makeChunks(objectRanges(inputs_)), plannerSettings(options, transfer_->samplesPerDispatch())),
+      known_(uint32_t(scene_.objects.size()), std::vector<uint32_t>(scene_.objects.size() * inputs_.visibilityWords)) {
+    for (const Object& o : scene_.objects) restMeshes_.push_back(scene_.meshes[o.mesh]);
+    deformAmount_.assign(scene_.objects.size(), 0.0f);
+    rebuilding_.assign(scene_.objects.size(), 0);
+    inUpdate_.assign(planner_.size(), 0);
+    objectChunks_.assign(scene_.objects.size() + 1, uint32_t(planner_.size()));
+    for (uint32_t i = planner_.size(); i-- > 0;) objectChunks_[planner_.chunk(i).object] = i;
+    for (uint32_t o = uint32_t(scene_.objects.size()); o-- > 0;)
+        objectChunks_[o] = std::min(objectChunks_[o], objectChunks_[o + 1]);
+
+    transfer::Result initial = transfer_->bake();
+    known_ = KnownVisibility(uint32_t(scene_.objects.size()), initial.visibility);
+    // The first estimate of the cost of a sample, until frames measure it.
+    msPerSample_ = initial.seconds * 1000.0 / std::max(1.0, double(initial.vertexCount) * initial.samples);
+
+    pass_.setRetire([this](std::shared_ptr<void> old) { scheduler_->retire(std::move(old)); });
+    pass_.setProbe(probe);
+    pass_.setTransfer({&transfer_->shownTransfer(), options.settings.bands, options.settings.halfPrecision,
+                       transfer_->shownStrideBytes()});
+    pass_.setLightingWindow(options.window, options.windowStrength);
+    view_.width = options.width;
+    view_.height = options.height;
+    view_.camera = fitDepthRange(frameBounds(scene_.worldBounds(), float(options.width) / options.height),
+                                 scene_.worldBounds());
+    color_ = vk::Image(ctx, {options.width, options.height, kHdrFormat,
+                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT},
+                       "session color");
+    depth_ = vk::Image(ctx, {options.width, options.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                             VK_IMAGE_ASPECT_DEPTH_BIT},
+                       "session depth");
+    pixels_ = vk::Buffer(ctx, VkDeviceSize(options.width) * options.height * 4,
+                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                         vk::MemoryKind::DeviceLocal, "session pixels");
+    toneMap_.setTargets(color_, pixels_);
+}
+
+Session::~Session() {
+    if (scheduler_) scheduler_->waitAll();
+}
+
+// ---- edits ----------------------------------------------------------------------------------------------
+
+void Session::setTransform(uint32_t object, const glm::mat4& worldFromObject) {
+    PRT_ASSERT(object < scene_.objects.size(), "object index out of range");
+    scene_.objects[object].worldFromObject = worldFromObject;
+    if (std::find(moved_.begin(), moved_.end(), object) == moved_.end()) moved_.push_back(object);
+}
+
+void Session::setDeformation(uint32_t object, const Deformation& deformation) {
+    PRT_ASSERT(object < scene_.objects.size(), "object index out of range");
+    Object& o = scene_.objects[object];
+    // Copy on write: a mesh other objects share gets a copy of its own for this object.
+    bool shared = false;
+    for (uint32_t i = 0; i < scene_.objects.size(); ++i) shared |= i != object && scene_.objects[i].mesh == o.mesh;
+    if (shared) {
+        scene_.meshes.push_back(scene_.meshes[o.mesh]);
+        o.mesh = uint32_t(scene_.meshes.size() - 1);
+    }
+    applyDeformation(restMeshes_[object], deformation, scene_.meshes[o.mesh]);
+    deformAmount_[object] = deformation.amount;
+    if (std::find(deformed_.begin(), deformed_.end(), object) == deformed_.end()) deformed_.push_back(object);
+}
+
+float Session::deformationAmount(uint32_t object) const { return deformAmount_.at(object); }
+
+void Session::invalidate(const std::vector<uint32_t>& chunks, const Bounds& editBox) {
+    if (chunks.empty()) return;
+    endingFrame_ = 0; // whatever was about to end goes on
+    if (!update_) {
+        update_ = UpdateRecord{};
+        update_->startFrame = scheduler_->frameIndex();
+        update_->start = pending_.empty() ? 0.0 : pending_.back().t;
+    }
+    const glm::mat4 clip = view_.camera.clipFromWorld(float(view_.width) / view_.height);
+    // Objects all of whose chunks restart get their visibility row rebuilt from scratch; the others keep
+    // theirs (a union, so still conservative).
+    std::vector<uint32_t> perObject(scene_.objects.size(), 0);
+    for (uint32_t c : chunks) {
+        planner_.invalidate(c);
+        planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
+        ++perObject[planner_.chunk(c).object];
+        if (!inUpdate_[c]) {
+            inUpdate_[c] = 1;
+            update_->vertices += planner_.chunk(c).vertexCount;
+        }
+    }
+    for (uint32_t o = 0; o < perObject.size(); ++o) {
+        if (!perObject[o]) continue;
+        bool all = perObject[o] == objectChunks_[o + 1] - objectChunks_[o];
+        rebuilding_[o] = all;
+        if (all) clearRows_.push_back(o);
+    }
+}
+
+void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
+    if (moved_.empty() && deformed_.empty()) return;
+    vk::UploadArena& uploads = scheduler_->uploads();
+    const float pad = transfer::contactBand(inputs_);
+    std::vector<uint32_t> edited = moved_;
+    for (uint32_t o : deformed_)
+        if (std::find(edited.begin(), edited.end(), o) == edited.end()) edited.push_back(o);
+    std::vector<Bounds> before;
+    for (uint32_t o : edited) before.push_back(objectBounds(inputs_, o, pad));
+
+    transfer::updateInputs(scene_, options_.settings, edited, inputs_);
+    if (!deformed_.empty()) {
+        // New shapes: every bottom level again (a deformed mesh's tree changes shape), new bindings, new drawn
+        // geometry; the old ones live until the frames using them are done.
+        bvh_ = bvh::buildBvh(scene_);
+        scheduler_->retire(transfer_->replaceBvh(bvh_));
+        scheduler_->retire(std::move(gpuScene_));
+        gpuScene_ = std::make_shared<GpuScene>(ctx_, scene_);
+    } else {
+        bvh::rebuildTopLevel(bvh_, scene_);
+        transfer_->recordUploadTopLevel(compute, uploads, bvh_);
+        gpuScene_->recordUpdateObjects(graphics, uploads, scene_);
+    }
+    transfer_->recordUploadInputs(compute, uploads, inputs_, edited);
+
+    for (size_t k = 0; k < edited.size(); ++k) {
+        Bounds after = objectBounds(inputs_, edited[k], pad);
+        invalidate(affectedChunks(planner_.chunks(), inputs_, edited[k], before[k], after, known_), after);
+        if (update_) ++update_->edits;
+    }
+    moved_.clear();
+    deformed_.clear();
+}
+
+// ---- frames ---------------------------------------------------------------------------------------------
+
+uint64_t Session::sampleBudget() const {
+    const double target = 1000.0 / options_.targetHz;
+    const double render = haveRenderMs_ ? renderMs_ : 0.5 * target;
+    const double budgetMs = std::max(target - render - options_.marginMs, 0.0);
+    return uint64_t(budgetMs / std::max(msPerSample_, 1e-12));
+}
+
+void Session::collectFinished(uint32_t slotIndex) {
+    // The slot's previous frame has finished: its statistics and capture are readable.
+    SlotState& slot = slots_[slotIndex];
+    if (slot.collected) return;
+    slot.collected = true;
+    if (!slot.jobs.empty()) {
+        TransferPass::Statistics stats = transfer_->readStatistics(slotIndex);
+        for (FrameRecord& r : pending_)
+            if (r.frame == slot.frame) r.rays = stats.rays;
+        if (stats.loopBudgetExceeded) {
+            // lavapipe cut the dispatch short: its sums and those built on them are garbage. Start those
+            // chunks over with shorter steps.
+            transfer_->halveSamplesPerDispatch();
+            planner_.setMaxStep(transfer_->samplesPerDispatch());
+            for (SlotState& s : slots_)
+                for (uint32_t c : s.chunks) planner_.invalidate(c);
+        }
+        known_.unite(stats.visibility);
+        for (uint32_t o : slot.completedObjects)
+            if (rebuilding_[o]) {
+                known_.replace(o, stats.visibility);
+                rebuilding_[o] = 0;
+            }
+    }
+    if (!slot.capture.empty()) {
+        slot.captureBuffer.invalidate();
+        Status s = writePng(slot.capture, view_.width, view_.height, static_cast<const uint8_t*>(slot.captureBuffer.mapped()));
+        if (!s && !captureError_) captureError_ = s.error();
+        slot.capture.clear();
+    }
+}
+
+void Session::frame(double t) {
+    const double startMs = nowMs();
+    scheduler_->beginFrame();
+    const Clock::time_point cpu0 = Clock::now();
+    const uint32_t slotIndex = scheduler_->slot();
+    SlotState& slot = slots_[slotIndex];
+    SlotState& previous = slots_[(slotIndex + Scheduler::kMaxFramesInFlight - 1) % Scheduler::kMaxFramesInFlight];
+    collectFinished(slotIndex);
+
+    takeTimes();
+    retireRecords(scheduler_->frameIndex() - Scheduler::kMaxFramesInFlight);
+
+    FrameRecord record;
+    record.frame = scheduler_->frameIndex();
+    record.t = t;
+    record.wallMs = lastFrameStart_ > 0.0 ? startMs - lastFrameStart_ : 0.0;
+    lastFrameStart_ = startMs;
+
+    VkCommandBuffer graphics = scheduler_->graphicsCommands(), compute = scheduler_->computeCommands();
+    applyEdits(compute, graphics);
+    if (update_ && update_->startFrame == record.frame) update_->start = t;
+
+    // Graphics: the previous frame's estimates into the shown transfer, then the frame.
+    std::vector<GpuTicket> graphicsWaits, computeWaits;
+    const bool showing = !previous.jobs.empty() && previous.frame + 1 == record.frame;
+    if (showing) {
+        transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, previous.jobs);
+        graphicsWaits.push_back(previous.compute);
+        if (update_ && !update_->firstVisibleFrame) {
+            update_->firstVisibleFrame = record.frame;
+            update_->firstVisible = t;
+        }
+    }
+    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, color_, depth_);
+    // colour writes -> the tone map samples the image
+    vk::imageBarrier(graphics, color_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                        VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                        VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT});
+    // the previous frame's tone map and capture copy used the pixels -> this tone map overwrites them
+    vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_COPY_BIT, 0,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0);
+    toneMap_.record(graphics, options_.exposure, options_.toneCurve);
+    if (captureRequest_) {
+        if (!slot.captureBuffer)
+            slot.captureBuffer = vk::Buffer(ctx_, pixels_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                            vk::MemoryKind::Readback, "capture readback");
+        // the tone map writes the pixels -> the copy reads them
+        vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+        VkBufferCopy copy{0, 0, pixels_.size()};
+        vkCmdCopyBuffer(graphics, pixels_.handle(), slot.captureBuffer.handle(), 1, &copy);
+        // the copy writes -> the host reads, once the frame has finished
+        vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+        slot.capture = *captureRequest_;
+        captureRequest_.reset();
+    }
+
+    // Compute: visibility rows that start over, this frame's jobs, their statistics.
+    std::sort(clearRows_.begin(), clearRows_.end());
+    clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
+    transfer_->recordClearVisibility(compute, clearRows_);
+    clearRows_.clear();
+    slot.jobs = planner_.plan(sampleBudget(), record.frame, &slot.chunks);
+    slot.frame = record.frame;
+    slot.completedObjects.clear();
+    slot.collected = false;
+    if (!slot.jobs.empty()) {
+        transfer_->recordJobs(compute, slotIndex, slot.jobs);
+        transfer_->recordStatistics(compute, slotIndex);
+        // objects whose every chunk is now complete, with one of them completed by this frame
+        for (uint32_t c : slot.chunks) {
+            uint32_t o = planner_.chunk(c).object;
+            if (!planner_.complete(c) ||
+                std::find(slot.completedObjects.begin(), slot.completedObjects.end(), o) != slot.completedObjects.end())
+                continue;
+            bool all = true;
+            for (uint32_t k = objectChunks_[o]; k < objectChunks_[o + 1] && all; ++k) all = planner_.complete(k);
+            if (all) slot.completedObjects.push_back(o);
+        }
+    }
+    // The dispatch overwrites the output slot that the previous frame's graphics copied from.
+    if (showing) computeWaits.push_back(previous.graphics);
+
+    record.jobs = uint32_t(slot.jobs.size());
+    for (const gpu::TransferJob& j : slot.jobs) record.samples += uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
+    record.updating = update_.has_value();
+    if (update_) {
+        record.queued = update_->vertices;
+        for (uint32_t c = 0; c < planner_.size(); ++c)
+            if (inUpdate_[c] && planner_.complete(c)) record.done += planner_.chunk(c).vertexCount;
+    }
+
+    Scheduler::Submitted submitted = scheduler_->endFrame(graphicsWaits, computeWaits);
+    slot.compute = submitted.compute;
+    slot.graphics = submitted.graphics;
+    record.cpuMs = msSince(cpu0);
+    pending_.push_back(record);
+
+    // The update ends with the frame that shows its last jobs (the next one, when this frame completed it).
+    if (update_ && showing && previous.frame == endingFrame_ && endingFrame_ != 0) {
+        update_->endFrame = record.frame;
+        update_->end = t;
+        updates_.push_back(*update_);
+        update_.reset();
+        std::fill(inUpdate_.begin(), inUpdate_.end(), 0);
+        endingFrame_ = 0;
+    }
+    if (update_ && planner_.complete() && !slot.jobs.empty()) endingFrame_ = record.frame;
+}
+
+void Session::takeTimes() {
+    // Device times of finished frames: the render time and the cost of a sample, as running means.
+    for (const Scheduler::FrameTimes& ft : scheduler_->takeFinishedTimes()) {
+        for (FrameRecord& r : pending_) {
+            if (r.frame != ft.frame) continue;
+            r.graphicsMs = ft.graphicsMs;
+            r.computeMs = ft.computeMs;
+            r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
+            if (r.samples > 0 && ft.computeMs > 0.0) {
+                double perSample = ft.computeMs / double(r.samples);
+                msPerSample_ = 0.75 * msPerSample_ + 0.25 * perSample;
+            }
+        }
+        lastGraphicsEndMs_ = ft.graphicsEndMs;
+        if (ft.graphicsMs > 0.0) {
+            renderMs_ = haveRenderMs_ ? 0.8 * renderMs_ + 0.2 * ft.graphicsMs : ft.graphicsMs;
+            haveRenderMs_ = true;
+        }
+    }
+}
+
+void Session::retireRecords(uint64_t lastFinished) {
+    // Records whose times and statistics are both in leave the queue, oldest first; their rays count for the
+    // update they belong to.
+    while (!pending_.empty() && pending_.front().frame <= lastFinished) {
+        FrameRecord r = pending_.front();
+        pending_.pop_front();
+        if (update_ && update_->startFrame <= r.frame) update_->rays += r.rays;
+        else if (!updates_.empty() && updates_.back().startFrame <= r.frame && r.frame <= updates_.back().endFrame)
+            updates_.back().rays += r.rays;
+        finished_.push_back(r);
+    }
+}
+
+void Session::finish() {
+    scheduler_->waitAll();
+    // Every frame has finished: the slots' statistics and captures, oldest frame first, and the last times.
+    const uint32_t newest = scheduler_->slot();
+    for (uint32_t k = 1; k <= Scheduler::kMaxFramesInFlight; ++k)
+        collectFinished((newest + k) % Scheduler::kMaxFramesInFlight);
+    takeTimes();
+    retireRecords(scheduler_->frameIndex());
+}
+
+std::vector<FrameRecord> Session::takeFrames() {
+    std::vector<FrameRecord> out;
+    out.swap(finished_);
+    return out;
+}
+
+transfer::Result Session::readShown() {
+    scheduler_->waitAll();
+    return transfer_->readBack();
+}
+
+transfer::Result Session::bakeReference() {
+    scheduler_->waitAll();
+    bvh::BvhScene bvh = bvh::buildBvh(scene_);
+    transfer::Inputs inputs = transfer::prepareInputs(scene_, options_.settings, inputs_.epsilon);
+    TransferPass pass(ctx_, bvh, inputs, options_.settings);
+    return pass.bake();
+}
+
+} // namespace vkprt

@@ -1,0 +1,181 @@
+// src/session/session.h: a live PRT scene: edits (move, rotate, scale, deform objects; turn or swap the
+// lighting; move the camera), each frame rendered offscreen, and the progressive background update of the
+// transfer the edits invalidate (the shading cache). `vkprt bench` drives it from a script; the viewer will
+// drive it from a window.
+//
+// Each frame (frame()):
+//  1. Scheduler::beginFrame waits for the frame two back (the loop's one blocking wait) and hands over its
+//     timestamps and statistics: device times, rays traced, the visibility its rays found.
+//  2. The edits made since the last frame are applied: object transforms rebuild the top-level BVH and the
+//     moved objects' ray origins; deformations rebuild the mesh, its bottom level and the drawn geometry. The
+//     chunks they affect (change_set.h) go back into the planner's queue with a priority.
+//  3. Graphics commands: copies of the previous frame's job estimates into the shown transfer (waiting, on the
+//     GPU, for that frame's compute ticket), then the frame: the probe as background, every object shaded by
+//     sum L_i T_i with the lighting rotated into its frame, tone mapped to RGBA8.
+//  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a sample
+//     budget: the target frame time minus the measured render time minus a margin, in samples at the measured
+//     cost per sample), then the statistics readback. They wait for the graphics ticket of the previous frame,
+//     which read the output slot they write.
+//  Edits never stall the loop: the old shading stays on screen until each chunk's new estimate is copied in.
+//  Probe switches wait for the probe's own upload only.
+// Conventions: session time t in seconds, as the caller gives it; frame times in milliseconds; the ray-origin
+// epsilon is that of the scene as loaded, for the whole session.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "render/renderer.h"
+#include "scene/deform.h"
+#include "schedule/scheduler.h"
+#include "session/change_set.h"
+#include "session/update_planner.h"
+#include "transfer/transfer_pass.h"
+
+namespace vkprt {
+
+struct SessionOptions {
+    transfer::Settings settings{400, 5, 1, false}; // the thesis's 400 samples per vertex
+    uint32_t width = 1280, height = 720;
+    double targetHz = 60.0;   // the frame rate the update's budget keeps
+    double marginMs = 2.0;    // of every frame, kept free of update work
+    uint32_t coarseSamples = 64;
+    sh::Window window = sh::Window::Hanning;
+    double windowStrength = 1.0;
+    float exposure = 0.0f;
+    uint32_t toneCurve = TONEMAP_ACES;
+};
+
+// One frame, once the device has finished it.
+struct FrameRecord {
+    uint64_t frame = 0;
+    double t = 0.0;          // the session time it was made for
+    double wallMs = 0.0;     // CPU: since the previous frame began
+    double frameMs = 0.0;    // device: between the ends of the previous frame's and this frame's graphics (0 for
+                             // the first frame): the interval a display would show them at
+    double cpuMs = 0.0;      // CPU: applying edits, recording and submitting (not the wait for a free slot)
+    double graphicsMs = 0.0; // device: the frame's graphics submission
+    double computeMs = 0.0;  // device: the frame's compute submission (its update jobs)
+    bool updating = false;   // an update was running: jobs planned or shown in this frame
+    uint32_t jobs = 0;
+    uint64_t samples = 0;    // vertex samples of its jobs
+    uint64_t rays = 0;       // rays its jobs traced
+    uint32_t queued = 0;     // vertices of the running update
+    uint32_t done = 0;       // of them, those at the full sample count (after this frame's jobs)
+};
+
+// One update: from the edit that started it to the frame that showed its last estimate. Edits made while it
+// runs (a drag) join it.
+struct UpdateRecord {
+    uint64_t startFrame = 0, firstVisibleFrame = 0, endFrame = 0; // 0: not yet
+    double start = 0.0, firstVisible = 0.0, end = 0.0;           // session times of those frames
+    uint32_t vertices = 0; // distinct vertices it recomputed
+    uint32_t edits = 0;
+    uint64_t rays = 0;
+};
+
+class Session {
+public:
+    // Bakes every vertex first (blocking; TransferPass::bake).
+    Session(vk::Context& ctx, Scene scene, const Probe& probe, const SessionOptions& options);
+    ~Session();
+
+    // ---- edits, applied at the next frame() ----
+    void setTransform(uint32_t object, const glm::mat4& worldFromObject);
+    void setDeformation(uint32_t object, const Deformation& deformation); // of the object's rest shape
+    float deformationAmount(uint32_t object) const;                        // 0 until deformed
+    void setLightingRotation(const glm::mat3& worldFromProbe) { pass_.setLightingRotation(worldFromProbe); }
+    const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
+    void setProbe(const Probe& probe) { pass_.setProbe(probe); }
+    void setCamera(const Camera& camera) { view_.camera = camera; }
+    const Camera& camera() const { return view_.camera; }
+    // The frame that the next frame() renders is also written to `path` (PNG) once it has finished.
+    void requestCapture(const std::string& path) { captureRequest_ = path; }
+
+    // ---- frames ----
+    void frame(double t);
+    bool updating() const { return !planner_.complete() || update_.has_value(); }
+    // Waits for every frame and returns their records (and those of earlier finished frames not yet taken).
+    void finish();
+    std::vector<FrameRecord> takeFrames();
+    const std::vector<UpdateRecord>& updates() const { return updates_; } // finished ones
+    const std::optional<UpdateRecord>& currentUpdate() const { return update_; }
+    // The first capture that could not be written, if any.
+    const std::optional<Error>& captureError() const { return captureError_; }
+
+    // ---- state ----
+    const Scene& scene() const { return scene_; }
+    const transfer::Inputs& inputs() const { return inputs_; }
+    const bvh::BvhScene& bvh() const { return bvh_; }
+    vk::Context& context() { return ctx_; }
+    // Waits for every frame and reads back the shown transfer (and the visibility sets, ray count).
+    transfer::Result readShown();
+    // A from-scratch bake of the current configuration with the same settings, seed and epsilon: what the
+    // progressive update must converge to.
+    transfer::Result bakeReference();
+    const UpdatePlanner& planner() const { return planner_; }
+    double msPerSample() const { return msPerSample_; }
+
+private:
+    struct SlotState {
+        std::vector<gpu::TransferJob> jobs; // planned into this output slot
+        std::vector<uint32_t> chunks;
+        GpuTicket compute, graphics;        // the tickets of the frame that used the slot last
+        uint64_t frame = 0;
+        std::vector<uint32_t> completedObjects; // objects whose recompute the slot's jobs completed
+        std::string capture;                // the PNG its frame writes once finished
+        vk::Buffer captureBuffer;
+        bool collected = true;              // its statistics and capture have been taken
+    };
+    void applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics);
+    void invalidate(const std::vector<uint32_t>& chunks, const Bounds& editBox);
+    void collectFinished(uint32_t slot);
+    void takeTimes();
+    void retireRecords(uint64_t lastFinished);
+    uint64_t sampleBudget() const;
+
+    vk::Context& ctx_;
+    SessionOptions options_;
+    Scene scene_;
+    std::vector<Mesh> restMeshes_;          // per object, the shape deformations start from
+    std::vector<float> deformAmount_;
+    bvh::BvhScene bvh_;
+    transfer::Inputs inputs_;
+    std::unique_ptr<Scheduler> scheduler_;
+    std::unique_ptr<TransferPass> transfer_;
+    std::shared_ptr<GpuScene> gpuScene_;
+    ScenePass pass_;
+    ToneMapPass toneMap_;
+    vk::Image color_, depth_;
+    vk::Buffer pixels_;
+    ViewSettings view_;
+    UpdatePlanner planner_;
+    KnownVisibility known_;
+    std::vector<uint8_t> rebuilding_;       // per object: all its chunks restarted, its visibility row cleared
+    std::vector<uint8_t> inUpdate_;         // per chunk: part of the running update
+    std::vector<uint32_t> objectChunks_;    // per object, its first chunk (chunks are in object order)
+    std::vector<uint32_t> clearRows_;       // visibility rows to clear before this frame's jobs
+
+    std::vector<uint32_t> moved_, deformed_; // edits waiting for the next frame
+    std::optional<std::string> captureRequest_;
+    std::optional<Error> captureError_;
+
+    SlotState slots_[Scheduler::kMaxFramesInFlight];
+    std::deque<FrameRecord> pending_;       // made, not yet finished on the device
+    std::vector<FrameRecord> finished_;
+    double lastGraphicsEndMs_ = 0.0;
+    std::optional<UpdateRecord> update_;
+    std::vector<UpdateRecord> updates_;
+    uint64_t endingFrame_ = 0;              // the frame that shows the running update's last jobs
+    double renderMs_ = 0.0;                 // running means of the measured device times
+    double msPerSample_ = 0.0;
+    double lastFrameStart_ = 0.0;
+    bool haveRenderMs_ = false;
+};
+
+} // namespace vkprt

@@ -1,0 +1,77 @@
+// src/session/update_planner.h: which transfer jobs run in each frame of a progressive update (after Tole et
+// al. 2002's shading cache): the queue of vertex chunks whose transfer is out of date, their sample progress,
+// and the per-frame choice under a sample budget. Pure CPU logic; the Session records what it returns.
+//  - A chunk is up to 64 (TRANSFER_THREADS) consecutive vertices of one object: one workgroup, one job.
+//  - invalidate() puts a chunk back to sample 0: the work done for the configuration it had is dropped (its
+//    running sums restart with its next job). Its shown transfer stays until that next job's estimate lands.
+//  - Each chunk advances in steps: a coarse first step (coarseSamples), then steps that double the count
+//    (64 -> 128 -> 256 -> 400 ...), each at most maxStep samples (the loop budget of a lavapipe dispatch).
+//    Every step's estimate is unbiased (a prefix of the vertex's direction sequence), and after the last one the
+//    sums are exactly those of a full bake with the same seed.
+//  - plan() first gives coarse steps to chunks that have none, those that waited longest first (so that a
+//    drag's repeated invalidations reach every chunk in turn), then by priority (nearest to the edit and
+//    largest on screen first, set by the Session); the rest of the budget refines chunks with the fewest
+//    samples first, then by priority. A chunk gets at most one job per frame (its jobs depend on each other).
+//  - Deterministic: ties go to the lower chunk index.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "shared/transfer_types.h"
+
+namespace vkprt {
+
+struct Chunk {
+    uint32_t object = 0;
+    uint32_t firstVertex = 0; // global vertex numbering (transfer::Inputs)
+    uint32_t vertexCount = 0; // 1 .. TRANSFER_THREADS
+};
+
+// Every object's vertices, in chunks that never cross objects. `objectVertexRanges`: per object, its first
+// global vertex and vertex count (transfer::Inputs::objects[i].info.xy).
+std::vector<Chunk> makeChunks(std::span<const std::pair<uint32_t, uint32_t>> objectVertexRanges);
+
+class UpdatePlanner {
+public:
+    struct Settings {
+        uint32_t samples = 1024;       // the full count per vertex
+        uint32_t coarseSamples = 64;   // the first step
+        uint32_t maxStep = 256;        // samples per job at most
+    };
+    UpdatePlanner(std::vector<Chunk> chunks, const Settings& settings); // every chunk starts complete
+
+    void setMaxStep(uint32_t samples);
+    void invalidate(uint32_t chunk);
+    void setPriority(uint32_t chunk, float priority) { state_[chunk].priority = priority; }
+
+    // One frame's jobs: chunks in the order above until their samples (vertexCount x step) reach
+    // `sampleBudget`, and always at least one job while any chunk is incomplete. `chunksOut` (if given)
+    // receives the chunk of each job. `frame` numbers frames (increasing): it orders the coarse steps.
+    std::vector<gpu::TransferJob> plan(uint64_t sampleBudget, uint64_t frame, std::vector<uint32_t>* chunksOut = nullptr);
+
+    bool complete() const { return incomplete_ == 0; }
+    bool complete(uint32_t chunk) const { return state_[chunk].nextSample >= settings_.samples; }
+    uint32_t nextSample(uint32_t chunk) const { return state_[chunk].nextSample; }
+    uint32_t incompleteChunks() const { return incomplete_; }
+    uint64_t remainingSamples() const; // vertex samples still to plan
+    size_t size() const { return chunks_.size(); }
+    const Chunk& chunk(uint32_t i) const { return chunks_[i]; }
+    const std::vector<Chunk>& chunks() const { return chunks_; }
+    const Settings& settings() const { return settings_; }
+
+private:
+    struct State {
+        uint32_t nextSample = 0;
+        uint64_t lastCoarseFrame = 0;
+        float priority = 0.0f;
+    };
+    uint32_t step(uint32_t from) const;
+    std::vector<Chunk> chunks_;
+    std::vector<State> state_;
+    Settings settings_;
+    uint32_t incomplete_ = 0;
+};
+
+} // namespace vkprt
