@@ -70,6 +70,7 @@ add_library(vkprt_core STATIC
   src/session/update_planner.cpp
   src/session/change_set.cpp
   src/session/session.cpp
+  src/session/bench.cpp
   src/bvh/blas_build.cpp
   src/bvh/tlas_build.cpp
   src/bvh/traverse_cpu.cpp

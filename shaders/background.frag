@@ -3,18 +3,22 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared/frame_types.h"
 #include "shared/probe_mapping.h"
+#include "shared/shade_output.h"
+
+layout(constant_id = 1) const int OUTPUT = SHADE_OUTPUT_HDR;
 
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_PROBE) uniform sampler2D probe;
 
-layout(location = 0) in vec2 inNdc;
+layout(location = 0) noperspective in vec3 inRay; // the view ray in the probe's axes, not normalised
 layout(location = 0) out vec4 outColor;
 
 void main() {
-    vec4 nearPoint = frame.worldFromClip * vec4(inNdc, 0.0, 1.0);
-    vec4 farPoint = frame.worldFromClip * vec4(inNdc, 1.0, 1.0);
-    vec3 dir = normalize(farPoint.xyz / farPoint.w - nearPoint.xyz / nearPoint.w);
-    vec2 uv = probeUvFromDirection(mat3(frame.probeFromWorld) * dir, frame.probeLayout);
+    // Lat-long through the polynomial atan (probe_mapping.h), which needs no unit vector: the library's atan and
+    // acos cost lavapipe a third of this shader, and the polynomial is within 1e-7 radians.
+    vec2 uv = frame.probeLayout == PROBE_LAYOUT_LATLONG ? latLongUvFromRayFast(inRay)
+                                                       : angularUvFromDirection(normalize(inRay));
     // Explicit LOD: the lat-long seam would otherwise make the derivatives (and the mip choice) jump.
-    outColor = vec4(textureLod(probe, uv, 0.0).rgb * frame.backgroundScale, 1.0);
+    outColor = shadeOutput(textureLod(probe, uv, 0.0).rgb * frame.backgroundScale, OUTPUT, frame.exposureScale,
+                           frame.toneCurve);
 }

@@ -12,6 +12,13 @@
 #define SHADE_BINDING_PROBE 1
 #define SHADE_BINDING_LIGHTING 2 // prt_shade.vert: per object, the lighting's SH in its frame (vec4 rgb)
 #define SHADE_SET_SCENE 1
+
+// What the fragment shaders write (specialization constant 1): linear HDR radiance, or display values:
+// exposure and tone curve applied, then sRGB-encoded by the attachment's format (an _SRGB format) or by the
+// shader (a _UNORM one).
+#define SHADE_OUTPUT_HDR 0
+#define SHADE_OUTPUT_DISPLAY_SRGB_FORMAT 1
+#define SHADE_OUTPUT_DISPLAY_ENCODE 2
 #define SCENE_BINDING_OBJECTS 0
 
 PRT_NAMESPACE_BEGIN
@@ -24,8 +31,8 @@ struct FrameUniforms {
     vec4 irradiance[SHADE_LIGHT_COEFFS];     // rgb: E_lm / pi, so that sum(c_i Y_i(n)) * albedo is radiance
     uint probeLayout;                        // PROBE_LAYOUT_LATLONG or PROBE_LAYOUT_ANGULAR
     float backgroundScale;                   // multiplies the probe seen as background (0 hides it)
-    uint pad0;
-    uint pad1;
+    float exposureScale;                     // display output (SHADE_OUTPUT_DISPLAY*): radiance x 2^EV ...
+    uint toneCurve;                          // ... then this TONEMAP_* curve (shared/tonemap_types.h)
 };
 
 struct ObjectData {

@@ -20,6 +20,26 @@ PRT_FN vec2 latLongUvFromDirection(vec3 d) {
     return vec2(0.5f + atan(d.x, -d.z) * (0.5f / PRT_PI), acos(clamp(d.y, -1.0f, 1.0f)) / PRT_PI);
 }
 
+// atan2(y, x) by the minimax polynomial of Abramowitz and Stegun 4.4.49 on [0, 1] (|error| <= 2e-8, plus
+// float rounding) and octant folding: what the background shader uses per pixel.
+PRT_FN float atan2Fast(float y, float x) {
+    float ax = abs(x), ay = abs(y);
+    float hi = max(ax, ay), lo = min(ax, ay);
+    float a = hi > 0.0f ? lo / hi : 0.0f;
+    float s = a * a;
+    float r = a * (1.0f + s * (-0.3333314528f + s * (0.1999355085f + s * (-0.1420889944f + s * (0.1065626393f +
+              s * (-0.0752896400f + s * (0.0429096138f + s * (-0.0161657367f + s * 0.0028662257f))))))));
+    if (ay > ax) r = 0.5f * PRT_PI - r;
+    if (x < 0.0f) r = PRT_PI - r;
+    return y < 0.0f ? -r : r;
+}
+
+// latLongUvFromDirection of normalize(r) through atan2Fast (acos(y) = atan2(sqrt(x^2 + z^2), y) for a unit
+// vector), for any non-zero r.
+PRT_FN vec2 latLongUvFromRayFast(vec3 r) {
+    return vec2(0.5f + atan2Fast(r.x, -r.z) * (0.5f / PRT_PI), atan2Fast(sqrt(r.x * r.x + r.z * r.z), r.y) / PRT_PI);
+}
+
 PRT_FN vec3 directionFromLatLongUv(vec2 uv) {
     float phi = (uv.x - 0.5f) * (2.0f * PRT_PI);
     float theta = uv.y * PRT_PI;

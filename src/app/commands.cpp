@@ -14,6 +14,7 @@
 #include "math/sh_projection.h"
 #include "render/renderer.h"
 #include "render/sh_project_pass.h"
+#include "session/bench.h"
 #include "transfer/bake.h"
 #include "vk/context.h"
 
@@ -299,6 +300,117 @@ int runRender(const cli::Args& args) {
     return context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
 }
 
+std::string jsonNumber(double v);
+
+// ---- bench --------------------------------------------------------------------------------------------
+
+const cli::Command kBenchSpec = {
+    "bench", "SCENE", 1, 1, "play a scripted session headless and report frame times and update times",
+    "Bakes SCENE, then renders it offscreen frame by frame while the script's timed events move, rotate, scale\n"
+    "and deform objects, turn or swap the lighting and move the camera; the transfer they invalidate is\n"
+    "recomputed progressively by compute batches between the frames, each frame's batch sized from GPU\n"
+    "timestamps to fit the target frame time. Prints a summary and writes the full report (JSON) with --report;\n"
+    "tools/plot-bench turns it into plots. After the script ends, frames go on until a running update finishes.\n"
+    "With --verify the final transfer is compared with a from-scratch bake (exit status 1 above 1e-4).",
+    {
+        {"--script", "FILE", "the session script (JSON; see README)", "required"},
+        {"--report", "FILE", "write the report here (JSON)", "none"},
+        {"--frames", "N", "stop after N frames", "when the script and its updates are done"},
+        {"--frame-cap", "HZ", "start frames at most HZ times a second; 0: as fast as they go", "60"},
+        {"--fixed-step", "S", "advance session time by S seconds per frame instead of by the clock", "the clock"},
+        {"--capture", "DIR", "write the script's captures into DIR", "captures skipped"},
+        {"--verify", "", "compare the final transfer with a from-scratch bake of the final scene", ""},
+        {"--probe", "FILE", "light probe, .exr or .hdr", kDefaultProbe},
+        {"--samples", "N", "sample directions per vertex", "400"},
+        {"--bands", "B", "SH bands of the transfer, 1 to 8", "5"},
+        {"--seed", "S", "seed of the per-vertex rotations of the direction set", "1"},
+        {"--coarse", "N", "samples of an update's first, coarse estimate per vertex", "64"},
+        {"--target-hz", "HZ", "the frame rate the update's batches are sized for", "60"},
+        {"--margin-ms", "MS", "of every frame, kept free of update work", "2"},
+        {"--width", "W", "frame width in pixels", "1280"},
+        {"--height", "H", "frame height in pixels", "720"},
+        {"--no-background", "", "draw black instead of the probe behind the scene", ""},
+    }};
+
+int runBench(const cli::Args& args) {
+    applyVerbosity(args);
+    if (!args.has("--script")) return userError(Error{"bench: --script FILE is required"});
+    Result<long> frames = args.getInt("--frames", 0, 1, 1L << 40);
+    Result<double> cap = args.getFloat("--frame-cap", 60.0, 0.0, 10000.0);
+    Result<double> step = args.getFloat("--fixed-step", 0.0, 1e-6, 3600.0);
+    Result<long> samples = args.getInt("--samples", 400, 1, 1 << 20);
+    Result<long> bands = args.getInt("--bands", 5, 1, sh::kMaxBands);
+    Result<long> seed = args.getInt("--seed", 1, 0, 0xFFFFFFFFL);
+    Result<long> coarse = args.getInt("--coarse", 64, 1, 1 << 20);
+    Result<double> target = args.getFloat("--target-hz", 60.0, 1.0, 10000.0);
+    Result<double> margin = args.getFloat("--margin-ms", 2.0, 0.0, 1000.0);
+    Result<long> width = args.getInt("--width", 1280, 1, 16384);
+    Result<long> height = args.getInt("--height", 720, 1, 16384);
+    auto failed = [](const auto& r) -> const Error* { return r ? nullptr : &r.error(); };
+    for (const Error* e : {failed(frames), failed(cap), failed(step), failed(samples), failed(bands), failed(seed),
+                           failed(coarse), failed(target), failed(margin), failed(width), failed(height)})
+        if (e) return userError(*e);
+    BenchOptions options;
+    options.maxFrames = args.has("--frames") ? uint64_t(*frames) : 0;
+    options.frameCapHz = *cap;
+    options.fixedStep = args.has("--fixed-step") ? *step : 0.0;
+    options.captureDir = args.get("--capture");
+    options.verify = args.has("--verify");
+    options.session.settings = transfer::Settings{uint32_t(*samples), int(*bands), uint32_t(*seed), false};
+    options.session.coarseSamples = uint32_t(*coarse);
+    options.session.targetHz = *target;
+    options.session.marginMs = *margin;
+    options.session.width = uint32_t(*width);
+    options.session.height = uint32_t(*height);
+    options.session.background = !args.has("--no-background");
+
+    Result<Script> script = loadScript(args.get("--script"));
+    if (!script) return userError(script.error());
+    Result<Scene> scene = loadScene(args.positional[0]);
+    if (!scene) return userError(scene.error());
+    printWarnings(*scene);
+    if (Status s = checkObjects(*script, *scene); !s) return userError(s.error());
+    Result<Probe> probe = loadProbeArg(args);
+    if (!probe) return userError(probe.error());
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!ctx) return userError(ctx.error());
+    vk::Context& context = **ctx;
+    const std::string scenePath = scene->path;
+    Result<BenchReport> report = runBench(context, std::move(scene.value()), *probe, *script, options);
+    if (!report) return userError(report.error());
+    if (args.has("--report")) {
+        std::string json = reportJson(*report);
+        if (Status s = writeBytesAtomically(args.get("--report"), json.data(), json.size()); !s)
+            return userError(s.error());
+    }
+
+    const BenchReport& r = *report;
+    std::string pacing = options.frameCapHz > 0 ? "capped at " + jsonNumber(options.frameCapHz) + " Hz" : "uncapped";
+    std::printf("bench %s, script %s, on %s: %zu frames, %s\n", scenePath.c_str(), r.script.c_str(), r.device.c_str(),
+                r.frames.size(), pacing.c_str());
+    std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", r.idle.median, r.idle.p95, r.idle.count);
+    std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", r.update.median, r.update.p95,
+                r.update.count);
+    for (size_t i = 0; i < r.updates.size(); ++i) {
+        const UpdateRecord& u = r.updates[i];
+        std::printf("update %zu: %u vertices, %.3f s from t = %.3f s, first change visible %llu frame(s) after the "
+                    "edit, %.2f M rays, %u edit(s)\n",
+                    i + 1, u.vertices, u.end - u.start, u.start, (unsigned long long)(u.firstVisibleFrame - u.startFrame),
+                    double(u.rays) * 1e-6, u.edits);
+    }
+    if (!r.settled) std::printf("an update was still running when the bench stopped\n");
+    for (const std::string& c : r.captures) std::printf("wrote %s\n", c.c_str());
+    if (args.has("--report")) std::printf("report: %s\n", args.get("--report").c_str());
+    int status = context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
+    if (r.finalMaxDiff) {
+        bool ok = *r.finalMaxDiff <= 1e-4;
+        std::printf("final transfer vs a from-scratch bake: max difference %.3g (%s)\n", *r.finalMaxDiff,
+                    ok ? "within 1e-4" : "ABOVE 1e-4");
+        if (!ok) status = kExitFailure;
+    }
+    return status;
+}
+
 // ---- demo ---------------------------------------------------------------------------------------------
 
 const cli::Command kDemoSpec = {
@@ -471,6 +583,7 @@ const std::vector<CommandEntry>& commands() {
         {kRenderSpec, runRender},
         {kBakeSpec, runBake},
         {kShSpec, runSh},
+        {kBenchSpec, runBench},
         {kDemoSpec, runDemo},
         {kDevicesSpec, runDevices},
     };

@@ -113,7 +113,24 @@ VkFormat probeFormat(vk::Context& ctx) {
 }
 } // namespace
 
-ScenePass::ScenePass(vk::Context& ctx) : ctx_(ctx) {
+namespace {
+uint32_t outputMode(VkFormat format) {
+    switch (format) {
+    case VK_FORMAT_R8G8B8A8_SRGB:
+    case VK_FORMAT_B8G8R8A8_SRGB:
+    case VK_FORMAT_A8B8G8R8_SRGB_PACK32: return SHADE_OUTPUT_DISPLAY_SRGB_FORMAT;
+    case VK_FORMAT_R8G8B8A8_UNORM:
+    case VK_FORMAT_B8G8R8A8_UNORM:
+    case VK_FORMAT_A8B8G8R8_UNORM_PACK32:
+    case VK_FORMAT_A2B10G10R10_UNORM_PACK32:
+    case VK_FORMAT_A2R10G10B10_UNORM_PACK32: return SHADE_OUTPUT_DISPLAY_ENCODE;
+    default: return SHADE_OUTPUT_HDR;
+    }
+}
+} // namespace
+
+ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
+    : ctx_(ctx), colorFormat_(colorFormat), output_(outputMode(colorFormat)) {
     setLayout_ = vk::createDescriptorSetLayout(ctx, kShadeBindings);
     sceneSetLayout_ = createSceneSetLayout(ctx);
     VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle()}; // SHADE_SET_FRAME, SHADE_SET_SCENE
@@ -122,8 +139,9 @@ ScenePass::ScenePass(vk::Context& ctx) : ctx_(ctx) {
     shade.vertexShader = "sh_shade.vert";
     shade.fragmentShader = "sh_shade.frag";
     shade.layout = layout_.handle();
-    shade.colorFormats = {kHdrFormat};
+    shade.colorFormats = {colorFormat_};
     shade.depthFormat = kDepthFormat;
+    shade.specialization = {0u, output_};
     shade.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
                             {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
     shade.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
@@ -133,8 +151,9 @@ ScenePass::ScenePass(vk::Context& ctx) : ctx_(ctx) {
     background.vertexShader = "background.vert";
     background.fragmentShader = "background.frag";
     background.layout = layout_.handle();
-    background.colorFormats = {kHdrFormat};
+    background.colorFormats = {colorFormat_};
     background.depthFormat = kDepthFormat;
+    background.specialization = {0u, output_};
     background.depthTest = false; // drawn first, behind everything
     background.depthWrite = false;
     background_ = vk::createGraphicsPipeline(ctx, background);
@@ -200,7 +219,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     prt.vertexShader = "prt_shade.vert";
     prt.fragmentShader = "sh_shade.frag";
     prt.layout = layout_.handle();
-    prt.colorFormats = {kHdrFormat};
+    prt.colorFormats = {colorFormat_};
     prt.depthFormat = kDepthFormat;
     constexpr uint32_t kTransferLocations = 16; // prt_shade.vert's inTransfer[16]
     if (ctx_.properties().limits.maxVertexInputAttributes < 2 + kTransferLocations)
@@ -220,7 +239,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
         std::vector<float> zero(4, 0.0f);
         zeros_ = vk::uploadBuffer(ctx_, std::span<const float>(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "zeros");
     }
-    prt.specialization = {uint32_t(transfer.bands)};
+    prt.specialization = {uint32_t(transfer.bands), output_};
     prtShade_ = vk::createGraphicsPipeline(ctx_, prt);
 }
 
@@ -273,6 +292,8 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
         frame.irradiance[i] = glm::vec4(e.c[i] / std::numbers::pi_v<float>, 0.0f);
     frame.probeLayout = static_cast<uint32_t>(probeLayout_);
     frame.backgroundScale = 1.0f;
+    frame.exposureScale = std::exp2(exposure_);
+    frame.toneCurve = curve_;
 
     // earlier frames' shaders read the uniforms -> this update overwrites them
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0,

@@ -82,7 +82,15 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
 class ScenePass {
 public:
-    explicit ScenePass(vk::Context& ctx);
+    // `colorFormat`: kHdrFormat (linear radiance, for files and the tone map pass), or an 8-bit display
+    // format: the fragment shaders then apply the exposure and tone curve (setToneMap) themselves and an
+    // _SRGB format encodes (a _UNORM one is encoded by the shader), which saves lavapipe a whole pass.
+    explicit ScenePass(vk::Context& ctx, VkFormat colorFormat = kHdrFormat);
+    VkFormat colorFormat() const { return colorFormat_; }
+    void setToneMap(float exposure, uint32_t curve) {
+        exposure_ = exposure;
+        curve_ = curve;
+    }
     // Where replaced resources (the old probe texture, bindings, lighting buffer) go while recorded frames
     // may still use them: a Scheduler's retire. By default they are destroyed at once, which is right only
     // when no recorded frame of this pass is pending.
@@ -126,6 +134,10 @@ private:
     void recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
 
     vk::Context& ctx_;
+    VkFormat colorFormat_;
+    uint32_t output_ = SHADE_OUTPUT_HDR;
+    float exposure_ = 0.0f;
+    uint32_t curve_ = TONEMAP_CLAMP;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_;
     vk::PipelineLayout layout_;
     vk::Pipeline shade_, background_, prtShade_;

@@ -13,6 +13,7 @@ namespace vkprt {
 namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+constexpr VkFormat kDisplayFormat = VK_FORMAT_R8G8B8A8_SRGB;
 double nowMs() { return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count(); }
 
 std::vector<std::pair<uint32_t, uint32_t>> objectRanges(const transfer::Inputs& inputs) {
@@ -30,7 +31,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     : ctx_(ctx), options_(options), scene_(std::move(scene)), bvh_(bvh::buildBvh(scene_)),
       inputs_(transfer::prepareInputs(scene_, options.settings)), scheduler_(std::make_unique<Scheduler>(ctx)),
       transfer_(std::make_unique<TransferPass>(ctx, bvh_, inputs_, options.settings)),
-      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx), toneMap_(ctx),
+      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx, kDisplayFormat),
       planner_(makeChunks(objectRanges(inputs_)), plannerSettings(options, transfer_->samplesPerDispatch())),
       known_(uint32_t(scene_.objects.size()), std::vector<uint32_t>(scene_.objects.size() * inputs_.visibilityWords)) {
     for (const Object& o : scene_.objects) restMeshes_.push_back(scene_.meshes[o.mesh]);
@@ -52,20 +53,18 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     pass_.setTransfer({&transfer_->shownTransfer(), options.settings.bands, options.settings.halfPrecision,
                        transfer_->shownStrideBytes()});
     pass_.setLightingWindow(options.window, options.windowStrength);
+    view_.background = options.background;
     view_.width = options.width;
     view_.height = options.height;
     view_.camera = fitDepthRange(frameBounds(scene_.worldBounds(), float(options.width) / options.height),
                                  scene_.worldBounds());
-    color_ = vk::Image(ctx, {options.width, options.height, kHdrFormat,
-                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT},
+    pass_.setToneMap(options.exposure, options.toneCurve);
+    color_ = vk::Image(ctx, {options.width, options.height, kDisplayFormat,
+                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
                        "session color");
     depth_ = vk::Image(ctx, {options.width, options.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                              VK_IMAGE_ASPECT_DEPTH_BIT},
                        "session depth");
-    pixels_ = vk::Buffer(ctx, VkDeviceSize(options.width) * options.height * 4,
-                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                         vk::MemoryKind::DeviceLocal, "session pixels");
-    toneMap_.setTargets(color_, pixels_);
 }
 
 Session::~Session() {
@@ -235,24 +234,17 @@ void Session::frame(double t) {
         }
     }
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, color_, depth_);
-    // colour writes -> the tone map samples the image
-    vk::imageBarrier(graphics, color_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                                        VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                        VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                                        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT});
-    // the previous frame's tone map and capture copy used the pixels -> this tone map overwrites them
-    vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_COPY_BIT, 0,
-                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0);
-    toneMap_.record(graphics, options_.exposure, options_.toneCurve);
     if (captureRequest_) {
+        const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
         if (!slot.captureBuffer)
-            slot.captureBuffer = vk::Buffer(ctx_, pixels_.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                            vk::MemoryKind::Readback, "capture readback");
-        // the tone map writes the pixels -> the copy reads them
-        vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
-        VkBufferCopy copy{0, 0, pixels_.size()};
-        vkCmdCopyBuffer(graphics, pixels_.handle(), slot.captureBuffer.handle(), 1, &copy);
+            slot.captureBuffer = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
+                                            "capture readback");
+        // the colour writes -> the copy reads the image
+        vk::imageBarrier(graphics, color_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                            VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                            VK_ACCESS_2_TRANSFER_READ_BIT});
+        vk::copyImageToBuffer(graphics, color_, slot.captureBuffer);
         // the copy writes -> the host reads, once the frame has finished
         vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);

@@ -11,7 +11,8 @@
 //     chunks they affect (change_set.h) go back into the planner's queue with a priority.
 //  3. Graphics commands: copies of the previous frame's job estimates into the shown transfer (waiting, on the
 //     GPU, for that frame's compute ticket), then the frame: the probe as background, every object shaded by
-//     sum L_i T_i with the lighting rotated into its frame, tone mapped to RGBA8.
+//     sum L_i T_i with the lighting rotated into its frame, tone mapped into an sRGB RGBA8 image (what a
+//     window would present).
 //  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a sample
 //     budget: the target frame time minus the measured render time minus a margin, in samples at the measured
 //     cost per sample), then the statistics readback. They wait for the graphics ticket of the previous frame,
@@ -49,6 +50,7 @@ struct SessionOptions {
     double windowStrength = 1.0;
     float exposure = 0.0f;
     uint32_t toneCurve = TONEMAP_ACES;
+    bool background = true;   // the probe behind the scene
 };
 
 // One frame, once the device has finished it.
@@ -149,10 +151,8 @@ private:
     std::unique_ptr<Scheduler> scheduler_;
     std::unique_ptr<TransferPass> transfer_;
     std::shared_ptr<GpuScene> gpuScene_;
-    ScenePass pass_;
-    ToneMapPass toneMap_;
+    ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
     vk::Image color_, depth_;
-    vk::Buffer pixels_;
     ViewSettings view_;
     UpdatePlanner planner_;
     KnownVisibility known_;

@@ -24,8 +24,8 @@ void main() {
     for (int i = 0; i < SHADE_LIGHT_COEFFS; ++i) putV(frame.irradiance[i]);
     putU(frame.probeLayout);
     putF(frame.backgroundScale);
-    putU(frame.pad0);
-    putU(frame.pad1);
+    putF(frame.exposureScale);
+    putU(frame.toneCurve);
     for (int k = 0; k < 2; ++k) {
         putM(objects[k].worldFromObject);
         putM(objects[k].normalWorldFromObject);

@@ -1,0 +1,217 @@
+// src/session/bench.cpp: playing a script against a Session, and its report.
+#include "session/bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/check.h"
+#include "core/json.h"
+#include "core/log.h"
+
+namespace vkprt {
+
+FrameSummary summarize(std::vector<double> v) {
+    FrameSummary s;
+    s.count = v.size();
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    const size_t rank = size_t(std::ceil(0.95 * double(v.size()))); // nearest rank
+    s.p95 = v[std::max<size_t>(rank, 1) - 1];
+    s.max = v.back();
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    s.mean = sum / double(v.size());
+    return s;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+uint32_t objectIndex(const Scene& scene, const std::string& name) {
+    for (uint32_t i = 0; i < scene.objects.size(); ++i)
+        if (scene.objects[i].name == name) return i;
+    PRT_ASSERT(false, "checkObjects let an unknown object through");
+    return 0;
+}
+} // namespace
+
+Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
+                             const BenchOptions& options) {
+    if (Status s = checkObjects(script, scene); !s) return s.error();
+    // Probes first: a file read in the middle of the session would show up as a frame-time spike.
+    std::map<std::string, Probe> probes;
+    for (const ScriptEvent& e : script.events) {
+        if (e.kind != EventKind::Probe || probes.count(e.probe)) continue;
+        Result<Probe> p = loadProbe(e.probe);
+        if (!p) return Error{script.name + ": event " + std::to_string(e.number) + ": " + p.error().message};
+        probes.emplace(e.probe, std::move(p.value()));
+    }
+    if (!options.captureDir.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(options.captureDir, ec);
+        if (ec) return Error{options.captureDir + ": cannot create the capture folder: " + ec.message()};
+    }
+
+    BenchReport report;
+    report.scene = scene.path;
+    report.script = script.name;
+    report.device = ctx.deviceInfo().name;
+    report.options = options;
+    const Bounds bounds = scene.worldBounds();
+    Session session(ctx, std::move(scene), probe, options.session);
+    ScriptPlayer player(script);
+    std::map<int, float> deformStart;   // event number -> the object's amount when it started
+    std::map<int, Camera> cameraStart;  // event number -> the camera when it started
+
+    const Clock::time_point t0 = Clock::now();
+    const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
+    Clock::time_point next = t0;
+    double t = 0.0;
+    for (uint64_t frame = 0;; ++frame) {
+        if (options.maxFrames && frame >= options.maxFrames) break;
+        if (player.finished(t) && frame > 0) {
+            if (!session.updating()) break;
+            if (t > script.duration + options.settleSeconds) {
+                report.settled = false;
+                break;
+            }
+        }
+        if (period > 0.0) {
+            std::this_thread::sleep_until(next);
+            next = std::max(next + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
+                            Clock::now());
+        }
+        t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
+                                    : std::chrono::duration<double>(Clock::now() - t0).count();
+        for (const FrameAction& a : player.advance(t)) {
+            switch (a.kind) {
+            case ActionKind::Transform: {
+                uint32_t o = objectIndex(session.scene(), a.object);
+                session.setTransform(o, applyTransform(a, session.scene().objects[o].worldFromObject));
+                break;
+            }
+            case ActionKind::Deform: {
+                uint32_t o = objectIndex(session.scene(), a.object);
+                if (a.firstStep || !deformStart.count(a.event)) deformStart[a.event] = session.deformationAmount(o);
+                Deformation d = a.deform;
+                d.amount = deformAmount(deformStart[a.event], a);
+                session.setDeformation(o, d);
+                break;
+            }
+            case ActionKind::LightingRotate: {
+                glm::mat3 r(glm::rotate(glm::mat4(1.0f), a.angleRadians, a.axis));
+                session.setLightingRotation(r * session.lightingRotation());
+                break;
+            }
+            case ActionKind::Probe: session.setProbe(probes.at(a.path)); break;
+            case ActionKind::Camera:
+                if (a.firstStep || !cameraStart.count(a.event)) cameraStart[a.event] = session.camera();
+                session.setCamera(fitDepthRange(interpolateCamera(cameraStart[a.event], a.camera, a.fraction), bounds));
+                break;
+            case ActionKind::Capture:
+                if (!options.captureDir.empty()) {
+                    std::string path = (std::filesystem::path(options.captureDir) / a.path).string();
+                    session.requestCapture(path);
+                    report.captures.push_back(path);
+                }
+                break;
+            }
+        }
+        session.frame(t);
+    }
+    session.finish();
+    if (session.captureError()) return *session.captureError();
+    report.frames = session.takeFrames();
+    report.updates = session.updates();
+    report.msPerSample = session.msPerSample();
+    if (session.currentUpdate()) report.settled = false;
+
+    std::vector<double> idle, busy, idleWall, busyWall;
+    for (const FrameRecord& f : report.frames) {
+        if (f.frameMs <= 0.0) continue; // the first frame has no interval
+        if (f.updating) {
+            busy.push_back(f.frameMs);
+            busyWall.push_back(f.wallMs);
+        } else if (f.frame > options.warmupFrames) {
+            idle.push_back(f.frameMs);
+            idleWall.push_back(f.wallMs);
+        }
+    }
+    report.idle = summarize(idle);
+    report.update = summarize(busy);
+    report.idleWall = summarize(idleWall);
+    report.updateWall = summarize(busyWall);
+
+    if (options.verify) {
+        transfer::Result shown = session.readShown();
+        transfer::Result reference = session.bakeReference();
+        double diff = 0.0;
+        for (size_t i = 0; i < shown.coefficients.size(); ++i)
+            diff = std::max(diff, double(std::abs(shown.coefficients[i] - reference.coefficients[i])));
+        report.finalMaxDiff = diff;
+    }
+    return report;
+}
+
+namespace {
+std::string num(double v) {
+    if (!std::isfinite(v)) return "null";
+    std::ostringstream s;
+    s.precision(9);
+    s << v;
+    return s.str();
+}
+
+std::string summaryJson(const FrameSummary& s) {
+    return "{\"count\": " + std::to_string(s.count) + ", \"median\": " + num(s.median) + ", \"p95\": " + num(s.p95) +
+           ", \"mean\": " + num(s.mean) + ", \"max\": " + num(s.max) + "}";
+}
+} // namespace
+
+std::string reportJson(const BenchReport& r) {
+    const SessionOptions& so = r.options.session;
+    std::ostringstream o;
+    o << "{\"scene\": " << json::quote(r.scene) << ", \"script\": " << json::quote(r.script)
+      << ", \"device\": " << json::quote(r.device) << ",\n \"width\": " << so.width << ", \"height\": " << so.height
+      << ", \"samples\": " << so.settings.samples << ", \"bands\": " << so.settings.bands
+      << ", \"seed\": " << so.settings.seed << ", \"target_hz\": " << num(so.targetHz)
+      << ", \"frame_cap_hz\": " << num(r.options.frameCapHz) << ", \"fixed_step\": " << num(r.options.fixedStep)
+      << ",\n \"frames\": [";
+    for (size_t i = 0; i < r.frames.size(); ++i) {
+        const FrameRecord& f = r.frames[i];
+        o << (i ? ",\n  " : "\n  ") << "{\"frame\": " << f.frame << ", \"t\": " << num(f.t)
+          << ", \"wall_ms\": " << num(f.wallMs) << ", \"frame_ms\": " << num(f.frameMs)
+          << ", \"cpu_ms\": " << num(f.cpuMs) << ", \"gpu_ms\": " << num(f.graphicsMs + f.computeMs)
+          << ", \"graphics_ms\": " << num(f.graphicsMs) << ", \"compute_ms\": " << num(f.computeMs)
+          << ", \"updating\": " << (f.updating ? "true" : "false") << ", \"jobs\": " << f.jobs
+          << ", \"samples\": " << f.samples << ", \"rays\": " << f.rays << ", \"queued\": " << f.queued
+          << ", \"done\": " << f.done << "}";
+    }
+    o << "],\n \"updates\": [";
+    for (size_t i = 0; i < r.updates.size(); ++i) {
+        const UpdateRecord& u = r.updates[i];
+        o << (i ? ",\n  " : "\n  ") << "{\"start\": " << num(u.start) << ", \"first_visible\": " << num(u.firstVisible)
+          << ", \"end\": " << num(u.end) << ", \"start_frame\": " << u.startFrame
+          << ", \"first_visible_frame\": " << u.firstVisibleFrame << ", \"end_frame\": " << u.endFrame
+          << ", \"frames_to_first_visible\": " << (u.firstVisibleFrame - u.startFrame)
+          << ", \"seconds\": " << num(u.end - u.start) << ", \"vertices\": " << u.vertices << ", \"rays\": " << u.rays
+          << ", \"edits\": " << u.edits << "}";
+    }
+    o << "],\n \"idle_ms\": " << summaryJson(r.idle) << ",\n \"update_ms\": " << summaryJson(r.update)
+      << ",\n \"idle_wall_ms\": " << summaryJson(r.idleWall) << ",\n \"update_wall_ms\": " << summaryJson(r.updateWall)
+      << ",\n \"settled\": " << (r.settled ? "true" : "false")
+      << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";
+    for (size_t i = 0; i < r.captures.size(); ++i) o << (i ? ", " : "") << json::quote(r.captures[i]);
+    o << "], \"ms_per_sample\": " << num(r.msPerSample) << "}\n";
+    return o.str();
+}
+
+} // namespace vkprt

@@ -1,0 +1,62 @@
+// src/session/bench.h: a scripted headless session (`vkprt bench`): plays a Script against a Session frame
+// by frame, offscreen, paced at a frame cap or as fast as it goes, and reports every frame's times, every
+// update's timeline, idle and update frame-time summaries and, on request, the final state's difference
+// from a from-scratch bake. The report's JSON format is written down at reportJson().
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "session/script.h"
+#include "session/session.h"
+
+namespace vkprt {
+
+struct BenchOptions {
+    SessionOptions session;
+    double frameCapHz = 60.0;  // frames start at most this often; 0: as fast as they go
+    double fixedStep = 0.0;    // > 0: session time advances by exactly this per frame instead of the clock
+    uint64_t maxFrames = 0;    // > 0: stop after this many frames
+    std::string captureDir;    // where the script's captures go; empty: captures are skipped
+    bool verify = false;       // compare the final shown transfer with a from-scratch bake
+    double settleSeconds = 60; // after the script's end, how long a running update may take to finish
+    uint32_t warmupFrames = 5; // left out of the idle summary (pipeline warm-up)
+};
+
+struct FrameSummary {
+    size_t count = 0;
+    double median = 0.0, p95 = 0.0, mean = 0.0, max = 0.0;
+};
+FrameSummary summarize(std::vector<double> values);
+
+struct BenchReport {
+    std::string scene, script, device;
+    BenchOptions options;
+    std::vector<FrameRecord> frames;
+    std::vector<UpdateRecord> updates;
+    FrameSummary idle, update;         // frame_ms of the frames without / with an update running
+    FrameSummary idleWall, updateWall; // the same for wall_ms
+    bool settled = true;               // every update finished before the end
+    std::optional<double> finalMaxDiff;
+    std::vector<std::string> captures; // files written
+    double msPerSample = 0.0;          // the session's final estimate of a sample's device cost
+};
+
+// `scene` is loaded, `script` checked against it (checkObjects). Probe files the script names are loaded
+// before the first frame; an unreadable one is an error naming the script event.
+Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
+                             const BenchOptions& options);
+
+// The report as JSON:
+// {"scene", "script", "device", "width", "height", "samples", "bands", "seed", "target_hz", "frame_cap_hz",
+//  "fixed_step", "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
+//  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done"}],
+//  "updates": [{"start", "first_visible", "end" (session seconds), "start_frame", "first_visible_frame",
+//  "end_frame", "frames_to_first_visible", "seconds", "vertices", "rays", "edits"}],
+//  "idle_ms", "update_ms", "idle_wall_ms", "update_wall_ms": {"count", "median", "p95", "mean", "max"},
+//  "settled", "final_max_diff" (null without --verify), "captures", "ms_per_sample"}
+std::string reportJson(const BenchReport& report);
+
+} // namespace vkprt
