@@ -31,6 +31,9 @@ layout(set = 0, binding = 9, std430) writeonly buffer OutputHalf { uint outputsH
 layout(set = 0, binding = 10, std430) buffer Visibility { uint visibility[]; };
 layout(set = 0, binding = 11, std430) buffer Counters { uint counters[TRANSFER_RAY_COUNTERS + 1]; };
 layout(set = 0, binding = 12, std430) readonly buffer Jobs { TransferJob jobs[]; };
+// Per vertex: bitWords words of "blocked" bits, then bitWords of "blocked by its own object", bit j % 32 of
+// word j / 32 for sample j (see TRANSFER_TRACE_* in transfer_types.h).
+layout(set = 0, binding = 13, std430) buffer Bits { uint bits[]; };
 layout(push_constant) uniform Push { TransferParams params; };
 
 const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
@@ -139,32 +142,63 @@ void main() {
     float acc[SH_MAX_COEFFS]; // only COEFFS are used; a fixed size lets the unrolled code index it freely
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) acc[i] = 0.0;
     uint traced = 0u, lastHit = 0xFFFFFFFFu;
-    // Each pass of the loop traces one ray per lane: a lane first skips, on its own, the directions below its
-    // horizon (samples, not rays), so that lanes whose next direction is below it do not sit idle while the
-    // others trace.
+    const uint bitBase = v * 2u * params.bitWords;
+    uint word = 0xFFFFFFFFu, blockedBits = 0u, selfBits = 0u; // the bit words of the samples in hand
+#define SH_ADD_WEIGHTED(i, value) acc[i] += c * (value);
+    // Each pass of the outer loop traces one ray per lane. On the way to its next ray a lane handles, on its
+    // own, the samples that need none: directions below its horizon (samples, not rays) and, in the update
+    // modes, those whose answer the bits keep. So lanes do not sit masked off while others trace, and a
+    // subgroup pays for a traversal only when every lane has one to do.
     uint j = job.firstSample;
     while (true) {
-        vec3 s = vec3(0.0);
+        vec3 s = vec3(0.0), d = vec3(0.0);
         float c = 0.0;
+        uint bit = 0u;
+        bool found = false;
         for (; j < job.sampleEnd; ++j) {
             s = rotateByQuaternion(tv.rotation, texelFetch(directions, int(j)).xyz);
             c = preciseDot(tv.normal.xyz, s);
-            if (c > 0.0) break;
+            if (c <= 0.0) continue;
+            if (j / 32u != word) {
+                if (word != 0xFFFFFFFFu) {
+                    bits[bitBase + word] = blockedBits;
+                    bits[bitBase + params.bitWords + word] = selfBits;
+                }
+                word = j / 32u;
+                blockedBits = bits[bitBase + word];
+                selfBits = bits[bitBase + params.bitWords + word];
+            }
+            bit = 1u << (j % 32u);
+            d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            found = job.mode == TRANSFER_TRACE_ALL ||
+                    (job.mode == TRANSFER_TRACE_UNLESS_SELF && (selfBits & bit) == 0u) ||
+                    (job.mode == TRANSFER_TRACE_BOX &&
+                     rayBoxEntry(tv.origin.xyz, safeInverse(d), job.boxMin.xyz, job.boxMax.xyz, -params.contact,
+                                 kInf) < kInf);
+            if (found) break;
+            if ((blockedBits & bit) == 0u) {
+                SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
+            }
         }
-        if (j >= job.sampleEnd) break;
+        if (!found) break;
         ++j;
-        vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
         ++traced;
         uint hit;
-        if (occluded(tv.origin.xyz, d, object, hit)) {
+        bool blocked = occluded(tv.origin.xyz, d, object, hit);
+        blockedBits = blocked ? blockedBits | bit : blockedBits & ~bit;
+        selfBits = blocked && hit == object ? selfBits | bit : selfBits & ~bit;
+        if (blocked) {
             if (hit != lastHit) { // consecutive hits are mostly the same object: one atomic for the run
                 atomicOr(visibility[object * params.visibilityWords + hit / 32u], 1u << (hit % 32u));
                 lastHit = hit;
             }
             continue;
         }
-#define SH_ADD_WEIGHTED(i, value) acc[i] += c * (value);
         SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
+    }
+    if (word != 0xFFFFFFFFu) {
+        bits[bitBase + word] = blockedBits;
+        bits[bitBase + params.bitWords + word] = selfBits;
     }
     float scale = 4.0 / float(job.sampleEnd);
     uint sumBase = v * uint(COEFFS);

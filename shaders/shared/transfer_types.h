@@ -38,14 +38,30 @@ struct TransferObject {
     uvec4 info;           // x: first global vertex, y: vertex count, z, w: unused
 };
 
+// Which rays a job traces. Every vertex keeps, per sample, whether its ray was blocked and whether its own
+// object blocked it (TransferPass's bit buffer); an update retraces only the rays whose answer may have
+// changed and takes the others from the bits, so that its estimate equals a full recompute's exactly:
+//  - TRANSFER_TRACE_ALL: every ray (a bake, a deformed object, bits not to be trusted);
+//  - TRANSFER_TRACE_BOX: the rays that enter the job's world box (around everything that moved since the
+//    bits were written: a ray that misses it meets the same geometry as before);
+//  - TRANSFER_TRACE_UNLESS_SELF: every ray but those its own object blocked (an object that moved rigidly
+//    still shadows itself alike, in its own frame; rays it does not block are traced again).
+#define TRANSFER_TRACE_ALL 0u
+#define TRANSFER_TRACE_BOX 1u
+#define TRANSFER_TRACE_UNLESS_SELF 2u
+
 // One workgroup's work: up to TRANSFER_THREADS consecutive global vertices, samples [firstSample, sampleEnd).
-// A dispatch takes a list of them (any mix of vertex and sample ranges), so that one frame's batches, however
-// scattered, run as one dispatch.
+// A dispatch takes a list of them (any mix of vertex and sample ranges and modes), so that one frame's
+// batches, however scattered, run as one dispatch.
 struct TransferJob {
     uint firstVertex;
     uint vertexCount;   // 1 .. TRANSFER_THREADS
     uint firstSample;   // 0 restarts the vertex's running sums
     uint sampleEnd;     // one past the last sample; the estimate written uses sampleEnd samples
+    uint mode;          // TRANSFER_TRACE_*
+    uint pad0, pad1, pad2;
+    vec4 boxMin;        // TRANSFER_TRACE_BOX: the world box (xyz)
+    vec4 boxMax;
 };
 
 struct TransferParams {
@@ -59,7 +75,8 @@ struct TransferParams {
     uint tlasRoot;
     uint sentinel;        // always 2: the trip count of the loop that detects lavapipe's loop budget running out
     float contact;        // rayHitsTriangle's contact band: 2 epsilon
-    uint pad0, pad1;
+    uint bitWords;        // uints per vertex and kind in the bit buffer: ceil(samples / 32)
+    uint pad0;
 };
 
 // q v q^-1 for a unit quaternion, by multiplications and additions only (precise in GLSL).
@@ -88,6 +105,6 @@ PRT_NAMESPACE_END
 static_assert(sizeof(vkprt::gpu::TransferVertex) == 48);
 static_assert(sizeof(vkprt::gpu::TransferObject) == 64);
 static_assert(sizeof(vkprt::gpu::TransferParams) == 48);
-static_assert(sizeof(vkprt::gpu::TransferJob) == 16);
+static_assert(sizeof(vkprt::gpu::TransferJob) == 64);
 #endif
 #endif

@@ -44,6 +44,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
         objectChunks_[o] = std::min(objectChunks_[o], objectChunks_[o + 1]);
 
     transfer::Result initial = transfer_->bake();
+    transfer_->clearStatistics(); // frames count their own rays
     known_ = KnownVisibility(uint32_t(scene_.objects.size()), initial.visibility);
     // The first estimate of the cost of a sample, until frames measure it.
     msPerSample_ = initial.seconds * 1000.0 / std::max(1.0, double(initial.vertexCount) * initial.samples);
@@ -96,7 +97,8 @@ void Session::setDeformation(uint32_t object, const Deformation& deformation) {
 
 float Session::deformationAmount(uint32_t object) const { return deformAmount_.at(object); }
 
-void Session::invalidate(const std::vector<uint32_t>& chunks, const Bounds& editBox) {
+void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
+                         const Bounds& editBox) {
     if (chunks.empty()) return;
     endingFrame_ = 0; // whatever was about to end goes on
     if (!update_) {
@@ -108,8 +110,14 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, const Bounds& edit
     // Objects all of whose chunks restart get their visibility row rebuilt from scratch; the others keep
     // theirs (a union, so still conservative).
     std::vector<uint32_t> perObject(scene_.objects.size(), 0);
+    // Which rays to trace again: the edited object's own vertices all but those it blocks itself (a rigid move)
+    // or all (a deformation); the others' only those into the boxes the object left and entered.
+    Bounds moved = before;
+    moved.extend(editBox);
     for (uint32_t c : chunks) {
-        planner_.invalidate(c);
+        const bool own = planner_.chunk(c).object == edited;
+        planner_.invalidate(c, own ? (deformed ? TRANSFER_TRACE_ALL : TRANSFER_TRACE_UNLESS_SELF) : TRANSFER_TRACE_BOX,
+                            moved);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
         ++perObject[planner_.chunk(c).object];
         if (!inUpdate_[c]) {
@@ -117,9 +125,13 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, const Bounds& edit
             update_->vertices += planner_.chunk(c).vertexCount;
         }
     }
+    // An object whose every chunk traces every ray again rebuilds its visibility row from scratch; the others
+    // add to theirs (the rays they do not trace keep what they hit), so the rows stay conservative.
     for (uint32_t o = 0; o < perObject.size(); ++o) {
         if (!perObject[o]) continue;
         bool all = perObject[o] == objectChunks_[o + 1] - objectChunks_[o];
+        for (uint32_t k = objectChunks_[o]; k < objectChunks_[o + 1] && all; ++k)
+            all = planner_.mode(k) == TRANSFER_TRACE_ALL;
         rebuilding_[o] = all;
         if (all) clearRows_.push_back(o);
     }
@@ -152,7 +164,9 @@ void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
 
     for (size_t k = 0; k < edited.size(); ++k) {
         Bounds after = objectBounds(inputs_, edited[k], pad);
-        invalidate(affectedChunks(planner_.chunks(), inputs_, edited[k], before[k], after, known_), after);
+        const bool deformed = std::find(deformed_.begin(), deformed_.end(), edited[k]) != deformed_.end();
+        invalidate(affectedChunks(planner_.chunks(), inputs_, edited[k], before[k], after, known_), edited[k], deformed,
+                   before[k], after);
         if (update_) ++update_->edits;
     }
     moved_.clear();
@@ -183,7 +197,7 @@ void Session::collectFinished(uint32_t slotIndex) {
             transfer_->halveSamplesPerDispatch();
             planner_.setMaxStep(transfer_->samplesPerDispatch());
             for (SlotState& s : slots_)
-                for (uint32_t c : s.chunks) planner_.invalidate(c);
+                for (uint32_t c : s.chunks) planner_.invalidate(c, TRANSFER_TRACE_ALL);
         }
         known_.unite(stats.visibility);
         for (uint32_t o : slot.completedObjects)

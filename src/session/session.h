@@ -135,7 +135,8 @@ private:
         bool collected = true;              // its statistics and capture have been taken
     };
     void applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics);
-    void invalidate(const std::vector<uint32_t>& chunks, const Bounds& editBox);
+    void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
+                    const Bounds& after);
     void collectFinished(uint32_t slot);
     void takeTimes();
     void retireRecords(uint64_t lastFinished);

@@ -2,6 +2,7 @@
 #include "session/update_planner.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "core/check.h"
 
@@ -28,11 +29,22 @@ void UpdatePlanner::setMaxStep(uint32_t samples) {
     settings_.maxStep = samples;
 }
 
-void UpdatePlanner::invalidate(uint32_t chunk) {
+namespace {
+int strength(uint32_t mode) { return mode == TRANSFER_TRACE_ALL ? 2 : mode == TRANSFER_TRACE_UNLESS_SELF ? 1 : 0; }
+} // namespace
+
+void UpdatePlanner::invalidate(uint32_t chunk, uint32_t mode, const Bounds& box) {
     PRT_ASSERT(chunk < state_.size(), "chunk index out of range");
+    PRT_ASSERT(mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown trace mode");
     State& s = state_[chunk];
-    if (s.nextSample >= settings_.samples) ++incomplete_;
+    if (s.nextSample >= settings_.samples) {
+        ++incomplete_;
+        s.mode = TRANSFER_TRACE_BOX;
+        s.box = Bounds{};
+    }
     s.nextSample = 0;
+    if (strength(mode) > strength(s.mode)) s.mode = mode;
+    if (s.mode == TRANSFER_TRACE_BOX) s.box.extend(box);
 }
 
 uint32_t UpdatePlanner::step(uint32_t from) const {
@@ -76,7 +88,15 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(uint64_t sampleBudget, uint64_
             const uint32_t n = step(s.nextSample);
             const uint64_t cost = uint64_t(chunks_[i].vertexCount) * n;
             if (!jobs.empty() && used + cost > sampleBudget) return jobs;
-            jobs.push_back({chunks_[i].firstVertex, chunks_[i].vertexCount, s.nextSample, s.nextSample + n});
+            gpu::TransferJob job{chunks_[i].firstVertex, chunks_[i].vertexCount, s.nextSample, s.nextSample + n, s.mode};
+            if (s.mode == TRANSFER_TRACE_BOX && !s.box.empty()) {
+                job.boxMin = glm::vec4(s.box.min, 0.0f);
+                job.boxMax = glm::vec4(s.box.max, 0.0f);
+            } else if (s.mode == TRANSFER_TRACE_BOX) { // nothing moved near it: the box no ray enters (bvh.h)
+                const float inf = std::numeric_limits<float>::infinity();
+                job.boxMin = job.boxMax = glm::vec4(inf, -inf, 0.0f, 0.0f);
+            }
+            jobs.push_back(job);
             if (chunksOut) chunksOut->push_back(i);
             if (s.nextSample == 0) s.lastCoarseFrame = frame;
             s.nextSample += n;

@@ -4,6 +4,9 @@
 //  - A chunk is up to 64 (TRANSFER_THREADS) consecutive vertices of one object: one workgroup, one job.
 //  - invalidate() puts a chunk back to sample 0: the work done for the configuration it had is dropped (its
 //    running sums restart with its next job). Its shown transfer stays until that next job's estimate lands.
+//    It also says which rays the chunk's jobs must trace again (TRANSFER_TRACE_*): invalidations that come
+//    before the chunk completes merge (trace everything > trace all but self-blocked > the union of the
+//    boxes), and a complete chunk starts clean.
 //  - Each chunk advances in steps: a coarse first step (coarseSamples), then steps that double the count
 //    (64 -> 128 -> 256 -> 400 ...), each at most maxStep samples (the loop budget of a lavapipe dispatch).
 //    Every step's estimate is unbiased (a prefix of the vertex's direction sequence), and after the last one the
@@ -19,6 +22,7 @@
 #include <span>
 #include <vector>
 
+#include "scene/scene.h"
 #include "shared/transfer_types.h"
 
 namespace vkprt {
@@ -43,7 +47,9 @@ public:
     UpdatePlanner(std::vector<Chunk> chunks, const Settings& settings); // every chunk starts complete
 
     void setMaxStep(uint32_t samples);
-    void invalidate(uint32_t chunk);
+    void invalidate(uint32_t chunk, uint32_t mode = TRANSFER_TRACE_ALL, const Bounds& box = {});
+    uint32_t mode(uint32_t chunk) const { return state_[chunk].mode; }
+    const Bounds& box(uint32_t chunk) const { return state_[chunk].box; }
     void setPriority(uint32_t chunk, float priority) { state_[chunk].priority = priority; }
 
     // One frame's jobs: chunks in the order above until their samples (vertexCount x step) reach
@@ -66,6 +72,8 @@ private:
         uint32_t nextSample = 0;
         uint64_t lastCoarseFrame = 0;
         float priority = 0.0f;
+        uint32_t mode = TRANSFER_TRACE_BOX; // a complete chunk: nothing to retrace yet
+        Bounds box;
     };
     uint32_t step(uint32_t from) const;
     std::vector<Chunk> chunks_;

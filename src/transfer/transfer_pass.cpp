@@ -15,7 +15,7 @@ namespace vkprt {
 namespace {
 enum Binding : uint32_t {
     kNodes, kTriangles, kUnused, kInstances, kDirections, kVertices, kObjects, kSums, kOutput, kOutputHalf,
-    kVisibility, kCounters, kJobs, kBindingCount
+    kVisibility, kCounters, kJobs, kBits, kBindingCount
 };
 
 std::vector<vk::Binding> bindings() {
@@ -81,7 +81,7 @@ struct TransferPass::BvhBinding {
 
 struct TransferPass::Device {
     TexelArray directions;
-    vk::Buffer vertices, objects, sums, outputs, visibility, counters, jobs;
+    vk::Buffer vertices, objects, sums, outputs, visibility, counters, jobs, bits;
     vk::Buffer statistics[kSlots];
     vk::DescriptorSetLayout setLayout;
     vk::PipelineLayout layout;
@@ -119,6 +119,9 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                 vk::MemoryKind::DeviceLocal, "visibility sets", families);
+    bitWords_ = (settings.samples + 31) / 32;
+    d_->bits = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * 2 * bitWords_ * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                          vk::MemoryKind::DeviceLocal, "transfer bits", families);
     // A loop budget only on llvmpipe; elsewhere one dispatch may take every sample.
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
@@ -147,7 +150,7 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     bvh_ = createBvhBinding(bvh);
     // One empty dispatch: lavapipe compiles a pipeline's machine code at its first dispatch, which is set-up,
     // not baking. Its one job has no vertices.
-    static_cast<gpu::TransferJob*>(d_->jobs.mapped())[0] = {0, 0, 0, 1};
+    static_cast<gpu::TransferJob*>(d_->jobs.mapped())[0] = gpu::TransferJob{0, 0, 0, 1, TRANSFER_TRACE_ALL};
     ctx.runOnce([&](VkCommandBuffer cmd) {
         recordClearStatistics(cmd);
         recordDispatch(cmd, 0, 1, 0, 0, 0);
@@ -221,6 +224,7 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
         .buffer(kVisibility, storage, d_->visibility.handle())
         .buffer(kCounters, storage, d_->counters.handle())
         .buffer(kJobs, storage, d_->jobs.handle())
+        .buffer(kBits, storage, d_->bits.handle())
         .update(ctx_);
     return b;
 }
@@ -293,6 +297,10 @@ void TransferPass::recordClearVisibility(VkCommandBuffer cmd, std::span<const ui
     }
 }
 
+void TransferPass::clearStatistics() {
+    ctx_.runOnce([&](VkCommandBuffer cmd) { recordClearStatistics(cmd); });
+}
+
 void TransferPass::recordClearStatistics(VkCommandBuffer cmd) {
     transferAfterCompute(cmd); // earlier dispatches' atomics -> the clears
     vkCmdFillBuffer(cmd, d_->visibility.handle(), 0, VK_WHOLE_SIZE, 0);
@@ -303,7 +311,7 @@ void TransferPass::recordClearStatistics(VkCommandBuffer cmd) {
 void TransferPass::recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
                                   uint32_t firstSample, uint32_t sampleEnd) {
     gpu::TransferParams params{jobBase, outputBase, firstSample, sampleEnd, uint32_t(settings_.bands),
-                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, 0u, 0u};
+                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, bitWords_, 0u};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->pipeline.handle());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &bvh_->set, 0, nullptr);
     vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
@@ -319,6 +327,7 @@ void TransferPass::recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<cons
                    "job vertex range out of range");
         PRT_ASSERT(j.firstSample < j.sampleEnd && j.sampleEnd <= settings_.samples, "job sample range out of order");
         PRT_ASSERT(j.sampleEnd - j.firstSample <= samplesPerDispatch_, "job longer than a dispatch may be");
+        PRT_ASSERT(j.mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown job mode");
     }
     // The slot's list was last read by the dispatch of kSlots frames ago, which has finished (Scheduler).
     gpu::TransferJob* list = static_cast<gpu::TransferJob*>(d_->jobs.mapped()) + size_t(slot) * jobCapacity_;
@@ -396,7 +405,7 @@ transfer::Result TransferPass::bake(uint32_t batchVertices) {
     // Every vertex in 64-vertex jobs in list 0; the sample ranges come from the push constants.
     std::vector<gpu::TransferJob> jobs;
     for (uint32_t first = 0; first < vertexCount_; first += TRANSFER_THREADS)
-        jobs.push_back({first, std::min<uint32_t>(TRANSFER_THREADS, vertexCount_ - first), 0, 0});
+        jobs.push_back({first, std::min<uint32_t>(TRANSFER_THREADS, vertexCount_ - first), 0, 0, TRANSFER_TRACE_ALL});
     std::memcpy(d_->jobs.mapped(), jobs.data(), jobs.size() * sizeof(gpu::TransferJob));
     d_->jobs.flush();
     const uint32_t perDispatch = std::max<uint32_t>(1, (batchVertices + TRANSFER_THREADS - 1) / TRANSFER_THREADS);

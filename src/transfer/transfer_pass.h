@@ -1,9 +1,11 @@
 // src/transfer/transfer_pass.h: the shadowed-transfer bake on the device: owns the BVH and per-vertex inputs
 // on the GPU, the running sums, the job outputs, the shown transfer (fp32 or fp16, read by the shading pass as
 // vertex attributes), the visibility sets and the ray counter; records dispatches of compute/transfer_batch.comp.
-//  - Work comes as jobs (gpu::TransferJob: up to 64 consecutive vertices and a sample range). Jobs over one
-//    vertex must come in sample order starting at 0 (the shader restarts the sums at sample 0); one dispatch
-//    takes any list of jobs over distinct vertices.
+//  - Work comes as jobs (gpu::TransferJob: up to 64 consecutive vertices, a sample range, which rays to
+//    trace). Jobs over one vertex must come in sample order starting at 0 (the shader restarts the sums at
+//    sample 0); one dispatch takes any list of jobs over distinct vertices. Every traced ray leaves its answer
+//    in a per-vertex bit buffer (blocked, blocked by its own object), which later jobs in the TRANSFER_TRACE_BOX
+//    and _UNLESS_SELF modes read instead of tracing again: 2 bits per sample and vertex.
 //  - A dispatch writes its estimates into one of kSlots output areas (one per frame slot); recordShow() copies
 //    them into the shown transfer. So a frame in flight never sees a half-written estimate, and the batches of
 //    frame N can run while frame N reads the shown transfer.
@@ -41,6 +43,8 @@ public:
     transfer::Result bake(uint32_t batchVertices = 4096);
     // Reads back the shown transfer, the visibility sets and the ray count as they are now (waits).
     transfer::Result readBack() const;
+    // Clears the ray counter and the visibility sets (after an offline bake, before frames).
+    void clearStatistics();
     // Blocking uploads, for use between offline bakes (no frame in flight).
     void uploadInputs(const transfer::Inputs& inputs);
     void uploadTopLevel(const bvh::BvhScene& bvh);
@@ -84,7 +88,7 @@ private:
     struct BvhBinding;
     vk::Context& ctx_;
     transfer::Settings settings_;
-    uint32_t vertexCount_ = 0, objectCount_ = 0, visibilityWords_ = 0, jobCapacity_ = 0;
+    uint32_t vertexCount_ = 0, objectCount_ = 0, visibilityWords_ = 0, jobCapacity_ = 0, bitWords_ = 0;
     uint32_t samplesPerDispatch_ = 0;
     float contact_ = 0.0f;
     std::vector<uint32_t> families_;

@@ -141,12 +141,12 @@ TEST_F(GpuTest, ProgressiveSampleRangesAndFp16MatchTheFullBake) {
     std::vector<std::vector<gpu::TransferJob>> frames(3);
     for (uint32_t first = 0, chunk = 0; first < n; first += TRANSFER_THREADS, ++chunk) {
         uint32_t count = std::min<uint32_t>(TRANSFER_THREADS, n - first);
-        frames[0].push_back({first, count, 0, 32});
+        frames[0].push_back({first, count, 0, 32, TRANSFER_TRACE_ALL});
         if (chunk % 2 == 0) {
-            frames[1].push_back({first, count, 32, 100});
-            frames[2].push_back({first, count, 100, 192});
+            frames[1].push_back({first, count, 32, 100, TRANSFER_TRACE_ALL});
+            frames[2].push_back({first, count, 100, 192, TRANSFER_TRACE_ALL});
         } else {
-            frames[1].push_back({first, count, 32, 192});
+            frames[1].push_back({first, count, 32, 192, TRANSFER_TRACE_ALL});
         }
     }
     uint64_t rays = 0;
