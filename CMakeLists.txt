@@ -45,6 +45,7 @@ prt_add_shaders(vkprt_shaders
   shaders/background.vert
   shaders/background.frag
   compute/tonemap.comp
+  compute/prt_radiance.comp
   compute/sh_project_rows.comp
   compute/sh_project_combine.comp
   compute/sh_project_texels.comp

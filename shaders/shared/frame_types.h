@@ -10,7 +10,6 @@
 #define SHADE_SET_FRAME 0
 #define SHADE_BINDING_FRAME 0
 #define SHADE_BINDING_PROBE 1
-#define SHADE_BINDING_LIGHTING 2 // prt_shade.vert: per object, the lighting's SH in its frame (vec4 rgb)
 #define SHADE_SET_SCENE 1
 
 // What the fragment shaders write (specialization constant 1): linear HDR radiance, or display values:
@@ -20,6 +19,7 @@
 #define SHADE_OUTPUT_DISPLAY_SRGB_FORMAT 1
 #define SHADE_OUTPUT_DISPLAY_ENCODE 2
 #define SCENE_BINDING_OBJECTS 0
+#define SCENE_BINDING_VERTEX_OBJECTS 1 // per global (transfer) vertex, its object: compute/prt_radiance.comp
 
 PRT_NAMESPACE_BEGIN
 

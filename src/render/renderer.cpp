@@ -30,6 +30,7 @@ std::vector<gpu::ObjectData> objectData(const Scene& scene) {
 }
 const vk::Binding kSceneBindings[] = {
     {SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
+    {SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
 };
 } // namespace
 
@@ -56,19 +57,26 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
     std::vector<gpu::ObjectData> objects = objectData(scene);
     objects_ = vk::uploadBuffer(ctx, std::span<const gpu::ObjectData>(objects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                 "objects");
+    uint32_t objectFirstVertex = 0;
+    std::vector<uint32_t> vertexObjects; // per global vertex, its object
+    for (uint32_t i = 0; i < scene.objects.size(); ++i) {
+        const Range& r = ranges[scene.objects[i].mesh];
+        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i});
+        uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
+        objectFirstVertex += n;
+        vertexObjects.insert(vertexObjects.end(), n, i);
+        worldFromFrame_.push_back(transfer::frameRotation(scene.objects[i].worldFromObject));
+    }
+    vertexCount_ = objectFirstVertex;
+    vertexObjects_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(vertexObjects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                      "vertex objects");
     setLayout_ = createSceneSetLayout(ctx);
     pool_ = vk::createDescriptorPool(ctx, kSceneBindings, 1);
     set_ = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
     vk::DescriptorWriter(set_)
         .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
+        .buffer(SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, vertexObjects_.handle())
         .update(ctx);
-    uint32_t objectFirstVertex = 0;
-    for (uint32_t i = 0; i < scene.objects.size(); ++i) {
-        const Range& r = ranges[scene.objects[i].mesh];
-        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i});
-        objectFirstVertex += uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
-        worldFromFrame_.push_back(transfer::frameRotation(scene.objects[i].worldFromObject));
-    }
 }
 
 void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene) {
@@ -100,7 +108,13 @@ namespace {
 const vk::Binding kShadeBindings[] = {
     {SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT},
     {SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
-    {SHADE_BINDING_LIGHTING, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT},
+};
+// compute/prt_radiance.comp's own set
+const vk::Binding kRadianceBindings[] = {
+    {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, as fp32
+    {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting
+    {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // radiance out
+    {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, as fp16 pairs
 };
 
 // RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
@@ -135,6 +149,9 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     sceneSetLayout_ = createSceneSetLayout(ctx);
     VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle()}; // SHADE_SET_FRAME, SHADE_SET_SCENE
     layout_ = vk::createPipelineLayout(ctx, sets);
+    radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
+    VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
+    radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(uint32_t), VK_SHADER_STAGE_COMPUTE_BIT);
     vk::GraphicsPipelineDesc shade;
     shade.vertexShader = "sh_shade.vert";
     shade.fragmentShader = "sh_shade.frag";
@@ -190,21 +207,34 @@ void ScenePass::setProbe(const Probe& probe) {
     texture->sampler = vk::Sampler(ctx_, VK_FILTER_LINEAR, u, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     probeLayout_ = probe.layout;
     radiance_ = sh::projectProbe(probe, sh::kMaxBands);
-    rebind(std::move(texture), bindings_ ? bindings_->lighting : nullptr);
+    rebind(std::move(texture), bindings_ ? bindings_->lighting : nullptr, bindings_ ? bindings_->radiance : nullptr);
 }
 
-void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting) {
+void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
+                       std::shared_ptr<vk::Buffer> radiance) {
     auto b = std::make_shared<Bindings>();
     b->probe = std::move(probe);
     b->lighting = std::move(lighting);
-    b->pool = vk::createDescriptorPool(ctx_, kShadeBindings, 1);
+    b->radiance = std::move(radiance);
+    // one pool for both sets: the frame set's bindings and the radiance set's
+    std::vector<vk::Binding> all(std::begin(kShadeBindings), std::end(kShadeBindings));
+    all.insert(all.end(), std::begin(kRadianceBindings), std::end(kRadianceBindings));
+    b->pool = vk::createDescriptorPool(ctx_, all, 2);
     b->set = vk::allocateDescriptorSet(ctx_, b->pool.handle(), setLayout_.handle());
-    vk::DescriptorWriter w(b->set);
-    w.buffer(SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, frameBuffer_.handle())
+    vk::DescriptorWriter(b->set)
+        .buffer(SHADE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, frameBuffer_.handle())
         .image(SHADE_BINDING_PROBE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, b->probe->image.view(),
-               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, b->probe->sampler.handle());
-    if (b->lighting) w.buffer(SHADE_BINDING_LIGHTING, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, b->lighting->handle());
-    w.update(ctx_);
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, b->probe->sampler.handle())
+        .update(ctx_);
+    if (transfer_.buffer && b->lighting && b->radiance) {
+        b->radianceSet = vk::allocateDescriptorSet(ctx_, b->pool.handle(), radianceSetLayout_.handle());
+        vk::DescriptorWriter(b->radianceSet)
+            .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
+            .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, b->lighting->handle())
+            .buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, b->radiance->handle())
+            .buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
+            .update(ctx_);
+    }
     if (bindings_) retire_(std::move(bindings_));
     bindings_ = std::move(b);
 }
@@ -212,35 +242,31 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
 void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
     prtShade_.reset();
-    if (!transfer.buffer) return;
+    radiancePipeline_.reset();
+    if (!transfer.buffer) {
+        rebind(bindings_->probe, bindings_->lighting, nullptr);
+        return;
+    }
     PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
-    const uint32_t vec4s = (uint32_t(transfer.bands * transfer.bands) + 3) / 4;
+    PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
     vk::GraphicsPipelineDesc prt;
     prt.vertexShader = "prt_shade.vert";
     prt.fragmentShader = "sh_shade.frag";
     prt.layout = layout_.handle();
     prt.colorFormats = {colorFormat_};
     prt.depthFormat = kDepthFormat;
-    constexpr uint32_t kTransferLocations = 16; // prt_shade.vert's inTransfer[16]
-    if (ctx_.properties().limits.maxVertexInputAttributes < 2 + kTransferLocations)
-        throw std::runtime_error("this device has only " +
-                                 std::to_string(ctx_.properties().limits.maxVertexInputAttributes) +
-                                 " vertex attributes; precomputed transfer needs 18");
     prt.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-                          {2, transfer.strideBytes, VK_VERTEX_INPUT_RATE_VERTEX},
-                          {3, 0, VK_VERTEX_INPUT_RATE_VERTEX}}; // stride 0: every vertex reads the same zeros
-    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};
-    VkFormat format = transfer.halfPrecision ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
-    for (uint32_t k = 0; k < kTransferLocations; ++k) {
-        if (k < vec4s) prt.vertexAttributes.push_back({2 + k, 2, format, k * (transfer.halfPrecision ? 8u : 16u)});
-        else prt.vertexAttributes.push_back({2 + k, 3, VK_FORMAT_R32G32B32A32_SFLOAT, 0});
-    }
-    if (!zeros_) {
-        std::vector<float> zero(4, 0.0f);
-        zeros_ = vk::uploadBuffer(ctx_, std::span<const float>(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "zeros");
-    }
+                          {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
+    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
     prt.specialization = {uint32_t(transfer.bands), output_};
     prtShade_ = vk::createGraphicsPipeline(ctx_, prt);
+    const uint32_t spec[] = {uint32_t(transfer.bands), transfer.halfPrecision ? 1u : 0u};
+    radiancePipeline_ = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
+    const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
+    auto radiance = std::make_shared<vk::Buffer>(ctx_, std::max<VkDeviceSize>(vertices, 1) * sizeof(glm::vec4),
+                                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                                 vk::MemoryKind::DeviceLocal, "vertex radiance");
+    rebind(bindings_->probe, bindings_->lighting, std::move(radiance));
 }
 
 void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
@@ -251,7 +277,7 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
         auto lighting = std::make_shared<vk::Buffer>(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                      vk::MemoryKind::DeviceLocal, "object lighting");
-        rebind(bindings_->probe, std::move(lighting));
+        rebind(bindings_->probe, std::move(lighting), bindings_->radiance);
     }
     // Lighting seen from an object's frame: L_frame(s) = L_world(R s), i.e. rotated by R^T (sh_rotation.h), and
     // the world's is the probe's turned by worldFromProbe: together, frame from probe = R^T worldFromProbe.
@@ -265,18 +291,38 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     vk::UploadArena::Slice staged = uploads.allocate(bytes);
     glm::vec4* out = static_cast<glm::vec4*>(staged.mapped);
     for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);
-    // earlier frames' vertex shaders read the lighting -> the copy overwrites it
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT, 0);
+    // earlier frames' radiance passes read the lighting -> the copy overwrites it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT, 0);
     VkBufferCopy copy{staged.offset, 0, bytes};
     vkCmdCopyBuffer(cmd, staged.buffer, bindings_->lighting->handle(), 1, &copy);
-    // the copy writes it -> this frame's vertex shaders read it
+    // the copy writes it -> this frame's radiance pass reads it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+}
+
+void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
+    PRT_ASSERT(bindings_->radianceSet != VK_NULL_HANDLE, "radiance set bound with the transfer");
+    PRT_ASSERT(bindings_->radiance->size() >= VkDeviceSize(scene.vertexCount()) * sizeof(glm::vec4),
+               "the transfer covers the scene's vertices");
+    // earlier frames' vertex fetches read the radiance -> this pass overwrites it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, 0, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radiancePipeline_.handle());
+    VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
+    uint32_t count = scene.vertexCount();
+    vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(count), &count);
+    vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
+    // the pass writes the radiance -> this frame's vertex fetches read it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
 }
 
 void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
                        const ViewSettings& view, const vk::Image& color, const vk::Image& depth) {
-    if (transfer_.buffer) recordLighting(cmd, uploads, scene);
+    if (transfer_.buffer) {
+        recordLighting(cmd, uploads, scene);
+        recordRadiance(cmd, scene);
+    }
     float aspect = float(view.width) / float(view.height);
     gpu::FrameUniforms frame{};
     frame.clipFromWorld = view.camera.clipFromWorld(aspect);
@@ -351,12 +397,12 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
     for (const GpuScene::Draw& d : scene.draws()) {
         // Meshes may be shared, transfer is per object: each draw binds its own ranges of both.
-        VkBuffer buffers[] = {scene.positions().handle(), scene.normals().handle(),
-                              prt ? transfer_.buffer->handle() : scene.normals().handle(),
-                              prt ? zeros_.handle() : scene.normals().handle()};
-        VkDeviceSize offsets[] = {VkDeviceSize(d.meshFirstVertex) * 12, VkDeviceSize(d.meshFirstVertex) * 12,
-                                  prt ? VkDeviceSize(d.objectFirstVertex) * transfer_.strideBytes : 0, 0};
-        vkCmdBindVertexBuffers(cmd, 0, 4, buffers, offsets);
+        VkBuffer buffers[] = {scene.positions().handle(),
+                              prt ? bindings_->radiance->handle() : scene.normals().handle()};
+        VkDeviceSize offsets[] = {VkDeviceSize(d.meshFirstVertex) * 12,
+                                  prt ? VkDeviceSize(d.objectFirstVertex) * sizeof(glm::vec4)
+                                      : VkDeviceSize(d.meshFirstVertex) * 12};
+        vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
     vkCmdEndRendering(cmd);

@@ -50,10 +50,13 @@ public:
     const vk::Buffer& normals() const { return normals_; }
     const vk::Buffer& indices() const { return indices_; }
     const vk::Buffer& objects() const { return objects_; }
+    uint32_t vertexCount() const { return vertexCount_; } // in the bake's global numbering
 
 private:
     vk::Context& ctx_;
     vk::Buffer positions_, normals_, indices_, objects_;
+    vk::Buffer vertexObjects_; // SCENE_BINDING_VERTEX_OBJECTS
+    uint32_t vertexCount_ = 0;
     vk::DescriptorSetLayout setLayout_;
     vk::DescriptorPool pool_;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
@@ -122,27 +125,30 @@ private:
         vk::Image image;
         vk::Sampler sampler;
     };
-    // The pass's descriptor set and what it points at; replaced as a whole when the probe or the lighting
-    // buffer changes, the old one retired.
+    // The pass's descriptor sets and what they point at; replaced as a whole when the probe, the lighting
+    // buffer or the transfer changes, the old ones retired.
     struct Bindings {
         vk::DescriptorPool pool;
-        VkDescriptorSet set = VK_NULL_HANDLE;
+        VkDescriptorSet set = VK_NULL_HANDLE;          // SHADE_SET_FRAME
+        VkDescriptorSet radianceSet = VK_NULL_HANDLE;  // prt_radiance.comp's set 0 (with transfer and lighting)
         std::shared_ptr<ProbeTexture> probe;
         std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame
+        std::shared_ptr<vk::Buffer> radiance; // per vertex (global numbering), vec4: this frame's shading
     };
-    void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting);
+    void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
+                std::shared_ptr<vk::Buffer> radiance);
     void recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
+    void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
 
     vk::Context& ctx_;
     VkFormat colorFormat_;
     uint32_t output_ = SHADE_OUTPUT_HDR;
     float exposure_ = 0.0f;
     uint32_t curve_ = TONEMAP_CLAMP;
-    vk::DescriptorSetLayout setLayout_, sceneSetLayout_;
-    vk::PipelineLayout layout_;
-    vk::Pipeline shade_, background_, prtShade_;
+    vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_;
+    vk::PipelineLayout layout_, radianceLayout_;
+    vk::Pipeline shade_, background_, prtShade_, radiancePipeline_;
     TransferView transfer_;
-    vk::Buffer zeros_;    // the stride-0 vertex buffer behind prt_shade.vert's unused transfer locations
     sh::Window window_ = sh::Window::None;
     double windowStrength_ = 1.0;
     std::function<void(std::shared_ptr<void>)> retire_ = [](std::shared_ptr<void>) {};

@@ -395,9 +395,10 @@ void TransferPass::recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<cons
                       VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
                       VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
     vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), uint32_t(copies.size()), copies.data());
-    // the copies write -> this frame's vertex fetches read
+    // the copies write -> this frame's shading (the radiance pass, or vertex fetches) reads
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
+                      VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
 }
 
 transfer::Result TransferPass::bake(uint32_t batchVertices) {
@@ -427,8 +428,10 @@ transfer::Result TransferPass::bake(uint32_t batchVertices) {
             VkBufferCopy all{0, 0, shown_.size()};
             vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), 1, &all);
             vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                              VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                              VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT);
+                              VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT |
+                                  VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                              VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT |
+                                  VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
         });
         double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         transfer::Result r = readBack();

@@ -1,0 +1,41 @@
+#version 460
+// prt_radiance.comp: precomputed radiance transfer shading, once per vertex per frame: radiance =
+// albedo * max(sum_i L_i T_i, 0), T the vertex's shown transfer (shaders/shared/transfer_types.h, global vertex
+// order) and L the lighting rotated into its object's frame. The draw then only fetches a position and this
+// radiance per vertex: on lavapipe, whose vertex stage runs on one thread, that is most of a frame's cost.
+#extension GL_GOOGLE_include_directive : require
+#include "shared/frame_types.h"
+
+layout(local_size_x = 64) in;
+layout(constant_id = 0) const int BANDS = 5;
+layout(constant_id = 1) const bool HALF_TRANSFER = false;
+const int COEFFS = BANDS * BANDS;
+const int STRIDE = (COEFFS + 3) / 4 * 4;
+
+layout(set = 0, binding = 0, std430) readonly buffer Transfer { float transfer[]; };      // [v * STRIDE + i]
+layout(set = 0, binding = 3, std430) readonly buffer TransferHalf { uint transferHalf[]; }; // the same, fp16 pairs
+layout(set = 0, binding = 1, std430) readonly buffer Lighting { vec4 lighting[]; };       // [object * COEFFS + i]
+layout(set = 0, binding = 2, std430) writeonly buffer Radiance { vec4 radiance[]; };      // [v]
+layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly buffer Objects { ObjectData objects[]; };
+layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) readonly buffer VertexObjects {
+    uint vertexObjects[];
+};
+layout(push_constant) uniform Push { uint vertexCount; };
+
+float coefficient(uint v, int i) {
+    if (HALF_TRANSFER) {
+        vec2 pair = unpackHalf2x16(transferHalf[(v * uint(STRIDE) + uint(i)) / 2u]);
+        return (i & 1) == 0 ? pair.x : pair.y;
+    }
+    return transfer[v * uint(STRIDE) + uint(i)];
+}
+
+void main() {
+    uint v = gl_GlobalInvocationID.x;
+    if (v >= vertexCount) return;
+    uint object = vertexObjects[v];
+    uint base = object * uint(COEFFS);
+    vec3 r = vec3(0.0);
+    PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += lighting[base + uint(i)].rgb * coefficient(v, i);
+    radiance[v] = vec4(max(r, vec3(0.0)) * objects[object].baseColor.rgb, 1.0);
+}
