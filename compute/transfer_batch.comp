@@ -25,7 +25,8 @@ layout(set = 0, binding = 3) uniform samplerBuffer instances;
 layout(set = 0, binding = 4) uniform samplerBuffer directions;
 layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
 layout(set = 0, binding = 6, std430) readonly buffer Objects { TransferObject objects[]; };
-layout(set = 0, binding = 7, std430) buffer Sums { float sums[]; };              // [vertex * COEFFS + i]
+// [vertex * 2 COEFFS + i]: the running sums; + COEFFS: the change since sample 0 (update modes)
+layout(set = 0, binding = 7, std430) buffer Sums { float sums[]; };
 layout(set = 0, binding = 8, std430) writeonly buffer Output { float outputs[]; }; // [record * STRIDE + i]
 layout(set = 0, binding = 9, std430) writeonly buffer OutputHalf { uint outputsHalf[]; }; // fp16 pairs
 layout(set = 0, binding = 10, std430) buffer Visibility { uint visibility[]; };
@@ -149,6 +150,7 @@ void main() {
     // own, the samples that need none: directions below its horizon (samples, not rays) and, in the update
     // modes, those whose answer the bits keep. So lanes do not sit masked off while others trace, and a
     // subgroup pays for a traversal only when every lane has one to do.
+    const bool delta = job.mode != TRANSFER_TRACE_ALL; // sums of every sample kept, changes added
     uint j = job.firstSample;
     while (true) {
         vec3 s = vec3(0.0), d = vec3(0.0);
@@ -170,13 +172,14 @@ void main() {
             }
             bit = 1u << (j % 32u);
             d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            bool wasBlocked = (blockedBits & bit) != 0u;
             found = job.mode == TRANSFER_TRACE_ALL ||
                     (job.mode == TRANSFER_TRACE_UNLESS_SELF && (selfBits & bit) == 0u) ||
                     (job.mode == TRANSFER_TRACE_BOX &&
-                     rayBoxEntry(tv.origin.xyz, safeInverse(d), job.boxMin.xyz, job.boxMax.xyz, -params.contact,
-                                 kInf) < kInf);
+                     rayBoxEntry(tv.origin.xyz, safeInverse(d), wasBlocked ? job.oldMin.xyz : job.newMin.xyz,
+                                 wasBlocked ? job.oldMax.xyz : job.newMax.xyz, -params.contact, kInf) < kInf);
             if (found) break;
-            if ((blockedBits & bit) == 0u) {
+            if (!wasBlocked && !delta) {
                 SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
             }
         }
@@ -185,6 +188,7 @@ void main() {
         ++traced;
         uint hit;
         bool blocked = occluded(tv.origin.xyz, d, object, hit);
+        bool wasBlockedTraced = (blockedBits & bit) != 0u;
         blockedBits = blocked ? blockedBits | bit : blockedBits & ~bit;
         selfBits = blocked && hit == object ? selfBits | bit : selfBits & ~bit;
         if (blocked) {
@@ -192,6 +196,11 @@ void main() {
                 atomicOr(visibility[object * params.visibilityWords + hit / 32u], 1u << (hit % 32u));
                 lastHit = hit;
             }
+        }
+        if (delta) {
+            if (blocked == wasBlockedTraced) continue; // the same answer: no change to the sums
+            c = blocked ? -c : c;                      // the term goes, or comes
+        } else if (blocked) {
             continue;
         }
         SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
@@ -200,13 +209,25 @@ void main() {
         bits[bitBase + word] = blockedBits;
         bits[bitBase + params.bitWords + word] = selfBits;
     }
-    float scale = 4.0 / float(job.sampleEnd);
-    uint sumBase = v * uint(COEFFS);
+    uint sumBase = v * 2u * uint(COEFFS);
     bool firstBatch = job.firstSample == 0u;
-    PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
-        float total = firstBatch ? acc[i] : sums[sumBase + uint(i)] + acc[i];
-        sums[sumBase + uint(i)] = total;
-        acc[i] = total * scale;
+    if (delta) {
+        float scale = 4.0 / float(params.samples);
+        float extrapolate = float(params.samples) / float(job.sampleEnd) - 1.0; // S + (N/k) D = (S + D) + (N/k - 1) D
+        PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
+            float total = sums[sumBase + uint(i)] + acc[i];
+            float change = firstBatch ? acc[i] : sums[sumBase + uint(COEFFS + i)] + acc[i];
+            sums[sumBase + uint(i)] = total;
+            sums[sumBase + uint(COEFFS + i)] = change;
+            acc[i] = job.sampleEnd >= params.samples ? total * scale : (total + extrapolate * change) * scale;
+        }
+    } else {
+        float scale = 4.0 / float(job.sampleEnd);
+        PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
+            float total = firstBatch ? acc[i] : sums[sumBase + uint(i)] + acc[i];
+            sums[sumBase + uint(i)] = total;
+            acc[i] = total * scale;
+        }
     }
     uint record = params.outputBase + v;
     if (HALF_OUTPUT) {

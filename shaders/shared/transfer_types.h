@@ -42,10 +42,17 @@ struct TransferObject {
 // object blocked it (TransferPass's bit buffer); an update retraces only the rays whose answer may have
 // changed and takes the others from the bits, so that its estimate equals a full recompute's exactly:
 //  - TRANSFER_TRACE_ALL: every ray (a bake, a deformed object, bits not to be trusted);
-//  - TRANSFER_TRACE_BOX: the rays that enter the job's world box (around everything that moved since the
-//    bits were written: a ray that misses it meets the same geometry as before);
+//  - TRANSFER_TRACE_BOX: of the rays that were blocked, those that enter the job's old box (around where
+//    everything that moved since the bits were written was, when they were written: a blocked ray that misses
+//    it was blocked by something that has not moved); of those that escaped, those that enter its new box
+//    (around where the moved things are now: an escaped ray that misses it still escapes);
 //  - TRANSFER_TRACE_UNLESS_SELF: every ray but those its own object blocked (an object that moved rigidly
 //    still shadows itself alike, in its own frame; rays it does not block are traced again).
+// ALL restarts the vertex's sums at sample 0 and adds every unblocked sample. The other two modes keep the
+// sums of all the samples (those of the configuration the bits describe) and add only the changes: a
+// retraced sample whose answer flipped adds or removes its term, the rest cost no SH evaluation at all.
+// Their estimate after k of N samples is S + (N/k) D, D the change over the k samples so far: unbiased, and
+// after the last sample exactly the sums a full bake adds up (to float rounding).
 #define TRANSFER_TRACE_ALL 0u
 #define TRANSFER_TRACE_BOX 1u
 #define TRANSFER_TRACE_UNLESS_SELF 2u
@@ -60,8 +67,10 @@ struct TransferJob {
     uint sampleEnd;     // one past the last sample; the estimate written uses sampleEnd samples
     uint mode;          // TRANSFER_TRACE_*
     uint pad0, pad1, pad2;
-    vec4 boxMin;        // TRANSFER_TRACE_BOX: the world box (xyz)
-    vec4 boxMax;
+    vec4 oldMin;        // TRANSFER_TRACE_BOX: the world boxes (xyz), old and new; empty: bvh.h's absent box
+    vec4 oldMax;
+    vec4 newMin;
+    vec4 newMax;
 };
 
 struct TransferParams {
@@ -76,7 +85,7 @@ struct TransferParams {
     uint sentinel;        // always 2: the trip count of the loop that detects lavapipe's loop budget running out
     float contact;        // rayHitsTriangle's contact band: 2 epsilon
     uint bitWords;        // uints per vertex and kind in the bit buffer: ceil(samples / 32)
-    uint pad0;
+    uint samples;         // the full count per vertex
 };
 
 // q v q^-1 for a unit quaternion, by multiplications and additions only (precise in GLSL).
@@ -105,6 +114,6 @@ PRT_NAMESPACE_END
 static_assert(sizeof(vkprt::gpu::TransferVertex) == 48);
 static_assert(sizeof(vkprt::gpu::TransferObject) == 64);
 static_assert(sizeof(vkprt::gpu::TransferParams) == 48);
-static_assert(sizeof(vkprt::gpu::TransferJob) == 64);
+static_assert(sizeof(vkprt::gpu::TransferJob) == 96);
 #endif
 #endif

@@ -326,7 +326,7 @@ const cli::Command kBenchSpec = {
         {"--seed", "S", "seed of the per-vertex rotations of the direction set", "1"},
         {"--coarse", "N", "samples of an update's first, coarse estimate per vertex", "64"},
         {"--target-hz", "HZ", "the frame rate the update's batches are sized for", "60"},
-        {"--margin-ms", "MS", "of every frame, kept free of update work", "2"},
+        {"--margin-ms", "MS", "of every frame, kept free of update work", "1"},
         {"--width", "W", "frame width in pixels", "1280"},
         {"--height", "H", "frame height in pixels", "720"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
@@ -343,7 +343,7 @@ int runBench(const cli::Args& args) {
     Result<long> seed = args.getInt("--seed", 1, 0, 0xFFFFFFFFL);
     Result<long> coarse = args.getInt("--coarse", 64, 1, 1 << 20);
     Result<double> target = args.getFloat("--target-hz", 60.0, 1.0, 10000.0);
-    Result<double> margin = args.getFloat("--margin-ms", 2.0, 0.0, 1000.0);
+    Result<double> margin = args.getFloat("--margin-ms", 1.0, 0.0, 1000.0);
     Result<long> width = args.getInt("--width", 1280, 1, 16384);
     Result<long> height = args.getInt("--height", 720, 1, 16384);
     auto failed = [](const auto& r) -> const Error* { return r ? nullptr : &r.error(); };

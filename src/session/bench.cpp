@@ -131,7 +131,8 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     if (session.captureError()) return *session.captureError();
     report.frames = session.takeFrames();
     report.updates = session.updates();
-    report.msPerSample = session.msPerSample();
+    report.cost = session.costModel().costs();
+    report.raysPerSample = session.costModel().raysPerSample();
     if (session.currentUpdate()) report.settled = false;
 
     std::vector<double> idle, busy, idleWall, busyWall;
@@ -210,7 +211,8 @@ std::string reportJson(const BenchReport& r) {
       << ",\n \"settled\": " << (r.settled ? "true" : "false")
       << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";
     for (size_t i = 0; i < r.captures.size(); ++i) o << (i ? ", " : "") << json::quote(r.captures[i]);
-    o << "], \"ms_per_sample\": " << num(r.msPerSample) << "}\n";
+    o << "], \"cost_model\": {\"fixed_ms\": " << num(r.cost.fixedMs) << ", \"ms_per_sample\": " << num(r.cost.msPerSample)
+      << ", \"ms_per_ray\": " << num(r.cost.msPerRay) << ", \"rays_per_sample\": " << num(r.raysPerSample) << "}}\n";
     return o.str();
 }
 

@@ -41,7 +41,8 @@ struct BenchReport {
     bool settled = true;               // every update finished before the end
     std::optional<double> finalMaxDiff;
     std::vector<std::string> captures; // files written
-    double msPerSample = 0.0;          // the session's final estimate of a sample's device cost
+    CostModel::Costs cost;             // the session's final fit of its jobs' device cost
+    double raysPerSample = 0.0;
 };
 
 // `scene` is loaded, `script` checked against it (checkObjects). Probe files the script names are loaded

@@ -47,7 +47,11 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     transfer_->clearStatistics(); // frames count their own rays
     known_ = KnownVisibility(uint32_t(scene_.objects.size()), initial.visibility);
     // The first estimate of the cost of a sample, until frames measure it.
-    msPerSample_ = initial.seconds * 1000.0 / std::max(1.0, double(initial.vertexCount) * initial.samples);
+    // The bake's cost per ray as the prior (its samples below the horizon are nearly free), until frames tell.
+    CostModel::Costs prior;
+    prior.msPerRay = initial.seconds * 1000.0 / std::max<double>(1.0, double(initial.raysTraced));
+    prior.msPerSample = 0.1 * prior.msPerRay;
+    cost_ = CostModel(prior);
 
     pass_.setRetire([this](std::shared_ptr<void> old) { scheduler_->retire(std::move(old)); });
     pass_.setProbe(probe);
@@ -111,13 +115,12 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
     // theirs (a union, so still conservative).
     std::vector<uint32_t> perObject(scene_.objects.size(), 0);
     // Which rays to trace again: the edited object's own vertices all but those it blocks itself (a rigid move)
-    // or all (a deformation); the others' only those into the boxes the object left and entered.
-    Bounds moved = before;
-    moved.extend(editBox);
+    // or all (a deformation); the others' only those that were blocked into the box the object left, or that
+    // escaped into the box it entered.
     for (uint32_t c : chunks) {
         const bool own = planner_.chunk(c).object == edited;
         planner_.invalidate(c, own ? (deformed ? TRANSFER_TRACE_ALL : TRANSFER_TRACE_UNLESS_SELF) : TRANSFER_TRACE_BOX,
-                            moved);
+                            before, editBox);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
         ++perObject[planner_.chunk(c).object];
         if (!inUpdate_[c]) {
@@ -177,9 +180,16 @@ void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
 
 uint64_t Session::sampleBudget() const {
     const double target = 1000.0 / options_.targetHz;
-    const double render = haveRenderMs_ ? renderMs_ : 0.5 * target;
+    // The median of the last frames' render times: lavapipe's share of two cores makes single frames jump by
+    // half their time, and a mean would let every jump shrink the next budgets.
+    double render = 0.5 * target;
+    if (!renderTimes_.empty()) {
+        std::vector<double> sorted(renderTimes_.begin(), renderTimes_.end());
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        render = sorted[sorted.size() / 2];
+    }
     const double budgetMs = std::max(target - render - options_.marginMs, 0.0);
-    return uint64_t(budgetMs / std::max(msPerSample_, 1e-12));
+    return cost_.samplesFor(budgetMs);
 }
 
 void Session::collectFinished(uint32_t slotIndex) {
@@ -327,15 +337,11 @@ void Session::takeTimes() {
             r.graphicsMs = ft.graphicsMs;
             r.computeMs = ft.computeMs;
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
-            if (r.samples > 0 && ft.computeMs > 0.0) {
-                double perSample = ft.computeMs / double(r.samples);
-                msPerSample_ = 0.75 * msPerSample_ + 0.25 * perSample;
-            }
         }
         lastGraphicsEndMs_ = ft.graphicsEndMs;
         if (ft.graphicsMs > 0.0) {
-            renderMs_ = haveRenderMs_ ? 0.8 * renderMs_ + 0.2 * ft.graphicsMs : ft.graphicsMs;
-            haveRenderMs_ = true;
+            renderTimes_.push_back(ft.graphicsMs);
+            if (renderTimes_.size() > 15) renderTimes_.pop_front();
         }
     }
 }
@@ -346,6 +352,7 @@ void Session::retireRecords(uint64_t lastFinished) {
     while (!pending_.empty() && pending_.front().frame <= lastFinished) {
         FrameRecord r = pending_.front();
         pending_.pop_front();
+        if (r.samples > 0 && r.computeMs > 0.0) cost_.observe(r.samples, r.rays, r.computeMs);
         if (update_ && update_->startFrame <= r.frame) update_->rays += r.rays;
         else if (!updates_.empty() && updates_.back().startFrame <= r.frame && r.frame <= updates_.back().endFrame)
             updates_.back().rays += r.rays;

@@ -14,7 +14,7 @@
 //     sum L_i T_i with the lighting rotated into its frame, tone mapped into an sRGB RGBA8 image (what a
 //     window would present).
 //  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a sample
-//     budget: the target frame time minus the measured render time minus a margin, in samples at the measured
+//     budget: the target frame time minus the measured render time minus a margin, in samples by the fitted
 //     cost per sample), then the statistics readback. They wait for the graphics ticket of the previous frame,
 //     which read the output slot they write.
 //  Edits never stall the loop: the old shading stays on screen until each chunk's new estimate is copied in.
@@ -44,7 +44,7 @@ struct SessionOptions {
     transfer::Settings settings{400, 5, 1, false}; // the thesis's 400 samples per vertex
     uint32_t width = 1280, height = 720;
     double targetHz = 60.0;   // the frame rate the update's budget keeps
-    double marginMs = 2.0;    // of every frame, kept free of update work
+    double marginMs = 1.0;    // of every frame, kept free of update work
     uint32_t coarseSamples = 64;
     sh::Window window = sh::Window::Hanning;
     double windowStrength = 1.0;
@@ -121,7 +121,7 @@ public:
     // progressive update must converge to.
     transfer::Result bakeReference();
     const UpdatePlanner& planner() const { return planner_; }
-    double msPerSample() const { return msPerSample_; }
+    const CostModel& costModel() const { return cost_; }
 
 private:
     struct SlotState {
@@ -173,10 +173,9 @@ private:
     std::optional<UpdateRecord> update_;
     std::vector<UpdateRecord> updates_;
     uint64_t endingFrame_ = 0;              // the frame that shows the running update's last jobs
-    double renderMs_ = 0.0;                 // running means of the measured device times
-    double msPerSample_ = 0.0;
+    std::deque<double> renderTimes_;        // the last frames' measured graphics times
+    CostModel cost_;                        // of update jobs, from their measured device times
     double lastFrameStart_ = 0.0;
-    bool haveRenderMs_ = false;
 };
 
 } // namespace vkprt

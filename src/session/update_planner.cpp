@@ -33,18 +33,21 @@ namespace {
 int strength(uint32_t mode) { return mode == TRANSFER_TRACE_ALL ? 2 : mode == TRANSFER_TRACE_UNLESS_SELF ? 1 : 0; }
 } // namespace
 
-void UpdatePlanner::invalidate(uint32_t chunk, uint32_t mode, const Bounds& box) {
+void UpdatePlanner::invalidate(uint32_t chunk, uint32_t mode, const Bounds& before, const Bounds& after) {
     PRT_ASSERT(chunk < state_.size(), "chunk index out of range");
     PRT_ASSERT(mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown trace mode");
     State& s = state_[chunk];
     if (s.nextSample >= settings_.samples) {
         ++incomplete_;
         s.mode = TRANSFER_TRACE_BOX;
-        s.box = Bounds{};
+        s.oldBox = s.newBox = Bounds{};
     }
     s.nextSample = 0;
     if (strength(mode) > strength(s.mode)) s.mode = mode;
-    if (s.mode == TRANSFER_TRACE_BOX) s.box.extend(box);
+    if (s.mode == TRANSFER_TRACE_BOX) {
+        s.oldBox.extend(before);
+        s.newBox.extend(after);
+    }
 }
 
 uint32_t UpdatePlanner::step(uint32_t from) const {
@@ -89,12 +92,17 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(uint64_t sampleBudget, uint64_
             const uint64_t cost = uint64_t(chunks_[i].vertexCount) * n;
             if (!jobs.empty() && used + cost > sampleBudget) return jobs;
             gpu::TransferJob job{chunks_[i].firstVertex, chunks_[i].vertexCount, s.nextSample, s.nextSample + n, s.mode};
-            if (s.mode == TRANSFER_TRACE_BOX && !s.box.empty()) {
-                job.boxMin = glm::vec4(s.box.min, 0.0f);
-                job.boxMax = glm::vec4(s.box.max, 0.0f);
-            } else if (s.mode == TRANSFER_TRACE_BOX) { // nothing moved near it: the box no ray enters (bvh.h)
+            if (s.mode == TRANSFER_TRACE_BOX) {
+                // an empty box: the absent box, which no ray enters (bvh.h; an inverted min > max box is entered
+                // by every ray, rayBoxEntry ordering each slab)
                 const float inf = std::numeric_limits<float>::infinity();
-                job.boxMin = job.boxMax = glm::vec4(inf, -inf, 0.0f, 0.0f);
+                auto corner = [&](const Bounds& b, bool max) {
+                    return b.empty() ? glm::vec4(inf, -inf, 0.0f, 0.0f) : glm::vec4(max ? b.max : b.min, 0.0f);
+                };
+                job.oldMin = corner(s.oldBox, false);
+                job.oldMax = corner(s.oldBox, true);
+                job.newMin = corner(s.newBox, false);
+                job.newMax = corner(s.newBox, true);
             }
             jobs.push_back(job);
             if (chunksOut) chunksOut->push_back(i);
@@ -105,6 +113,50 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(uint64_t sampleBudget, uint64_
         }
     }
     return jobs;
+}
+
+// ---- CostModel -------------------------------------------------------------------------------------------
+
+CostModel::CostModel(const Costs& prior, double decay) : prior_(prior), fit_(prior), decay_(decay) {}
+
+void CostModel::observe(uint64_t samples, uint64_t rays, double ms) {
+    const double x[3] = {1.0, double(samples), double(rays)};
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) ata_[i][j] = decay_ * ata_[i][j] + x[i] * x[j];
+        atb_[i] = decay_ * atb_[i] + x[i] * ms;
+        scale_[i] = i == 0 ? 1.0 : 0.9 * scale_[i] + 0.1 * std::max(x[i], 1.0);
+    }
+    if (samples > 0) raysPerSample_ = 0.8 * raysPerSample_ + 0.2 * double(rays) / double(samples);
+    solve();
+}
+
+void CostModel::solve() {
+    // Ridge towards the prior: (A^T A + L) c = A^T b + L c0, L = diag(scale^2) (one typical frame's worth).
+    const double c0[3] = {prior_.fixedMs, prior_.msPerSample, prior_.msPerRay};
+    double m[3][4];
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) m[i][j] = ata_[i][j] + (i == j ? scale_[i] * scale_[i] : 0.0);
+        m[i][3] = atb_[i] + scale_[i] * scale_[i] * c0[i];
+    }
+    for (int i = 0; i < 3; ++i) { // Gauss-Jordan; the matrix is symmetric positive definite
+        for (int k = 0; k < 3; ++k) {
+            if (k == i) continue;
+            double f = m[k][i] / m[i][i];
+            for (int j = i; j < 4; ++j) m[k][j] -= f * m[i][j];
+        }
+    }
+    double c[3];
+    for (int i = 0; i < 3; ++i) c[i] = m[i][3] / m[i][i];
+    // Costs are not negative: a noisy fit that says so falls back to the prior's share of that term.
+    fit_.fixedMs = std::max(c[0], 0.0);
+    fit_.msPerSample = c[1] > 0.0 ? c[1] : prior_.msPerSample * 0.1;
+    fit_.msPerRay = c[2] > 0.0 ? c[2] : prior_.msPerRay * 0.1;
+}
+
+uint64_t CostModel::samplesFor(double budgetMs) const {
+    const double left = budgetMs - fit_.fixedMs;
+    const double perSample = fit_.msPerSample + fit_.msPerRay * raysPerSample_;
+    return left > 0.0 ? uint64_t(left / perSample) : 0;
 }
 
 } // namespace vkprt

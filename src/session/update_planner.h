@@ -5,8 +5,9 @@
 //  - invalidate() puts a chunk back to sample 0: the work done for the configuration it had is dropped (its
 //    running sums restart with its next job). Its shown transfer stays until that next job's estimate lands.
 //    It also says which rays the chunk's jobs must trace again (TRANSFER_TRACE_*): invalidations that come
-//    before the chunk completes merge (trace everything > trace all but self-blocked > the union of the
-//    boxes), and a complete chunk starts clean.
+//    before the chunk completes merge (trace everything > trace all but self-blocked > the unions of the old
+//    and of the new boxes: bits written in any configuration since, and geometry anywhere it went since, are
+//    covered), and a complete chunk starts clean.
 //  - Each chunk advances in steps: a coarse first step (coarseSamples), then steps that double the count
 //    (64 -> 128 -> 256 -> 400 ...), each at most maxStep samples (the loop budget of a lavapipe dispatch).
 //    Every step's estimate is unbiased (a prefix of the vertex's direction sequence), and after the last one the
@@ -37,6 +38,35 @@ struct Chunk {
 // global vertex and vertex count (transfer::Inputs::objects[i].info.xy).
 std::vector<Chunk> makeChunks(std::span<const std::pair<uint32_t, uint32_t>> objectVertexRanges);
 
+// The device cost of a frame's jobs, ms = fixed + perSample * samples + perRay * rays, fitted to measured
+// frames by least squares with exponential forgetting (the newest frame weighs 1, the one before `decay`, ...)
+// and a weak pull towards the prior (worth one frame), so that it follows a machine whose speed drifts and
+// stays defined before the frames vary. A dispatch has a fixed cost (on lavapipe ~0.5 ms for the thread pool)
+// and rays cost ~10x a sample; jobs differ in how many of their samples need a ray (a moved object's own
+// chunks trace most, far floor chunks almost none), so the planner asks for samples at the rays per sample of
+// the frames before (raysPerSample(), a running mean).
+struct JobCosts {
+    double fixedMs = 0.5, msPerSample = 2e-5, msPerRay = 2e-4;
+};
+class CostModel {
+public:
+    using Costs = JobCosts;
+    explicit CostModel(const Costs& prior = {}, double decay = 0.95);
+    void observe(uint64_t samples, uint64_t rays, double ms);
+    const Costs& costs() const { return fit_; }
+    double raysPerSample() const { return raysPerSample_; }
+    // The samples that fit in `budgetMs` at the current rays per sample (0 when not even the fixed cost does).
+    uint64_t samplesFor(double budgetMs) const;
+
+private:
+    void solve();
+    Costs prior_, fit_;
+    double decay_;
+    double ata_[3][3] = {}, atb_[3] = {}; // decayed normal equations over (1, samples, rays) -> ms
+    double raysPerSample_ = 0.5;
+    double scale_[3] = {1.0, 1e4, 1e3};   // a typical frame's (1, samples, rays): the prior's weights
+};
+
 class UpdatePlanner {
 public:
     struct Settings {
@@ -47,9 +77,12 @@ public:
     UpdatePlanner(std::vector<Chunk> chunks, const Settings& settings); // every chunk starts complete
 
     void setMaxStep(uint32_t samples);
-    void invalidate(uint32_t chunk, uint32_t mode = TRANSFER_TRACE_ALL, const Bounds& box = {});
+    // `before`, `after`: TRANSFER_TRACE_BOX's old and new boxes (where the moved geometry was and is).
+    void invalidate(uint32_t chunk, uint32_t mode = TRANSFER_TRACE_ALL, const Bounds& before = {},
+                    const Bounds& after = {});
     uint32_t mode(uint32_t chunk) const { return state_[chunk].mode; }
-    const Bounds& box(uint32_t chunk) const { return state_[chunk].box; }
+    const Bounds& oldBox(uint32_t chunk) const { return state_[chunk].oldBox; }
+    const Bounds& newBox(uint32_t chunk) const { return state_[chunk].newBox; }
     void setPriority(uint32_t chunk, float priority) { state_[chunk].priority = priority; }
 
     // One frame's jobs: chunks in the order above until their samples (vertexCount x step) reach
@@ -73,7 +106,7 @@ private:
         uint64_t lastCoarseFrame = 0;
         float priority = 0.0f;
         uint32_t mode = TRANSFER_TRACE_BOX; // a complete chunk: nothing to retrace yet
-        Bounds box;
+        Bounds oldBox, newBox;
     };
     uint32_t step(uint32_t from) const;
     std::vector<Chunk> chunks_;

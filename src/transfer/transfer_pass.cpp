@@ -105,7 +105,7 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     d_->objects = vk::uploadBuffer(ctx, std::span<const gpu::TransferObject>(inputs.objects),
                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "transfer objects", families);
     const uint32_t n = uint32_t(settings.bands * settings.bands);
-    d_->sums = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * n * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+    d_->sums = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * 2 * n * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                           vk::MemoryKind::DeviceLocal, "transfer sums", families);
     d_->outputs = vk::Buffer(ctx, VkDeviceSize(kSlots) * vertexCount_ * shownStrideBytes(),
                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
@@ -311,7 +311,7 @@ void TransferPass::recordClearStatistics(VkCommandBuffer cmd) {
 void TransferPass::recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
                                   uint32_t firstSample, uint32_t sampleEnd) {
     gpu::TransferParams params{jobBase, outputBase, firstSample, sampleEnd, uint32_t(settings_.bands),
-                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, bitWords_, 0u};
+                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, bitWords_, settings_.samples};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->pipeline.handle());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &bvh_->set, 0, nullptr);
     vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
