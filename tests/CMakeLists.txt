@@ -26,6 +26,7 @@ add_executable(vkprt_gpu_tests
   gpu/render_test.cpp
   gpu/sh_project_test.cpp
   gpu/transfer_test.cpp
+  gpu/session_test.cpp
   cpu/reference_data.cpp)
 target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core GTest::gtest)
 gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
@@ -33,6 +34,9 @@ gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_test.sh $<TARGET_FILE:vkprt>
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME plot_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_bench_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_bench PROPERTIES LABELS cli TIMEOUT 120)
 

@@ -354,8 +354,9 @@ void TransferPass::recordStatistics(VkCommandBuffer cmd, uint32_t slot) {
     vkCmdCopyBuffer(cmd, d_->counters.handle(), d_->statistics[slot].handle(), 1, &counters);
     VkBufferCopy visibility{0, d_->counters.size(), d_->visibility.size()};
     vkCmdCopyBuffer(cmd, d_->visibility.handle(), d_->statistics[slot].handle(), 1, &visibility);
-    // the copy read the counters -> the clear overwrites them
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_CLEAR_BIT, 0);
+    // the copy read the counters -> the clear overwrites them (a fill counts as a copy-stage write to the
+    // synchronisation validation layer: all transfer stages)
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, 0);
     vkCmdFillBuffer(cmd, d_->counters.handle(), 0, VK_WHOLE_SIZE, 0);
     // the copies write -> the host reads, after the submission's ticket
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
