@@ -38,6 +38,7 @@ bench: build
 	@$(BUILD)/tools/bench_sh
 	@$(BUILD)/tools/bench_bvh
 	@python3 tools/bench_bake.py
+	@python3 tools/bench_update.py
 
 clean:
 	@rm -rf $(BUILD) out

@@ -128,6 +128,31 @@ bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
     }
 }
 
+// The cone of directions from the vertex's origin that can enter the box [lo, hi] (with rayBoxEntry's
+// -contact start), as an axis in the frame of the unrotated sample directions (b with s = Q_v b, world
+// d = worldFromFrame s) and the cosine of its half-angle, loosened for rounding. The box's bounding sphere,
+// grown by the contact band, gives it: a ray that enters the box from t >= -contact passes within that radius
+// of its centre at some t >= 0, or starts within it (then every direction is a candidate: cosine -2). The
+// absent box (lo.x > hi.x) gives the empty cone (cosine 2).
+vec3 sampleCone(TransferVertex tv, TransferObject to, vec3 lo, vec3 hi, out float cosLimit) {
+    if (lo.x > hi.x) {
+        cosLimit = 2.0;
+        return vec3(0.0);
+    }
+    vec3 toCentre = 0.5 * (lo + hi) - tv.origin.xyz;
+    float radius = 0.5 * length(hi - lo) * 1.0001 + 2.0 * params.contact;
+    float dist = length(toCentre);
+    if (dist <= radius * 1.0001) {
+        cosLimit = -2.0;
+        return vec3(0.0);
+    }
+    float sinHalf = radius / dist;
+    cosLimit = sqrt(max(1.0 - sinHalf * sinHalf, 0.0)) - 1e-4;
+    vec3 a = toCentre / dist; // world -> frame (the transpose of worldFromFrame) -> unrotated (Q_v^-1)
+    vec3 f = a.x * to.worldFromFrame0.xyz + a.y * to.worldFromFrame1.xyz + a.z * to.worldFromFrame2.xyz;
+    return rotateByQuaternion(vec4(-tv.rotation.xyz, tv.rotation.w), f);
+}
+
 void main() {
     TransferJob job = jobs[params.jobBase + gl_WorkGroupID.x];
     if (params.sampleEnd != 0u) {
@@ -151,6 +176,15 @@ void main() {
     // modes, those whose answer the bits keep. So lanes do not sit masked off while others trace, and a
     // subgroup pays for a traversal only when every lane has one to do.
     const bool delta = job.mode != TRANSFER_TRACE_ALL; // sums of every sample kept, changes added
+    // TRANSFER_TRACE_BOX: a cone per box around the directions from the origin that can reach it, turned
+    // into the sample directions' own frame, so that the many samples outside both cones cost one fetch
+    // and two dot products. Conservative: the samples inside go through the exact box test below.
+    vec3 coneOld = vec3(0.0), coneNew = vec3(0.0);
+    float cosOld = -2.0, cosNew = -2.0; // -2: every sample is a candidate
+    if (job.mode == TRANSFER_TRACE_BOX) {
+        coneOld = sampleCone(tv, to, job.oldMin.xyz, job.oldMax.xyz, cosOld);
+        coneNew = sampleCone(tv, to, job.newMin.xyz, job.newMax.xyz, cosNew);
+    }
     uint j = job.firstSample;
     while (true) {
         vec3 s = vec3(0.0), d = vec3(0.0);
@@ -158,7 +192,9 @@ void main() {
         uint bit = 0u;
         bool found = false;
         for (; j < job.sampleEnd; ++j) {
-            s = rotateByQuaternion(tv.rotation, texelFetch(directions, int(j)).xyz);
+            vec3 b = texelFetch(directions, int(j)).xyz;
+            if (dot(b, coneOld) < cosOld && dot(b, coneNew) < cosNew) continue; // reaches neither box
+            s = rotateByQuaternion(tv.rotation, b);
             c = preciseDot(tv.normal.xyz, s);
             if (c <= 0.0) continue;
             if (j / 32u != word) {

@@ -217,10 +217,27 @@ void Session::collectFinished(uint32_t slotIndex) {
             }
     }
     if (!slot.capture.empty()) {
+        // The PNG is encoded beside the frame loop (a 720p one takes a quarter of a second), from a copy.
         slot.captureBuffer.invalidate();
-        Status s = writePng(slot.capture, view_.width, view_.height, static_cast<const uint8_t*>(slot.captureBuffer.mapped()));
-        if (!s && !captureError_) captureError_ = s.error();
+        const uint8_t* bytes = static_cast<const uint8_t*>(slot.captureBuffer.mapped());
+        auto pixels = std::make_shared<std::vector<uint8_t>>(bytes, bytes + size_t(view_.width) * view_.height * 4);
+        captureWrites_.push_back(std::async(std::launch::async, [path = slot.capture, w = view_.width,
+                                                                 h = view_.height, pixels] {
+            return writePng(path, w, h, pixels->data());
+        }));
         slot.capture.clear();
+    }
+}
+
+void Session::joinCaptures(bool all) {
+    for (auto it = captureWrites_.begin(); it != captureWrites_.end();) {
+        if (!all && it->wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+            ++it;
+            continue;
+        }
+        Status s = it->get();
+        if (!s && !captureError_) captureError_ = s.error();
+        it = captureWrites_.erase(it);
     }
 }
 
@@ -232,6 +249,7 @@ void Session::frame(double t) {
     SlotState& slot = slots_[slotIndex];
     SlotState& previous = slots_[(slotIndex + Scheduler::kMaxFramesInFlight - 1) % Scheduler::kMaxFramesInFlight];
     collectFinished(slotIndex);
+    joinCaptures(false);
 
     takeTimes();
     retireRecords(scheduler_->frameIndex() - Scheduler::kMaxFramesInFlight);
@@ -362,6 +380,7 @@ void Session::retireRecords(uint64_t lastFinished) {
 
 void Session::finish() {
     scheduler_->waitAll();
+    joinCaptures(true);
     // Every frame has finished: the slots' statistics and captures, oldest frame first, and the last times.
     const uint32_t newest = scheduler_->slot();
     for (uint32_t k = 1; k <= Scheduler::kMaxFramesInFlight; ++k)

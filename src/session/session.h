@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -107,7 +108,7 @@ public:
     std::vector<FrameRecord> takeFrames();
     const std::vector<UpdateRecord>& updates() const { return updates_; } // finished ones
     const std::optional<UpdateRecord>& currentUpdate() const { return update_; }
-    // The first capture that could not be written, if any.
+    // The first capture that could not be written, if any (complete after finish()).
     const std::optional<Error>& captureError() const { return captureError_; }
 
     // ---- state ----
@@ -139,6 +140,7 @@ private:
                     const Bounds& after);
     void collectFinished(uint32_t slot);
     void takeTimes();
+    void joinCaptures(bool all); // takes the results of the finished PNG writes (all: waits for every one)
     void retireRecords(uint64_t lastFinished);
     uint64_t sampleBudget() const;
 
@@ -165,6 +167,7 @@ private:
     std::vector<uint32_t> moved_, deformed_; // edits waiting for the next frame
     std::optional<std::string> captureRequest_;
     std::optional<Error> captureError_;
+    std::vector<std::future<Status>> captureWrites_; // PNGs being written (joinCaptures)
 
     SlotState slots_[Scheduler::kMaxFramesInFlight];
     std::deque<FrameRecord> pending_;       // made, not yet finished on the device

@@ -131,12 +131,15 @@ void CostModel::observe(uint64_t samples, uint64_t rays, double ms) {
 }
 
 void CostModel::solve() {
-    // Ridge towards the prior: (A^T A + L) c = A^T b + L c0, L = diag(scale^2) (one typical frame's worth).
+    // Ridge towards the prior: (A^T A + L) c = A^T b + L c0, L = w diag(scale^2): w = 1/100 of a typical
+    // frame per coefficient, enough to keep the system solvable before the frames vary, too little to bend
+    // the fit of the ~20 frames the forgetting keeps.
+    constexpr double kPriorWeight = 0.01;
     const double c0[3] = {prior_.fixedMs, prior_.msPerSample, prior_.msPerRay};
     double m[3][4];
     for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) m[i][j] = ata_[i][j] + (i == j ? scale_[i] * scale_[i] : 0.0);
-        m[i][3] = atb_[i] + scale_[i] * scale_[i] * c0[i];
+        for (int j = 0; j < 3; ++j) m[i][j] = ata_[i][j] + (i == j ? kPriorWeight * scale_[i] * scale_[i] : 0.0);
+        m[i][3] = atb_[i] + kPriorWeight * scale_[i] * scale_[i] * c0[i];
     }
     for (int i = 0; i < 3; ++i) { // Gauss-Jordan; the matrix is symmetric positive definite
         for (int k = 0; k < 3; ++k) {

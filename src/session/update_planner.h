@@ -40,7 +40,7 @@ std::vector<Chunk> makeChunks(std::span<const std::pair<uint32_t, uint32_t>> obj
 
 // The device cost of a frame's jobs, ms = fixed + perSample * samples + perRay * rays, fitted to measured
 // frames by least squares with exponential forgetting (the newest frame weighs 1, the one before `decay`, ...)
-// and a weak pull towards the prior (worth one frame), so that it follows a machine whose speed drifts and
+// and a weak pull towards the prior (a hundredth of a frame), so that it follows a machine whose speed drifts and
 // stays defined before the frames vary. A dispatch has a fixed cost (on lavapipe ~0.5 ms for the thread pool)
 // and rays cost ~10x a sample; jobs differ in how many of their samples need a ray (a moved object's own
 // chunks trace most, far floor chunks almost none), so the planner asks for samples at the rays per sample of

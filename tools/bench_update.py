@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Progressive-update benchmark (issue 5's frame-rate test): runs `vkprt bench` on the default scene with
+scenes/scripts/move_cube.json (the cube moves at t = 1 s) and reports, as medians over the runs, the frame
+times while idle and while the update runs (median and 95th percentile, and their update/idle ratios), the
+update's duration (edit to the frame that shows its last estimate) and the frames from the edit to the first
+visible change. Two cases: the frame cap at 60 Hz (the thesis's criterion: update frame times within 5% of
+idle, the update done in under 1.5 s, the first change within 3 frames) and uncapped.
+
+Frame times are device times between the ends of successive frames' graphics work (what a display would show
+them at). Every run also verifies that the final transfer equals a from-scratch bake (1e-4).
+
+Usage: tools/bench_update.py [--vkprt build/vkprt] [--runs N] [--width W --height H] [--plots PREFIX]
+                             [--device INDEX|NAME] [--quick]
+--plots PREFIX writes PREFIX.capped.{frames,convergence}.png and PREFIX.uncapped.* (tools/plot-bench) of the
+run whose update time is the median. The last line of stdout is one JSON object with every figure.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCENE = os.path.join(ROOT, "scenes", "sphere_cube.gltf")
+SCRIPT = os.path.join(ROOT, "scenes", "scripts", "move_cube.json")
+
+
+def run(vkprt, cap, args, report):
+    cmd = [vkprt, "bench", SCENE, "--script", SCRIPT, "--frame-cap", str(cap), "--width", str(args.width),
+           "--height", str(args.height), "--verify", "--report", report]
+    if args.device:
+        cmd += ["--device", args.device]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    with open(report) as f:
+        r = json.load(f)
+    u = r["updates"][0]
+    return {
+        "report": report,
+        "device": r["device"],
+        "idle_median_ms": r["idle_ms"]["median"], "idle_p95_ms": r["idle_ms"]["p95"],
+        "update_median_ms": r["update_ms"]["median"], "update_p95_ms": r["update_ms"]["p95"],
+        "update_s": u["seconds"], "frames_to_first_visible": u["frames_to_first_visible"],
+        "rays": u["rays"], "vertices": u["vertices"], "final_max_diff": r["final_max_diff"],
+    }
+
+
+def case(vkprt, name, cap, args, tmp):
+    rows = [run(vkprt, cap, args, os.path.join(tmp, f"{name}.{i}.json")) for i in range(args.runs)]
+    keys = ["idle_median_ms", "idle_p95_ms", "update_median_ms", "update_p95_ms", "update_s",
+            "frames_to_first_visible"]
+    out = {"case": name, "frame_cap_hz": cap, "runs": args.runs, "device": rows[0]["device"],
+           "vertices": rows[0]["vertices"], "rays": rows[0]["rays"],
+           "final_max_diff": max(r["final_max_diff"] for r in rows)}
+    for k in keys:
+        out[k] = statistics.median(r[k] for r in rows)
+    # Ratios per run, then their median: one run's idle and update frames share the machine's state.
+    out["median_ratio"] = statistics.median(r["update_median_ms"] / r["idle_median_ms"] for r in rows)
+    out["p95_ratio"] = statistics.median(r["update_p95_ms"] / r["idle_p95_ms"] for r in rows)
+    middle = sorted(rows, key=lambda r: r["update_s"])[len(rows) // 2]
+    out["median_report"] = middle["report"]
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--vkprt", default=os.path.join(ROOT, "build", "vkprt"))
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--width", type=int, default=640)
+    ap.add_argument("--height", type=int, default=360)
+    ap.add_argument("--plots", metavar="PREFIX")
+    ap.add_argument("--device")
+    ap.add_argument("--quick", action="store_true", help="one run per case")
+    args = ap.parse_args()
+    if args.quick:
+        args.runs = 1
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, cap in (("capped", 60), ("uncapped", 0)):
+            try:
+                c = case(args.vkprt, name, cap, args, tmp)
+            except subprocess.CalledProcessError as e:
+                sys.exit(f"bench_update: {' '.join(e.cmd)} failed: {e.stderr.strip()}")
+            results.append(c)
+            print(f"{name:9s} idle {c['idle_median_ms']:.2f} / {c['idle_p95_ms']:.2f} ms (median / p95), "
+                  f"updating {c['update_median_ms']:.2f} / {c['update_p95_ms']:.2f} ms: ratios "
+                  f"{c['median_ratio']:.3f} / {c['p95_ratio']:.3f}; update {c['update_s']:.2f} s, first change "
+                  f"after {c['frames_to_first_visible']:.0f} frame(s); max diff {c['final_max_diff']:.2g}")
+            if args.plots:
+                subprocess.run([os.path.join(ROOT, "tools", "plot-bench"), c["median_report"], "--out",
+                                f"{args.plots}.{name}"], check=True, capture_output=True)
+            del c["median_report"]
+    print(f"{args.runs} run(s) per case at {args.width}x{args.height} on {results[0]['device']}; criteria at "
+          f"60 Hz: ratios <= 1.05, update < 1.5 s, first change <= 3 frames")
+    print(json.dumps({"width": args.width, "height": args.height, "cases": results}))
+
+
+if __name__ == "__main__":
+    main()
