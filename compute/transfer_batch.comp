@@ -22,7 +22,8 @@ const int STRIDE = (COEFFS + 3) / 4 * 4; // coefficients per vertex in the shown
 layout(set = 0, binding = 0) uniform samplerBuffer nodes; // bottom levels, then the top level
 layout(set = 0, binding = 1) uniform samplerBuffer triangles;
 layout(set = 0, binding = 3) uniform samplerBuffer instances;
-layout(set = 0, binding = 4) uniform samplerBuffer directions;
+layout(set = 0, binding = 4, std430) readonly buffer Directions { vec4 directions[]; }; // plain loads: cheaper than
+                                                                                        // texel fetches per sample
 layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
 layout(set = 0, binding = 6, std430) readonly buffer Objects { TransferObject objects[]; };
 // [vertex * 2 COEFFS + i]: the running sums; + COEFFS: the change since sample 0 (update modes)
@@ -192,7 +193,7 @@ void main() {
         uint bit = 0u;
         bool found = false;
         for (; j < job.sampleEnd; ++j) {
-            vec3 b = texelFetch(directions, int(j)).xyz;
+            vec3 b = directions[j].xyz;
             if (dot(b, coneOld) < cosOld && dot(b, coneNew) < cosNew) continue; // reaches neither box
             s = rotateByQuaternion(tv.rotation, b);
             c = preciseDot(tv.normal.xyz, s);

@@ -22,7 +22,7 @@ std::vector<vk::Binding> bindings() {
     std::vector<vk::Binding> b;
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         if (i == kUnused) continue;
-        VkDescriptorType type = i <= kDirections ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+        VkDescriptorType type = i < kDirections ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
                                                  : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         b.push_back({i, type, VK_SHADER_STAGE_COMPUTE_BIT});
     }
@@ -37,7 +37,9 @@ struct TexelArray {
                 std::span<const uint32_t> families) {
         view.reset();
         buffer = vk::uploadBuffer(ctx, bytes, std::max<size_t>(sizeBytes, 16),
-                                  VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, name,
+                                  VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                  name,
                                   families);
         view = vk::createBufferView(ctx, buffer.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     }
@@ -215,7 +217,7 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
         .texelBuffer(kNodes, texel, b->nodes.view.handle())
         .texelBuffer(kTriangles, texel, b->triangles.view.handle())
         .texelBuffer(kInstances, texel, b->instances.view.handle())
-        .texelBuffer(kDirections, texel, d_->directions.view.handle())
+        .buffer(kDirections, storage, d_->directions.buffer.handle())
         .buffer(kVertices, storage, d_->vertices.handle())
         .buffer(kObjects, storage, d_->objects.handle())
         .buffer(kSums, storage, d_->sums.handle())
