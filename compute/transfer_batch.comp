@@ -36,6 +36,7 @@ layout(set = 0, binding = 12, std430) readonly buffer Jobs { TransferJob jobs[];
 // Per vertex: bitWords words of "blocked" bits, then bitWords of "blocked by its own object", bit j % 32 of
 // word j / 32 for sample j (see TRANSFER_TRACE_* in transfer_types.h).
 layout(set = 0, binding = 13, std430) buffer Bits { uint bits[]; };
+layout(set = 0, binding = 14, std430) buffer JobRays { uint jobRays[]; }; // [jobBase + workgroup]: rays traced
 layout(push_constant) uniform Push { TransferParams params; };
 
 const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
@@ -276,6 +277,7 @@ void main() {
         PRT_UNROLL for (int i = 0; i < STRIDE; ++i) outputs[record * uint(STRIDE) + uint(i)] = i < COEFFS ? acc[i] : 0.0;
     }
     atomicAdd(counters[gl_WorkGroupID.x % TRANSFER_RAY_COUNTERS], traced); // spread: 32 bits each
+    atomicAdd(jobRays[params.jobBase + gl_WorkGroupID.x], traced);        // what the job cost, for the planner
     uint runs = 0u;
     for (uint k = 0u; k < params.sentinel; ++k) ++runs;
     if (runs != params.sentinel) counters[TRANSFER_BUDGET_FLAG] = 1u;

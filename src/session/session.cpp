@@ -178,7 +178,7 @@ void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
 
 // ---- frames ---------------------------------------------------------------------------------------------
 
-uint64_t Session::sampleBudget() const {
+double Session::budgetMs() const {
     const double target = 1000.0 / options_.targetHz;
     // The median of the last frames' render times: lavapipe's share of two cores makes single frames jump by
     // half their time, and a mean would let every jump shrink the next budgets.
@@ -188,8 +188,7 @@ uint64_t Session::sampleBudget() const {
         std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
         render = sorted[sorted.size() / 2];
     }
-    const double budgetMs = std::max(target - render - options_.marginMs, 0.0);
-    return cost_.samplesFor(budgetMs);
+    return std::max(target - render - options_.marginMs, 0.0);
 }
 
 void Session::collectFinished(uint32_t slotIndex) {
@@ -201,6 +200,15 @@ void Session::collectFinished(uint32_t slotIndex) {
         TransferPass::Statistics stats = transfer_->readStatistics(slotIndex);
         for (FrameRecord& r : pending_)
             if (r.frame == slot.frame) r.rays = stats.rays;
+        // Each job's rays per sample: the cost of its chunk's next step, unless the chunk started over since.
+        for (size_t i = 0; i < slot.jobs.size() && i < stats.jobRays.size(); ++i) {
+            const gpu::TransferJob& j = slot.jobs[i];
+            const uint64_t samples = uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
+            cost_.observeJob(j.mode, samples, stats.jobRays[i]);
+            const uint32_t chunk = slot.chunks[i];
+            if (planner_.generation(chunk) == slot.generations[i])
+                planner_.setRaysPerSample(chunk, float(double(stats.jobRays[i]) / double(samples)));
+        }
         if (stats.loopBudgetExceeded) {
             // lavapipe cut the dispatch short: its sums and those built on them are garbage. Start those
             // chunks over with shorter steps.
@@ -299,7 +307,17 @@ void Session::frame(double t) {
     clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
     transfer_->recordClearVisibility(compute, clearRows_);
     clearRows_.clear();
-    slot.jobs = planner_.plan(sampleBudget(), record.frame, &slot.chunks);
+    const JobCosts& c = cost_.costs();
+    slot.jobs = planner_.plan(
+        budgetMs() - c.fixedMs,
+        [&](uint32_t chunk, uint64_t vertexSamples) {
+            double rays = planner_.raysPerSample(chunk);
+            if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
+            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays);
+        },
+        record.frame, &slot.chunks);
+    slot.generations.clear();
+    for (uint32_t c : slot.chunks) slot.generations.push_back(planner_.generation(c));
     slot.frame = record.frame;
     slot.completedObjects.clear();
     slot.collected = false;

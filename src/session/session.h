@@ -128,6 +128,7 @@ private:
     struct SlotState {
         std::vector<gpu::TransferJob> jobs; // planned into this output slot
         std::vector<uint32_t> chunks;
+        std::vector<uint32_t> generations;  // each job's chunk's UpdatePlanner::generation when planned
         GpuTicket compute, graphics;        // the tickets of the frame that used the slot last
         uint64_t frame = 0;
         std::vector<uint32_t> completedObjects; // objects whose recompute the slot's jobs completed
@@ -142,7 +143,7 @@ private:
     void takeTimes();
     void joinCaptures(bool all); // takes the results of the finished PNG writes (all: waits for every one)
     void retireRecords(uint64_t lastFinished);
-    uint64_t sampleBudget() const;
+    double budgetMs() const; // this frame's device time for update jobs
 
     vk::Context& ctx_;
     SessionOptions options_;

@@ -43,6 +43,8 @@ void UpdatePlanner::invalidate(uint32_t chunk, uint32_t mode, const Bounds& befo
         s.oldBox = s.newBox = Bounds{};
     }
     s.nextSample = 0;
+    s.raysPerSample = -1.0f;
+    ++s.generation;
     if (strength(mode) > strength(s.mode)) s.mode = mode;
     if (s.mode == TRANSFER_TRACE_BOX) {
         s.oldBox.extend(before);
@@ -64,6 +66,12 @@ uint64_t UpdatePlanner::remainingSamples() const {
 }
 
 std::vector<gpu::TransferJob> UpdatePlanner::plan(uint64_t sampleBudget, uint64_t frame, std::vector<uint32_t>* chunksOut) {
+    return plan(double(sampleBudget), [](uint32_t, uint64_t vertexSamples) { return double(vertexSamples); }, frame,
+                chunksOut);
+}
+
+std::vector<gpu::TransferJob> UpdatePlanner::plan(double budget, const JobCost& jobCost, uint64_t frame,
+                                                  std::vector<uint32_t>* chunksOut) {
     std::vector<gpu::TransferJob> jobs;
     if (chunksOut) chunksOut->clear();
     if (incomplete_ == 0) return jobs;
@@ -84,13 +92,13 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(uint64_t sampleBudget, uint64_
         if (x.priority != y.priority) return x.priority > y.priority;
         return a < b;
     });
-    uint64_t used = 0;
+    double used = 0.0;
     for (const std::vector<uint32_t>* list : {&coarse, &refine}) {
         for (uint32_t i : *list) {
             State& s = state_[i];
             const uint32_t n = step(s.nextSample);
-            const uint64_t cost = uint64_t(chunks_[i].vertexCount) * n;
-            if (!jobs.empty() && used + cost > sampleBudget) return jobs;
+            const double cost = jobCost(i, uint64_t(chunks_[i].vertexCount) * n);
+            if (!jobs.empty() && used + cost > budget) return jobs;
             gpu::TransferJob job{chunks_[i].firstVertex, chunks_[i].vertexCount, s.nextSample, s.nextSample + n, s.mode};
             if (s.mode == TRANSFER_TRACE_BOX) {
                 // an empty box: the absent box, which no ray enters (bvh.h; an inverted min > max box is entered
@@ -128,6 +136,12 @@ void CostModel::observe(uint64_t samples, uint64_t rays, double ms) {
     }
     if (samples > 0) raysPerSample_ = 0.8 * raysPerSample_ + 0.2 * double(rays) / double(samples);
     solve();
+}
+
+void CostModel::observeJob(uint32_t mode, uint64_t samples, uint64_t rays) {
+    PRT_ASSERT(mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown trace mode");
+    if (samples == 0) return;
+    modeRaysPerSample_[mode] = 0.9 * modeRaysPerSample_[mode] + 0.1 * double(rays) / double(samples);
 }
 
 void CostModel::solve() {

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -43,8 +44,8 @@ std::vector<Chunk> makeChunks(std::span<const std::pair<uint32_t, uint32_t>> obj
 // and a weak pull towards the prior (a hundredth of a frame), so that it follows a machine whose speed drifts and
 // stays defined before the frames vary. A dispatch has a fixed cost (on lavapipe ~0.5 ms for the thread pool)
 // and rays cost ~10x a sample; jobs differ in how many of their samples need a ray (a moved object's own
-// chunks trace most, far floor chunks almost none), so the planner asks for samples at the rays per sample of
-// the frames before (raysPerSample(), a running mean).
+// chunks trace most, far floor chunks almost none), so the Session costs each job at its chunk's rays per
+// sample from the job before (UpdatePlanner::raysPerSample), or its mode's running mean after an invalidation.
 struct JobCosts {
     double fixedMs = 0.5, msPerSample = 2e-5, msPerRay = 2e-4;
 };
@@ -53,6 +54,10 @@ public:
     using Costs = JobCosts;
     explicit CostModel(const Costs& prior = {}, double decay = 0.95);
     void observe(uint64_t samples, uint64_t rays, double ms);
+    // One job's samples and rays in a trace mode (TRANSFER_TRACE_*): the running rays per sample of the mode,
+    // the guess for a chunk's first job after an invalidation.
+    void observeJob(uint32_t mode, uint64_t samples, uint64_t rays);
+    double raysPerSample(uint32_t mode) const { return modeRaysPerSample_[mode]; }
     const Costs& costs() const { return fit_; }
     double raysPerSample() const { return raysPerSample_; }
     // The samples that fit in `budgetMs` at the current rays per sample (0 when not even the fixed cost does).
@@ -64,6 +69,7 @@ private:
     double decay_;
     double ata_[3][3] = {}, atb_[3] = {}; // decayed normal equations over (1, samples, rays) -> ms
     double raysPerSample_ = 0.5;
+    double modeRaysPerSample_[3] = {0.5, 0.05, 0.5}; // ALL, BOX, UNLESS_SELF: about half above the horizon
     double scale_[3] = {1.0, 1e4, 1e3};   // a typical frame's (1, samples, rays): the prior's weights
 };
 
@@ -89,6 +95,16 @@ public:
     // `sampleBudget`, and always at least one job while any chunk is incomplete. `chunksOut` (if given)
     // receives the chunk of each job. `frame` numbers frames (increasing): it orders the coarse steps.
     std::vector<gpu::TransferJob> plan(uint64_t sampleBudget, uint64_t frame, std::vector<uint32_t>* chunksOut = nullptr);
+    // The same with each job's cost given by `cost(chunk, vertexSamples)` (vertexCount x step) against
+    // `budget`, in any unit (the Session: device milliseconds).
+    using JobCost = std::function<double(uint32_t chunk, uint64_t vertexSamples)>;
+    std::vector<gpu::TransferJob> plan(double budget, const JobCost& cost, uint64_t frame,
+                                       std::vector<uint32_t>* chunksOut = nullptr);
+    // What the chunk's last job traced per sample (< 0: nothing measured since its last invalidation): the
+    // next step of the same chunk traces about as many.
+    void setRaysPerSample(uint32_t chunk, float raysPerSample) { state_[chunk].raysPerSample = raysPerSample; }
+    float raysPerSample(uint32_t chunk) const { return state_[chunk].raysPerSample; }
+    uint32_t generation(uint32_t chunk) const { return state_[chunk].generation; } // its invalidations so far
 
     bool complete() const { return incomplete_ == 0; }
     bool complete(uint32_t chunk) const { return state_[chunk].nextSample >= settings_.samples; }
@@ -107,6 +123,8 @@ private:
         float priority = 0.0f;
         uint32_t mode = TRANSFER_TRACE_BOX; // a complete chunk: nothing to retrace yet
         Bounds oldBox, newBox;
+        float raysPerSample = -1.0f;
+        uint32_t generation = 0;
     };
     uint32_t step(uint32_t from) const;
     std::vector<Chunk> chunks_;

@@ -70,6 +70,7 @@ public:
         uint64_t rays = 0;
         bool loopBudgetExceeded = false;
         std::vector<uint32_t> visibility; // as transfer::Result::visibility
+        std::vector<uint32_t> jobRays;    // per job of the slot's last recordJobs, in its order: rays traced
     };
     // The slot's readback, once the compute submission that recorded it has finished.
     Statistics readStatistics(uint32_t slot) const;
@@ -90,6 +91,7 @@ private:
     transfer::Settings settings_;
     uint32_t vertexCount_ = 0, objectCount_ = 0, visibilityWords_ = 0, jobCapacity_ = 0, bitWords_ = 0;
     uint32_t samplesPerDispatch_ = 0;
+    uint32_t jobCount_[kSlots] = {};
     float contact_ = 0.0f;
     std::vector<uint32_t> families_;
     std::unique_ptr<Device> d_;
