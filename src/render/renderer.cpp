@@ -171,7 +171,10 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     background.colorFormats = {colorFormat_};
     background.depthFormat = kDepthFormat;
     background.specialization = {0u, output_};
-    background.depthTest = false; // drawn first, behind everything
+    // Drawn last, at the far plane, where no object is: the depth test rejects the covered pixels before
+    // their fragments run (a lat-long lookup and a tone map each).
+    background.depthTest = true;
+    background.depthCompare = VK_COMPARE_OP_LESS_OR_EQUAL;
     background.depthWrite = false;
     background_ = vk::createGraphicsPipeline(ctx, background);
 
@@ -349,11 +352,31 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                       VK_ACCESS_2_UNIFORM_READ_BIT);
-    // earlier reads of the colour image (copies, tone map) -> this frame overwrites it
-    vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                  VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0,
-                                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+    const bool cachedBackground = view.background && (color.desc().usage & VK_IMAGE_USAGE_TRANSFER_DST_BIT) != 0;
+    if (cachedBackground) {
+        recordBackgroundCache(cmd, frame, color, depth);
+        // earlier reads of the colour image (copies, tone map) -> the copy of the background overwrites it
+        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                      VK_ACCESS_2_TRANSFER_WRITE_BIT});
+        VkImageCopy region{};
+        region.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.extent = {view.width, view.height, 1};
+        vkCmdCopyImage(cmd, backgroundCache_->handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, color.handle(),
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        // the copy writes the background -> the objects draw over it
+        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                      VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+    } else {
+        // earlier reads of the colour image (copies, tone map) -> this frame overwrites it
+        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0,
+                                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+    }
     // the previous frame's depth tests -> this frame's clear
     vk::imageBarrier(cmd, depth, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
                                   VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, 0,
@@ -365,7 +388,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     colorAttachment.imageView = color.view();
     colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    colorAttachment.loadOp = cachedBackground ? VK_ATTACHMENT_LOAD_OP_LOAD : VK_ATTACHMENT_LOAD_OP_CLEAR;
     colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
     colorAttachment.clearValue.color = {{0.0f, 0.0f, 0.0f, 1.0f}};
     VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
@@ -388,10 +411,6 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
-    if (view.background) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
-        vkCmdDraw(cmd, 3, 1, 0, 0);
-    }
     bool prt = transfer_.buffer != nullptr;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, prt ? prtShade_.handle() : shade_.handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
@@ -405,7 +424,73 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
         vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
+    if (view.background && !cachedBackground) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+    }
     vkCmdEndRendering(cmd);
+}
+
+void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUniforms& frame, const vk::Image& color,
+                                      const vk::Image& depth) {
+    const vk::ImageDesc& c = color.desc();
+    if (!backgroundCache_ || backgroundCache_->desc().width != c.width || backgroundCache_->desc().height != c.height ||
+        backgroundCache_->desc().format != c.format) {
+        if (backgroundCache_) retire_(std::move(backgroundCache_));
+        backgroundCache_ = std::make_shared<vk::Image>(
+            ctx_, vk::ImageDesc{c.width, c.height, c.format,
+                                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
+            "background cache");
+        backgroundKey_ = BackgroundKey{};
+    }
+    BackgroundKey key{frame.worldFromClip, frame.probeFromWorld, bindings_->probe.get(), frame.exposureScale,
+                      frame.backgroundScale, frame.toneCurve, frame.probeLayout};
+    if (key == backgroundKey_) return;
+    backgroundKey_ = key;
+    // earlier frames' copies read the cache -> this render overwrites it
+    vk::imageBarrier(cmd, *backgroundCache_, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                              VK_PIPELINE_STAGE_2_COPY_BIT, 0,
+                                              VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                              VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+    // the previous frame's depth tests -> this pass's clear
+    vk::imageBarrier(cmd, depth, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, 0,
+                                  VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT |
+                                      VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                                  VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                                      VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT});
+    VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    colorAttachment.imageView = backgroundCache_->view();
+    colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE; // the triangle covers every pixel
+    colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depthAttachment.imageView = depth.view();
+    depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    depthAttachment.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    rendering.renderArea = {{0, 0}, {c.width, c.height}};
+    rendering.layerCount = 1;
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachments = &colorAttachment;
+    rendering.pDepthAttachment = &depthAttachment;
+    vkCmdBeginRendering(cmd, &rendering);
+    VkViewport viewport{0.0f, 0.0f, float(c.width), float(c.height), 0.0f, 1.0f};
+    VkRect2D scissor{{0, 0}, {c.width, c.height}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    VkDescriptorSet sets[] = {bindings_->set};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 1, sets, 0, nullptr);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+    // the render writes the cache -> this and later frames copy from it
+    vk::imageBarrier(cmd, *backgroundCache_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                              VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                              VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                              VK_ACCESS_2_TRANSFER_READ_BIT});
 }
 
 // ---- ToneMapPass --------------------------------------------------------------------------------------

@@ -116,7 +116,9 @@ public:
 
     // Records: uniforms and lighting updates (staged in `uploads`), then (color: UNDEFINED ->
     // COLOR_ATTACHMENT) background and objects, leaving `color` in COLOR_ATTACHMENT_OPTIMAL after the colour
-    // writes. Every update is ordered after the frames recorded before.
+    // writes. Every update is ordered after the frames recorded before. When `color` allows TRANSFER_DST the
+    // background is rendered into a cached image only when what it shows changes (camera, lighting turn,
+    // probe, exposure, curve, size) and copied in each frame (a frame loop; a one-off frame draws it).
     void record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene, const ViewSettings& view,
                 const vk::Image& color, const vk::Image& depth);
 
@@ -138,6 +140,15 @@ private:
     void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                 std::shared_ptr<vk::Buffer> radiance);
     void recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
+    void recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUniforms& frame, const vk::Image& color,
+                               const vk::Image& depth);
+    struct BackgroundKey {
+        glm::mat4 worldFromClip{0.0f}, probeFromWorld{0.0f};
+        const void* probe = nullptr;
+        float exposureScale = 0.0f, backgroundScale = 0.0f;
+        uint32_t toneCurve = 0, probeLayout = 0;
+        bool operator==(const BackgroundKey&) const = default;
+    };
     void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
 
     vk::Context& ctx_;
@@ -153,6 +164,8 @@ private:
     double windowStrength_ = 1.0;
     std::function<void(std::shared_ptr<void>)> retire_ = [](std::shared_ptr<void>) {};
     std::shared_ptr<Bindings> bindings_;
+    std::shared_ptr<vk::Image> backgroundCache_; // TRANSFER_SRC_OPTIMAL between frames
+    BackgroundKey backgroundKey_;
     vk::Buffer frameBuffer_;
     ProbeLayout probeLayout_ = ProbeLayout::LatLong;
     sh::ShRgb radiance_{8};

@@ -65,7 +65,8 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
                                  scene_.worldBounds());
     pass_.setToneMap(options.exposure, options.toneCurve);
     color_ = vk::Image(ctx, {options.width, options.height, kDisplayFormat,
-                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
+                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                 VK_IMAGE_USAGE_TRANSFER_DST_BIT}, // TRANSFER_DST: the cached background
                        "session color");
     depth_ = vk::Image(ctx, {options.width, options.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                              VK_IMAGE_ASPECT_DEPTH_BIT},
