@@ -205,3 +205,58 @@ TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
     // Open floor far from the walls still sees most of the sky: 0.8 (its albedo) times most of 1.
     EXPECT_GT(openFloor, 0.8f * 0.8f);
 }
+
+// A frame loop's colour target (TRANSFER_DST) gets the background from the pass's cache: the same pixels as
+// drawing it, and never stale: after the camera moves or the lighting turns, both paths agree again and differ
+// from before.
+TEST_F(GpuTest, CachedBackgroundEqualsDrawnAndFollowsTheView) {
+    vk::Context& ctx = context();
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    GpuScene gpuScene(ctx, *scene);
+    ScenePass pass(ctx, VK_FORMAT_R8G8B8A8_SRGB);
+    pass.setToneMap(0.0f, TONEMAP_ACES);
+    pass.setProbe(linearSky());
+    ViewSettings view;
+    view.width = 96;
+    view.height = 54;
+    view.camera = frameBounds(scene->worldBounds(), 96.0f / 54.0f);
+    const VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    vk::Image drawn(ctx, {view.width, view.height, VK_FORMAT_R8G8B8A8_SRGB, usage}, "drawn");
+    vk::Image cached(ctx, {view.width, view.height, VK_FORMAT_R8G8B8A8_SRGB, usage | VK_IMAGE_USAGE_TRANSFER_DST_BIT},
+                     "cached");
+    vk::Image depth(ctx, {view.width, view.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                          VK_IMAGE_ASPECT_DEPTH_BIT},
+                    "depth");
+    const VkDeviceSize bytes = VkDeviceSize(view.width) * view.height * 4;
+    vk::Buffer a(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback, "a");
+    vk::Buffer b(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback, "b");
+    vk::UploadArena uploads(ctx, 1 << 16, "uploads");
+    auto frame = [&](const vk::Image& color, const vk::Buffer& out) {
+        uploads.reset();
+        ctx.runOnce([&](VkCommandBuffer cmd) {
+            pass.record(cmd, uploads, gpuScene, view, color, depth);
+            vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                          VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                          VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                          VK_ACCESS_2_TRANSFER_READ_BIT});
+            vk::copyImageToBuffer(cmd, color, out);
+            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                              VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+        });
+        out.invalidate();
+        const uint8_t* p = static_cast<const uint8_t*>(out.mapped());
+        return std::vector<uint8_t>(p, p + bytes);
+    };
+    std::vector<uint8_t> first = frame(drawn, a);
+    EXPECT_EQ(frame(cached, b), first);
+    EXPECT_EQ(frame(cached, b), first) << "the cache reused";
+    view.camera.eye += glm::vec3(0.7f, 0.3f, -0.4f);
+    std::vector<uint8_t> moved = frame(drawn, a);
+    EXPECT_NE(moved, first);
+    EXPECT_EQ(frame(cached, b), moved) << "the camera moved: the cache follows";
+    pass.setLightingRotation(glm::mat3(1, 0, 0, 0, 0, 1, 0, -1, 0)); // 90 degrees about +x: the sky tilts
+    std::vector<uint8_t> turned = frame(drawn, a);
+    EXPECT_NE(turned, moved);
+    EXPECT_EQ(frame(cached, b), turned) << "the lighting turned: the cache follows";
+}
