@@ -57,6 +57,8 @@ def case(vkprt, name, cap, args, tmp):
     for k in keys:
         out[k] = statistics.median(r[k] for r in rows)
     # Ratios per run, then their median: one run's idle and update frames share the machine's state.
+    out["update_s_min"] = min(r["update_s"] for r in rows)
+    out["update_s_max"] = max(r["update_s"] for r in rows)
     out["median_ratio"] = statistics.median(r["update_median_ms"] / r["idle_median_ms"] for r in rows)
     out["p95_ratio"] = statistics.median(r["update_p95_ms"] / r["idle_p95_ms"] for r in rows)
     middle = sorted(rows, key=lambda r: r["update_s"])[len(rows) // 2]
@@ -86,7 +88,8 @@ def main():
             results.append(c)
             print(f"{name:9s} idle {c['idle_median_ms']:.2f} / {c['idle_p95_ms']:.2f} ms (median / p95), "
                   f"updating {c['update_median_ms']:.2f} / {c['update_p95_ms']:.2f} ms: ratios "
-                  f"{c['median_ratio']:.3f} / {c['p95_ratio']:.3f}; update {c['update_s']:.2f} s, first change "
+                  f"{c['median_ratio']:.3f} / {c['p95_ratio']:.3f}; update {c['update_s']:.2f} s "
+                  f"({c['update_s_min']:.2f}-{c['update_s_max']:.2f}), first change "
                   f"after {c['frames_to_first_visible']:.0f} frame(s); max diff {c['final_max_diff']:.2g}")
             if args.plots:
                 subprocess.run([os.path.join(ROOT, "tools", "plot-bench"), c["median_report"], "--out",
