@@ -327,6 +327,9 @@ const cli::Command kBenchSpec = {
         {"--coarse", "N", "samples of an update's first, coarse estimate per vertex", "64"},
         {"--target-hz", "HZ", "the frame rate the update's batches are sized for", "60"},
         {"--margin-ms", "MS", "of every frame, kept free of update work", "1"},
+        {"--retrace", "MODE", "which rays an update traces again: incremental (the bits' rules), no-self (the edited "
+                              "object's own rays all, others by the box rules), full (every ray of every affected "
+                              "vertex); for measuring what the bits save", "incremental"},
         {"--width", "W", "frame width in pixels", "1280"},
         {"--height", "H", "frame height in pixels", "720"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
@@ -363,6 +366,11 @@ int runBench(const cli::Args& args) {
     options.session.width = uint32_t(*width);
     options.session.height = uint32_t(*height);
     options.session.background = !args.has("--no-background");
+    const std::string retrace = args.has("--retrace") ? args.get("--retrace") : "incremental";
+    if (retrace == "incremental") options.session.retrace = RetraceRule::Incremental;
+    else if (retrace == "no-self") options.session.retrace = RetraceRule::NoSelfBits;
+    else if (retrace == "full") options.session.retrace = RetraceRule::Full;
+    else return userError(Error{"--retrace: expected incremental, no-self or full, got \"" + retrace + "\""});
 
     Result<Script> script = loadScript(args.get("--script"));
     if (!script) return userError(script.error());

@@ -120,8 +120,10 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
     // escaped into the box it entered.
     for (uint32_t c : chunks) {
         const bool own = planner_.chunk(c).object == edited;
-        planner_.invalidate(c, own ? (deformed ? TRANSFER_TRACE_ALL : TRANSFER_TRACE_UNLESS_SELF) : TRANSFER_TRACE_BOX,
-                            before, editBox);
+        uint32_t mode = own ? (deformed ? TRANSFER_TRACE_ALL : TRANSFER_TRACE_UNLESS_SELF) : TRANSFER_TRACE_BOX;
+        if (options_.retrace == RetraceRule::Full || (own && options_.retrace == RetraceRule::NoSelfBits))
+            mode = TRANSFER_TRACE_ALL;
+        planner_.invalidate(c, mode, before, editBox);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
         ++perObject[planner_.chunk(c).object];
         if (!inUpdate_[c]) {

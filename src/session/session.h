@@ -41,6 +41,11 @@
 
 namespace vkprt {
 
+// Which rays an update traces again (the measurement of what the per-sample bits save): Incremental, the
+// rules of TRANSFER_TRACE_* (the default); NoSelfBits, the edited object's own vertices every ray; Full,
+// every ray of every affected vertex.
+enum class RetraceRule { Incremental, NoSelfBits, Full };
+
 struct SessionOptions {
     transfer::Settings settings{400, 5, 1, false}; // the thesis's 400 samples per vertex
     uint32_t width = 1280, height = 720;
@@ -52,6 +57,7 @@ struct SessionOptions {
     float exposure = 0.0f;
     uint32_t toneCurve = TONEMAP_ACES;
     bool background = true;   // the probe behind the scene
+    RetraceRule retrace = RetraceRule::Incremental;
 };
 
 // One frame, once the device has finished it.

@@ -23,7 +23,7 @@ expect_error() { # STATUS NEEDLE ARGS...: exits with STATUS, exactly one line on
 
 "$vkprt" bench --help >"$tmp/help" || fail "vkprt bench --help failed"
 for o in --script --report --frames --frame-cap --fixed-step --capture --verify --probe --samples --bands --seed \
-         --coarse --target-hz --margin-ms --width --height --no-background --validate; do
+         --coarse --target-hz --margin-ms --retrace --width --height --no-background --validate; do
   grep -q -- "$o" "$tmp/help" || fail "vkprt bench --help does not describe $o"
 done
 
@@ -40,6 +40,7 @@ expect_error 2 "$tmp/short.json: event 1" bench "$scene" --script "$tmp/short.js
 expect_error 2 "Teapot" bench "$scene" --script "$tmp/noobj.json" --report "$tmp/bad.json" "${small[@]}"
 [[ -e "$tmp/bad.json" ]] && fail "a failed bench left a report"
 expect_error 2 "--frame-cap" bench "$scene" --script "$tmp/still.json" --frame-cap fast
+expect_error 2 "--retrace" bench "$scene" --script "$tmp/still.json" --retrace some
 expect_error 2 "$tmp/missing.gltf" bench "$tmp/missing.gltf" --script "$tmp/still.json"
 
 # A real run: the cube moves at t = 0.2; captures before and after.
