@@ -43,10 +43,7 @@ uint32_t objectIndex(const Scene& scene, const std::string& name) {
 }
 } // namespace
 
-Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
-                             const BenchOptions& options) {
-    if (Status s = checkObjects(script, scene); !s) return s.error();
-    // Probes first: a file read in the middle of the session would show up as a frame-time spike.
+Result<std::map<std::string, Probe>> loadScriptProbes(const Script& script) {
     std::map<std::string, Probe> probes;
     for (const ScriptEvent& e : script.events) {
         if (e.kind != EventKind::Probe || probes.count(e.probe)) continue;
@@ -54,6 +51,75 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
         if (!p) return Error{script.name + ": event " + std::to_string(e.number) + ": " + p.error().message};
         probes.emplace(e.probe, std::move(p.value()));
     }
+    return probes;
+}
+
+ScriptDriver::ScriptDriver(const Script& script, std::map<std::string, Probe> probes, const Bounds& sceneBounds,
+                           std::string captureDir)
+    : player_(script), probes_(std::move(probes)), bounds_(sceneBounds), captureDir_(std::move(captureDir)) {}
+
+std::vector<std::string> ScriptDriver::apply(Session& session, double t) {
+    std::vector<std::string> captures;
+    for (const FrameAction& a : player_.advance(t)) {
+        switch (a.kind) {
+        case ActionKind::Transform: {
+            uint32_t o = objectIndex(session.scene(), a.object);
+            session.setTransform(o, applyTransform(a, session.scene().objects[o].worldFromObject));
+            break;
+        }
+        case ActionKind::Deform: {
+            uint32_t o = objectIndex(session.scene(), a.object);
+            if (a.firstStep || !deformStart_.count(a.event)) deformStart_[a.event] = session.deformationAmount(o);
+            Deformation d = a.deform;
+            d.amount = deformAmount(deformStart_[a.event], a);
+            session.setDeformation(o, d);
+            break;
+        }
+        case ActionKind::LightingRotate: {
+            glm::mat3 r(glm::rotate(glm::mat4(1.0f), a.angleRadians, a.axis));
+            session.setLightingRotation(r * session.lightingRotation());
+            break;
+        }
+        case ActionKind::Probe: session.setProbe(probes_.at(a.path)); break;
+        case ActionKind::Camera:
+            if (a.firstStep || !cameraStart_.count(a.event)) cameraStart_[a.event] = session.camera();
+            session.setCamera(fitDepthRange(interpolateCamera(cameraStart_[a.event], a.camera, a.fraction), bounds_));
+            break;
+        case ActionKind::Capture:
+            if (!captureDir_.empty()) {
+                std::string path = (std::filesystem::path(captureDir_) / a.path).string();
+                session.requestCapture(path);
+                captures.push_back(path);
+            }
+            break;
+        }
+    }
+    return captures;
+}
+
+void summarizeFrames(BenchReport& report, uint32_t warmupFrames) {
+    std::vector<double> idle, busy, idleWall, busyWall;
+    for (const FrameRecord& f : report.frames) {
+        if (f.frameMs <= 0.0) continue; // the first frame has no interval
+        if (f.updating) {
+            busy.push_back(f.frameMs);
+            busyWall.push_back(f.wallMs);
+        } else if (f.frame > warmupFrames) {
+            idle.push_back(f.frameMs);
+            idleWall.push_back(f.wallMs);
+        }
+    }
+    report.idle = summarize(idle);
+    report.update = summarize(busy);
+    report.idleWall = summarize(idleWall);
+    report.updateWall = summarize(busyWall);
+}
+
+Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
+                             const BenchOptions& options) {
+    if (Status s = checkObjects(script, scene); !s) return s.error();
+    Result<std::map<std::string, Probe>> probes = loadScriptProbes(script);
+    if (!probes) return probes.error();
     if (!options.captureDir.empty()) {
         std::error_code ec;
         std::filesystem::create_directories(options.captureDir, ec);
@@ -67,17 +133,14 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     report.options = options;
     const Bounds bounds = scene.worldBounds();
     Session session(ctx, std::move(scene), probe, options.session);
-    ScriptPlayer player(script);
-    std::map<int, float> deformStart;   // event number -> the object's amount when it started
-    std::map<int, Camera> cameraStart;  // event number -> the camera when it started
-
+    ScriptDriver driver(script, std::move(probes.value()), bounds, options.captureDir);
     const Clock::time_point t0 = Clock::now();
     const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
     Clock::time_point next = t0;
     double t = 0.0;
     for (uint64_t frame = 0;; ++frame) {
         if (options.maxFrames && frame >= options.maxFrames) break;
-        if (player.finished(t) && frame > 0) {
+        if (driver.finished(t) && frame > 0) {
             if (!session.updating()) break;
             if (t > script.duration + options.settleSeconds) {
                 report.settled = false;
@@ -91,40 +154,7 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
         }
         t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
                                     : std::chrono::duration<double>(Clock::now() - t0).count();
-        for (const FrameAction& a : player.advance(t)) {
-            switch (a.kind) {
-            case ActionKind::Transform: {
-                uint32_t o = objectIndex(session.scene(), a.object);
-                session.setTransform(o, applyTransform(a, session.scene().objects[o].worldFromObject));
-                break;
-            }
-            case ActionKind::Deform: {
-                uint32_t o = objectIndex(session.scene(), a.object);
-                if (a.firstStep || !deformStart.count(a.event)) deformStart[a.event] = session.deformationAmount(o);
-                Deformation d = a.deform;
-                d.amount = deformAmount(deformStart[a.event], a);
-                session.setDeformation(o, d);
-                break;
-            }
-            case ActionKind::LightingRotate: {
-                glm::mat3 r(glm::rotate(glm::mat4(1.0f), a.angleRadians, a.axis));
-                session.setLightingRotation(r * session.lightingRotation());
-                break;
-            }
-            case ActionKind::Probe: session.setProbe(probes.at(a.path)); break;
-            case ActionKind::Camera:
-                if (a.firstStep || !cameraStart.count(a.event)) cameraStart[a.event] = session.camera();
-                session.setCamera(fitDepthRange(interpolateCamera(cameraStart[a.event], a.camera, a.fraction), bounds));
-                break;
-            case ActionKind::Capture:
-                if (!options.captureDir.empty()) {
-                    std::string path = (std::filesystem::path(options.captureDir) / a.path).string();
-                    session.requestCapture(path);
-                    report.captures.push_back(path);
-                }
-                break;
-            }
-        }
+        for (std::string& path : driver.apply(session, t)) report.captures.push_back(std::move(path));
         session.frame(t);
     }
     session.finish();
@@ -135,21 +165,7 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     report.raysPerSample = session.costModel().raysPerSample();
     if (session.currentUpdate()) report.settled = false;
 
-    std::vector<double> idle, busy, idleWall, busyWall;
-    for (const FrameRecord& f : report.frames) {
-        if (f.frameMs <= 0.0) continue; // the first frame has no interval
-        if (f.updating) {
-            busy.push_back(f.frameMs);
-            busyWall.push_back(f.wallMs);
-        } else if (f.frame > options.warmupFrames) {
-            idle.push_back(f.frameMs);
-            idleWall.push_back(f.wallMs);
-        }
-    }
-    report.idle = summarize(idle);
-    report.update = summarize(busy);
-    report.idleWall = summarize(idleWall);
-    report.updateWall = summarize(busyWall);
+    summarizeFrames(report, options.warmupFrames);
 
     if (options.verify) {
         transfer::Result shown = session.readShown();
