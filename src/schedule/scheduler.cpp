@@ -97,7 +97,9 @@ VkCommandBuffer Scheduler::graphicsCommands() const { return slots_[frame_ % kMa
 vk::UploadArena& Scheduler::uploads() { return *slots_[frame_ % kMaxFramesInFlight].uploads; }
 
 Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWaits,
-                                         std::span<const GpuTicket> computeWaits) {
+                                         std::span<const GpuTicket> computeWaits,
+                                         std::span<const VkSemaphoreSubmitInfo> presentWaits,
+                                         std::span<const VkSemaphoreSubmitInfo> presentSignals) {
     PRT_ASSERT(open_, "endFrame without beginFrame");
     open_ = false;
     Slot& s = slots_[frame_ % kMaxFramesInFlight];
@@ -108,7 +110,7 @@ Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWait
     VK_CHECK(vkEndCommandBuffer(s.compute));
     VK_CHECK(vkEndCommandBuffer(s.graphics));
     Submitted out;
-    out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits);
+    out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits, presentWaits, presentSignals);
     out.compute = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
     s.computeTicket = lastCompute_ = out.compute;
     s.graphicsTicket = lastGraphics_ = out.graphics;

@@ -58,7 +58,11 @@ public:
         GpuTicket graphics;
         GpuTicket compute;
     };
-    Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {}, std::span<const GpuTicket> computeWaits = {});
+    // `presentWaits`, `presentSignals`: binary semaphores of the graphics submission (swapchain acquire and
+    // present), besides the tickets.
+    Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {}, std::span<const GpuTicket> computeWaits = {},
+                       std::span<const VkSemaphoreSubmitInfo> presentWaits = {},
+                       std::span<const VkSemaphoreSubmitInfo> presentSignals = {});
     uint64_t frameIndex() const { return frame_; } // of the frame begun last
 
     // Frames that finished since the last call, oldest first.

@@ -64,13 +64,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     view_.camera = fitDepthRange(frameBounds(scene_.worldBounds(), float(options.width) / options.height),
                                  scene_.worldBounds());
     pass_.setToneMap(options.exposure, options.toneCurve);
-    color_ = vk::Image(ctx, {options.width, options.height, kDisplayFormat,
-                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                 VK_IMAGE_USAGE_TRANSFER_DST_BIT}, // TRANSFER_DST: the cached background
-                       "session color");
-    depth_ = vk::Image(ctx, {options.width, options.height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                             VK_IMAGE_ASPECT_DEPTH_BIT},
-                       "session depth");
+    createTargets(options.width, options.height);
 }
 
 Session::~Session() {
@@ -98,6 +92,28 @@ void Session::setDeformation(uint32_t object, const Deformation& deformation) {
     applyDeformation(restMeshes_[object], deformation, scene_.meshes[o.mesh]);
     deformAmount_[object] = deformation.amount;
     if (std::find(deformed_.begin(), deformed_.end(), object) == deformed_.end()) deformed_.push_back(object);
+}
+
+void Session::createTargets(uint32_t width, uint32_t height) {
+    if (color_) scheduler_->retire(std::move(color_)); // recorded frames may still draw into them
+    if (depth_) scheduler_->retire(std::move(depth_));
+    color_ = std::make_shared<vk::Image>(
+        ctx_, vk::ImageDesc{width, height, kDisplayFormat,
+                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                VK_IMAGE_USAGE_TRANSFER_DST_BIT}, // TRANSFER_DST: the cached background
+        "session color");
+    depth_ = std::make_shared<vk::Image>(ctx_, vk::ImageDesc{width, height, kDepthFormat,
+                                                             VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                                             VK_IMAGE_ASPECT_DEPTH_BIT},
+                                         "session depth");
+    view_.width = width;
+    view_.height = height;
+}
+
+void Session::resize(uint32_t width, uint32_t height) {
+    PRT_ASSERT(width > 0 && height > 0, "a frame has pixels");
+    if (width == view_.width && height == view_.height) return;
+    createTargets(width, height);
 }
 
 float Session::deformationAmount(uint32_t object) const { return deformAmount_.at(object); }
@@ -231,9 +247,10 @@ void Session::collectFinished(uint32_t slotIndex) {
         // The PNG is encoded beside the frame loop (a 720p one takes a quarter of a second), from a copy.
         slot.captureBuffer.invalidate();
         const uint8_t* bytes = static_cast<const uint8_t*>(slot.captureBuffer.mapped());
-        auto pixels = std::make_shared<std::vector<uint8_t>>(bytes, bytes + size_t(view_.width) * view_.height * 4);
-        captureWrites_.push_back(std::async(std::launch::async, [path = slot.capture, w = view_.width,
-                                                                 h = view_.height, pixels] {
+        auto pixels = std::make_shared<std::vector<uint8_t>>(bytes, bytes + size_t(slot.captureWidth) *
+                                                                                slot.captureHeight * 4);
+        captureWrites_.push_back(std::async(std::launch::async, [path = slot.capture, w = slot.captureWidth,
+                                                                 h = slot.captureHeight, pixels] {
             return writePng(path, w, h, pixels->data());
         }));
         slot.capture.clear();
@@ -252,7 +269,7 @@ void Session::joinCaptures(bool all) {
     }
 }
 
-void Session::frame(double t) {
+void Session::frame(double t, const FrameOutput* output) {
     const double startMs = nowMs();
     scheduler_->beginFrame();
     const Clock::time_point cpu0 = Clock::now();
@@ -286,24 +303,32 @@ void Session::frame(double t) {
             update_->firstVisible = t;
         }
     }
-    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, color_, depth_);
+    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_);
+    VkImageLayout colorLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     if (captureRequest_) {
         const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
+        if (slot.captureBuffer && slot.captureBuffer.size() != bytes) slot.captureBuffer = vk::Buffer{}; // resized:
+                                                                     // its last frame has finished (beginFrame)
         if (!slot.captureBuffer)
             slot.captureBuffer = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
                                             "capture readback");
         // the colour writes -> the copy reads the image
-        vk::imageBarrier(graphics, color_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+        vk::imageBarrier(graphics, *color_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                             VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                             VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
                                             VK_ACCESS_2_TRANSFER_READ_BIT});
-        vk::copyImageToBuffer(graphics, color_, slot.captureBuffer);
+        vk::copyImageToBuffer(graphics, *color_, slot.captureBuffer);
+        colorLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
         // the copy writes -> the host reads, once the frame has finished
         vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
         slot.capture = *captureRequest_;
+        slot.captureWidth = view_.width;
+        slot.captureHeight = view_.height;
         captureRequest_.reset();
     }
+    // The caller's commands on the finished frame (a viewer: the copy to its swapchain image and an overlay).
+    if (output && output->record) output->record(graphics, *color_, colorLayout);
 
     // Compute: visibility rows that start over, this frame's jobs, their statistics.
     std::sort(clearRows_.begin(), clearRows_.end());
@@ -350,7 +375,9 @@ void Session::frame(double t) {
             if (inUpdate_[c] && planner_.complete(c)) record.done += planner_.chunk(c).vertexCount;
     }
 
-    Scheduler::Submitted submitted = scheduler_->endFrame(graphicsWaits, computeWaits);
+    Scheduler::Submitted submitted =
+        output ? scheduler_->endFrame(graphicsWaits, computeWaits, output->waits, output->signals)
+               : scheduler_->endFrame(graphicsWaits, computeWaits);
     slot.compute = submitted.compute;
     slot.graphics = submitted.graphics;
     record.cpuMs = msSince(cpu0);

@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <future>
 #include <memory>
 #include <optional>
@@ -107,7 +108,18 @@ public:
     void requestCapture(const std::string& path) { captureRequest_ = path; }
 
     // ---- frames ----
-    void frame(double t);
+    // What a caller adds to a frame's graphics submission: commands recorded after the frame (given the colour
+    // image, in `layout`: COLOR_ATTACHMENT_OPTIMAL, or TRANSFER_SRC_OPTIMAL after a capture copy), and binary
+    // semaphores to wait for and signal (a swapchain's acquire and present).
+    struct FrameOutput {
+        std::function<void(VkCommandBuffer, const vk::Image& color, VkImageLayout layout)> record;
+        std::vector<VkSemaphoreSubmitInfo> waits, signals;
+    };
+    void frame(double t, const FrameOutput* output = nullptr);
+    // The frame size from the next frame on (a window's framebuffer size).
+    void resize(uint32_t width, uint32_t height);
+    uint32_t width() const { return view_.width; }
+    uint32_t height() const { return view_.height; }
     bool updating() const { return !planner_.complete() || update_.has_value(); }
     // Waits for every frame and returns their records (and those of earlier finished frames not yet taken).
     void finish();
@@ -139,10 +151,12 @@ private:
         uint64_t frame = 0;
         std::vector<uint32_t> completedObjects; // objects whose recompute the slot's jobs completed
         std::string capture;                // the PNG its frame writes once finished
+        uint32_t captureWidth = 0, captureHeight = 0;
         vk::Buffer captureBuffer;
         bool collected = true;              // its statistics and capture have been taken
     };
     void applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics);
+    void createTargets(uint32_t width, uint32_t height);
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                     const Bounds& after);
     void collectFinished(uint32_t slot);
@@ -162,7 +176,7 @@ private:
     std::unique_ptr<TransferPass> transfer_;
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
-    vk::Image color_, depth_;
+    std::shared_ptr<vk::Image> color_, depth_; // the frame (kDisplayFormat: sRGB RGBA8) and its depth
     ViewSettings view_;
     UpdatePlanner planner_;
     KnownVisibility known_;

@@ -414,6 +414,12 @@ uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags requir
 }
 
 GpuTicket Context::submit(uint32_t queue, VkCommandBuffer cmd, std::span<const GpuTicket> waits) {
+    return submit(queue, cmd, waits, {}, {});
+}
+
+GpuTicket Context::submit(uint32_t queue, VkCommandBuffer cmd, std::span<const GpuTicket> waits,
+                          std::span<const VkSemaphoreSubmitInfo> extraWaits,
+                          std::span<const VkSemaphoreSubmitInfo> extraSignals) {
     Queue& q = queues_.at(queue);
     std::vector<VkSemaphoreSubmitInfo> waitInfos;
     for (const GpuTicket& t : waits) {
@@ -423,10 +429,13 @@ GpuTicket Context::submit(uint32_t queue, VkCommandBuffer cmd, std::span<const G
         w.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
         waitInfos.push_back(w);
     }
-    VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    waitInfos.insert(waitInfos.end(), extraWaits.begin(), extraWaits.end());
+    std::vector<VkSemaphoreSubmitInfo> signals(1, {VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO});
+    VkSemaphoreSubmitInfo& signal = signals[0];
     signal.semaphore = q.timeline;
     signal.value = q.lastSubmitted + 1;
     signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    signals.insert(signals.end(), extraSignals.begin(), extraSignals.end());
     VkCommandBufferSubmitInfo cmdInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
     cmdInfo.commandBuffer = cmd;
     VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
@@ -434,11 +443,11 @@ GpuTicket Context::submit(uint32_t queue, VkCommandBuffer cmd, std::span<const G
     submit.pWaitSemaphoreInfos = waitInfos.data();
     submit.commandBufferInfoCount = cmd ? 1 : 0;
     submit.pCommandBufferInfos = &cmdInfo;
-    submit.signalSemaphoreInfoCount = 1;
-    submit.pSignalSemaphoreInfos = &signal;
+    submit.signalSemaphoreInfoCount = static_cast<uint32_t>(signals.size());
+    submit.pSignalSemaphoreInfos = signals.data();
     VK_CHECK(vkQueueSubmit2(q.handle, 1, &submit, VK_NULL_HANDLE));
-    q.lastSubmitted = signal.value;
-    return GpuTicket{queue, signal.value};
+    q.lastSubmitted = signals[0].value;
+    return GpuTicket{queue, q.lastSubmitted};
 }
 
 bool Context::passed(GpuTicket ticket) const {

@@ -121,6 +121,11 @@ public:
 
     // Submits one command buffer to a queue; it waits (on the GPU) for `waits` and signals the returned ticket.
     GpuTicket submit(uint32_t queue, VkCommandBuffer cmd, std::span<const GpuTicket> waits = {});
+    // The same with binary semaphores too (a swapchain's acquire and present): `extraWaits` waited for,
+    // `extraSignals` signalled beside the timeline.
+    GpuTicket submit(uint32_t queue, VkCommandBuffer cmd, std::span<const GpuTicket> waits,
+                     std::span<const VkSemaphoreSubmitInfo> extraWaits,
+                     std::span<const VkSemaphoreSubmitInfo> extraSignals);
     bool passed(GpuTicket ticket) const;  // reads the counter, never blocks
     void wait(GpuTicket ticket);          // blocks; throws VulkanError on device loss or after timeoutNs
     uint64_t waitTimeoutNs = 600'000'000'000ull; // a hung device becomes an error, not a hang
