@@ -89,7 +89,10 @@ add_library(vkprt_core STATIC
   src/vk/resources.cpp
   src/vk/pipeline.cpp
   src/app/cli.cpp
-  src/app/commands.cpp)
+  src/app/commands.cpp
+  src/viewer/window.cpp
+  src/viewer/swapchain.cpp
+  src/viewer/viewer.cpp)
 target_include_directories(vkprt_core PUBLIC src shaders)
 target_compile_definitions(vkprt_core PUBLIC
   PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,5 +1,6 @@
 // src/app/commands.cpp: `vkprt render`, `vkprt demo` and `vkprt devices`.
 #include "app/commands.h"
+#include "viewer/viewer.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -419,6 +420,73 @@ int runBench(const cli::Args& args) {
     return status;
 }
 
+// ---- view ---------------------------------------------------------------------------------------------
+
+const cli::Command kViewSpec = {
+    "view", "SCENE", 1, 1, "open the interactive viewer: move the camera and the lighting, replay scripts",
+    "Opens a window on SCENE (baked first, 400 samples), shaded by precomputed radiance transfer with the probe\n"
+    "behind it. The mouse and keys move the camera and turn or swap the lighting (H prints every control);\n"
+    "--script plays the same events as `vkprt bench` (edits update progressively while the frames go on).\n"
+    "Needs a display (DISPLAY or WAYLAND_DISPLAY; Xvfb will do).",
+    {
+        {"--probe", "FILE", "light probe, .exr or .hdr", kDefaultProbe},
+        {"--script", "FILE", "play this session script (JSON; see README)", "none"},
+        {"--capture", "DIR", "folder for the script's captures and the screenshots", "."},
+        {"--screenshot-after", "S", "write a screenshot at S seconds of session time, then quit", "never"},
+        {"--screenshot", "FILE", "the --screenshot-after file", "DIR/screenshot.png"},
+        {"--exit-after-script", "", "quit once the script and the updates it started are done", ""},
+        {"--report", "FILE", "write the session's frame and update report (as vkprt bench's) on exit", "none"},
+        {"--present", "fifo|mailbox|immediate", "present mode (V cycles it)", "fifo"},
+        {"--samples", "N", "sample directions per vertex", "400"},
+        {"--bands", "B", "SH bands of the transfer, 1 to 8", "5"},
+        {"--seed", "S", "seed of the per-vertex rotations of the direction set", "1"},
+        {"--target-hz", "HZ", "the frame rate the update's batches are sized for", "60"},
+        {"--exposure", "EV", "display exposure", "0"},
+        {"--tonemap", "clamp|reinhard|aces", "display tone curve", "aces"},
+        {"--width", "W", "window width", "1280"},
+        {"--height", "H", "window height", "720"},
+        {"--no-background", "", "draw black instead of the probe behind the scene", ""},
+    }};
+
+int runView(const cli::Args& args) {
+    applyVerbosity(args);
+    ViewerOptions o;
+    o.scene = args.positional[0];
+    o.probe = args.get("--probe");
+    o.script = args.get("--script");
+    o.captureDir = args.get("--capture", ".");
+    o.screenshot = args.get("--screenshot");
+    o.exitAfterScript = args.has("--exit-after-script");
+    o.report = args.get("--report");
+    o.presentMode = args.get("--present", "fifo");
+    o.validate = args.has("--validate");
+    o.device = args.get("--device");
+    Result<double> after = args.getFloat("--screenshot-after", -1.0, 0.0, 1e6);
+    Result<long> samples = args.getInt("--samples", 400, 1, 1 << 20);
+    Result<long> bands = args.getInt("--bands", 5, 1, sh::kMaxBands);
+    Result<long> seed = args.getInt("--seed", 1, 0, 0xFFFFFFFFL);
+    Result<double> target = args.getFloat("--target-hz", 60.0, 1.0, 10000.0);
+    Result<double> exposure = args.getFloat("--exposure", 0.0, -64.0, 64.0);
+    Result<long> width = args.getInt("--width", 1280, 1, 16384);
+    Result<long> height = args.getInt("--height", 720, 1, 16384);
+    cli::Args withCurve = args;
+    if (!args.has("--tonemap")) withCurve.values["--tonemap"] = "aces";
+    Result<uint32_t> curve = parseToneCurve(withCurve);
+    auto failed = [](const auto& r) -> const Error* { return r ? nullptr : &r.error(); };
+    for (const Error* e : {failed(after), failed(samples), failed(bands), failed(seed), failed(target), failed(exposure),
+                           failed(width), failed(height), failed(curve)})
+        if (e) return userError(*e);
+    o.screenshotAfter = args.has("--screenshot-after") ? *after : -1.0;
+    o.session.settings = transfer::Settings{uint32_t(*samples), int(*bands), uint32_t(*seed), false};
+    o.session.targetHz = *target;
+    o.session.exposure = float(*exposure);
+    o.session.toneCurve = *curve;
+    o.session.width = uint32_t(*width);
+    o.session.height = uint32_t(*height);
+    o.session.background = !args.has("--no-background");
+    return runViewer(o);
+}
+
 // ---- demo ---------------------------------------------------------------------------------------------
 
 const cli::Command kDemoSpec = {
@@ -592,6 +660,7 @@ const std::vector<CommandEntry>& commands() {
         {kBakeSpec, runBake},
         {kShSpec, runSh},
         {kBenchSpec, runBench},
+        {kViewSpec, runView},
         {kDemoSpec, runDemo},
         {kDevicesSpec, runDevices},
     };

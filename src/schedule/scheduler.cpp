@@ -65,6 +65,14 @@ void Scheduler::waitAll() {
     collect();
 }
 
+void Scheduler::waitForNextSlot() {
+    PRT_ASSERT(!open_, "waitForNextSlot inside a frame");
+    const Slot& s = slots_[(frame_ + 1) % kMaxFramesInFlight];
+    if (!s.used) return;
+    wait(s.graphicsTicket);
+    wait(s.computeTicket);
+}
+
 void Scheduler::beginFrame() {
     PRT_ASSERT(!open_, "beginFrame twice without endFrame");
     ++frame_;

@@ -60,6 +60,9 @@ public:
     };
     // `presentWaits`, `presentSignals`: binary semaphores of the graphics submission (swapchain acquire and
     // present), besides the tickets.
+    // Waits, as beginFrame will, for the frame that last used the next frame's slot: after it, whatever that
+    // frame's submissions waited for (a swapchain's acquire semaphore) is free to be used again.
+    void waitForNextSlot();
     Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {}, std::span<const GpuTicket> computeWaits = {},
                        std::span<const VkSemaphoreSubmitInfo> presentWaits = {},
                        std::span<const VkSemaphoreSubmitInfo> presentSignals = {});

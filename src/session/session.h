@@ -102,6 +102,14 @@ public:
     void setLightingRotation(const glm::mat3& worldFromProbe) { pass_.setLightingRotation(worldFromProbe); }
     const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
     void setProbe(const Probe& probe) { pass_.setProbe(probe); }
+    // Display: radiance x 2^exposure, then the tone curve (TONEMAP_*).
+    void setToneMap(float exposure, uint32_t curve) {
+        options_.exposure = exposure;
+        options_.toneCurve = curve;
+        pass_.setToneMap(exposure, curve);
+    }
+    float exposure() const { return options_.exposure; }
+    uint32_t toneCurve() const { return options_.toneCurve; }
     void setCamera(const Camera& camera) { view_.camera = camera; }
     const Camera& camera() const { return view_.camera; }
     // The frame that the next frame() renders is also written to `path` (PNG) once it has finished.
@@ -116,6 +124,10 @@ public:
         std::vector<VkSemaphoreSubmitInfo> waits, signals;
     };
     void frame(double t, const FrameOutput* output = nullptr);
+    // Waits for the frame two back, which the next frame() would wait for anyway: what it waited for (an
+    // acquire semaphore of the same slot) can be reused once this returns. nextSlot(): that frame's slot.
+    void waitForNextSlot() { scheduler_->waitForNextSlot(); }
+    uint32_t nextSlot() const { return uint32_t((scheduler_->frameIndex() + 1) % Scheduler::kMaxFramesInFlight); }
     // The frame size from the next frame on (a window's framebuffer size).
     void resize(uint32_t width, uint32_t height);
     uint32_t width() const { return view_.width; }

@@ -1,0 +1,409 @@
+// src/viewer/viewer.cpp: the viewer's frame loop, input handling and presentation.
+#include "viewer/viewer.h"
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "app/commands.h"
+#include "core/check.h"
+#include "core/file_io.h"
+#include "core/log.h"
+#include "session/bench.h"
+#include "viewer/swapchain.h"
+#include "viewer/window.h"
+
+namespace vkprt {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+using app::kDefaultProbe;
+using app::kExitFailure;
+using app::kExitOk;
+using app::kExitUsage;
+using app::resolveDataPath;
+
+const char* kHelp =
+    "vkprt view controls:\n"
+    "  left drag            orbit the camera about its target\n"
+    "  shift+left / middle  pan\n"
+    "  right drag, wheel    zoom\n"
+    "  W A S D, Q E         fly (forward, left, back, right, down, up)\n"
+    "  F                    frame the whole scene\n"
+    "  ctrl+left drag       turn the lighting about the vertical\n"
+    "  R                    turn the lighting continuously (on / off)\n"
+    "  0-9                  probe: 0 the one given (or the default), 1-9 the bundled ones; drop a file to load it\n"
+    "  + / -                exposure up / down (1/2 EV)\n"
+    "  T                    tone curve: clamp, Reinhard, ACES\n"
+    "  V                    present mode: fifo, mailbox, immediate\n"
+    "  P, F12               screenshot (PNG)\n"
+    "  H                    this help\n"
+    "  Esc                  quit\n";
+
+int userError(const std::string& message) {
+    std::fprintf(stderr, "vkprt: %s\n", message.c_str());
+    return kExitUsage;
+}
+
+std::vector<std::string> bundledProbes() {
+    std::vector<std::string> out;
+    std::error_code ec;
+    std::filesystem::path dir = resolveDataPath("scenes/probes");
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+        std::string ext = e.path().extension().string();
+        if (ext == ".hdr" || ext == ".exr") out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// Orbit, pan, zoom and fly on a look-at camera; up stays the world's +y.
+struct CameraControl {
+    static void orbit(Camera& c, glm::dvec2 delta) {
+        glm::vec3 offset = c.eye - c.target;
+        float r = glm::length(offset);
+        float yaw = std::atan2(offset.x, offset.z) - float(delta.x) * 0.008f;
+        float pitch = std::asin(std::clamp(offset.y / r, -1.0f, 1.0f)) + float(delta.y) * 0.008f;
+        pitch = std::clamp(pitch, -1.5f, 1.5f);
+        c.eye = c.target + r * glm::vec3(std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw));
+    }
+    static void pan(Camera& c, glm::dvec2 delta, float height) {
+        glm::vec3 forward = glm::normalize(c.target - c.eye);
+        glm::vec3 right = glm::normalize(glm::cross(forward, c.up));
+        glm::vec3 up = glm::cross(right, forward);
+        float scale = glm::length(c.target - c.eye) * 2.0f * std::tan(glm::radians(c.fovYDegrees) * 0.5f) / height;
+        glm::vec3 move = (-float(delta.x) * right + float(delta.y) * up) * scale;
+        c.eye += move;
+        c.target += move;
+    }
+    static void zoom(Camera& c, double steps) {
+        glm::vec3 offset = c.eye - c.target;
+        c.eye = c.target + offset * float(std::pow(0.88, steps));
+    }
+    static void fly(Camera& c, glm::vec3 local, float distance) {
+        glm::vec3 forward = glm::normalize(c.target - c.eye);
+        glm::vec3 right = glm::normalize(glm::cross(forward, c.up));
+        glm::vec3 move = (local.x * right + local.y * c.up + local.z * forward) * distance;
+        c.eye += move;
+        c.target += move;
+    }
+};
+
+// One swapchain image made from the session's frame: colour (in `layout`) -> blit -> present layout.
+void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout, VkImage target,
+                       VkExtent2D extent) {
+    VkImageMemoryBarrier2 b[2] = {{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}};
+    // the frame's colour writes (or the capture copy) -> the blit reads them
+    b[0].srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT;
+    b[0].srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    b[0].dstStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+    b[0].dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
+    b[0].oldLayout = layout;
+    b[0].newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    b[0].image = color.handle();
+    b[0].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    // the acquire (the semaphore waited for at the blit stage) -> the blit overwrites the image
+    b[1].srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+    b[1].srcAccessMask = 0;
+    b[1].dstStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+    b[1].dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    b[1].oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    b[1].newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    b[1].image = target;
+    b[1].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.imageMemoryBarrierCount = 2;
+    dep.pImageMemoryBarriers = b;
+    vkCmdPipelineBarrier2(cmd, &dep);
+    VkImageBlit blit{};
+    blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    blit.srcOffsets[1] = {int32_t(color.desc().width), int32_t(color.desc().height), 1};
+    blit.dstOffsets[1] = {int32_t(extent.width), int32_t(extent.height), 1};
+    vkCmdBlitImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                   1, &blit, VK_FILTER_NEAREST);
+    // the blit writes -> presentation (ordered by the rendered semaphore)
+    VkImageMemoryBarrier2 p{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    p.srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+    p.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    p.dstStageMask = VK_PIPELINE_STAGE_2_NONE;
+    p.dstAccessMask = 0;
+    p.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    p.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    p.image = target;
+    p.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    dep.imageMemoryBarrierCount = 1;
+    dep.pImageMemoryBarriers = &p;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+} // namespace
+
+int runViewer(const ViewerOptions& options) {
+    Result<PresentMode> requestedMode = parsePresentMode(options.presentMode);
+    if (!requestedMode) return userError("--present: " + requestedMode.error().message);
+    Result<Scene> scene = loadScene(options.scene);
+    if (!scene) return userError(scene.error().message);
+    std::optional<Script> script;
+    if (!options.script.empty()) {
+        Result<Script> s = loadScript(options.script);
+        if (!s) return userError(s.error().message);
+        if (Status c = checkObjects(*s, *scene); !c) return userError(c.error().message);
+        script = std::move(s.value());
+    }
+    const std::string probePath = options.probe.empty() ? resolveDataPath(kDefaultProbe) : options.probe;
+    Result<Probe> probe = loadProbe(probePath);
+    if (!probe) return userError(probe.error().message);
+    std::map<std::string, Probe> scriptProbes;
+    if (script) {
+        Result<std::map<std::string, Probe>> p = loadScriptProbes(*script);
+        if (!p) return userError(p.error().message);
+        scriptProbes = std::move(p.value());
+    }
+
+    Result<std::unique_ptr<Window>> window =
+        Window::create(options.session.width, options.session.height, "vkprt - " + scene->path);
+    if (!window) return userError(window.error().message);
+    Window& win = **window;
+    vk::ContextOptions co;
+    co.validate = options.validate;
+    co.deviceSelector = options.device;
+    co.instanceExtensions = Window::requiredInstanceExtensions();
+    co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+    Result<std::unique_ptr<vk::Context>> ctxResult = vk::Context::create(co);
+    if (!ctxResult) return userError(ctxResult.error().message);
+    vk::Context& ctx = **ctxResult;
+    Result<VkSurfaceKHR> surface = win.createSurface(ctx.instance());
+    if (!surface) return userError(surface.error().message);
+    glm::uvec2 fb = win.framebufferSize();
+    Result<std::unique_ptr<Swapchain>> swapchainResult =
+        Swapchain::create(ctx, *surface, *requestedMode, {std::max(fb.x, 1u), std::max(fb.y, 1u)});
+    if (!swapchainResult) return userError(swapchainResult.error().message);
+    Swapchain& swapchain = **swapchainResult;
+
+    SessionOptions so = options.session;
+    so.width = std::max(swapchain.extent().width, 1u);
+    so.height = std::max(swapchain.extent().height, 1u);
+    const Bounds bounds = scene->worldBounds();
+    const std::string scenePath = scene->path;
+    auto session = std::make_unique<Session>(ctx, std::move(scene.value()), *probe, so);
+    std::optional<ScriptDriver> driver;
+    if (script) driver.emplace(*script, std::move(scriptProbes), bounds, options.captureDir);
+    std::vector<std::string> probes = bundledProbes();
+
+    VkSemaphore acquired[Scheduler::kMaxFramesInFlight] = {};
+    for (VkSemaphore& s : acquired) {
+        VkSemaphoreCreateInfo info{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+        VK_CHECK(vkCreateSemaphore(ctx.device(), &info, nullptr, &s));
+    }
+    std::printf("vkprt view: %s on %s, present mode %s (press H for the controls)\n", scenePath.c_str(),
+                ctx.deviceInfo().name.c_str(), presentModeName(swapchain.mode()));
+
+    PresentMode mode = *requestedMode;
+    bool recreate = false, spinLighting = false, screenshotTaken = false;
+    int screenshots = 0;
+    const Clock::time_point t0 = Clock::now();
+    Clock::time_point lastTitle = t0, lastFrame = t0;
+    double t = 0.0;
+    std::vector<std::string> captures;
+    std::optional<std::string> failure;
+    while (!win.shouldClose()) {
+        win.poll();
+        const InputEvents& ev = win.events();
+        const Clock::time_point now = Clock::now();
+        const double dt = std::chrono::duration<double>(now - lastFrame).count();
+        lastFrame = now;
+        t = std::chrono::duration<double>(now - t0).count();
+
+        // ---- input ----
+        Camera cam = session->camera();
+        bool camMoved = false;
+        const glm::uvec2 size = win.framebufferSize();
+        if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && win.modifierDown(GLFW_MOD_CONTROL)) {
+            float angle = float(ev.cursorDelta.x) * 0.01f;
+            if (angle != 0.0f)
+                session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), angle, glm::vec3(0, 1, 0))) *
+                                             session->lightingRotation());
+        } else if ((win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && win.modifierDown(GLFW_MOD_SHIFT)) ||
+                   win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE)) {
+            CameraControl::pan(cam, ev.cursorDelta, float(std::max(size.y, 1u)));
+            camMoved = ev.cursorDelta != glm::dvec2(0.0);
+        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT)) {
+            CameraControl::orbit(cam, ev.cursorDelta);
+            camMoved = ev.cursorDelta != glm::dvec2(0.0);
+        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT)) {
+            CameraControl::zoom(cam, -ev.cursorDelta.y * 0.02);
+            camMoved = ev.cursorDelta.y != 0.0;
+        }
+        if (ev.scroll != 0.0) {
+            CameraControl::zoom(cam, ev.scroll);
+            camMoved = true;
+        }
+        glm::vec3 fly(0.0f);
+        if (win.keyDown(GLFW_KEY_W)) fly.z += 1;
+        if (win.keyDown(GLFW_KEY_S)) fly.z -= 1;
+        if (win.keyDown(GLFW_KEY_D)) fly.x += 1;
+        if (win.keyDown(GLFW_KEY_A)) fly.x -= 1;
+        if (win.keyDown(GLFW_KEY_E)) fly.y += 1;
+        if (win.keyDown(GLFW_KEY_Q)) fly.y -= 1;
+        if (fly != glm::vec3(0.0f)) {
+            CameraControl::fly(cam, fly, float(dt) * 0.5f * glm::length(bounds.max - bounds.min));
+            camMoved = true;
+        }
+        std::optional<std::string> screenshot;
+        for (int key : ev.keysPressed) {
+            switch (key) {
+            case GLFW_KEY_ESCAPE: win.requestClose(); break;
+            case GLFW_KEY_H: std::fputs(kHelp, stdout); std::fflush(stdout); break;
+            case GLFW_KEY_F:
+                cam = frameBounds(bounds, float(size.x) / float(std::max(size.y, 1u)), cam.fovYDegrees);
+                camMoved = true;
+                break;
+            case GLFW_KEY_R: spinLighting = !spinLighting; break;
+            case GLFW_KEY_T: session->setToneMap(session->exposure(), (session->toneCurve() + 1) % 3); break;
+            case GLFW_KEY_EQUAL:
+            case GLFW_KEY_KP_ADD: session->setToneMap(session->exposure() + 0.5f, session->toneCurve()); break;
+            case GLFW_KEY_MINUS:
+            case GLFW_KEY_KP_SUBTRACT: session->setToneMap(session->exposure() - 0.5f, session->toneCurve()); break;
+            case GLFW_KEY_V:
+                mode = PresentMode((int(mode) + 1) % 3);
+                recreate = true;
+                break;
+            case GLFW_KEY_P:
+            case GLFW_KEY_F12:
+                screenshot = (std::filesystem::path(options.captureDir) /
+                              ("vkprt-screenshot-" + std::to_string(++screenshots) + ".png"))
+                                 .string();
+                break;
+            default:
+                if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) {
+                    int k = key - GLFW_KEY_0;
+                    if (k == 0) session->setProbe(*probe);
+                    else if (size_t(k) <= probes.size()) {
+                        Result<Probe> p = loadProbe(probes[k - 1]);
+                        if (p) session->setProbe(*p);
+                        else std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str());
+                    }
+                }
+            }
+        }
+        for (const std::string& path : ev.dropped) {
+            Result<Probe> p = loadProbe(path);
+            if (p) session->setProbe(*p);
+            else std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str()); // the viewer goes on
+        }
+        if (spinLighting)
+            session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), float(dt) * 0.5f, glm::vec3(0, 1, 0))) *
+                                         session->lightingRotation());
+        if (camMoved) session->setCamera(fitDepthRange(cam, bounds));
+
+        // ---- the script, screenshots ----
+        if (driver)
+            for (std::string& c : driver->apply(*session, t)) captures.push_back(std::move(c));
+        if (options.screenshotAfter >= 0.0 && !screenshotTaken && t >= options.screenshotAfter) {
+            screenshot = options.screenshot.empty()
+                             ? (std::filesystem::path(options.captureDir) / "screenshot.png").string()
+                             : options.screenshot;
+            screenshotTaken = true;
+        }
+        if (screenshot) {
+            session->requestCapture(*screenshot);
+            captures.push_back(*screenshot);
+        }
+
+        // ---- the frame ----
+        if (size.x == 0 || size.y == 0) { // minimised: nothing to present
+            win.waitEvents();
+            continue;
+        }
+        if (ev.resized || recreate || size.x != swapchain.extent().width || size.y != swapchain.extent().height) {
+            swapchain.recreate({size.x, size.y}, mode);
+            session->resize(swapchain.extent().width, swapchain.extent().height);
+            recreate = false;
+        }
+        session->waitForNextSlot();
+        const uint32_t slot = session->nextSlot();
+        uint32_t index = 0;
+        if (!swapchain.acquire(acquired[slot], index)) {
+            recreate = true;
+            continue;
+        }
+        Session::FrameOutput out;
+        const VkExtent2D extent = swapchain.extent();
+        const VkImage target = swapchain.image(index);
+        out.record = [&](VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout) {
+            recordPresentCopy(cmd, color, layout, target, extent);
+        };
+        VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+        wait.semaphore = acquired[slot];
+        wait.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+        VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+        signal.semaphore = swapchain.rendered(index);
+        signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+        out.waits = {wait};
+        out.signals = {signal};
+        session->frame(t, &out);
+        if (!swapchain.present(index)) recreate = true;
+
+        if (std::chrono::duration<double>(now - lastTitle).count() > 0.5) {
+            lastTitle = now;
+            char title[256];
+            const auto& u = session->currentUpdate();
+            std::snprintf(title, sizeof title, "vkprt - %s - %.1f fps%s", std::filesystem::path(scenePath).filename().c_str(),
+                          dt > 0 ? 1.0 / dt : 0.0, u ? " - updating" : "");
+            win.setTitle(title);
+        }
+        if (session->captureError()) {
+            failure = session->captureError()->message;
+            break;
+        }
+        if (options.screenshotAfter >= 0.0 && screenshotTaken && !script) win.requestClose();
+        if ((options.exitAfterScript && driver && driver->finished(t) && !session->updating()))
+            win.requestClose();
+    }
+    session->finish();
+    if (session->captureError() && !failure) failure = session->captureError()->message;
+    for (const std::string& c : captures) std::printf("wrote %s\n", c.c_str());
+    int status = kExitOk;
+    if (!options.report.empty()) {
+        BenchReport report;
+        report.scene = scenePath;
+        report.script = script ? script->name : "";
+        report.device = ctx.deviceInfo().name;
+        report.options.session = so;
+        report.options.frameCapHz = 0.0;
+        report.frames = session->takeFrames();
+        report.updates = session->updates();
+        report.cost = session->costModel().costs();
+        report.raysPerSample = session->costModel().raysPerSample();
+        report.captures = captures;
+        summarizeFrames(report, 5);
+        std::string json = reportJson(report);
+        if (Status s = writeBytesAtomically(options.report, json.data(), json.size()); !s) {
+            std::fprintf(stderr, "vkprt: %s\n", s.error().message.c_str());
+            status = kExitUsage;
+        } else {
+            std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", report.idle.median,
+                        report.idle.p95, report.idle.count);
+            std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", report.update.median,
+                        report.update.p95, report.update.count);
+            std::printf("report: %s\n", options.report.c_str());
+        }
+    }
+    session.reset();
+    for (VkSemaphore s : acquired) vkDestroySemaphore(ctx.device(), s, nullptr);
+    if (failure) {
+        std::fprintf(stderr, "vkprt: %s\n", failure->c_str());
+        return kExitUsage;
+    }
+    if (ctx.validationMessageCount() != 0) status = kExitFailure;
+    return status;
+}
+
+} // namespace vkprt

@@ -1,0 +1,38 @@
+// src/viewer/viewer.h: `vkprt view`, the interactive viewer: a window over a live Session. Every frame polls
+// input, applies the camera and lighting controls and the script's events (the same as `vkprt bench`),
+// renders through the Session (the progressive update runs beside) and copies the frame to the swapchain.
+// Controls (also printed by H):
+//   left drag: orbit the camera about its target; shift + left drag or middle drag: pan; right drag or the
+//   wheel: zoom; W A S D (Q E down, up): fly; F: frame the whole scene;
+//   ctrl + left drag: turn the lighting about the vertical; R: turn it continuously;
+//   1-9: the bundled probes and the one given with --probe (0); dropping an .hdr or .exr file loads it;
+//   + / -: exposure; T: tone curve (clamp, Reinhard, ACES); V: present mode (fifo, mailbox, immediate);
+//   P or F12: screenshot (PNG); H: this help; Esc: quit.
+// The camera and the lighting never recompute transfer.
+#pragma once
+
+#include <string>
+
+#include "session/session.h"
+
+namespace vkprt {
+
+struct ViewerOptions {
+    std::string scene, probe;       // probe: "" for the default
+    std::string script;             // "" for none
+    std::string captureDir = ".";   // where the script's captures and screenshots go
+    std::string screenshot;         // --screenshot-after writes this file (default: captureDir/screenshot.png)
+    double screenshotAfter = -1.0;  // >= 0: write the screenshot at this session time, then quit
+    bool exitAfterScript = false;   // quit once the script and its updates are done
+    std::string report;             // write a bench-format report (frames, updates) on exit
+    std::string presentMode = "fifo";
+    SessionOptions session;
+    bool validate = false;
+    std::string device;
+};
+
+// Runs the viewer until the window closes (or the script / screenshot ends it). Returns the process exit
+// status: 0, 2 for bad input or no display (one line on stderr), 1 for device failures or validation messages.
+int runViewer(const ViewerOptions& options);
+
+} // namespace vkprt
