@@ -38,6 +38,9 @@ set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.sh $<TARGET_FILE:vkprt>
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(viewer PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME plot_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_bench_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_bench PROPERTIES LABELS cli TIMEOUT 120)
 

@@ -11,6 +11,7 @@ packages=(
   libglfw3-dev libglm-dev                   # window, maths
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
   libgtest-dev                              # tests
+  xvfb                                      # a virtual X display for the viewer's test
 )
 
 missing=()

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -213,7 +214,14 @@ int runViewer(const ViewerOptions& options) {
     double t = 0.0;
     std::vector<std::string> captures;
     std::optional<std::string> failure;
+    const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
+    Clock::time_point nextFrame = t0;
     while (!win.shouldClose()) {
+        if (period > 0.0) {
+            std::this_thread::sleep_until(nextFrame);
+            nextFrame = std::max(nextFrame + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
+                                 Clock::now());
+        }
         win.poll();
         const InputEvents& ev = win.events();
         const Clock::time_point now = Clock::now();
@@ -377,7 +385,7 @@ int runViewer(const ViewerOptions& options) {
         report.script = script ? script->name : "";
         report.device = ctx.deviceInfo().name;
         report.options.session = so;
-        report.options.frameCapHz = 0.0;
+        report.options.frameCapHz = options.frameCapHz;
         report.frames = session->takeFrames();
         report.updates = session->updates();
         report.cost = session->costModel().costs();

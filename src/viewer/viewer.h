@@ -26,6 +26,7 @@ struct ViewerOptions {
     bool exitAfterScript = false;   // quit once the script and its updates are done
     std::string report;             // write a bench-format report (frames, updates) on exit
     std::string presentMode = "fifo";
+    double frameCapHz = 0.0;        // > 0: start frames at most this often (besides the present mode's pacing)
     SessionOptions session;
     bool validate = false;
     std::string device;
