@@ -1,6 +1,7 @@
 # vkprt: a thin wrapper over CMake. On a fresh Debian 12 machine each target does all set-up:
 # installs missing packages (tools/install-deps.sh), configures, builds, then runs.
-#   make run    the main job (today: the headless demo; images go to out/)
+#   make run    the viewer on the default scene; with no display, the headless demo (images, a scripted
+#               cube move and its frame-time report and plots in out/)
 #   make test   the whole test suite through ctest (GPU tests run on lavapipe with validation on)
 #   make bench  the benchmarks in tools/
 BUILD ?= build
@@ -28,7 +29,12 @@ build: configure
 	@mkdir -p -m 700 $(XDG_RUNTIME_DIR)
 
 run: build
-	@$(BUILD)/vkprt demo --out-dir out
+	@if [ -n "$$DISPLAY$$WAYLAND_DISPLAY" ]; then \
+	  $(BUILD)/vkprt view scenes/sphere_cube.gltf; \
+	else \
+	  echo "make run: no display (DISPLAY and WAYLAND_DISPLAY are unset): running the headless demo instead"; \
+	  $(BUILD)/vkprt demo --out-dir out && python3 tools/plot-bench out/move_cube.report.json; \
+	fi
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

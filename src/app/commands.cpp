@@ -496,7 +496,9 @@ const cli::Command kDemoSpec = {
     "demo", "", 0, 0, "the headless demo `make run` runs: the default scene under every bundled probe",
     "Bakes scenes/sphere_cube.gltf's shadowed transfer (1,024 samples, 5 bands, cached in DIR/cache) and renders\n"
     "it under the default probe (PNG and EXR) and under each bundled probe in scenes/probes/ (PNG), with soft\n"
-    "shadows, into the output folder, and prints where the images are.",
+    "shadows, into the output folder; then plays scenes/scripts/move_cube.json as `vkprt bench` does (640x360,\n"
+    "60 Hz): the cube moves and its shadows update progressively; captures before and after go to\n"
+    "DIR/move_cube/ and the frame-time report to DIR/move_cube.report.json.",
     {
         {"--out-dir", "DIR", "folder for the images", "out"},
         {"--width", "W", "image width in pixels", "1280"},
@@ -562,6 +564,32 @@ int runDemo(const cli::Args& args) {
             std::printf("  wrote %s\n", out.c_str());
         }
     }
+    // The progressive update: the scripted cube move, paced at 60 Hz, its captures and frame-time report.
+    Result<Script> script = loadScript(resolveDataPath("scenes/scripts/move_cube.json"));
+    if (!script) return userError(script.error());
+    Result<Probe> probe = loadProbe(probes[0]);
+    if (!probe) return userError(probe.error());
+    BenchOptions bench;
+    bench.session.width = 640;
+    bench.session.height = 360;
+    bench.session.toneCurve = TONEMAP_ACES;
+    bench.captureDir = dir + "/move_cube";
+    bench.verify = true;
+    Result<BenchReport> report = runBench(context, *scene, *probe, *script, bench);
+    if (!report) return userError(report.error());
+    const std::string reportPath = dir + "/move_cube.report.json";
+    const std::string json = reportJson(*report);
+    if (Status s = writeBytesAtomically(reportPath, json.data(), json.size()); !s) return userError(s.error());
+    std::printf("  the cube moved at t = 1 s: frame time idle %.2f ms, while updating %.2f ms (medians, 60 Hz cap);\n",
+                report->idle.median, report->update.median);
+    if (!report->updates.empty())
+        std::printf("  update of %u vertices in %.2f s, first change %llu frame(s) after the edit, final max difference "
+                    "from a fresh bake %.2g\n",
+                    report->updates[0].vertices, report->updates[0].end - report->updates[0].start,
+                    (unsigned long long)(report->updates[0].firstVisibleFrame - report->updates[0].startFrame),
+                    report->finalMaxDiff.value_or(0.0));
+    for (const std::string& c : report->captures) std::printf("  wrote %s\n", c.c_str());
+    std::printf("  wrote %s (tools/plot-bench draws it)\n", reportPath.c_str());
     std::printf("images are in %s/\n", std::filesystem::absolute(dir).lexically_normal().string().c_str());
     return context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
 }
