@@ -92,6 +92,7 @@ add_library(vkprt_core STATIC
   src/app/commands.cpp
   src/viewer/window.cpp
   src/viewer/swapchain.cpp
+  src/viewer/interaction.cpp
   src/viewer/viewer.cpp)
 target_include_directories(vkprt_core PUBLIC src shaders)
 target_compile_definitions(vkprt_core PUBLIC

@@ -14,7 +14,7 @@ add_executable(vkprt_cpu_tests
   cpu/bvh_test.cpp
   cpu/bake_test.cpp
   cpu/json_test.cpp cpu/deform_test.cpp cpu/script_test.cpp
-  cpu/cache_test.cpp cpu/npy_test.cpp
+  cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp
   cpu/update_planner_test.cpp cpu/change_set_test.cpp)
 target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core GTest::gtest_main)
 target_compile_definitions(vkprt_cpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

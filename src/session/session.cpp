@@ -35,7 +35,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
       planner_(makeChunks(objectRanges(inputs_)), plannerSettings(options, transfer_->samplesPerDispatch())),
       known_(uint32_t(scene_.objects.size()), std::vector<uint32_t>(scene_.objects.size() * inputs_.visibilityWords)) {
     for (const Object& o : scene_.objects) restMeshes_.push_back(scene_.meshes[o.mesh]);
-    deformAmount_.assign(scene_.objects.size(), 0.0f);
+    deformations_.assign(scene_.objects.size(), Deformation{DeformKind::Bend, 0.0f, 1.0f});
     rebuilding_.assign(scene_.objects.size(), 0);
     inUpdate_.assign(planner_.size(), 0);
     objectChunks_.assign(scene_.objects.size() + 1, uint32_t(planner_.size()));
@@ -90,7 +90,7 @@ void Session::setDeformation(uint32_t object, const Deformation& deformation) {
         o.mesh = uint32_t(scene_.meshes.size() - 1);
     }
     applyDeformation(restMeshes_[object], deformation, scene_.meshes[o.mesh]);
-    deformAmount_[object] = deformation.amount;
+    deformations_[object] = deformation;
     if (std::find(deformed_.begin(), deformed_.end(), object) == deformed_.end()) deformed_.push_back(object);
 }
 
@@ -116,7 +116,7 @@ void Session::resize(uint32_t width, uint32_t height) {
     createTargets(width, height);
 }
 
-float Session::deformationAmount(uint32_t object) const { return deformAmount_.at(object); }
+float Session::deformationAmount(uint32_t object) const { return deformations_.at(object).amount; }
 
 void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                          const Bounds& editBox) {

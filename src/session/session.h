@@ -99,6 +99,7 @@ public:
     void setTransform(uint32_t object, const glm::mat4& worldFromObject);
     void setDeformation(uint32_t object, const Deformation& deformation); // of the object's rest shape
     float deformationAmount(uint32_t object) const;                        // 0 until deformed
+    const Deformation& deformation(uint32_t object) const { return deformations_.at(object); }
     void setLightingRotation(const glm::mat3& worldFromProbe) { pass_.setLightingRotation(worldFromProbe); }
     const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
     void setProbe(const Probe& probe) { pass_.setProbe(probe); }
@@ -181,7 +182,7 @@ private:
     SessionOptions options_;
     Scene scene_;
     std::vector<Mesh> restMeshes_;          // per object, the shape deformations start from
-    std::vector<float> deformAmount_;
+    std::vector<Deformation> deformations_; // per object, the last one set (amount 0: the rest shape)
     bvh::BvhScene bvh_;
     transfer::Inputs inputs_;
     std::unique_ptr<Scheduler> scheduler_;

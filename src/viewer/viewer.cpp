@@ -18,6 +18,7 @@
 #include "core/file_io.h"
 #include "core/log.h"
 #include "session/bench.h"
+#include "viewer/interaction.h"
 #include "viewer/swapchain.h"
 #include "viewer/window.h"
 
@@ -37,7 +38,13 @@ const char* kHelp =
     "  shift+left / middle  pan\n"
     "  right drag, wheel    zoom\n"
     "  W A S D, Q E         fly (forward, left, back, right, down, up)\n"
-    "  F                    frame the whole scene\n"
+    "  F, C                 frame the whole scene, the selected object\n"
+    "  click                select an object (click empty space: none)\n"
+    "  left drag on the selection   move it on the ground plane (hold X or Z: along that axis, Y: vertically)\n"
+    "  [ ]                  turn the selection about the vertical (15 degrees)\n"
+    "  , .                  scale the selection down / up (10%)\n"
+    "  B, shift+B           bend the selection more / less; N, shift+N: wave\n"
+    "  ctrl+Z, ctrl+Y       undo, redo an edit (ctrl+shift+Z redoes too)\n"
     "  ctrl+left drag       turn the lighting about the vertical\n"
     "  R                    turn the lighting continuously (on / off)\n"
     "  0-9                  probe: 0 the one given (or the default), 1-9 the bundled ones; drop a file to load it\n"
@@ -96,6 +103,28 @@ struct CameraControl {
         c.target += move;
     }
 };
+
+Bounds worldBoundsOf(const Scene& scene, uint32_t object) {
+    const Object& o = scene.objects[object];
+    const Bounds& b = scene.meshes[o.mesh].bounds;
+    Bounds out;
+    for (int i = 0; i < 8; ++i)
+        out.extend(glm::vec3(o.worldFromObject * glm::vec4((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y,
+                                                          (i & 4) ? b.max.z : b.min.z, 1.0f)));
+    return out;
+}
+
+ObjectState stateOf(const Session& s, uint32_t object) {
+    return ObjectState{s.scene().objects[object].worldFromObject, s.deformation(object)};
+}
+
+void applyState(Session& s, uint32_t object, const ObjectState& state) {
+    const ObjectState now = stateOf(s, object);
+    if (now.worldFromObject != state.worldFromObject) s.setTransform(object, state.worldFromObject);
+    if (!(now.deformation.kind == state.deformation.kind && now.deformation.amount == state.deformation.amount &&
+          now.deformation.frequency == state.deformation.frequency))
+        s.setDeformation(object, state.deformation);
+}
 
 // One swapchain image made from the session's frame: colour (in `layout`) -> blit -> present layout.
 void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout, VkImage target,
@@ -207,6 +236,15 @@ int runViewer(const ViewerOptions& options) {
                 ctx.deviceInfo().name.c_str(), presentModeName(swapchain.mode()));
 
     PresentMode mode = *requestedMode;
+    std::optional<uint32_t> selected;
+    struct Drag {
+        uint32_t object = 0;
+        glm::vec3 planePoint{0.0f}, planeNormal{0.0f, 1.0f, 0.0f}, last{0.0f};
+        ObjectState start;
+    };
+    std::optional<Drag> drag;
+    EditHistory history;
+    auto describe = [&](uint32_t o) { return session->scene().objects[o].name; };
     bool recreate = false, spinLighting = false, screenshotTaken = false;
     int screenshots = 0;
     const Clock::time_point t0 = Clock::now();
@@ -233,7 +271,47 @@ int runViewer(const ViewerOptions& options) {
         Camera cam = session->camera();
         bool camMoved = false;
         const glm::uvec2 size = win.framebufferSize();
-        if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && win.modifierDown(GLFW_MOD_CONTROL)) {
+        // Click: select (or drag the selection); a drag of the selection moves it, one undoable edit.
+        const bool plainLeft = !win.modifierDown(GLFW_MOD_CONTROL | GLFW_MOD_SHIFT);
+        for (int b : ev.buttonsPressed) {
+            if (b != GLFW_MOUSE_BUTTON_LEFT || !plainLeft) continue;
+            const Ray ray = cursorRay(cam, win.cursorPixels(), size);
+            std::optional<Pick> hit = pick(session->bvh(), ray);
+            if (hit && selected && hit->object == *selected) {
+                Drag d;
+                d.object = hit->object;
+                d.planePoint = d.last = hit->point;
+                if (win.keyDown(GLFW_KEY_Y)) { // vertical: a plane facing the camera, about the vertical
+                    glm::vec3 f = cam.target - cam.eye;
+                    d.planeNormal = glm::normalize(glm::vec3(f.x, 0.0f, f.z) + glm::vec3(1e-6f, 0.0f, 0.0f));
+                }
+                d.start = stateOf(*session, hit->object);
+                drag = d;
+            } else {
+                selected = hit ? std::optional<uint32_t>(hit->object) : std::nullopt;
+                std::printf(selected ? "selected %s\n" : "selection cleared\n", selected ? describe(*selected).c_str() : "");
+                std::fflush(stdout);
+            }
+        }
+        for (int b : ev.buttonsReleased)
+            if (b == GLFW_MOUSE_BUTTON_LEFT && drag) {
+                history.push({drag->object, drag->start, stateOf(*session, drag->object)});
+                drag.reset();
+            }
+        if (drag && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT)) {
+            const Ray ray = cursorRay(cam, win.cursorPixels(), size);
+            if (std::optional<glm::vec3> p = intersectPlane(ray, drag->planePoint, drag->planeNormal)) {
+                glm::vec3 delta = *p - drag->last;
+                if (drag->planeNormal.y != 0.0f) delta.y = 0.0f; // the ground plane
+                else delta = glm::vec3(0.0f, delta.y, 0.0f);     // vertical only
+                if (win.keyDown(GLFW_KEY_X)) delta = glm::vec3(delta.x, 0.0f, 0.0f);
+                if (win.keyDown(GLFW_KEY_Z)) delta = glm::vec3(0.0f, 0.0f, delta.z);
+                drag->last += delta;
+                if (delta != glm::vec3(0.0f))
+                    session->setTransform(drag->object, glm::translate(glm::mat4(1.0f), delta) *
+                                                            session->scene().objects[drag->object].worldFromObject);
+            }
+        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && win.modifierDown(GLFW_MOD_CONTROL)) {
             float angle = float(ev.cursorDelta.x) * 0.01f;
             if (angle != 0.0f)
                 session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), angle, glm::vec3(0, 1, 0))) *
@@ -242,7 +320,7 @@ int runViewer(const ViewerOptions& options) {
                    win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE)) {
             CameraControl::pan(cam, ev.cursorDelta, float(std::max(size.y, 1u)));
             camMoved = ev.cursorDelta != glm::dvec2(0.0);
-        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT)) {
+        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && !drag) {
             CameraControl::orbit(cam, ev.cursorDelta);
             camMoved = ev.cursorDelta != glm::dvec2(0.0);
         } else if (win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT)) {
@@ -269,11 +347,58 @@ int runViewer(const ViewerOptions& options) {
             switch (key) {
             case GLFW_KEY_ESCAPE: win.requestClose(); break;
             case GLFW_KEY_H: std::fputs(kHelp, stdout); std::fflush(stdout); break;
+            case GLFW_KEY_Z:
+            case GLFW_KEY_Y:
+                if (win.modifierDown(GLFW_MOD_CONTROL)) {
+                    const bool redo = key == GLFW_KEY_Y || win.modifierDown(GLFW_MOD_SHIFT);
+                    if (std::optional<Edit> e = redo ? history.redo() : history.undo())
+                        applyState(*session, e->object, redo ? e->after : e->before);
+                }
+                break;
             case GLFW_KEY_F:
                 cam = frameBounds(bounds, float(size.x) / float(std::max(size.y, 1u)), cam.fovYDegrees);
                 camMoved = true;
                 break;
             case GLFW_KEY_R: spinLighting = !spinLighting; break;
+            case GLFW_KEY_C:
+                if (selected) {
+                    Bounds b = worldBoundsOf(session->scene(), *selected);
+                    glm::vec3 dir = glm::normalize(cam.eye - cam.target);
+                    float r = 0.5f * glm::length(b.max - b.min);
+                    cam.target = b.center();
+                    cam.eye = cam.target + dir * (r / std::sin(glm::radians(cam.fovYDegrees) * 0.5f) * 1.1f);
+                    camMoved = true;
+                }
+                break;
+            case GLFW_KEY_LEFT_BRACKET:
+            case GLFW_KEY_RIGHT_BRACKET:
+            case GLFW_KEY_COMMA:
+            case GLFW_KEY_PERIOD:
+            case GLFW_KEY_B:
+            case GLFW_KEY_N: {
+                if (!selected) break;
+                ObjectState before = stateOf(*session, *selected), after = before;
+                const glm::mat4& m = before.worldFromObject;
+                const glm::vec3 pivot = glm::vec3(m[3]);
+                const bool shift = win.modifierDown(GLFW_MOD_SHIFT);
+                if (key == GLFW_KEY_LEFT_BRACKET || key == GLFW_KEY_RIGHT_BRACKET) {
+                    float a = glm::radians(key == GLFW_KEY_LEFT_BRACKET ? -15.0f : 15.0f);
+                    after.worldFromObject = glm::translate(glm::mat4(1.0f), pivot) *
+                                            glm::rotate(glm::mat4(1.0f), a, glm::vec3(0, 1, 0)) *
+                                            glm::translate(glm::mat4(1.0f), -pivot) * m;
+                } else if (key == GLFW_KEY_COMMA || key == GLFW_KEY_PERIOD) {
+                    float f = key == GLFW_KEY_PERIOD ? 1.1f : 1.0f / 1.1f;
+                    after.worldFromObject = m * glm::scale(glm::mat4(1.0f), glm::vec3(f));
+                } else {
+                    DeformKind kind = key == GLFW_KEY_B ? DeformKind::Bend : DeformKind::Wave;
+                    float step = (kind == DeformKind::Bend ? 0.1f : 0.05f) * (shift ? -1.0f : 1.0f);
+                    float amount = before.deformation.kind == kind ? before.deformation.amount : 0.0f;
+                    after.deformation = Deformation{kind, amount + step, before.deformation.frequency};
+                }
+                applyState(*session, *selected, after);
+                history.push({*selected, before, after});
+                break;
+            }
             case GLFW_KEY_T: session->setToneMap(session->exposure(), (session->toneCurve() + 1) % 3); break;
             case GLFW_KEY_EQUAL:
             case GLFW_KEY_KP_ADD: session->setToneMap(session->exposure() + 0.5f, session->toneCurve()); break;
@@ -363,8 +488,9 @@ int runViewer(const ViewerOptions& options) {
             lastTitle = now;
             char title[256];
             const auto& u = session->currentUpdate();
-            std::snprintf(title, sizeof title, "vkprt - %s - %.1f fps%s", std::filesystem::path(scenePath).filename().c_str(),
-                          dt > 0 ? 1.0 / dt : 0.0, u ? " - updating" : "");
+            std::snprintf(title, sizeof title, "vkprt - %s - %.1f fps%s%s%s", std::filesystem::path(scenePath).filename().c_str(),
+                          dt > 0 ? 1.0 / dt : 0.0, u ? " - updating" : "", selected ? " - selected: " : "",
+                          selected ? describe(*selected).c_str() : "");
             win.setTitle(title);
         }
         if (session->captureError()) {

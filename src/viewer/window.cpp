@@ -84,6 +84,17 @@ glm::uvec2 Window::framebufferSize() const {
     return {uint32_t(std::max(w, 0)), uint32_t(std::max(h, 0))};
 }
 
+glm::dvec2 Window::size() const {
+    int w = 0, h = 0;
+    glfwGetWindowSize(window_, &w, &h);
+    return {double(w), double(h)};
+}
+
+glm::dvec2 Window::cursorPixels() const {
+    glm::dvec2 s = size(), fb = glm::dvec2(framebufferSize());
+    return s.x > 0 && s.y > 0 ? cursor() * (fb / s) : cursor();
+}
+
 glm::dvec2 Window::cursor() const {
     double x = 0, y = 0;
     glfwGetCursorPos(window_, &x, &y);

@@ -45,6 +45,8 @@ public:
     bool shouldClose() const;
     void requestClose();
     glm::uvec2 framebufferSize() const;
+    glm::dvec2 size() const;                 // screen coordinates (cursor units)
+    glm::dvec2 cursorPixels() const;         // the cursor in framebuffer pixels
     glm::dvec2 cursor() const;
     bool keyDown(int key) const;
     bool buttonDown(int button) const;
