@@ -20,7 +20,13 @@ layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly 
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) readonly buffer VertexObjects {
     uint vertexObjects[];
 };
-layout(push_constant) uniform Push { uint vertexCount; };
+layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
+layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
+layout(push_constant) uniform Push {
+    uint vertexCount;
+    uint mode;      // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone (grey)
+    uint visualize; // DISPLAY_FLAG_* to show
+};
 
 float coefficient(uint v, int i) {
     if (HALF_TRANSFER) {
@@ -37,5 +43,13 @@ void main() {
     uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += lighting[base + uint(i)].rgb * coefficient(v, i);
-    radiance[v] = vec4(max(r, vec3(0.0)) * objects[object].baseColor.rgb, 1.0);
+    vec3 albedo = mode == 1u ? vec3(1.0) : objects[object].baseColor.rgb;
+    vec3 c = max(r, vec3(0.0)) * albedo;
+    if (visualize != 0u) {
+        uint flags = groupFlags[vertexGroup[v]] & visualize;
+        float level = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.05);
+        if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * level * 2.0, 0.6);
+        else if ((flags & DISPLAY_FLAG_AFFECTED) != 0u) c = mix(c, vec3(1.0, 0.7, 0.1) * level * 1.5, 0.35);
+    }
+    radiance[v] = vec4(c, 1.0);
 }

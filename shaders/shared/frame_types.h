@@ -19,6 +19,9 @@
 #define SHADE_OUTPUT_DISPLAY_SRGB_FORMAT 1
 #define SHADE_OUTPUT_DISPLAY_ENCODE 2
 #define SCENE_BINDING_OBJECTS 0
+// Highlights of compute/prt_radiance.comp, per vertex group (ScenePass::setGroupFlags).
+#define DISPLAY_FLAG_QUEUED 1u   // the group's transfer is being recomputed: tinted red
+#define DISPLAY_FLAG_AFFECTED 2u // its object is part of the running update: tinted amber
 #define SCENE_BINDING_VERTEX_OBJECTS 1 // per global (transfer) vertex, its object: compute/prt_radiance.comp
 
 PRT_NAMESPACE_BEGIN

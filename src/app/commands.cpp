@@ -50,6 +50,13 @@ Result<Probe> loadProbeArg(const cli::Args& args) {
     return loadProbe(path, request);
 }
 
+Result<ScenePass::DisplayMode> parseDisplayMode(const std::string& word) {
+    if (word == "diffuse") return ScenePass::DisplayMode::Diffuse;
+    if (word == "transfer") return ScenePass::DisplayMode::Transfer;
+    if (word == "unshadowed") return ScenePass::DisplayMode::Unshadowed;
+    return Error{"--display: '" + word + "' is not one of diffuse, transfer, unshadowed"};
+}
+
 Result<uint32_t> parseToneCurve(const cli::Args& args) {
     std::string curve = args.get("--tonemap", "clamp");
     if (curve == "clamp") return TONEMAP_CLAMP;
@@ -334,6 +341,8 @@ const cli::Command kBenchSpec = {
         {"--width", "W", "frame width in pixels", "1280"},
         {"--height", "H", "frame height in pixels", "720"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
+        {"--display", "diffuse|transfer|unshadowed", "what the objects show", "diffuse"},
+        {"--show-update", "", "tint the vertices being recomputed and their objects", ""},
     }};
 
 int runBench(const cli::Args& args) {
@@ -367,6 +376,10 @@ int runBench(const cli::Args& args) {
     options.session.width = uint32_t(*width);
     options.session.height = uint32_t(*height);
     options.session.background = !args.has("--no-background");
+    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
+    if (!display) return userError(display.error());
+    options.session.display = *display;
+    options.session.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     const std::string retrace = args.has("--retrace") ? args.get("--retrace") : "incremental";
     if (retrace == "incremental") options.session.retrace = RetraceRule::Incremental;
     else if (retrace == "no-self") options.session.retrace = RetraceRule::NoSelfBits;
@@ -447,6 +460,8 @@ const cli::Command kViewSpec = {
         {"--width", "W", "window width", "1280"},
         {"--height", "H", "window height", "720"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
+        {"--display", "diffuse|transfer|unshadowed", "what the objects show (M cycles it)", "diffuse"},
+        {"--show-update", "", "tint the vertices being recomputed and their objects (U toggles it)", ""},
     }};
 
 int runView(const cli::Args& args) {
@@ -487,6 +502,10 @@ int runView(const cli::Args& args) {
     o.session.width = uint32_t(*width);
     o.session.height = uint32_t(*height);
     o.session.background = !args.has("--no-background");
+    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
+    if (!display) return userError(display.error());
+    o.display = *display;
+    o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     return runViewer(o);
 }
 

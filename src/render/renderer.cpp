@@ -115,6 +115,11 @@ const vk::Binding kRadianceBindings[] = {
     {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting
     {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // radiance out
     {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, as fp16 pairs
+    {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per vertex, its group (update chunk)
+    {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per group, DISPLAY_FLAG_* bits
+};
+struct RadiancePush {
+    uint32_t vertexCount, mode, visualize, pad;
 };
 
 // RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
@@ -151,7 +156,11 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     layout_ = vk::createPipelineLayout(ctx, sets);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
-    radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(uint32_t), VK_SHADER_STAGE_COMPUTE_BIT);
+    radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
+    const uint32_t zero[4] = {0, 0, 0, 0};
+    groups_ = vk::uploadBuffer(ctx, zero, sizeof(zero), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "vertex groups");
+    groupFlags_ = vk::Buffer(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                             vk::MemoryKind::DeviceLocal, "group flags");
     vk::GraphicsPipelineDesc shade;
     shade.vertexShader = "sh_shade.vert";
     shade.fragmentShader = "sh_shade.frag";
@@ -236,6 +245,8 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             .buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, b->lighting->handle())
             .buffer(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, b->radiance->handle())
             .buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
+            .buffer(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groups_.handle())
+            .buffer(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groupFlags_.handle())
             .update(ctx_);
     }
     if (bindings_) retire_(std::move(bindings_));
@@ -298,9 +309,25 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT, 0);
     VkBufferCopy copy{staged.offset, 0, bytes};
     vkCmdCopyBuffer(cmd, staged.buffer, bindings_->lighting->handle(), 1, &copy);
-    // the copy writes it -> this frame's radiance pass reads it
+    if (displayFlags_ != 0 && groupCount_ > 0 && groupFlagValues_.size() == groupCount_) {
+        vk::UploadArena::Slice flags = uploads.stage(groupFlagValues_.data(), groupFlagValues_.size() * 4);
+        VkBufferCopy flagCopy{flags.offset, 0, groupFlagValues_.size() * 4};
+        vkCmdCopyBuffer(cmd, flags.buffer, groupFlags_.handle(), 1, &flagCopy);
+    }
+    // the copies write the lighting (and the group flags) -> this frame's radiance pass reads them
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+}
+
+void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount) {
+    PRT_ASSERT(groupCount > 0 && !vertexGroup.empty(), "groups need vertices");
+    groups_ = vk::uploadBuffer(ctx_, vertexGroup.data(), vertexGroup.size_bytes(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                               "vertex groups");
+    groupFlags_ = vk::Buffer(ctx_, VkDeviceSize(groupCount) * 4,
+                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                             vk::MemoryKind::DeviceLocal, "group flags");
+    groupCount_ = groupCount;
+    rebind(bindings_->probe, bindings_->lighting, bindings_->radiance);
 }
 
 void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
@@ -312,8 +339,10 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radiancePipeline_.handle());
     VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
-    uint32_t count = scene.vertexCount();
-    vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(count), &count);
+    const uint32_t count = scene.vertexCount();
+    const bool visualize = displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
+    RadiancePush push{count, uint32_t(displayMode_), visualize ? displayFlags_ : 0u, 0u};
+    vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
     vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
     // the pass writes the radiance -> this frame's vertex fetches read it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
@@ -322,7 +351,8 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
 
 void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
                        const ViewSettings& view, const vk::Image& color, const vk::Image& depth) {
-    if (transfer_.buffer) {
+    const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
+    if (prt) {
         recordLighting(cmd, uploads, scene);
         recordRadiance(cmd, scene);
     }
@@ -411,7 +441,6 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
-    bool prt = transfer_.buffer != nullptr;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, prt ? prtShade_.handle() : shade_.handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
     for (const GpuScene::Draw& d : scene.draws()) {

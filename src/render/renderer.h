@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "math/sh.h"
@@ -108,6 +109,17 @@ public:
     const glm::mat3& lightingRotation() const { return worldFromProbe_; }
     // Shades with precomputed transfer from now on (or unshadowed again with an empty view).
     void setTransfer(const TransferView& transfer);
+    // What the objects show (the thesis's Figure 7): Diffuse, albedo x sum L_i T_i; Transfer, sum L_i T_i alone
+    // (grey: the shadows only); Unshadowed, albedo x the probe's 3-band irradiance (no transfer).
+    enum class DisplayMode : uint32_t { Diffuse = 0, Transfer = 1, Unshadowed = 2 };
+    void setDisplayMode(DisplayMode mode) { displayMode_ = mode; }
+    DisplayMode displayMode() const { return displayMode_; }
+    // Highlighting by vertex group (a Session: its update chunks): each vertex's group, once, then per frame
+    // each group's DISPLAY_FLAG_* bits (frame_types.h), shown when setDisplayFlags has them on.
+    void setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount);
+    void setGroupFlags(std::vector<uint32_t> flags) { groupFlagValues_ = std::move(flags); }
+    void setDisplayFlags(uint32_t flags) { displayFlags_ = flags; }
+    uint32_t displayFlags() const { return displayFlags_; }
     // Deringing of the lighting the transfer is shaded with (sh::applyWindow); none by default.
     void setLightingWindow(sh::Window window, double strength) {
         window_ = window;
@@ -165,6 +177,10 @@ private:
     std::function<void(std::shared_ptr<void>)> retire_ = [](std::shared_ptr<void>) {};
     std::shared_ptr<Bindings> bindings_;
     std::shared_ptr<vk::Image> backgroundCache_; // TRANSFER_SRC_OPTIMAL between frames
+    DisplayMode displayMode_ = DisplayMode::Diffuse;
+    vk::Buffer groups_, groupFlags_;
+    uint32_t groupCount_ = 0, displayFlags_ = 0;
+    std::vector<uint32_t> groupFlagValues_;
     BackgroundKey backgroundKey_;
     vk::Buffer frameBuffer_;
     ProbeLayout probeLayout_ = ProbeLayout::LatLong;

@@ -58,6 +58,14 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     pass_.setTransfer({&transfer_->shownTransfer(), options.settings.bands, options.settings.halfPrecision,
                        transfer_->shownStrideBytes()});
     pass_.setLightingWindow(options.window, options.windowStrength);
+    {
+        std::vector<uint32_t> vertexChunk(inputs_.vertices.size(), 0);
+        for (uint32_t c = 0; c < planner_.size(); ++c)
+            for (uint32_t k = 0; k < planner_.chunk(c).vertexCount; ++k) vertexChunk[planner_.chunk(c).firstVertex + k] = c;
+        pass_.setVertexGroups(vertexChunk, uint32_t(planner_.size()));
+    }
+    pass_.setDisplayMode(options.display);
+    pass_.setDisplayFlags(options.displayFlags);
     view_.background = options.background;
     view_.width = options.width;
     view_.height = options.height;
@@ -302,6 +310,18 @@ void Session::frame(double t, const FrameOutput* output) {
             update_->firstVisibleFrame = record.frame;
             update_->firstVisible = t;
         }
+    }
+    if (pass_.displayFlags() != 0) {
+        // The update made visible: chunks being recomputed, and the rest of their objects.
+        std::vector<uint32_t> flags(planner_.size(), 0), objectBusy(scene_.objects.size(), 0);
+        for (uint32_t c = 0; c < planner_.size(); ++c)
+            if (inUpdate_[c] && !planner_.complete(c)) {
+                flags[c] = DISPLAY_FLAG_QUEUED;
+                objectBusy[planner_.chunk(c).object] = 1;
+            }
+        for (uint32_t c = 0; c < planner_.size(); ++c)
+            if (!flags[c] && objectBusy[planner_.chunk(c).object]) flags[c] = DISPLAY_FLAG_AFFECTED;
+        pass_.setGroupFlags(std::move(flags));
     }
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_);
     VkImageLayout colorLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;

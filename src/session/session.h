@@ -59,6 +59,8 @@ struct SessionOptions {
     uint32_t toneCurve = TONEMAP_ACES;
     bool background = true;   // the probe behind the scene
     RetraceRule retrace = RetraceRule::Incremental;
+    ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
+    uint32_t displayFlags = 0; // DISPLAY_FLAG_*
 };
 
 // One frame, once the device has finished it.
@@ -103,6 +105,14 @@ public:
     void setLightingRotation(const glm::mat3& worldFromProbe) { pass_.setLightingRotation(worldFromProbe); }
     const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
     void setProbe(const Probe& probe) { pass_.setProbe(probe); }
+    // What the objects show (ScenePass::DisplayMode) and which highlights (DISPLAY_FLAG_*: the chunks being
+    // recomputed, the objects they belong to).
+    void setDisplayMode(ScenePass::DisplayMode mode) { pass_.setDisplayMode(mode); }
+    ScenePass::DisplayMode displayMode() const { return pass_.displayMode(); }
+    void setDisplayFlags(uint32_t flags) { pass_.setDisplayFlags(flags); }
+    uint32_t displayFlags() const { return pass_.displayFlags(); }
+    void setBackground(bool on) { view_.background = on; }
+    bool background() const { return view_.background; }
     // Display: radiance x 2^exposure, then the tone curve (TONEMAP_*).
     void setToneMap(float exposure, uint32_t curve) {
         options_.exposure = exposure;

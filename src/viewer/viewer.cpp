@@ -50,6 +50,9 @@ const char* kHelp =
     "  0-9                  probe: 0 the one given (or the default), 1-9 the bundled ones; drop a file to load it\n"
     "  + / -                exposure up / down (1/2 EV)\n"
     "  T                    tone curve: clamp, Reinhard, ACES\n"
+    "  M                    display: albedo x transfer, transfer alone (grey), unshadowed\n"
+    "  K                    the probe as background (on / off)\n"
+    "  U                    show the update: vertices being recomputed (red), their objects (amber)\n"
     "  V                    present mode: fifo, mailbox, immediate\n"
     "  P, F12               screenshot (PNG)\n"
     "  H                    this help\n"
@@ -223,6 +226,8 @@ int runViewer(const ViewerOptions& options) {
     const Bounds bounds = scene->worldBounds();
     const std::string scenePath = scene->path;
     auto session = std::make_unique<Session>(ctx, std::move(scene.value()), *probe, so);
+    session->setDisplayMode(options.display);
+    session->setDisplayFlags(options.displayFlags);
     std::optional<ScriptDriver> driver;
     if (script) driver.emplace(*script, std::move(scriptProbes), bounds, options.captureDir);
     std::vector<std::string> probes = bundledProbes();
@@ -360,6 +365,13 @@ int runViewer(const ViewerOptions& options) {
                 camMoved = true;
                 break;
             case GLFW_KEY_R: spinLighting = !spinLighting; break;
+            case GLFW_KEY_M:
+                session->setDisplayMode(ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % 3));
+                break;
+            case GLFW_KEY_K: session->setBackground(!session->background()); break;
+            case GLFW_KEY_U:
+                session->setDisplayFlags(session->displayFlags() ? 0u : DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED);
+                break;
             case GLFW_KEY_C:
                 if (selected) {
                     Bounds b = worldBoundsOf(session->scene(), *selected);
