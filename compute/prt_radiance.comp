@@ -48,8 +48,8 @@ void main() {
     if (visualize != 0u) {
         uint flags = groupFlags[vertexGroup[v]] & visualize;
         float level = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.05);
-        if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * level * 2.0, 0.6);
-        else if ((flags & DISPLAY_FLAG_AFFECTED) != 0u) c = mix(c, vec3(1.0, 0.7, 0.1) * level * 1.5, 0.35);
+        if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * max(2.5 * level, 0.25), 0.75);
+        else if ((flags & DISPLAY_FLAG_AFFECTED) != 0u) c = mix(c, vec3(1.0, 0.7, 0.1) * max(1.5 * level, 0.15), 0.35);
     }
     radiance[v] = vec4(c, 1.0);
 }

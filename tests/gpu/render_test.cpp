@@ -260,3 +260,65 @@ TEST_F(GpuTest, CachedBackgroundEqualsDrawnAndFollowsTheView) {
     EXPECT_NE(turned, moved);
     EXPECT_EQ(frame(cached, b), turned) << "the lighting turned: the cache follows";
 }
+
+// The display modes: transfer alone is grey (the cube's albedo gone, its shading kept: diffuse / albedo);
+// unshadowed shows the probe's irradiance without the shadows; the update highlight tints the flagged groups
+// only.
+TEST_F(GpuTest, DisplayModesAndTheUpdateHighlight) {
+    vk::Context& ctx = context();
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok());
+    transfer::BakeRequest request;
+    request.settings = {256, 3, 1, false};
+    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
+    ASSERT_TRUE(baked.ok());
+    GpuScene gpuScene(ctx, *scene);
+    ScenePass pass(ctx);
+    pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
+    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+    ToneMapPass toneMap(ctx);
+    ViewSettings view;
+    view.width = 320;
+    view.height = 180;
+    view.camera = frameBounds(scene->worldBounds(), 320.0f / 180.0f);
+    glm::mat4 clip = view.camera.clipFromWorld(320.0f / 180.0f);
+    auto at = [&](const RenderedFrame& f, glm::vec3 world) {
+        glm::vec4 c = clip * glm::vec4(world, 1.0f);
+        glm::vec2 ndc = glm::vec2(c) / c.w;
+        uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * 320), y = uint32_t((ndc.y * 0.5f + 0.5f) * 180);
+        const float* p = &f.hdr.rgba[4 * (y * 320 + x)];
+        return glm::vec3(p[0], p[1], p[2]);
+    };
+    const Object* cube = scene->findObject("Cube");
+    const glm::vec3 cubeFront = glm::vec3(cube->worldFromObject[3]) + glm::vec3(0.0f, 0.0f, 0.4f);
+    const glm::vec3 besideSphere{0.6f, 0.0f, 0.9f}, openFloor{2.5f, 0.0f, 1.5f};
+
+    RenderedFrame diffuse = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    pass.setDisplayMode(ScenePass::DisplayMode::Transfer);
+    RenderedFrame grey = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    pass.setDisplayMode(ScenePass::DisplayMode::Unshadowed);
+    RenderedFrame unshadowed = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    pass.setDisplayMode(ScenePass::DisplayMode::Diffuse);
+
+    glm::vec3 g = at(grey, cubeFront), d = at(diffuse, cubeFront);
+    EXPECT_NEAR(g.r, g.b, 2e-3f) << "transfer alone is grey";
+    EXPECT_NEAR(g.g, g.b, 2e-3f);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(d[k], g[k] * cube->baseColor[k], 5e-3f) << "diffuse = albedo x transfer";
+    // Unshadowed: the floor beside the sphere is as bright as open floor (under a constant sky, albedo x 1).
+    EXPECT_NEAR(at(unshadowed, besideSphere).g, at(unshadowed, openFloor).g, 1e-2f);
+    EXPECT_LT(at(diffuse, besideSphere).g, 0.85f * at(unshadowed, besideSphere).g) << "the shadow is transfer's";
+
+    // Highlight: group 0 = the cube's vertices, group 1 = the rest; only group 0 flagged as queued.
+    const uint32_t cubeIndex = uint32_t(cube - scene->objects.data());
+    std::vector<uint32_t> groups;
+    for (uint32_t o = 0; o < scene->objects.size(); ++o)
+        groups.insert(groups.end(), scene->meshes[scene->objects[o].mesh].positions.size(), o == cubeIndex ? 0u : 1u);
+    pass.setVertexGroups(groups, 2);
+    pass.setGroupFlags({DISPLAY_FLAG_QUEUED, 0u});
+    pass.setDisplayFlags(DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED);
+    RenderedFrame lit = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    glm::vec3 h = at(lit, cubeFront);
+    EXPECT_GT(h.r, d.r + 0.1f) << "the queued cube is tinted red";
+    EXPECT_LT(h.b, 0.5f * d.b);
+    EXPECT_EQ(at(lit, openFloor), at(diffuse, openFloor)) << "the rest is untouched";
+}
