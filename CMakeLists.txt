@@ -17,6 +17,8 @@ find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui) # Debian's libimgui-dev: the core with its backends
 find_program(GLSLANG glslangValidator REQUIRED)
 
 # ---- shaders: GLSL -> SPIR-V at build time, one command per source, with depfiles -----------------------
@@ -93,6 +95,7 @@ add_library(vkprt_core STATIC
   src/viewer/window.cpp
   src/viewer/swapchain.cpp
   src/viewer/interaction.cpp
+  src/viewer/hud.cpp
   src/viewer/viewer.cpp)
 target_include_directories(vkprt_core PUBLIC src shaders)
 target_compile_definitions(vkprt_core PUBLIC
@@ -101,7 +104,7 @@ target_compile_definitions(vkprt_core PUBLIC
 target_compile_options(vkprt_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_compile_options(vkprt_core PUBLIC -ffp-contract=off) # no FMA fusion: C++ matches GLSL `precise` (shared/ray_intersect.h)
 target_link_libraries(vkprt_core PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR
-  Threads::Threads glfw)
+  Threads::Threads glfw PkgConfig::IMGUI)
 add_dependencies(vkprt_core vkprt_shaders)
 
 add_executable(vkprt src/app/main.cpp)

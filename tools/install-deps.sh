@@ -9,6 +9,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers         # Vulkan loader and lavapipe (the CPU device)
   vulkan-validationlayers                   # VK_LAYER_KHRONOS_validation, on in every test
   libglfw3-dev libglm-dev                   # window, maths
+  libimgui-dev                              # the viewer's heads-up display (Dear ImGui with GLFW/Vulkan backends)
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
   libgtest-dev                              # tests
   xvfb                                      # a virtual X display for the viewer's test

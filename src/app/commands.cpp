@@ -462,6 +462,9 @@ const cli::Command kViewSpec = {
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
         {"--display", "diffuse|transfer|unshadowed", "what the objects show (M cycles it)", "diffuse"},
         {"--show-update", "", "tint the vertices being recomputed and their objects (U toggles it)", ""},
+        {"--no-hud", "", "hide the heads-up display", ""},
+        {"--help-window", "", "open the controls window from the start", ""},
+        {"--window-screenshot", "FILE", "with --screenshot-after: also the window, HUD included", "none"},
     }};
 
 int runView(const cli::Args& args) {
@@ -506,6 +509,9 @@ int runView(const cli::Args& args) {
     if (!display) return userError(display.error());
     o.display = *display;
     o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
+    o.hud = !args.has("--no-hud");
+    o.showHelp = args.has("--help-window");
+    o.windowScreenshot = args.get("--window-screenshot");
     return runViewer(o);
 }
 

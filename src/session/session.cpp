@@ -400,6 +400,7 @@ void Session::frame(double t, const FrameOutput* output) {
                : scheduler_->endFrame(graphicsWaits, computeWaits);
     slot.compute = submitted.compute;
     slot.graphics = submitted.graphics;
+    lastGraphics_ = submitted.graphics;
     record.cpuMs = msSince(cpu0);
     pending_.push_back(record);
 

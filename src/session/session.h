@@ -142,6 +142,7 @@ public:
     // The frame size from the next frame on (a window's framebuffer size).
     void resize(uint32_t width, uint32_t height);
     uint32_t width() const { return view_.width; }
+    GpuTicket lastGraphicsTicket() const { return lastGraphics_; } // of the frame submitted last
     uint32_t height() const { return view_.height; }
     bool updating() const { return !planner_.complete() || update_.has_value(); }
     // Waits for every frame and returns their records (and those of earlier finished frames not yet taken).
@@ -214,6 +215,7 @@ private:
     std::vector<std::future<Status>> captureWrites_; // PNGs being written (joinCaptures)
 
     SlotState slots_[Scheduler::kMaxFramesInFlight];
+    GpuTicket lastGraphics_;
     std::deque<FrameRecord> pending_;       // made, not yet finished on the device
     std::vector<FrameRecord> finished_;
     double lastGraphicsEndMs_ = 0.0;

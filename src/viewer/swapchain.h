@@ -47,6 +47,7 @@ public:
     VkExtent2D extent() const { return extent_; }
     PresentMode mode() const { return mode_; }              // the mode in use
     PresentMode requestedMode() const { return requested_; }
+    bool canCopyOut() const { return canCopyOut_; } // images allow TRANSFER_SRC (window screenshots)
 
 private:
     Swapchain(vk::Context& ctx, VkSurfaceKHR surface) : ctx_(ctx), surface_(surface) {}
@@ -62,6 +63,7 @@ private:
     VkColorSpaceKHR colorSpace_ = VK_COLOR_SPACE_SRGB_NONLINEAR_KHR;
     VkExtent2D extent_{0, 0};
     PresentMode mode_ = PresentMode::Fifo, requested_ = PresentMode::Fifo;
+    bool canCopyOut_ = false;
 };
 
 } // namespace vkprt

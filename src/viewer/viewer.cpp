@@ -16,8 +16,12 @@
 #include "app/commands.h"
 #include "core/check.h"
 #include "core/file_io.h"
+#include "render/image_io.h"
 #include "core/log.h"
 #include "session/bench.h"
+#include <imgui.h>
+
+#include "viewer/hud.h"
 #include "viewer/interaction.h"
 #include "viewer/swapchain.h"
 #include "viewer/window.h"
@@ -54,7 +58,7 @@ const char* kHelp =
     "  K                    the probe as background (on / off)\n"
     "  U                    show the update: vertices being recomputed (red), their objects (amber)\n"
     "  V                    present mode: fifo, mailbox, immediate\n"
-    "  P, F12               screenshot (PNG)\n"
+    "  P, F12               screenshot of the scene (PNG); shift+P: of the window, HUD included\n"
     "  H                    this help\n"
     "  Esc                  quit\n";
 
@@ -129,9 +133,43 @@ void applyState(Session& s, uint32_t object, const ObjectState& state) {
         s.setDeformation(object, state.deformation);
 }
 
+// The presented image (in PRESENT_SRC_KHR) into `buffer`, tightly packed, and back.
+void recordWindowCopy(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, const vk::Buffer& buffer) {
+    auto barrier = [&](VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                       VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+        VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+        b.srcStageMask = srcStage;
+        b.srcAccessMask = srcAccess;
+        b.dstStageMask = dstStage;
+        b.dstAccessMask = dstAccess;
+        b.oldLayout = from;
+        b.newLayout = to;
+        b.image = image;
+        b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+        dep.imageMemoryBarrierCount = 1;
+        dep.pImageMemoryBarriers = &b;
+        vkCmdPipelineBarrier2(cmd, &dep);
+    };
+    // the overlay's (or the blit's) writes -> the copy reads them
+    barrier(VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+            VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,
+            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+            VK_ACCESS_2_TRANSFER_READ_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {extent.width, extent.height, 1};
+    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer.handle(), 1, &region);
+    // the copy read it -> presentation; the copy wrote the buffer -> the host reads it after the wait
+    barrier(VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
+            VK_PIPELINE_STAGE_2_NONE, 0);
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+                      VK_ACCESS_2_HOST_READ_BIT);
+}
+
 // One swapchain image made from the session's frame: colour (in `layout`) -> blit -> present layout.
 void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout, VkImage target,
-                       VkExtent2D extent) {
+                       VkExtent2D extent, bool leaveForOverlay) {
     VkImageMemoryBarrier2 b[2] = {{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}};
     // the frame's colour writes (or the capture copy) -> the blit reads them
     b[0].srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT;
@@ -162,6 +200,7 @@ void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayou
     blit.dstOffsets[1] = {int32_t(extent.width), int32_t(extent.height), 1};
     vkCmdBlitImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                    1, &blit, VK_FILTER_NEAREST);
+    if (leaveForOverlay) return; // the HUD takes it from TRANSFER_DST_OPTIMAL to PRESENT_SRC_KHR
     // the blit writes -> presentation (ordered by the rendered semaphore)
     VkImageMemoryBarrier2 p{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
     p.srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
@@ -219,6 +258,12 @@ int runViewer(const ViewerOptions& options) {
         Swapchain::create(ctx, *surface, *requestedMode, {std::max(fb.x, 1u), std::max(fb.y, 1u)});
     if (!swapchainResult) return userError(swapchainResult.error().message);
     Swapchain& swapchain = **swapchainResult;
+    std::unique_ptr<Hud> hud;
+    if (options.hud) {
+        Result<std::unique_ptr<Hud>> h = Hud::create(ctx, win, swapchain);
+        if (!h) return userError(h.error().message);
+        hud = std::move(h.value());
+    }
 
     SessionOptions so = options.session;
     so.width = std::max(swapchain.extent().width, 1u);
@@ -249,6 +294,12 @@ int runViewer(const ViewerOptions& options) {
     };
     std::optional<Drag> drag;
     EditHistory history;
+    std::vector<FrameRecord> allFrames; // finished frames, for the graph and the report
+    bool showHelp = options.showHelp;
+    std::optional<std::string> windowShot; // the next presented image, HUD included, goes to this PNG
+    if (!options.windowScreenshot.empty() && options.screenshotAfter < 0.0) windowShot = options.windowScreenshot;
+    bool windowShotArmed = options.windowScreenshot.empty();
+    std::string probeName = std::filesystem::path(probePath).filename().string();
     auto describe = [&](uint32_t o) { return session->scene().objects[o].name; };
     bool recreate = false, spinLighting = false, screenshotTaken = false;
     int screenshots = 0;
@@ -266,7 +317,16 @@ int runViewer(const ViewerOptions& options) {
                                  Clock::now());
         }
         win.poll();
-        const InputEvents& ev = win.events();
+        if (hud) hud->newFrame();
+        InputEvents ev = win.events();
+        const bool mouseFree = !hud || !hud->wantsMouse(), keysFree = !hud || !hud->wantsKeyboard();
+        if (!mouseFree) {
+            ev.buttonsPressed.clear();
+            ev.cursorDelta = glm::dvec2(0.0);
+            ev.scroll = 0.0;
+        }
+        if (!keysFree) ev.keysPressed.clear();
+        for (FrameRecord& f : session->takeFrames()) allFrames.push_back(f);
         const Clock::time_point now = Clock::now();
         const double dt = std::chrono::duration<double>(now - lastFrame).count();
         lastFrame = now;
@@ -303,6 +363,9 @@ int runViewer(const ViewerOptions& options) {
                 history.push({drag->object, drag->start, stateOf(*session, drag->object)});
                 drag.reset();
             }
+        const bool left = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT);
+        const bool middle = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE);
+        const bool right = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT);
         if (drag && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT)) {
             const Ray ray = cursorRay(cam, win.cursorPixels(), size);
             if (std::optional<glm::vec3> p = intersectPlane(ray, drag->planePoint, drag->planeNormal)) {
@@ -316,19 +379,18 @@ int runViewer(const ViewerOptions& options) {
                     session->setTransform(drag->object, glm::translate(glm::mat4(1.0f), delta) *
                                                             session->scene().objects[drag->object].worldFromObject);
             }
-        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && win.modifierDown(GLFW_MOD_CONTROL)) {
+        } else if (left && win.modifierDown(GLFW_MOD_CONTROL)) {
             float angle = float(ev.cursorDelta.x) * 0.01f;
             if (angle != 0.0f)
                 session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), angle, glm::vec3(0, 1, 0))) *
                                              session->lightingRotation());
-        } else if ((win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && win.modifierDown(GLFW_MOD_SHIFT)) ||
-                   win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE)) {
+        } else if ((left && win.modifierDown(GLFW_MOD_SHIFT)) || middle) {
             CameraControl::pan(cam, ev.cursorDelta, float(std::max(size.y, 1u)));
             camMoved = ev.cursorDelta != glm::dvec2(0.0);
-        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_LEFT) && !drag) {
+        } else if (left && !drag) {
             CameraControl::orbit(cam, ev.cursorDelta);
             camMoved = ev.cursorDelta != glm::dvec2(0.0);
-        } else if (win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT)) {
+        } else if (right) {
             CameraControl::zoom(cam, -ev.cursorDelta.y * 0.02);
             camMoved = ev.cursorDelta.y != 0.0;
         }
@@ -337,12 +399,13 @@ int runViewer(const ViewerOptions& options) {
             camMoved = true;
         }
         glm::vec3 fly(0.0f);
-        if (win.keyDown(GLFW_KEY_W)) fly.z += 1;
+        if (keysFree && win.keyDown(GLFW_KEY_W)) fly.z += 1;
         if (win.keyDown(GLFW_KEY_S)) fly.z -= 1;
         if (win.keyDown(GLFW_KEY_D)) fly.x += 1;
         if (win.keyDown(GLFW_KEY_A)) fly.x -= 1;
         if (win.keyDown(GLFW_KEY_E)) fly.y += 1;
         if (win.keyDown(GLFW_KEY_Q)) fly.y -= 1;
+        if (!keysFree) fly = glm::vec3(0.0f);
         if (fly != glm::vec3(0.0f)) {
             CameraControl::fly(cam, fly, float(dt) * 0.5f * glm::length(bounds.max - bounds.min));
             camMoved = true;
@@ -351,7 +414,13 @@ int runViewer(const ViewerOptions& options) {
         for (int key : ev.keysPressed) {
             switch (key) {
             case GLFW_KEY_ESCAPE: win.requestClose(); break;
-            case GLFW_KEY_H: std::fputs(kHelp, stdout); std::fflush(stdout); break;
+            case GLFW_KEY_H:
+                showHelp = !showHelp;
+                if (!hud) {
+                    std::fputs(kHelp, stdout);
+                    std::fflush(stdout);
+                }
+                break;
             case GLFW_KEY_Z:
             case GLFW_KEY_Y:
                 if (win.modifierDown(GLFW_MOD_CONTROL)) {
@@ -422,6 +491,12 @@ int runViewer(const ViewerOptions& options) {
                 break;
             case GLFW_KEY_P:
             case GLFW_KEY_F12:
+                if (win.modifierDown(GLFW_MOD_SHIFT)) {
+                    windowShot = (std::filesystem::path(options.captureDir) /
+                                  ("vkprt-window-" + std::to_string(++screenshots) + ".png"))
+                                     .string();
+                    break;
+                }
                 screenshot = (std::filesystem::path(options.captureDir) /
                               ("vkprt-screenshot-" + std::to_string(++screenshots) + ".png"))
                                  .string();
@@ -429,10 +504,15 @@ int runViewer(const ViewerOptions& options) {
             default:
                 if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) {
                     int k = key - GLFW_KEY_0;
-                    if (k == 0) session->setProbe(*probe);
-                    else if (size_t(k) <= probes.size()) {
+                    if (k == 0) {
+                        session->setProbe(*probe);
+                        probeName = std::filesystem::path(probePath).filename().string();
+                    } else if (size_t(k) <= probes.size()) {
                         Result<Probe> p = loadProbe(probes[k - 1]);
-                        if (p) session->setProbe(*p);
+                        if (p) {
+                            session->setProbe(*p);
+                            probeName = std::filesystem::path(probes[k - 1]).filename().string();
+                        }
                         else std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str());
                     }
                 }
@@ -440,17 +520,114 @@ int runViewer(const ViewerOptions& options) {
         }
         for (const std::string& path : ev.dropped) {
             Result<Probe> p = loadProbe(path);
-            if (p) session->setProbe(*p);
-            else std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str()); // the viewer goes on
+            if (p) {
+                session->setProbe(*p);
+                probeName = std::filesystem::path(path).filename().string();
+            } else {
+                std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str()); // the viewer goes on
+            }
         }
         if (spinLighting)
             session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), float(dt) * 0.5f, glm::vec3(0, 1, 0))) *
                                          session->lightingRotation());
+        if (hud) {
+            ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
+            ImGui::Begin("vkprt");
+            ImGui::Text("%s on %s", std::filesystem::path(scenePath).filename().c_str(), ctx.deviceInfo().name.c_str());
+            // frame times of the finished frames: the device interval between frames, and their GPU time
+            const size_t n = std::min<size_t>(allFrames.size(), 240);
+            std::vector<float> ms;
+            for (size_t i = allFrames.size() - n; i < allFrames.size(); ++i) ms.push_back(float(allFrames[i].frameMs));
+            const FrameRecord* last = allFrames.empty() ? nullptr : &allFrames.back();
+            ImGui::Text("%.1f fps, frame %.2f ms, GPU %.2f ms (render %.2f, update %.2f)", dt > 0 ? 1.0 / dt : 0.0,
+                        last ? last->frameMs : 0.0, last ? last->graphicsMs + last->computeMs : 0.0,
+                        last ? last->graphicsMs : 0.0, last ? last->computeMs : 0.0);
+            if (!ms.empty()) ImGui::PlotLines("##frames", ms.data(), int(ms.size()), 0, "frame time (ms)", 0.0f, 50.0f, ImVec2(400, 60));
+            const auto& u = session->currentUpdate();
+            if (u && last) {
+                double rays = 0, compute = 0;
+                for (size_t i = allFrames.size() - n; i < allFrames.size(); ++i) {
+                    rays += double(allFrames[i].rays);
+                    compute += allFrames[i].computeMs;
+                }
+                ImGui::Text("updating: %u of %u vertices done, %.1f s since the edit", last->done, last->queued, t - u->start);
+                ImGui::ProgressBar(last->queued ? float(last->done) / float(last->queued) : 0.0f, ImVec2(400, 0));
+                ImGui::Text("%.2f M rays/s of update time, %u edit(s)", compute > 0 ? rays / compute * 1e-3 : 0.0, u->edits);
+            } else {
+                ImGui::Text("transfer up to date (%zu updates so far)", session->updates().size());
+            }
+            ImGui::Separator();
+            const transfer::Settings& ts = so.settings;
+            ImGui::Text("probe %s; %d bands (order %d), %u samples per vertex", probeName.c_str(), ts.bands, ts.bands - 1, ts.samples);
+            float ev2 = session->exposure();
+            if (ImGui::SliderFloat("exposure (EV)", &ev2, -8.0f, 8.0f)) session->setToneMap(ev2, session->toneCurve());
+            int curve = int(session->toneCurve());
+            const char* curves[] = {"clamp", "Reinhard", "ACES"};
+            if (ImGui::Combo("tone curve", &curve, curves, 3)) session->setToneMap(session->exposure(), uint32_t(curve));
+            int display = int(session->displayMode());
+            const char* displays[] = {"albedo x transfer", "transfer alone (grey)", "unshadowed"};
+            if (ImGui::Combo("display", &display, displays, 3)) session->setDisplayMode(ScenePass::DisplayMode(display));
+            bool background = session->background();
+            if (ImGui::Checkbox("background", &background)) session->setBackground(background);
+            ImGui::SameLine();
+            bool showUpdate = session->displayFlags() != 0;
+            if (ImGui::Checkbox("show the update", &showUpdate))
+                session->setDisplayFlags(showUpdate ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u);
+            ImGui::Checkbox("turn the lighting", &spinLighting);
+            int pm = int(mode);
+            const char* modes[] = {"fifo (vsync)", "mailbox", "immediate"};
+            if (ImGui::Combo("present", &pm, modes, 3) && pm != int(mode)) {
+                mode = PresentMode(pm);
+                recreate = true;
+            }
+            if (ImGui::CollapsingHeader("objects", ImGuiTreeNodeFlags_DefaultOpen)) {
+                for (uint32_t o = 0; o < session->scene().objects.size(); ++o) {
+                    bool isSel = selected && *selected == o;
+                    if (ImGui::Selectable(session->scene().objects[o].name.c_str(), isSel))
+                        selected = isSel ? std::nullopt : std::optional<uint32_t>(o);
+                }
+                if (selected) {
+                    ObjectState now = stateOf(*session, *selected);
+                    float bend = now.deformation.kind == DeformKind::Bend ? now.deformation.amount : 0.0f;
+                    float wave = now.deformation.kind == DeformKind::Wave ? now.deformation.amount : 0.0f;
+                    static ObjectState sliderStart;
+                    bool changed = false;
+                    ObjectState next = now;
+                    if (ImGui::SliderFloat("bend", &bend, -1.0f, 1.0f)) {
+                        next.deformation = Deformation{DeformKind::Bend, bend, now.deformation.frequency};
+                        changed = true;
+                    }
+                    if (ImGui::IsItemActivated()) sliderStart = now;
+                    if (ImGui::IsItemDeactivatedAfterEdit()) history.push({*selected, sliderStart, stateOf(*session, *selected)});
+                    if (ImGui::SliderFloat("wave", &wave, -0.3f, 0.3f)) {
+                        next.deformation = Deformation{DeformKind::Wave, wave, now.deformation.frequency};
+                        changed = true;
+                    }
+                    if (ImGui::IsItemActivated()) sliderStart = now;
+                    if (ImGui::IsItemDeactivatedAfterEdit()) history.push({*selected, sliderStart, stateOf(*session, *selected)});
+                    if (changed) applyState(*session, *selected, next);
+                }
+                ImGui::Text("undo %zu, redo %zu (ctrl+Z, ctrl+Y)", history.undoable(), history.redoable());
+            }
+            ImGui::Text("H: help");
+            ImGui::End();
+            if (showHelp) {
+                ImGui::SetNextWindowPos(ImVec2(440, 8), ImGuiCond_FirstUseEver);
+                ImGui::Begin("controls", &showHelp);
+                ImGui::TextUnformatted(kHelp);
+                ImGui::End();
+            }
+        }
         if (camMoved) session->setCamera(fitDepthRange(cam, bounds));
 
         // ---- the script, screenshots ----
         if (driver)
             for (std::string& c : driver->apply(*session, t)) captures.push_back(std::move(c));
+        if (options.screenshotAfter >= 0.0 && !windowShotArmed && t >= options.screenshotAfter) {
+            windowShot = options.windowScreenshot;
+            windowShotArmed = true;
+        }
         if (options.screenshotAfter >= 0.0 && !screenshotTaken && t >= options.screenshotAfter) {
             screenshot = options.screenshot.empty()
                              ? (std::filesystem::path(options.captureDir) / "screenshot.png").string()
@@ -464,11 +641,13 @@ int runViewer(const ViewerOptions& options) {
 
         // ---- the frame ----
         if (size.x == 0 || size.y == 0) { // minimised: nothing to present
+            if (hud) hud->skipFrame();
             win.waitEvents();
             continue;
         }
         if (ev.resized || recreate || size.x != swapchain.extent().width || size.y != swapchain.extent().height) {
             swapchain.recreate({size.x, size.y}, mode);
+            if (hud) hud->swapchainRecreated(swapchain);
             session->resize(swapchain.extent().width, swapchain.extent().height);
             recreate = false;
         }
@@ -476,14 +655,26 @@ int runViewer(const ViewerOptions& options) {
         const uint32_t slot = session->nextSlot();
         uint32_t index = 0;
         if (!swapchain.acquire(acquired[slot], index)) {
+            if (hud) hud->skipFrame();
             recreate = true;
             continue;
         }
         Session::FrameOutput out;
         const VkExtent2D extent = swapchain.extent();
+        std::unique_ptr<vk::Buffer> shotBuffer;
+        if (windowShot && !swapchain.canCopyOut()) {
+            std::fprintf(stderr, "vkprt: this swapchain cannot be read back: no window screenshot\n");
+            windowShot.reset();
+        }
+        if (windowShot)
+            shotBuffer = std::make_unique<vk::Buffer>(ctx, VkDeviceSize(extent.width) * extent.height * 4,
+                                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
+                                                      "window screenshot");
         const VkImage target = swapchain.image(index);
         out.record = [&](VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout) {
-            recordPresentCopy(cmd, color, layout, target, extent);
+            recordPresentCopy(cmd, color, layout, target, extent, hud != nullptr);
+            if (hud) hud->record(cmd, index);
+            if (shotBuffer) recordWindowCopy(cmd, target, extent, *shotBuffer);
         };
         VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
         wait.semaphore = acquired[slot];
@@ -495,6 +686,24 @@ int runViewer(const ViewerOptions& options) {
         out.signals = {signal};
         session->frame(t, &out);
         if (!swapchain.present(index)) recreate = true;
+        if (shotBuffer) { // a screenshot of the window: waits for this frame (a key press, not the frame loop)
+            ctx.wait(session->lastGraphicsTicket());
+            shotBuffer->invalidate();
+            std::vector<uint8_t> rgba(static_cast<const uint8_t*>(shotBuffer->mapped()),
+                                      static_cast<const uint8_t*>(shotBuffer->mapped()) + shotBuffer->size());
+            const bool bgra = swapchain.format() == VK_FORMAT_B8G8R8A8_SRGB || swapchain.format() == VK_FORMAT_B8G8R8A8_UNORM;
+            for (size_t i = 0; i < rgba.size(); i += 4) {
+                if (bgra) std::swap(rgba[i], rgba[i + 2]);
+                rgba[i + 3] = 255;
+            }
+            if (Status st = writePng(*windowShot, extent.width, extent.height, rgba.data()); !st) {
+                failure = st.error().message;
+                break;
+            }
+            captures.push_back(*windowShot);
+            windowShot.reset();
+            if (options.screenshotAfter >= 0.0 && !script) win.requestClose();
+        }
 
         if (std::chrono::duration<double>(now - lastTitle).count() > 0.5) {
             lastTitle = now;
@@ -524,7 +733,8 @@ int runViewer(const ViewerOptions& options) {
         report.device = ctx.deviceInfo().name;
         report.options.session = so;
         report.options.frameCapHz = options.frameCapHz;
-        report.frames = session->takeFrames();
+        for (FrameRecord& f : session->takeFrames()) allFrames.push_back(f);
+        report.frames = std::move(allFrames);
         report.updates = session->updates();
         report.cost = session->costModel().costs();
         report.raysPerSample = session->costModel().raysPerSample();

@@ -28,6 +28,9 @@ struct ViewerOptions {
     bool exitAfterScript = false;   // quit once the script and its updates are done
     std::string report;             // write a bench-format report (frames, updates) on exit
     std::string presentMode = "fifo";
+    bool hud = true;                // the heads-up display (Dear ImGui)
+    bool showHelp = false;          // the controls window open from the start
+    std::string windowScreenshot;   // with --screenshot-after: also the window (HUD included) to this PNG
     double frameCapHz = 0.0;        // > 0: start frames at most this often (besides the present mode's pacing)
     SessionOptions session;
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
