@@ -222,6 +222,12 @@ void ScenePass::setProbe(const Probe& probe) {
     rebind(std::move(texture), bindings_ ? bindings_->lighting : nullptr, bindings_ ? bindings_->radiance : nullptr);
 }
 
+void ScenePass::setProbe(const Probe& probe, const sh::ShRgb& radiance) {
+    PRT_ASSERT(radiance.bands == sh::kMaxBands, "the given lighting has every band");
+    setProbe(probe);
+    radiance_ = radiance;
+}
+
 void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                        std::shared_ptr<vk::Buffer> radiance) {
     auto b = std::make_shared<Bindings>();

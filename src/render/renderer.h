@@ -102,6 +102,9 @@ public:
     // Uploads the probe as the background texture (waiting for that upload only) and projects it to SH (8
     // bands): the unshadowed mode uses its 3-band irradiance, the transfer mode as many bands as the transfer has.
     void setProbe(const Probe& probe);
+    // The same with the lighting's SH given (kMaxBands bands, probe axes) instead of projected from the
+    // texels: an analytic light (sh::projectSunSky) whose image is only the background.
+    void setProbe(const Probe& probe, const sh::ShRgb& radiance);
     const sh::ShRgb& radiance() const { return radiance_; } // 8-band SH of the current probe, in probe axes
     // Turns the lighting (probe and background together) by `worldFromProbe`: a world direction d sees the
     // probe's radiance from direction transpose(worldFromProbe) * d. Identity by default.

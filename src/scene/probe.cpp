@@ -12,6 +12,7 @@
 #include "core/file_io.h"
 #include "core/log.h"
 #include "render/image_io.h"
+#include "shared/probe_mapping.h"
 #include "shared/probe_quadrature.h"
 
 namespace vkprt {
@@ -139,6 +140,38 @@ Probe makeConstantProbe(glm::vec3 radiance, uint32_t width, uint32_t height) {
         probe.rgb[i] = radiance.r;
         probe.rgb[i + 1] = radiance.g;
         probe.rgb[i + 2] = radiance.b;
+    }
+    return probe;
+}
+
+Probe makeSunSkyProbe(glm::vec3 direction, float angularRadius, glm::vec3 irradiance, glm::vec3 sky, uint32_t width,
+                      uint32_t height) {
+    PRT_ASSERT(angularRadius > 0.0f && angularRadius < 1.6f, "makeSunSkyProbe: the disc's radius is in (0, pi/2)");
+    Probe probe = makeConstantProbe(sky, width, height);
+    char description[128];
+    std::snprintf(description, sizeof description, "sun (%.3g, %.3g, %.3g), radius %.3g deg, over sky %.3g",
+                  direction.x, direction.y, direction.z, angularRadius * 180.0 / 3.14159265358979, sky.g);
+    probe.path = description;
+    const glm::vec3 d = glm::normalize(direction);
+    const double sinA = std::sin(double(angularRadius));
+    const glm::vec3 radiance = irradiance / float(3.14159265358979 * sinA * sinA);
+    const float cosA = std::cos(angularRadius);
+    bool any = false;
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x) {
+            glm::vec3 dir = gpu::directionFromLatLongUv(glm::vec2((x + 0.5f) / width, (y + 0.5f) / height));
+            if (glm::dot(dir, d) < cosA) continue;
+            float* t = &probe.rgb[3 * (size_t(y) * width + x)];
+            for (int c = 0; c < 3; ++c) t[c] = sky[c] + radiance[c];
+            any = true;
+        }
+    if (!any) { // smaller than a texel: the texel the direction falls in carries the disc's flux
+        glm::vec2 uv = gpu::latLongUvFromDirection(d);
+        uint32_t x = std::min(uint32_t(uv.x * width), width - 1), y = std::min(uint32_t(uv.y * height), height - 1);
+        const double flux = 3.14159265358979 * sinA * sinA; // disc solid angle x its radiance = irradiance
+        const float scale = float(flux / probeTexelSolidAngle(probe, x, y));
+        float* t = &probe.rgb[3 * (size_t(y) * width + x)];
+        for (int c = 0; c < 3; ++c) t[c] = sky[c] + radiance[c] * scale;
     }
     return probe;
 }

@@ -42,6 +42,14 @@ Result<Probe> loadProbe(const std::string& path, ProbeLayoutRequest layout = Pro
 // A lat-long probe with the same radiance in every texel (tests, and the default environment).
 Probe makeConstantProbe(glm::vec3 radiance, uint32_t width = 64, uint32_t height = 32);
 
+// A lat-long probe of a disc light (a sun of angular radius `angularRadius` radians toward `direction`, with
+// uniform radiance irradiance / (pi sin^2 a), as sh::DirectionalLight) over a constant sky. Texels whose centre
+// lies in the disc take its radiance; a disc narrower than a texel marks the texel its centre falls in with
+// the same flux (so that it shows). For the background: the SH of such a light is exact from
+// sh::projectSunSky, not from these texels.
+Probe makeSunSkyProbe(glm::vec3 direction, float angularRadius, glm::vec3 irradiance, glm::vec3 sky,
+                      uint32_t width = 512, uint32_t height = 256);
+
 // Solid angle in steradians covered by texel (x, y); the sum over all texels is 4 pi.
 //  - Lat-long: exact, (2 pi / W) * (cos theta0 - cos theta1) for the texel's polar band [theta0, theta1].
 //  - Angular: the mapping's Jacobian, 4 pi sin(pi r) / r per unit of uv area, integrated numerically.

@@ -105,6 +105,7 @@ public:
     void setLightingRotation(const glm::mat3& worldFromProbe) { pass_.setLightingRotation(worldFromProbe); }
     const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
     void setProbe(const Probe& probe) { pass_.setProbe(probe); }
+    void setProbe(const Probe& probe, const sh::ShRgb& radiance) { pass_.setProbe(probe, radiance); }
     // What the objects show (ScenePass::DisplayMode) and which highlights (DISPLAY_FLAG_*: the chunks being
     // recomputed, the objects they belong to).
     void setDisplayMode(ScenePass::DisplayMode mode) { pass_.setDisplayMode(mode); }

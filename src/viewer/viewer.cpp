@@ -18,6 +18,7 @@
 #include "core/file_io.h"
 #include "render/image_io.h"
 #include "core/log.h"
+#include "math/sh.h"
 #include "session/bench.h"
 #include <imgui.h>
 
@@ -51,6 +52,8 @@ const char* kHelp =
     "  ctrl+Z, ctrl+Y       undo, redo an edit (ctrl+shift+Z redoes too)\n"
     "  ctrl+left drag       turn the lighting about the vertical\n"
     "  R                    turn the lighting continuously (on / off)\n"
+    "  L                    directional light (a disc over a dim sky) instead of the probe; ctrl+left drag\n"
+    "                       then moves it; page up / down: its angular size\n"
     "  0-9                  probe: 0 the one given (or the default), 1-9 the bundled ones; drop a file to load it\n"
     "  + / -                exposure up / down (1/2 EV)\n"
     "  T                    tone curve: clamp, Reinhard, ACES\n"
@@ -295,11 +298,29 @@ int runViewer(const ViewerOptions& options) {
     std::optional<Drag> drag;
     EditHistory history;
     std::vector<FrameRecord> allFrames; // finished frames, for the graph and the report
+    std::string probeName = std::filesystem::path(probePath).filename().string();
     bool showHelp = options.showHelp;
+    struct SunLight {
+        bool on = false;
+        float azimuth = 0.8f, elevation = 0.9f, radiusDegrees = 4.0f, sky = 0.05f, irradiance = 3.14159265f;
+    } sun;
+    bool sunChanged = options.directional;
+    sun.on = options.directional;
+    auto applySun = [&] {
+        glm::vec3 dir(std::cos(sun.elevation) * std::sin(sun.azimuth), std::sin(sun.elevation),
+                      std::cos(sun.elevation) * std::cos(sun.azimuth));
+        sh::DirectionalLight light;
+        light.direction = dir;
+        light.irradiance = glm::vec3(sun.irradiance);
+        light.angularRadius = glm::radians(sun.radiusDegrees);
+        session->setLightingRotation(glm::mat3(1.0f));
+        session->setProbe(makeSunSkyProbe(dir, light.angularRadius, light.irradiance, glm::vec3(sun.sky)),
+                          sh::projectSunSky(light, glm::vec3(sun.sky), sh::kMaxBands));
+        probeName = "directional light";
+    };
     std::optional<std::string> windowShot; // the next presented image, HUD included, goes to this PNG
     if (!options.windowScreenshot.empty() && options.screenshotAfter < 0.0) windowShot = options.windowScreenshot;
     bool windowShotArmed = options.windowScreenshot.empty();
-    std::string probeName = std::filesystem::path(probePath).filename().string();
     auto describe = [&](uint32_t o) { return session->scene().objects[o].name; };
     bool recreate = false, spinLighting = false, screenshotTaken = false;
     int screenshots = 0;
@@ -379,6 +400,12 @@ int runViewer(const ViewerOptions& options) {
                     session->setTransform(drag->object, glm::translate(glm::mat4(1.0f), delta) *
                                                             session->scene().objects[drag->object].worldFromObject);
             }
+        } else if (left && win.modifierDown(GLFW_MOD_CONTROL) && sun.on) {
+            if (ev.cursorDelta != glm::dvec2(0.0)) {
+                sun.azimuth -= float(ev.cursorDelta.x) * 0.01f;
+                sun.elevation = std::clamp(sun.elevation - float(ev.cursorDelta.y) * 0.01f, -1.5f, 1.5f);
+                sunChanged = true;
+            }
         } else if (left && win.modifierDown(GLFW_MOD_CONTROL)) {
             float angle = float(ev.cursorDelta.x) * 0.01f;
             if (angle != 0.0f)
@@ -438,6 +465,21 @@ int runViewer(const ViewerOptions& options) {
                 session->setDisplayMode(ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % 3));
                 break;
             case GLFW_KEY_K: session->setBackground(!session->background()); break;
+            case GLFW_KEY_L:
+                sun.on = !sun.on;
+                if (sun.on) sunChanged = true;
+                else {
+                    session->setProbe(*probe);
+                    probeName = std::filesystem::path(probePath).filename().string();
+                }
+                break;
+            case GLFW_KEY_PAGE_UP:
+            case GLFW_KEY_PAGE_DOWN:
+                if (sun.on) {
+                    sun.radiusDegrees = std::clamp(sun.radiusDegrees * (key == GLFW_KEY_PAGE_UP ? 1.25f : 0.8f), 0.27f, 45.0f);
+                    sunChanged = true;
+                }
+                break;
             case GLFW_KEY_U:
                 session->setDisplayFlags(session->displayFlags() ? 0u : DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED);
                 break;
@@ -575,6 +617,21 @@ int runViewer(const ViewerOptions& options) {
             if (ImGui::Checkbox("show the update", &showUpdate))
                 session->setDisplayFlags(showUpdate ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u);
             ImGui::Checkbox("turn the lighting", &spinLighting);
+            ImGui::SameLine();
+            if (ImGui::Checkbox("directional light", &sun.on)) {
+                if (sun.on) sunChanged = true;
+                else {
+                    session->setProbe(*probe);
+                    probeName = std::filesystem::path(probePath).filename().string();
+                }
+            }
+            if (sun.on) {
+                sunChanged |= ImGui::SliderAngle("azimuth", &sun.azimuth, -180.0f, 180.0f);
+                sunChanged |= ImGui::SliderAngle("elevation", &sun.elevation, -90.0f, 90.0f);
+                sunChanged |= ImGui::SliderFloat("angular radius (deg)", &sun.radiusDegrees, 0.27f, 45.0f, "%.2f",
+                                                 ImGuiSliderFlags_Logarithmic);
+                sunChanged |= ImGui::SliderFloat("sky", &sun.sky, 0.0f, 1.0f);
+            }
             int pm = int(mode);
             const char* modes[] = {"fifo (vsync)", "mailbox", "immediate"};
             if (ImGui::Combo("present", &pm, modes, 3) && pm != int(mode)) {
@@ -619,6 +676,8 @@ int runViewer(const ViewerOptions& options) {
                 ImGui::End();
             }
         }
+        if (sunChanged && sun.on) applySun();
+        sunChanged = false;
         if (camMoved) session->setCamera(fitDepthRange(cam, bounds));
 
         // ---- the script, screenshots ----

@@ -24,6 +24,8 @@
 
 #include "core/file_io.h"
 #include "render/image_io.h"
+#include "math/sh.h"
+#include "math/sh_projection.h"
 #include "scene/probe.h"
 #include "shared/probe_mapping.h"
 
@@ -535,4 +537,36 @@ TEST(SharedProbes, LoadWithPlausibleValues) {
 }
 
 } // namespace
+} // namespace vkprt
+
+namespace vkprt {
+
+// The sun-and-sky probe: the disc's texels carry irradiance / (pi sin^2 a) over the sky, the others the sky,
+// and its SH projection matches the exact sh::projectSunSky to the texels' resolution; a disc smaller than a
+// texel still carries its flux in one texel.
+TEST(SunSkyProbe, MatchesTheAnalyticLight) {
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, 0.8f, 0.5f));
+    const float radius = glm::radians(8.0f);
+    Probe p = makeSunSkyProbe(dir, radius, glm::vec3(3.0f), glm::vec3(0.2f), 512, 256);
+    const float inside = 3.0f / float(3.14159265358979 * std::sin(radius) * std::sin(radius)) + 0.2f;
+    glm::vec2 uv = gpu::latLongUvFromDirection(dir);
+    const uint32_t x = uint32_t(uv.x * 512), y = uint32_t(uv.y * 256);
+    EXPECT_NEAR(p.rgb[3 * (size_t(y) * 512 + x)], inside, 1e-3f * inside);
+    EXPECT_FLOAT_EQ(p.rgb[3 * (size_t(255 - y) * 512 + (x + 256) % 512)], 0.2f) << "the opposite side: sky only";
+    sh::DirectionalLight light;
+    light.direction = dir;
+    light.irradiance = glm::vec3(3.0f);
+    light.angularRadius = radius;
+    sh::ShRgb exact = sh::projectSunSky(light, glm::vec3(0.2f), 3);
+    sh::ShRgb projected = sh::projectProbe(p, 3);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(projected.c[i].g, exact.c[i].g, 0.03 * std::abs(exact.c[0].g)) << i;
+    // A tiny sun: one texel, the same flux.
+    Probe tiny = makeSunSkyProbe(dir, glm::radians(0.05f), glm::vec3(3.0f), glm::vec3(0.0f), 256, 128);
+    double flux = 0.0;
+    for (uint32_t ty = 0; ty < tiny.height; ++ty)
+        for (uint32_t tx = 0; tx < tiny.width; ++tx)
+            flux += tiny.rgb[3 * (size_t(ty) * tiny.width + tx)] * probeTexelSolidAngle(tiny, tx, ty);
+    EXPECT_NEAR(flux, 3.0, 1e-3);
+}
+
 } // namespace vkprt
