@@ -464,6 +464,7 @@ const cli::Command kViewSpec = {
         {"--show-update", "", "tint the vertices being recomputed and their objects (U toggles it)", ""},
         {"--no-hud", "", "hide the heads-up display", ""},
         {"--help-window", "", "open the controls window from the start", ""},
+        {"--hud-folded", "", "start with the HUD's panel folded (its title bar only)", ""},
         {"--directional", "", "start with the directional light (L toggles it)", ""},
         {"--window-screenshot", "FILE", "with --screenshot-after: also the window, HUD included", "none"},
     }};
@@ -512,6 +513,7 @@ int runView(const cli::Args& args) {
     o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     o.hud = !args.has("--no-hud");
     o.showHelp = args.has("--help-window");
+    o.hudCollapsed = args.has("--hud-folded");
     o.directional = args.has("--directional");
     o.windowScreenshot = args.get("--window-screenshot");
     return runViewer(o);

@@ -574,8 +574,9 @@ int runViewer(const ViewerOptions& options) {
                                          session->lightingRotation());
         if (hud) {
             ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
-            ImGui::Begin("vkprt");
+            if (options.hudCollapsed) ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
+            // Auto-sized, sections folded by default: on lavapipe every pixel the panel covers costs a blend.
+            ImGui::Begin("vkprt", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
             ImGui::Text("%s on %s", std::filesystem::path(scenePath).filename().c_str(), ctx.deviceInfo().name.c_str());
             // frame times of the finished frames: the device interval between frames, and their GPU time
             const size_t n = std::min<size_t>(allFrames.size(), 240);
@@ -585,7 +586,7 @@ int runViewer(const ViewerOptions& options) {
             ImGui::Text("%.1f fps, frame %.2f ms, GPU %.2f ms (render %.2f, update %.2f)", dt > 0 ? 1.0 / dt : 0.0,
                         last ? last->frameMs : 0.0, last ? last->graphicsMs + last->computeMs : 0.0,
                         last ? last->graphicsMs : 0.0, last ? last->computeMs : 0.0);
-            if (!ms.empty()) ImGui::PlotLines("##frames", ms.data(), int(ms.size()), 0, "frame time (ms)", 0.0f, 50.0f, ImVec2(400, 60));
+            if (!ms.empty()) ImGui::PlotLines("##frames", ms.data(), int(ms.size()), 0, "frame time (ms)", 0.0f, 50.0f, ImVec2(300, 40));
             const auto& u = session->currentUpdate();
             if (u && last) {
                 double rays = 0, compute = 0;
@@ -594,14 +595,14 @@ int runViewer(const ViewerOptions& options) {
                     compute += allFrames[i].computeMs;
                 }
                 ImGui::Text("updating: %u of %u vertices done, %.1f s since the edit", last->done, last->queued, t - u->start);
-                ImGui::ProgressBar(last->queued ? float(last->done) / float(last->queued) : 0.0f, ImVec2(400, 0));
+                ImGui::ProgressBar(last->queued ? float(last->done) / float(last->queued) : 0.0f, ImVec2(300, 0));
                 ImGui::Text("%.2f M rays/s of update time, %u edit(s)", compute > 0 ? rays / compute * 1e-3 : 0.0, u->edits);
             } else {
                 ImGui::Text("transfer up to date (%zu updates so far)", session->updates().size());
             }
-            ImGui::Separator();
             const transfer::Settings& ts = so.settings;
-            ImGui::Text("probe %s; %d bands (order %d), %u samples per vertex", probeName.c_str(), ts.bands, ts.bands - 1, ts.samples);
+            ImGui::Text("probe %s; %d bands (order %d), %u samples", probeName.c_str(), ts.bands, ts.bands - 1, ts.samples);
+            if (ImGui::CollapsingHeader("lighting and display")) {
             float ev2 = session->exposure();
             if (ImGui::SliderFloat("exposure (EV)", &ev2, -8.0f, 8.0f)) session->setToneMap(ev2, session->toneCurve());
             int curve = int(session->toneCurve());
@@ -638,7 +639,8 @@ int runViewer(const ViewerOptions& options) {
                 mode = PresentMode(pm);
                 recreate = true;
             }
-            if (ImGui::CollapsingHeader("objects", ImGuiTreeNodeFlags_DefaultOpen)) {
+            }
+            if (ImGui::CollapsingHeader("objects")) {
                 for (uint32_t o = 0; o < session->scene().objects.size(); ++o) {
                     bool isSel = selected && *selected == o;
                     if (ImGui::Selectable(session->scene().objects[o].name.c_str(), isSel))

@@ -30,6 +30,7 @@ struct ViewerOptions {
     std::string presentMode = "fifo";
     bool hud = true;                // the heads-up display (Dear ImGui)
     bool showHelp = false;          // the controls window open from the start
+    bool hudCollapsed = false;      // the HUD's panel starts folded (its title bar only)
     bool directional = false;       // start with the directional light instead of the probe
     std::string windowScreenshot;   // with --screenshot-after: also the window (HUD included) to this PNG
     double frameCapHz = 0.0;        // > 0: start frames at most this often (besides the present mode's pacing)
