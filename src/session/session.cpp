@@ -277,7 +277,69 @@ void Session::joinCaptures(bool all) {
     }
 }
 
+void Session::setTransferSettings(const transfer::Settings& settings) {
+    PRT_ASSERT(settings.samples >= 1 && settings.bands >= 1 && settings.bands <= sh::kMaxBands, "transfer settings");
+    pendingSettings_ = settings;
+}
+
+void Session::applyTransferSettings(const transfer::Settings& settings, double t) {
+    const transfer::Settings& old = options_.settings;
+    if (settings.samples == old.samples && settings.bands == old.bands && settings.seed == old.seed &&
+        settings.halfPrecision == old.halfPrecision)
+        return;
+    // A user's change, not a frame: the frames in flight finish first (their jobs belong to the old pass).
+    scheduler_->waitAll();
+    for (uint32_t k = 1; k <= Scheduler::kMaxFramesInFlight; ++k)
+        collectFinished((scheduler_->slot() + k) % Scheduler::kMaxFramesInFlight);
+    takeTimes();
+    retireRecords(scheduler_->frameIndex());
+    for (SlotState& s : slots_) {
+        s.jobs.clear();
+        s.chunks.clear();
+        s.generations.clear();
+        s.completedObjects.clear();
+    }
+    const bool sameLayout = settings.bands == old.bands && settings.halfPrecision == old.halfPrecision;
+    options_.settings = settings;
+    inputs_ = transfer::prepareInputs(scene_, settings, inputs_.epsilon);
+    auto next = std::make_unique<TransferPass>(ctx_, bvh_, inputs_, settings);
+    if (sameLayout) { // the old shading stays on screen until the new estimates land
+        ctx_.runOnce([&](VkCommandBuffer cmd) {
+            VkBufferCopy all{0, 0, transfer_->shownTransfer().size()};
+            vkCmdCopyBuffer(cmd, transfer_->shownTransfer().handle(), next->shownTransfer().handle(), 1, &all);
+        });
+    }
+    pass_.setTransfer({&next->shownTransfer(), settings.bands, settings.halfPrecision, next->shownStrideBytes()});
+    scheduler_->retire(std::shared_ptr<TransferPass>(std::move(transfer_)));
+    transfer_ = std::move(next);
+    planner_ = UpdatePlanner(makeChunks(objectRanges(inputs_)), plannerSettings(options_, transfer_->samplesPerDispatch()));
+    // Everything is recomputed, every ray traced, every visibility row rebuilt: an update like any other.
+    endingFrame_ = 0;
+    if (!update_) {
+        update_ = UpdateRecord{};
+        update_->startFrame = scheduler_->frameIndex() + 1;
+        update_->start = t;
+    }
+    ++update_->edits;
+    const glm::mat4 clip = view_.camera.clipFromWorld(float(view_.width) / view_.height);
+    const Bounds everything = scene_.worldBounds();
+    for (uint32_t c = 0; c < planner_.size(); ++c) {
+        planner_.invalidate(c, TRANSFER_TRACE_ALL);
+        planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), everything, clip));
+        if (!inUpdate_[c]) {
+            inUpdate_[c] = 1;
+            update_->vertices += planner_.chunk(c).vertexCount;
+        }
+    }
+    for (uint32_t o = 0; o < scene_.objects.size(); ++o) rebuilding_[o] = 1;
+}
+
 void Session::frame(double t, const FrameOutput* output) {
+    if (pendingSettings_) {
+        transfer::Settings s = *pendingSettings_;
+        pendingSettings_.reset();
+        applyTransferSettings(s, t);
+    }
     const double startMs = nowMs();
     scheduler_->beginFrame();
     const Clock::time_point cpu0 = Clock::now();

@@ -106,6 +106,12 @@ public:
     const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
     void setProbe(const Probe& probe) { pass_.setProbe(probe); }
     void setProbe(const Probe& probe, const sh::ShRgb& radiance) { pass_.setProbe(probe, radiance); }
+    // New sample count, bands, seed or precision, from the next frame on: every vertex is recomputed
+    // progressively (coarse first, as after an edit); with the same bands and precision the old shading stays
+    // on screen until the new estimates land. The next frame first waits for the frames in flight (a user's
+    // change, not a frame-loop event).
+    void setTransferSettings(const transfer::Settings& settings);
+    const transfer::Settings& transferSettings() const { return options_.settings; }
     // What the objects show (ScenePass::DisplayMode) and which highlights (DISPLAY_FLAG_*: the chunks being
     // recomputed, the objects they belong to).
     void setDisplayMode(ScenePass::DisplayMode mode) { pass_.setDisplayMode(mode); }
@@ -182,6 +188,7 @@ private:
     };
     void applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics);
     void createTargets(uint32_t width, uint32_t height);
+    void applyTransferSettings(const transfer::Settings& settings, double t);
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                     const Bounds& after);
     void collectFinished(uint32_t slot);
@@ -212,6 +219,7 @@ private:
 
     std::vector<uint32_t> moved_, deformed_; // edits waiting for the next frame
     std::optional<std::string> captureRequest_;
+    std::optional<transfer::Settings> pendingSettings_;
     std::optional<Error> captureError_;
     std::vector<std::future<Status>> captureWrites_; // PNGs being written (joinCaptures)
 

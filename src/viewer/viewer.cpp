@@ -600,8 +600,29 @@ int runViewer(const ViewerOptions& options) {
             } else {
                 ImGui::Text("transfer up to date (%zu updates so far)", session->updates().size());
             }
-            const transfer::Settings& ts = so.settings;
+            const transfer::Settings ts = session->transferSettings();
             ImGui::Text("probe %s; %d bands (order %d), %u samples", probeName.c_str(), ts.bands, ts.bands - 1, ts.samples);
+            if (ImGui::CollapsingHeader("transfer")) {
+                // A change recomputes every vertex progressively (coarse first), the old shading shown meanwhile.
+                static const uint32_t kSamples[] = {64, 128, 256, 400, 1024, 2048, 4096};
+                int current = 0;
+                for (int i = 0; i < 7; ++i)
+                    if (kSamples[i] == ts.samples) current = i;
+                const char* names[] = {"64", "128", "256", "400", "1024", "2048", "4096"};
+                int chosen = current;
+                if (ImGui::Combo("samples per vertex", &chosen, names, 7) && kSamples[chosen] != ts.samples) {
+                    transfer::Settings next = ts;
+                    next.samples = kSamples[chosen];
+                    session->setTransferSettings(next);
+                }
+                const char* bandNames[] = {"1", "2", "3", "4", "5", "6", "7", "8"};
+                int band = ts.bands - 1;
+                if (ImGui::Combo("SH bands", &band, bandNames, 8) && band + 1 != ts.bands) {
+                    transfer::Settings next = ts;
+                    next.bands = band + 1;
+                    session->setTransferSettings(next);
+                }
+            }
             if (ImGui::CollapsingHeader("lighting and display")) {
             float ev2 = session->exposure();
             if (ImGui::SliderFloat("exposure (EV)", &ev2, -8.0f, 8.0f)) session->setToneMap(ev2, session->toneCurve());

@@ -274,3 +274,32 @@ TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
     EXPECT_EQ(ctx.value()->validationMessageCount(), 0u);
     for (const std::string& m : ctx.value()->validationMessages()) ADD_FAILURE() << "validation: " << m;
 }
+
+// Changing the sample count (the old shading stays meanwhile) and then the band count: each change recomputes
+// every vertex progressively to exactly a fresh bake with the new settings.
+TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
+    Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), smallSession());
+    double t = 0.0;
+    s.frame(t);
+    transfer::Settings more = s.transferSettings();
+    more.samples = 192;
+    s.setTransferSettings(more);
+    s.frame(t += 1.0 / 60.0);
+    ASSERT_TRUE(s.updating());
+    transfer::Result mid = s.readShown();
+    double shownMax = 0.0;
+    for (float c : mid.coefficients) shownMax = std::max(shownMax, double(std::abs(c)));
+    EXPECT_GT(shownMax, 0.1) << "the old transfer stays on screen meanwhile";
+    runUntilSettled(s, t);
+    EXPECT_EQ(s.transferSettings().samples, 192u);
+    EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+    transfer::Settings bands = s.transferSettings();
+    bands.bands = 4;
+    s.setTransferSettings(bands);
+    runUntilSettled(s, t);
+    transfer::Result after = s.readShown();
+    EXPECT_EQ(after.bands, 4);
+    EXPECT_LE(maxDiff(after, s.bakeReference()), 1e-4);
+    ASSERT_EQ(s.updates().size(), 2u);
+    EXPECT_EQ(s.updates()[0].vertices, uint32_t(s.inputs().vertices.size()));
+}
