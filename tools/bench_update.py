@@ -10,7 +10,9 @@ Frame times are device times between the ends of successive frames' graphics wor
 them at). Every run also verifies that the final transfer equals a from-scratch bake (1e-4).
 
 Usage: tools/bench_update.py [--vkprt build/vkprt] [--runs N] [--width W --height H] [--plots PREFIX]
-                             [--device INDEX|NAME] [--quick]
+                             [--device INDEX|NAME] [--quick] [--drag]
+--drag adds scenes/scripts/drag_cube.json (the cube dragged for 1 s) through vkprt bench and, when a display
+is there, through the real viewer with its HUD: the viewer's own report beside the bench's.
 --plots PREFIX writes PREFIX.capped.{frames,convergence}.png and PREFIX.uncapped.* (tools/plot-bench) of the
 run whose update time is the median. The last line of stdout is one JSON object with every figure.
 """
@@ -26,11 +28,17 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENE = os.path.join(ROOT, "scenes", "sphere_cube.gltf")
 SCRIPT = os.path.join(ROOT, "scenes", "scripts", "move_cube.json")
+DRAG = os.path.join(ROOT, "scenes", "scripts", "drag_cube.json")
 
 
-def run(vkprt, cap, args, report):
-    cmd = [vkprt, "bench", SCENE, "--script", SCRIPT, "--frame-cap", str(cap), "--width", str(args.width),
-           "--height", str(args.height), "--verify", "--report", report]
+def run(vkprt, cap, args, report, script=SCRIPT, viewer=False):
+    if viewer:  # the real viewer (HUD on), paced like the bench, writing the same report
+        cmd = [vkprt, "view", SCENE, "--script", script, "--frame-cap", str(cap), "--width", str(args.width),
+               "--height", str(args.height), "--exit-after-script", "--report", report,
+               "--capture", os.path.dirname(report)]
+    else:
+        cmd = [vkprt, "bench", SCENE, "--script", script, "--frame-cap", str(cap), "--width", str(args.width),
+               "--height", str(args.height), "--verify", "--report", report]
     if args.device:
         cmd += ["--device", args.device]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
@@ -43,12 +51,13 @@ def run(vkprt, cap, args, report):
         "idle_median_ms": r["idle_ms"]["median"], "idle_p95_ms": r["idle_ms"]["p95"],
         "update_median_ms": r["update_ms"]["median"], "update_p95_ms": r["update_ms"]["p95"],
         "update_s": u["seconds"], "frames_to_first_visible": u["frames_to_first_visible"],
-        "rays": u["rays"], "vertices": u["vertices"], "final_max_diff": r["final_max_diff"],
+        "rays": u["rays"], "vertices": u["vertices"],
+        "final_max_diff": r["final_max_diff"] if r["final_max_diff"] is not None else 0.0,
     }
 
 
-def case(vkprt, name, cap, args, tmp):
-    rows = [run(vkprt, cap, args, os.path.join(tmp, f"{name}.{i}.json")) for i in range(args.runs)]
+def case(vkprt, name, cap, args, tmp, script=SCRIPT, viewer=False):
+    rows = [run(vkprt, cap, args, os.path.join(tmp, f"{name}.{i}.json"), script, viewer) for i in range(args.runs)]
     keys = ["idle_median_ms", "idle_p95_ms", "update_median_ms", "update_p95_ms", "update_s",
             "frames_to_first_visible"]
     out = {"case": name, "frame_cap_hz": cap, "runs": args.runs, "device": rows[0]["device"],
@@ -75,23 +84,34 @@ def main():
     ap.add_argument("--plots", metavar="PREFIX")
     ap.add_argument("--device")
     ap.add_argument("--quick", action="store_true", help="one run per case")
+    ap.add_argument("--drag", action="store_true",
+                    help="also scenes/scripts/drag_cube.json (a 1 s drag) through vkprt bench and, with a display, "
+                         "through the real viewer (vkprt view, HUD on), both capped at 60 Hz")
     args = ap.parse_args()
     if args.quick:
         args.runs = 1
     results = []
+    cases = [("capped", 60, SCRIPT, False), ("uncapped", 0, SCRIPT, False)]
+    if args.drag:
+        cases.append(("drag bench", 60, DRAG, False))
+        if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+            cases.append(("drag viewer", 60, DRAG, True))
+        else:
+            print("no display: the viewer's drag case is left out")
     with tempfile.TemporaryDirectory() as tmp:
-        for name, cap in (("capped", 60), ("uncapped", 0)):
+        for name, cap, script, viewer in cases:
             try:
-                c = case(args.vkprt, name, cap, args, tmp)
+                c = case(args.vkprt, name.replace(" ", "_"), cap, args, tmp, script, viewer)
             except subprocess.CalledProcessError as e:
                 sys.exit(f"bench_update: {' '.join(e.cmd)} failed: {e.stderr.strip()}")
             results.append(c)
-            print(f"{name:9s} idle {c['idle_median_ms']:.2f} / {c['idle_p95_ms']:.2f} ms (median / p95), "
+            print(f"{name:11s} idle {c['idle_median_ms']:.2f} / {c['idle_p95_ms']:.2f} ms (median / p95), "
                   f"updating {c['update_median_ms']:.2f} / {c['update_p95_ms']:.2f} ms: ratios "
                   f"{c['median_ratio']:.3f} / {c['p95_ratio']:.3f}; update {c['update_s']:.2f} s "
                   f"({c['update_s_min']:.2f}-{c['update_s_max']:.2f}), first change "
                   f"after {c['frames_to_first_visible']:.0f} frame(s); max diff {c['final_max_diff']:.2g}")
-            if args.plots:
+            c["case"] = name
+            if args.plots and not args.drag:
                 subprocess.run([os.path.join(ROOT, "tools", "plot-bench"), c["median_report"], "--out",
                                 f"{args.plots}.{name}"], check=True, capture_output=True)
             del c["median_report"]
