@@ -41,6 +41,7 @@ expect_error 2 "Teapot" bench "$scene" --script "$tmp/noobj.json" --report "$tmp
 [[ -e "$tmp/bad.json" ]] && fail "a failed bench left a report"
 expect_error 2 "--frame-cap" bench "$scene" --script "$tmp/still.json" --frame-cap fast
 expect_error 2 "--retrace" bench "$scene" --script "$tmp/still.json" --retrace some
+expect_error 2 "--display" bench "$scene" --script "$tmp/still.json" --display sepia
 expect_error 2 "$tmp/missing.gltf" bench "$tmp/missing.gltf" --script "$tmp/still.json"
 
 # A real run: the cube moves at t = 0.2; captures before and after.
