@@ -12,7 +12,7 @@ packages=(
   libimgui-dev                              # the viewer's heads-up display (Dear ImGui with GLFW/Vulkan backends)
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
   libgtest-dev                              # tests
-  xvfb                                      # a virtual X display for the viewer's test
+  xvfb xdotool                              # a virtual X display and synthetic input for the viewer's test
 )
 
 missing=()

@@ -2,8 +2,9 @@
 # tests/cli/viewer_test.sh VKPRT SOURCE_DIR: the real viewer (`vkprt view`) under Xvfb on lavapipe, with
 # validation on, plays a script that moves the cube and turns the lighting, captures the frames before and
 # after, and exits; the pixels show the cube's shadow moved: the floor in front of its old place is brighter
-# after, in front of its new place darker, and the cube is where the camera puts it. Also: without a display
-# the viewer says so in one line (status 2), and --present takes only its three modes.
+# after, in front of its new place darker, and the cube is where the camera puts it. Then, driven by xdotool, a
+# click selects the cube and a drag moves it (picking and dragging through the real window). Also: without a
+# display the viewer says so in one line (status 2), and --present takes only its three modes.
 set -u
 vkprt=$1
 src=$2
@@ -124,6 +125,83 @@ rep = json.load(open(sys.argv[3]))
 assert len(rep["updates"]) >= 1 and rep["updates"][0]["frames_to_first_visible"] <= 3, rep["updates"]
 assert rep["idle_ms"]["count"] > 0 and rep["update_ms"]["count"] > 0
 PY
+
+# Interaction in the real window (xdotool): click the cube to select it, drag it 1.2 m along +x on the
+# ground plane; the viewer's report shows the edit's update, and the cube is at its new place afterwards.
+command -v xdotool >/dev/null || { fail "xdotool is not installed (tools/install-deps.sh installs it)"; exit 1; }
+cat >"$tmp/idle.json" <<'JSON'
+{"duration": 10.0,
+ "events": [{"t": 0.0, "camera": {"eye": [2.0, 3.2, 5.5], "target": [-1.6, 0.2, -0.8], "fov": 45}}],
+ "captures": [{"t": 0.5, "file": "before.png"}, {"t": 9.9, "file": "after.png"}]}
+JSON
+read -r cx cy dx dy < <(python3 - <<'PY'
+import math
+def project(p, eye=(2.0, 3.2, 5.5), target=(-1.6, 0.2, -0.8), fov=45, w=480, h=320):
+    sub = lambda a, b: [a[i] - b[i] for i in range(3)]
+    dot = lambda a, b: sum(a[i] * b[i] for i in range(3))
+    cross = lambda a, b: [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    norm = lambda a: [x / math.sqrt(dot(a, a)) for x in a]
+    f = norm(sub(target, eye)); s = norm(cross(f, [0, 1, 0])); u = cross(s, f)
+    d = sub(p, eye); t = 1 / math.tan(math.radians(fov) / 2)
+    x, y, z = dot(d, s), dot(d, u), dot(d, f)
+    return int(round((x * t / (w / h) / z + 1) / 2 * w)), int(round((-y * t / z + 1) / 2 * h))
+a = project([-2.7, 0.4, -0.8])   # the cube's front face, facing the camera
+b = project([-1.5, 0.4, -0.8])   # 1.2 m along +x at the same height
+print(a[0], a[1], b[0], b[1])
+PY
+)
+timeout 300 "$vkprt" view "$scene" --script "$tmp/idle.json" --capture "$tmp/ishots" --exit-after-script --validate \
+  --samples 128 --width 480 --height 320 --no-hud --report "$tmp/ireport.json" >"$tmp/iout" 2>"$tmp/ierr" &
+viewer=$!
+wid=$(timeout 60 xdotool search --sync --onlyvisible --name "^vkprt" | head -1)
+if [[ -z $wid ]]; then
+  fail "the viewer's window did not appear"
+else
+  sleep 4 # the bake, then the first frames (session time starts after the bake)
+  xdotool mousemove --window "$wid" "$cx" "$cy" click 1   # select
+  sleep 0.7
+  xdotool mousemove --window "$wid" "$cx" "$cy" mousedown 1
+  sleep 0.4
+  xdotool mousemove --window "$wid" $(( (cx + dx) / 2 )) $(( (cy + dy) / 2 ))
+  sleep 0.4
+  xdotool mousemove --window "$wid" "$dx" "$dy"
+  sleep 0.4
+  xdotool mouseup 1
+fi
+wait "$viewer"
+status=$?
+[[ $status -eq 0 ]] || fail "vkprt view (interaction) exited $status: $(tail -5 "$tmp/ierr")"
+grep -q "selected Cube" "$tmp/iout" || fail "the click did not select the cube: $(cat "$tmp/iout")"
+python3 - "$tmp/ishots/before.png" "$tmp/ishots/after.png" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
+import json, struct, sys, zlib
+def read_png(path):
+    data = open(path, "rb").read(); pos, idat = 8, b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8]); body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR": w, h, _, ctype = struct.unpack(">IIBB", body[:10]); bpp = 3 if ctype == 2 else 4
+        elif kind == b"IDAT": idat += body
+        pos += 12 + n
+    raw, rows, prev, stride = zlib.decompress(idat), [], bytearray(w * bpp), w * bpp
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0; b = prev[i]; c = prev[i - bpp] if i >= bpp else 0
+            p = a + b - c
+            pred = [0, a, b, (a + b) // 2, a if abs(p - a) <= abs(p - b) and abs(p - a) <= abs(p - c) else b if abs(p - b) <= abs(p - c) else c][f]
+            line[i] = (line[i] + pred) & 255
+        rows.append(line); prev = line
+    return lambda x, y: list(rows[y][x * bpp:x * bpp + 3])
+before, after = read_png(sys.argv[1]), read_png(sys.argv[2])
+cx, cy, dx, dy = map(int, sys.argv[4:8])
+blue = lambda c: c[2] > c[0] + 20 and c[2] > c[1]
+assert blue(before(cx, cy)), "before: no cube at the click %s" % before(cx, cy)
+assert not blue(before(dx, dy)), "before: something blue where the cube goes"
+assert blue(after(dx, dy)), "after: the cube is not where it was dragged to: %s" % after(dx, dy)
+assert not blue(after(cx, cy)), "after: the cube is still at its old place"
+rep = json.load(open(sys.argv[3]))
+assert rep["updates"] and sum(u["edits"] for u in rep["updates"]) >= 1, rep["updates"]
+PY
+  fail "the drag did not move the cube"
 
 [[ $failures -eq 0 ]] && echo "viewer_test: all passed"
 exit $((failures > 0))
