@@ -308,6 +308,9 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     lighting = sh::applyWindow(lighting, window_, windowStrength_); // per band: commutes with the rotation
     std::vector<glm::vec3> rotated(objects * n);
     sh::rotateRgbMany(frameFromProbe, transfer_.bands, lighting.c.data(), rotated.data());
+    if (shownBands_ > 0 && shownBands_ < transfer_.bands) // the SH order in use, shown: higher bands left out
+        for (size_t o = 0; o < objects; ++o)
+            for (int i = shownBands_ * shownBands_; i < n; ++i) rotated[o * n + i] = glm::vec3(0.0f);
     vk::UploadArena::Slice staged = uploads.allocate(bytes);
     glm::vec4* out = static_cast<glm::vec4*>(staged.mapped);
     for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);

@@ -122,6 +122,9 @@ public:
     void setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount);
     void setGroupFlags(std::vector<uint32_t> flags) { groupFlagValues_ = std::move(flags); }
     void setDisplayFlags(uint32_t flags) { displayFlags_ = flags; }
+    // Shade with the lighting's bands 0 .. bands-1 only (0: all the transfer has): what each SH order adds.
+    void setShownBands(int bands) { shownBands_ = bands; }
+    int shownBands() const { return shownBands_; }
     uint32_t displayFlags() const { return displayFlags_; }
     // Deringing of the lighting the transfer is shaded with (sh::applyWindow); none by default.
     void setLightingWindow(sh::Window window, double strength) {
@@ -183,6 +186,7 @@ private:
     DisplayMode displayMode_ = DisplayMode::Diffuse;
     vk::Buffer groups_, groupFlags_;
     uint32_t groupCount_ = 0, displayFlags_ = 0;
+    int shownBands_ = 0;
     std::vector<uint32_t> groupFlagValues_;
     BackgroundKey backgroundKey_;
     vk::Buffer frameBuffer_;

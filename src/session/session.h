@@ -118,6 +118,8 @@ public:
     ScenePass::DisplayMode displayMode() const { return pass_.displayMode(); }
     void setDisplayFlags(uint32_t flags) { pass_.setDisplayFlags(flags); }
     uint32_t displayFlags() const { return pass_.displayFlags(); }
+    void setShownBands(int bands) { pass_.setShownBands(bands); } // ScenePass::setShownBands
+    int shownBands() const { return pass_.shownBands(); }
     void setBackground(bool on) { view_.background = on; }
     bool background() const { return view_.background; }
     // Display: radiance x 2^exposure, then the tone curve (TONEMAP_*).

@@ -60,6 +60,7 @@ const char* kHelp =
     "  M                    display: albedo x transfer, transfer alone (grey), unshadowed\n"
     "  K                    the probe as background (on / off)\n"
     "  U                    show the update: vertices being recomputed (red), their objects (amber)\n"
+    "  O                    SH order shown: all, then bands 1, 2, ... (what each order adds)\n"
     "  V                    present mode: fifo, mailbox, immediate\n"
     "  P, F12               screenshot of the scene (PNG); shift+P: of the window, HUD included\n"
     "  H                    this help\n"
@@ -465,6 +466,11 @@ int runViewer(const ViewerOptions& options) {
                 session->setDisplayMode(ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % 3));
                 break;
             case GLFW_KEY_K: session->setBackground(!session->background()); break;
+            case GLFW_KEY_O: {
+                const int bands = session->transferSettings().bands, shown = session->shownBands();
+                session->setShownBands(shown == 0 ? 1 : shown + 1 >= bands ? 0 : shown + 1);
+                break;
+            }
             case GLFW_KEY_L:
                 sun.on = !sun.on;
                 if (sun.on) sunChanged = true;
@@ -632,6 +638,12 @@ int runViewer(const ViewerOptions& options) {
             int display = int(session->displayMode());
             const char* displays[] = {"albedo x transfer", "transfer alone (grey)", "unshadowed"};
             if (ImGui::Combo("display", &display, displays, 3)) session->setDisplayMode(ScenePass::DisplayMode(display));
+            {
+                const int bands = session->transferSettings().bands;
+                int shown = session->shownBands() == 0 ? bands : session->shownBands();
+                if (ImGui::SliderInt("SH bands shown", &shown, 1, bands))
+                    session->setShownBands(shown >= bands ? 0 : shown);
+            }
             bool background = session->background();
             if (ImGui::Checkbox("background", &background)) session->setBackground(background);
             ImGui::SameLine();

@@ -322,3 +322,39 @@ TEST_F(GpuTest, DisplayModesAndTheUpdateHighlight) {
     EXPECT_LT(h.b, 0.5f * d.b);
     EXPECT_EQ(at(lit, openFloor), at(diffuse, openFloor)) << "the rest is untouched";
 }
+
+// The SH order shown: under a constant probe only band 0 of the lighting is non-zero, so showing band 0 alone
+// changes nothing; under a sky brighter above, leaving out bands 1 and up changes the shading.
+TEST_F(GpuTest, ShownBandsLeaveOutTheHigherOrders) {
+    vk::Context& ctx = context();
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok());
+    transfer::BakeRequest request;
+    request.settings = {128, 3, 1, false};
+    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
+    ASSERT_TRUE(baked.ok());
+    GpuScene gpuScene(ctx, *scene);
+    ScenePass pass(ctx);
+    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+    ToneMapPass toneMap(ctx);
+    ViewSettings view;
+    view.width = 96;
+    view.height = 54;
+    view.background = false;
+    view.camera = frameBounds(scene->worldBounds(), 96.0f / 54.0f);
+    auto render = [&](int bands) {
+        pass.setShownBands(bands);
+        return renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP).hdr.rgba;
+    };
+    pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
+    std::vector<float> all = render(0), band0 = render(1);
+    double diff = 0.0;
+    for (size_t i = 0; i < all.size(); ++i) diff = std::max(diff, double(std::abs(all[i] - band0[i])));
+    EXPECT_LT(diff, 2e-3) << "a constant probe has only band 0";
+    pass.setProbe(linearSky());
+    all = render(0);
+    band0 = render(1);
+    diff = 0.0;
+    for (size_t i = 0; i < all.size(); ++i) diff = std::max(diff, double(std::abs(all[i] - band0[i])));
+    EXPECT_GT(diff, 0.05) << "the linear sky's band 1 shows";
+}
