@@ -139,64 +139,37 @@ void applyState(Session& s, uint32_t object, const ObjectState& state) {
 
 // The presented image (in PRESENT_SRC_KHR) into `buffer`, tightly packed, and back.
 void recordWindowCopy(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, const vk::Buffer& buffer) {
-    auto barrier = [&](VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-                       VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
-        VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-        b.srcStageMask = srcStage;
-        b.srcAccessMask = srcAccess;
-        b.dstStageMask = dstStage;
-        b.dstAccessMask = dstAccess;
-        b.oldLayout = from;
-        b.newLayout = to;
-        b.image = image;
-        b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        dep.imageMemoryBarrierCount = 1;
-        dep.pImageMemoryBarriers = &b;
-        vkCmdPipelineBarrier2(cmd, &dep);
-    };
     // the overlay's (or the blit's) writes -> the copy reads them
-    barrier(VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-            VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,
-            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
-            VK_ACCESS_2_TRANSFER_READ_BIT);
+    vk::imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
+                     {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,
+                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT});
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {extent.width, extent.height, 1};
     vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer.handle(), 1, &region);
     // the copy read it -> presentation; the copy wrote the buffer -> the host reads it after the wait
-    barrier(VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
-            VK_PIPELINE_STAGE_2_NONE, 0);
+    vk::imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
+                     {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT,
+                      0, VK_PIPELINE_STAGE_2_NONE, 0});
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
                       VK_ACCESS_2_HOST_READ_BIT);
 }
 
-// One swapchain image made from the session's frame: colour (in `layout`) -> blit -> present layout.
+// One swapchain image made from the session's frame: colour (in `layout`) -> blit -> present layout (or left
+// in TRANSFER_DST_OPTIMAL for the overlay).
 void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout, VkImage target,
                        VkExtent2D extent, bool leaveForOverlay) {
-    VkImageMemoryBarrier2 b[2] = {{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}};
     // the frame's colour writes (or the capture copy) -> the blit reads them
-    b[0].srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT;
-    b[0].srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    b[0].dstStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
-    b[0].dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
-    b[0].oldLayout = layout;
-    b[0].newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    b[0].image = color.handle();
-    b[0].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vk::imageBarrier(cmd, color, {layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                                  VK_ACCESS_2_TRANSFER_READ_BIT});
     // the acquire (the semaphore waited for at the blit stage) -> the blit overwrites the image
-    b[1].srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
-    b[1].srcAccessMask = 0;
-    b[1].dstStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
-    b[1].dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    b[1].oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    b[1].newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    b[1].image = target;
-    b[1].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.imageMemoryBarrierCount = 2;
-    dep.pImageMemoryBarriers = b;
-    vkCmdPipelineBarrier2(cmd, &dep);
+    vk::imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT,
+                     {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_BLIT_BIT, 0,
+                      VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT});
     VkImageBlit blit{};
     blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -206,18 +179,9 @@ void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayou
                    1, &blit, VK_FILTER_NEAREST);
     if (leaveForOverlay) return; // the HUD takes it from TRANSFER_DST_OPTIMAL to PRESENT_SRC_KHR
     // the blit writes -> presentation (ordered by the rendered semaphore)
-    VkImageMemoryBarrier2 p{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-    p.srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
-    p.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    p.dstStageMask = VK_PIPELINE_STAGE_2_NONE;
-    p.dstAccessMask = 0;
-    p.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    p.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    p.image = target;
-    p.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    dep.imageMemoryBarrierCount = 1;
-    dep.pImageMemoryBarriers = &p;
-    vkCmdPipelineBarrier2(cmd, &dep);
+    vk::imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT,
+                     {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE, 0});
 }
 } // namespace
 

@@ -241,6 +241,10 @@ Sampler::~Sampler() {
 // ---- barriers and copies ------------------------------------------------------------------------------
 
 void imageBarrier(VkCommandBuffer cmd, const Image& image, const ImageTransition& t) {
+    imageBarrier(cmd, image.handle(), image.desc().aspect, t);
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, const ImageTransition& t) {
     VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
     b.srcStageMask = t.srcStage;
     b.srcAccessMask = t.srcAccess;
@@ -250,8 +254,8 @@ void imageBarrier(VkCommandBuffer cmd, const Image& image, const ImageTransition
     b.newLayout = t.to;
     b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image.handle();
-    b.subresourceRange = {image.desc().aspect, 0, 1, 0, 1};
+    b.image = image;
+    b.subresourceRange = {aspect, 0, 1, 0, 1};
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.imageMemoryBarrierCount = 1;
     dep.pImageMemoryBarriers = &b;

@@ -151,6 +151,8 @@ struct ImageTransition {
     VkAccessFlags2 dstAccess;
 };
 void imageBarrier(VkCommandBuffer cmd, const Image& image, const ImageTransition& t);
+// The same for an image this module does not own (a swapchain's): mip 0, layer 0 of `aspect`.
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, const ImageTransition& t);
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
 

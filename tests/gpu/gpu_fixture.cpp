@@ -8,17 +8,31 @@
 
 namespace vkprt::test {
 
-void GpuTest::SetUp() {
+std::unique_ptr<vk::Context> openTestContext(bool synchronizationValidation, std::string& whyNot) {
     vk::ContextOptions options;
     options.validate = true;
+    options.synchronizationValidation = synchronizationValidation;
     if (const char* device = std::getenv("PRT_TEST_DEVICE")) options.deviceSelector = device;
     Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create(options);
     if (!ctx) {
-        const char* require = std::getenv("PRT_REQUIRE_GPU");
-        if (require && std::string(require) == "1") FAIL() << "no Vulkan device: " << ctx.error().message;
-        GTEST_SKIP() << "no Vulkan device with validation: " << ctx.error().message;
+        whyNot = ctx.error().message;
+        return nullptr;
     }
-    context_ = std::move(ctx.value());
+    return std::move(ctx.value());
+}
+
+bool gpuRequired() {
+    const char* require = std::getenv("PRT_REQUIRE_GPU");
+    return require && std::string(require) == "1";
+}
+
+void GpuTest::SetUp() {
+    std::string whyNot;
+    context_ = openTestContext(false, whyNot);
+    if (!context_) {
+        if (gpuRequired()) FAIL() << "no Vulkan device: " << whyNot;
+        GTEST_SKIP() << "no Vulkan device with validation: " << whyNot;
+    }
 }
 
 void GpuTest::TearDown() {

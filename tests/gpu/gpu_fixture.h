@@ -6,10 +6,17 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <string>
 
 #include "vk/context.h"
 
 namespace vkprt::test {
+
+// A validated Context on the test device (PRT_TEST_DEVICE), with synchronisation validation too on request;
+// null when there is none, with the reason in `whyNot`. gpuRequired(): PRT_REQUIRE_GPU=1 (a missing device then
+// fails the test instead of skipping it).
+std::unique_ptr<vk::Context> openTestContext(bool synchronizationValidation, std::string& whyNot);
+bool gpuRequired();
 
 class GpuTest : public ::testing::Test {
 protected:

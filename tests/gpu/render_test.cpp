@@ -63,6 +63,42 @@ Probe linearSky() {
     return p;
 }
 
+// The default scene baked on the device (3 bands, `samples` per vertex), a ScenePass shading by it under a
+// constant white probe, and a view framing it at width x height.
+struct BakedDefault {
+    Scene scene;
+    transfer::Baked baked;
+    std::unique_ptr<GpuScene> gpuScene;
+    std::unique_ptr<ScenePass> pass;
+    ViewSettings view;
+    // The HDR pixel that `world` projects to in `frame`.
+    glm::vec3 at(const RenderedFrame& frame, glm::vec3 world) const {
+        glm::vec4 c = view.camera.clipFromWorld(float(view.width) / float(view.height)) * glm::vec4(world, 1.0f);
+        glm::vec2 ndc = glm::vec2(c) / c.w;
+        uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * view.width), y = uint32_t((ndc.y * 0.5f + 0.5f) * view.height);
+        const float* p = &frame.hdr.rgba[4 * (size_t(y) * view.width + x)];
+        return glm::vec3(p[0], p[1], p[2]);
+    }
+};
+
+BakedDefault bakeDefault(vk::Context& ctx, uint32_t samples, uint32_t width, uint32_t height) {
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    if (!scene) throw std::runtime_error(scene.error().message);
+    transfer::BakeRequest request;
+    request.settings = {samples, 3, 1, false};
+    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
+    if (!baked) throw std::runtime_error(baked.error().message);
+    BakedDefault b{std::move(scene.value()), std::move(baked.value()), nullptr, nullptr, {}};
+    b.gpuScene = std::make_unique<GpuScene>(ctx, b.scene);
+    b.pass = std::make_unique<ScenePass>(ctx);
+    b.pass->setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
+    b.pass->setTransfer({&b.baked.pass->shownTransfer(), 3, false, b.baked.pass->shownStrideBytes()});
+    b.view.width = width;
+    b.view.height = height;
+    b.view.camera = frameBounds(b.scene.worldBounds(), float(width) / float(height));
+    return b;
+}
+
 } // namespace
 
 TEST_F(GpuTest, PlaneUnderConstantProbeIsUniform) {
@@ -172,29 +208,10 @@ TEST_F(GpuTest, DefaultSceneRendersItsObjectsInTheirColours) {
 // the sphere, and each wall beside the cube, are darker than open floor and open wall.
 TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
     vk::Context& ctx = context();
-    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
-    ASSERT_TRUE(scene.ok());
-    transfer::BakeRequest request;
-    request.settings = {512, 3, 1, false};
-    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
-    ASSERT_TRUE(baked.ok());
-    GpuScene gpuScene(ctx, *scene);
-    ScenePass pass(ctx);
-    pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
-    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+    BakedDefault d = bakeDefault(ctx, 512, 320, 180);
     ToneMapPass toneMap(ctx);
-    ViewSettings view;
-    view.width = 320;
-    view.height = 180;
-    view.camera = frameBounds(scene->worldBounds(), 320.0f / 180.0f);
-    RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
-    glm::mat4 clip = view.camera.clipFromWorld(320.0f / 180.0f);
-    auto shade = [&](glm::vec3 world) {
-        glm::vec4 c = clip * glm::vec4(world, 1.0f);
-        glm::vec2 ndc = glm::vec2(c) / c.w;
-        uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * 320), y = uint32_t((ndc.y * 0.5f + 0.5f) * 180);
-        return frame.hdr.rgba[4 * (y * 320 + x) + 1];
-    };
+    RenderedFrame frame = renderOffscreen(ctx, *d.gpuScene, *d.pass, toneMap, d.view, 0.0f, TONEMAP_CLAMP);
+    auto shade = [&](glm::vec3 world) { return d.at(frame, world).g; };
     float besideSphere = shade({0.6f, 0.0f, 0.9f}), openFloor = shade({2.5f, 0.0f, 1.5f});
     // Points the camera sees beside (not behind) the cube, and the same heights far from it.
     float wall1BesideCube = shade({-2.0f, 0.3f, -2.0f}), wall1Open = shade({-0.8f, 0.3f, -2.0f});
@@ -266,29 +283,13 @@ TEST_F(GpuTest, CachedBackgroundEqualsDrawnAndFollowsTheView) {
 // only.
 TEST_F(GpuTest, DisplayModesAndTheUpdateHighlight) {
     vk::Context& ctx = context();
-    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
-    ASSERT_TRUE(scene.ok());
-    transfer::BakeRequest request;
-    request.settings = {256, 3, 1, false};
-    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
-    ASSERT_TRUE(baked.ok());
-    GpuScene gpuScene(ctx, *scene);
-    ScenePass pass(ctx);
-    pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
-    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+    BakedDefault baked = bakeDefault(ctx, 256, 320, 180);
+    const Scene* scene = &baked.scene;
+    GpuScene& gpuScene = *baked.gpuScene;
+    ScenePass& pass = *baked.pass;
+    const ViewSettings& view = baked.view;
     ToneMapPass toneMap(ctx);
-    ViewSettings view;
-    view.width = 320;
-    view.height = 180;
-    view.camera = frameBounds(scene->worldBounds(), 320.0f / 180.0f);
-    glm::mat4 clip = view.camera.clipFromWorld(320.0f / 180.0f);
-    auto at = [&](const RenderedFrame& f, glm::vec3 world) {
-        glm::vec4 c = clip * glm::vec4(world, 1.0f);
-        glm::vec2 ndc = glm::vec2(c) / c.w;
-        uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * 320), y = uint32_t((ndc.y * 0.5f + 0.5f) * 180);
-        const float* p = &f.hdr.rgba[4 * (y * 320 + x)];
-        return glm::vec3(p[0], p[1], p[2]);
-    };
+    auto at = [&](const RenderedFrame& f, glm::vec3 world) { return baked.at(f, world); };
     const Object* cube = scene->findObject("Cube");
     const glm::vec3 cubeFront = glm::vec3(cube->worldFromObject[3]) + glm::vec3(0.0f, 0.0f, 0.4f);
     const glm::vec3 besideSphere{0.6f, 0.0f, 0.9f}, openFloor{2.5f, 0.0f, 1.5f};
@@ -327,21 +328,12 @@ TEST_F(GpuTest, DisplayModesAndTheUpdateHighlight) {
 // changes nothing; under a sky brighter above, leaving out bands 1 and up changes the shading.
 TEST_F(GpuTest, ShownBandsLeaveOutTheHigherOrders) {
     vk::Context& ctx = context();
-    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
-    ASSERT_TRUE(scene.ok());
-    transfer::BakeRequest request;
-    request.settings = {128, 3, 1, false};
-    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
-    ASSERT_TRUE(baked.ok());
-    GpuScene gpuScene(ctx, *scene);
-    ScenePass pass(ctx);
-    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
-    ToneMapPass toneMap(ctx);
-    ViewSettings view;
-    view.width = 96;
-    view.height = 54;
+    BakedDefault d = bakeDefault(ctx, 128, 96, 54);
+    GpuScene& gpuScene = *d.gpuScene;
+    ScenePass& pass = *d.pass;
+    ViewSettings view = d.view;
     view.background = false;
-    view.camera = frameBounds(scene->worldBounds(), 96.0f / 54.0f);
+    ToneMapPass toneMap(ctx);
     auto render = [&](int bands) {
         pass.setShownBands(bands);
         return renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP).hdr.rgba;

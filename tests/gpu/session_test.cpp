@@ -241,15 +241,11 @@ TEST_F(GpuTest, SessionLightingAndCameraDoNotRecompute) {
 
 // A scripted session with every kind of edit under synchronisation validation: no hazard reported.
 TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
-    vk::ContextOptions options;
-    options.validate = true;
-    options.synchronizationValidation = true;
-    if (const char* device = std::getenv("PRT_TEST_DEVICE")) options.deviceSelector = device;
-    Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create(options);
+    std::string whyNot;
+    std::unique_ptr<vk::Context> ctx = test::openTestContext(true, whyNot);
     if (!ctx) {
-        const char* require = std::getenv("PRT_REQUIRE_GPU");
-        if (require && std::string(require) == "1") FAIL() << "no Vulkan device: " << ctx.error().message;
-        GTEST_SKIP() << "no Vulkan device with validation: " << ctx.error().message;
+        if (test::gpuRequired()) FAIL() << "no Vulkan device: " << whyNot;
+        GTEST_SKIP() << "no Vulkan device with validation: " << whyNot;
     }
     const std::string probe = std::string(PRT_SOURCE_DIR) + "/scenes/probes/lebombo_1k.hdr";
     Result<Script> script = parseScript(R"({"duration": 0.5, "events": [
@@ -266,13 +262,13 @@ TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
     bench.session.background = true;
     bench.frameCapHz = 0.0;
     bench.fixedStep = 1.0 / 60.0;
-    Result<BenchReport> report = runBench(*ctx.value(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
+    Result<BenchReport> report = runBench(*ctx, loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
                                           script.value(), bench);
     ASSERT_TRUE(report) << report.error().message;
     EXPECT_TRUE(report.value().settled);
-    vkDeviceWaitIdle(ctx.value()->device());
-    EXPECT_EQ(ctx.value()->validationMessageCount(), 0u);
-    for (const std::string& m : ctx.value()->validationMessages()) ADD_FAILURE() << "validation: " << m;
+    vkDeviceWaitIdle(ctx->device());
+    EXPECT_EQ(ctx->validationMessageCount(), 0u);
+    for (const std::string& m : ctx->validationMessages()) ADD_FAILURE() << "validation: " << m;
 }
 
 // Changing the sample count (the old shading stays meanwhile) and then the band count: each change recomputes
