@@ -252,6 +252,7 @@ int runViewer(const ViewerOptions& options) {
     }
     std::printf("vkprt view: %s on %s, present mode %s (press H for the controls)\n", scenePath.c_str(),
                 ctx.deviceInfo().name.c_str(), presentModeName(swapchain.mode()));
+    std::fflush(stdout); // the line says the bake is done and frames begin (tests wait for it)
 
     PresentMode mode = *requestedMode;
     std::optional<uint32_t> selected;

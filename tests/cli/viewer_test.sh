@@ -157,21 +157,25 @@ wid=$(timeout 60 xdotool search --sync --onlyvisible --name "^vkprt" | head -1)
 if [[ -z $wid ]]; then
   fail "the viewer's window did not appear"
 else
-  sleep 4 # the bake, then the first frames (session time starts after the bake)
+  # the viewer prints its first line once the bake is done and frames begin; then a little for the first
+  # frames (the camera event), on a machine that may be running other tests beside this one
+  for _ in $(seq 600); do grep -q "press H" "$tmp/iout" && break; sleep 0.1; done
+  sleep 2
   xdotool mousemove --window "$wid" "$cx" "$cy" click 1   # select
-  sleep 0.7
+  sleep 1
   xdotool mousemove --window "$wid" "$cx" "$cy" mousedown 1
-  sleep 0.4
+  sleep 0.8
   xdotool mousemove --window "$wid" $(( (cx + dx) / 2 )) $(( (cy + dy) / 2 ))
-  sleep 0.4
+  sleep 0.8
   xdotool mousemove --window "$wid" "$dx" "$dy"
-  sleep 0.4
+  sleep 0.8
   xdotool mouseup 1
 fi
 wait "$viewer"
 status=$?
 [[ $status -eq 0 ]] || fail "vkprt view (interaction) exited $status: $(tail -5 "$tmp/ierr")"
 grep -q "selected Cube" "$tmp/iout" || fail "the click did not select the cube: $(cat "$tmp/iout")"
+grep -q "^wrote .*after.png" "$tmp/iout" || fail "the interaction run wrote no after.png: $(cat "$tmp/iout" "$tmp/ierr")"
 python3 - "$tmp/ishots/before.png" "$tmp/ishots/after.png" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
 import json, struct, sys, zlib
 def read_png(path):
