@@ -44,6 +44,8 @@ prt_add_shaders(vkprt_shaders
   shaders/sh_shade.vert
   shaders/sh_shade.frag
   shaders/prt_shade.vert
+  shaders/prt_textured.vert
+  shaders/prt_textured.frag
   shaders/background.vert
   shaders/background.frag
   compute/tonemap.comp

@@ -1,10 +1,13 @@
 #version 460
 // prt_radiance.comp: precomputed radiance transfer shading, once per vertex per frame: radiance =
-// albedo * max(sum_i L_i T_i, 0), T the vertex's shown transfer (shaders/shared/transfer_types.h, global vertex
-// order) and L the lighting rotated into its object's frame. The draw then only fetches a position and this
+// albedo * (max(sum_i L_i T_i, 0) + ambient * max(sum_i L_i U_i, 0)), T the vertex's shown transfer
+// (shaders/shared/transfer_types.h, global vertex order), L the lighting rotated into its object's frame, and
+// U the unshadowed transfer of the vertex's normal (first 3 bands: U_lm = A_l / pi Y_lm(n), A_l the clamped
+// cosine's zonal coefficients pi, 2pi/3, pi/4), for the optional ambient fill. The draw then only fetches a position and this
 // radiance per vertex: on lavapipe, whose vertex stage runs on one thread, that is most of a frame's cost.
 #extension GL_GOOGLE_include_directive : require
 #include "shared/frame_types.h"
+#include "shared/sh_basis.h"
 
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int BANDS = 5;
@@ -20,13 +23,30 @@ layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly 
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) readonly buffer VertexObjects {
     uint vertexObjects[];
 };
+layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_NORMALS, std430) readonly buffer Normals { float normals[]; };
 layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
 layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
 layout(push_constant) uniform Push {
     uint vertexCount;
-    uint mode;      // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone (grey)
+    uint mode;      // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone (grey), 3 textured
+                    // (baseColorFactor here, the texture in prt_textured.frag)
     uint visualize; // DISPLAY_FLAG_* to show
+    float ambient;  // weight of the unshadowed term (0: none)
 };
+
+// The rotation from an object's frame to world: transfer::frameRotation (src/transfer/transfer.cpp), the
+// same Gram-Schmidt steps.
+mat3 frameRotation(mat4 m) {
+    vec3 x = normalize(m[0].xyz);
+    vec3 y = normalize(m[1].xyz - dot(m[1].xyz, x) * x);
+    vec3 z = cross(x, y);
+    if (dot(z, m[2].xyz) < 0.0) {
+        x = -x;
+        y = -y;
+        z = cross(x, y);
+    }
+    return mat3(x, y, z);
+}
 
 float coefficient(uint v, int i) {
     if (HALF_TRANSFER) {
@@ -43,8 +63,23 @@ void main() {
     uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += lighting[base + uint(i)].rgb * coefficient(v, i);
-    vec3 albedo = mode == 1u ? vec3(1.0) : objects[object].baseColor.rgb;
-    vec3 c = max(r, vec3(0.0)) * albedo;
+    vec3 albedo = mode == 1u ? vec3(1.0) : mode == 3u ? objects[object].baseColorFactor.rgb : objects[object].baseColor.rgb;
+    vec3 c = max(r, vec3(0.0));
+    if (ambient > 0.0) {
+        ObjectData od = objects[object];
+        uint m = (od.meshFirstVertex + (v - od.objectFirstVertex)) * 3u;
+        vec3 n = normalize(mat3(od.normalWorldFromObject) * vec3(normals[m], normals[m + 1u], normals[m + 2u]));
+        n = transpose(frameRotation(od.worldFromObject)) * n; // world -> the object's frame, where L is
+        const int UB = min(BANDS, 3);
+        ShBasis y = shEvaluate(n, UB);
+        vec3 u = vec3(0.0);
+        PRT_UNROLL for (int i = 0; i < UB * UB; ++i) {
+            float zonal = i == 0 ? 1.0 : i < 4 ? 2.0 / 3.0 : 0.25;
+            u += lighting[base + uint(i)].rgb * (zonal * y.v[i]);
+        }
+        c += ambient * max(u, vec3(0.0));
+    }
+    c *= albedo;
     if (visualize != 0u) {
         uint flags = groupFlags[vertexGroup[v]] & visualize;
         float level = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.05);

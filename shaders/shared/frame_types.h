@@ -6,11 +6,14 @@
 
 #define SHADE_LIGHT_COEFFS 9 // the unshadowed irradiance uses 3 bands (Ramamoorthi-Hanrahan)
 
-// Set 0 belongs to the pass (frame uniforms, probe texture); set 1 to the GpuScene (its object table).
+// Set 0 belongs to the pass (frame uniforms, probe texture); set 1 to the GpuScene (its object table); set 2
+// to the drawn object's material (its base-colour texture, the textured display mode only).
 #define SHADE_SET_FRAME 0
 #define SHADE_BINDING_FRAME 0
 #define SHADE_BINDING_PROBE 1
 #define SHADE_SET_SCENE 1
+#define SHADE_SET_MATERIAL 2
+#define MATERIAL_BINDING_BASE_COLOR 0
 
 // What the fragment shaders write (specialization constant 1): linear HDR radiance, or display values:
 // exposure and tone curve applied, then sRGB-encoded by the attachment's format (an _SRGB format) or by the
@@ -23,6 +26,7 @@
 #define DISPLAY_FLAG_QUEUED 1u   // the group's transfer is being recomputed: tinted red
 #define DISPLAY_FLAG_AFFECTED 2u // its object is part of the running update: tinted amber
 #define SCENE_BINDING_VERTEX_OBJECTS 1 // per global (transfer) vertex, its object: compute/prt_radiance.comp
+#define SCENE_BINDING_NORMALS 2        // per mesh vertex, its object-space normal (3 floats): the ambient term
 
 PRT_NAMESPACE_BEGIN
 
@@ -41,7 +45,13 @@ struct FrameUniforms {
 struct ObjectData {
     mat4 worldFromObject;
     mat4 normalWorldFromObject;              // inverse transpose of worldFromObject (mat4 keeps std430 simple)
-    vec4 baseColor;                          // linear RGBA
+    vec4 baseColor;                          // linear RGBA, the object's one diffuse colour: glTF's
+                                             // baseColorFactor x its texture's mean (Texture::meanLinear)
+    vec4 baseColorFactor;                    // linear RGBA, glTF's baseColorFactor: the textured display mode
+                                             // multiplies it by the texture per fragment
+    uint meshFirstVertex;                    // where its mesh's vertices start in GpuScene::normals()
+    uint objectFirstVertex;                  // where its vertices start in the transfer's global numbering
+    uint pad0, pad1;
 };
 
 PRT_NAMESPACE_END
@@ -50,6 +60,6 @@ PRT_NAMESPACE_END
 #include <cstddef>
 static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS + 16);
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
-static_assert(sizeof(vkprt::gpu::ObjectData) == 144);
+static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
 #endif
 #endif

@@ -54,7 +54,8 @@ Result<ScenePass::DisplayMode> parseDisplayMode(const std::string& word) {
     if (word == "diffuse") return ScenePass::DisplayMode::Diffuse;
     if (word == "transfer") return ScenePass::DisplayMode::Transfer;
     if (word == "unshadowed") return ScenePass::DisplayMode::Unshadowed;
-    return Error{"--display: '" + word + "' is not one of diffuse, transfer, unshadowed"};
+    if (word == "textured") return ScenePass::DisplayMode::Textured;
+    return Error{"--display: '" + word + "' is not one of diffuse, transfer, unshadowed, textured"};
 }
 
 Result<uint32_t> parseToneCurve(const cli::Args& args) {
@@ -223,6 +224,9 @@ const cli::Command kRenderSpec = {
         {"--tonemap", "clamp|reinhard|aces", "tone curve for .png output, applied after exposure", "clamp"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
         {"--unshadowed", "", "shade with the probe's unshadowed 3-band irradiance instead of baked transfer", ""},
+        {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show: albedo x transfer, transfer "
+         "alone (grey), unshadowed (as --unshadowed), transfer x the base-colour texture", "diffuse"},
+        {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill that lifts the shadows)", "0"},
         {"--window", "none|hanning|lanczos", "deringing window on the lighting: without it hard suns ring into negative light", "hanning"},
         {"--window-strength", "W", "window strength: 0 none, 1 zero at the first band not kept", "1"},
         {"--cache", "DIR", "bake cache folder: loaded when it matches the scene and settings, else written", "$XDG_CACHE_HOME/vkprt"},
@@ -235,6 +239,8 @@ struct RenderJob {
     ViewSettings view;
     float exposure = 0.0f;
     uint32_t curve = TONEMAP_CLAMP;
+    ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
+    float ambient = 0.0f;
     std::string out;
 };
 
@@ -271,6 +277,12 @@ Result<RenderJob> renderJob(const cli::Args& args) {
     job.view.background = !args.has("--no-background");
     job.exposure = static_cast<float>(*exposure);
     job.curve = *curve;
+    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
+    if (!display) return display.error();
+    job.display = args.has("--unshadowed") ? ScenePass::DisplayMode::Unshadowed : *display;
+    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
+    if (!ambient) return ambient.error();
+    job.ambient = float(*ambient);
     return job;
 }
 
@@ -287,7 +299,9 @@ int runRender(const cli::Args& args) {
     pass.setProbe(job->probe);
     std::optional<transfer::Baked> baked;
     vk::Buffer shown;
-    if (!args.has("--unshadowed")) {
+    pass.setDisplayMode(job->display);
+    pass.setAmbient(job->ambient);
+    if (job->display != ScenePass::DisplayMode::Unshadowed) {
         Result<transfer::BakeRequest> request =
             bakeRequest(args, args.has("--no-cache") ? "" : args.get("--cache", defaultCacheDir()));
         if (!request) return userError(request.error());
@@ -341,7 +355,8 @@ const cli::Command kBenchSpec = {
         {"--width", "W", "frame width in pixels", "1280"},
         {"--height", "H", "frame height in pixels", "720"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
-        {"--display", "diffuse|transfer|unshadowed", "what the objects show", "diffuse"},
+        {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show", "diffuse"},
+        {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill that lifts the shadows)", "0"},
         {"--show-update", "", "tint the vertices being recomputed and their objects", ""},
     }};
 
@@ -379,6 +394,9 @@ int runBench(const cli::Args& args) {
     Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
     if (!display) return userError(display.error());
     options.session.display = *display;
+    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
+    if (!ambient) return userError(ambient.error());
+    options.session.ambient = float(*ambient);
     options.session.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     const std::string retrace = args.has("--retrace") ? args.get("--retrace") : "incremental";
     if (retrace == "incremental") options.session.retrace = RetraceRule::Incremental;
@@ -460,7 +478,8 @@ const cli::Command kViewSpec = {
         {"--width", "W", "window width", "1280"},
         {"--height", "H", "window height", "720"},
         {"--no-background", "", "draw black instead of the probe behind the scene", ""},
-        {"--display", "diffuse|transfer|unshadowed", "what the objects show (M cycles it)", "diffuse"},
+        {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show (M cycles it)", "diffuse"},
+        {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill; G cycles it)", "0"},
         {"--show-update", "", "tint the vertices being recomputed and their objects (U toggles it)", ""},
         {"--no-hud", "", "hide the heads-up display", ""},
         {"--help-window", "", "open the controls window from the start", ""},
@@ -510,6 +529,9 @@ int runView(const cli::Args& args) {
     Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
     if (!display) return userError(display.error());
     o.display = *display;
+    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
+    if (!ambient) return userError(ambient.error());
+    o.session.ambient = float(*ambient);
     o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     o.hud = !args.has("--no-hud");
     o.showHelp = args.has("--help-window");

@@ -330,6 +330,25 @@ Result<ImageRgba32f> readHdr(const std::string& path) {
     return image;
 }
 
+Result<std::vector<uint8_t>> decodePngOrJpeg(const uint8_t* data, size_t size, const std::string& what,
+                                              uint32_t& width, uint32_t& height) {
+    const std::vector<uint8_t> head(data, data + std::min<size_t>(size, 8));
+    const bool png = startsWith(head, "\x89PNG\r\n\x1a\n"), jpeg = startsWith(head, "\xff\xd8\xff");
+    if (!png && !jpeg) return fileError(what, "not a PNG or JPEG image");
+    if (size > size_t(INT_MAX)) return fileError(what, "image is too large");
+    const char* kind = png ? "PNG" : "JPEG";
+    int w = 0, h = 0, channels = 0;
+    if (!stbi_info_from_memory(data, int(size), &w, &h, &channels))
+        return fileError(what, std::string("cannot read the ") + kind + " header: " + stbReason());
+    if (Status s = checkPixelCount(what, w, h); !s) return s.error();
+    uint8_t* decoded = stbi_load_from_memory(data, int(size), &w, &h, &channels, 4);
+    if (!decoded) return fileError(what, std::string("cannot decode ") + kind + ": " + stbReason());
+    std::unique_ptr<uint8_t, void (*)(void*)> owner(decoded, stbi_image_free);
+    width = uint32_t(w);
+    height = uint32_t(h);
+    return std::vector<uint8_t>(decoded, decoded + size_t(w) * size_t(h) * 4);
+}
+
 Result<std::vector<uint8_t>> readPng(const std::string& path, uint32_t& width, uint32_t& height) {
     Result<std::vector<uint8_t>> bytes = readInputBytes(path);
     if (!bytes) return bytes.error();

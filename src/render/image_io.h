@@ -39,4 +39,9 @@ Result<ImageRgba32f> readHdr(const std::string& path);
 // 8-bit RGBA of a PNG file, row 0 = top; sets width and height on success.
 Result<std::vector<uint8_t>> readPng(const std::string& path, uint32_t& width, uint32_t& height);
 
+// 8-bit RGBA of a PNG or JPEG held in memory (a glTF texture), row 0 = top; `what` names it in errors. Other
+// formats are rejected by their first bytes.
+Result<std::vector<uint8_t>> decodePngOrJpeg(const uint8_t* bytes, size_t size, const std::string& what,
+                                              uint32_t& width, uint32_t& height);
+
 } // namespace vkprt

@@ -17,13 +17,18 @@ namespace vkprt {
 // ---- GpuScene -----------------------------------------------------------------------------------------
 
 namespace {
-std::vector<gpu::ObjectData> objectData(const Scene& scene) {
+std::vector<gpu::ObjectData> objectData(const Scene& scene, const std::vector<GpuScene::Draw>& draws) {
     std::vector<gpu::ObjectData> out;
-    for (const Object& o : scene.objects) {
-        gpu::ObjectData d;
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& o = scene.objects[i];
+        gpu::ObjectData d{};
         d.worldFromObject = o.worldFromObject;
         d.normalWorldFromObject = glm::transpose(glm::inverse(o.worldFromObject));
+        d.baseColorFactor = o.baseColor;
         d.baseColor = o.baseColor;
+        if (draws[i].texture >= 0) d.baseColor *= glm::vec4(scene.textures[size_t(draws[i].texture)].meanLinear, 1.0f);
+        d.meshFirstVertex = draws[i].meshFirstVertex;
+        d.objectFirstVertex = draws[i].objectFirstVertex;
         out.push_back(d);
     }
     return out;
@@ -31,13 +36,111 @@ std::vector<gpu::ObjectData> objectData(const Scene& scene) {
 const vk::Binding kSceneBindings[] = {
     {SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+    {SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
 };
+const vk::Binding kMaterialBindings[] = {
+    {MATERIAL_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
+};
+
+VkSamplerAddressMode addressMode(Texture::Wrap wrap) {
+    switch (wrap) {
+    case Texture::Wrap::ClampToEdge: return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    case Texture::Wrap::MirroredRepeat: return VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT;
+    default: return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    }
+}
+
+float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
+uint8_t linearToSrgb8(float c) {
+    c = std::clamp(c, 0.0f, 1.0f);
+    float e = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return uint8_t(std::lround(e * 255.0f));
+}
 } // namespace
 
 vk::DescriptorSetLayout createSceneSetLayout(vk::Context& ctx) { return vk::createDescriptorSetLayout(ctx, kSceneBindings); }
+vk::DescriptorSetLayout createMaterialSetLayout(vk::Context& ctx) {
+    return vk::createDescriptorSetLayout(ctx, kMaterialBindings);
+}
 
-GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
+std::vector<uint8_t> srgbMipChain(const Texture& texture, uint32_t levelsSkipped, uint32_t& levels) {
+    float lut[256];
+    for (int i = 0; i < 256; ++i) lut[i] = srgbToLinear(i / 255.0f);
+    uint32_t w = texture.width, h = texture.height;
+    std::vector<float> level(size_t(w) * h * 4); // linear RGB, alpha as is
+    for (size_t i = 0; i < level.size(); ++i)
+        level[i] = (i % 4) == 3 ? texture.rgba[i] / 255.0f : lut[texture.rgba[i]];
+    std::vector<uint8_t> out;
+    levels = 0;
+    for (uint32_t l = 0;; ++l) {
+        if (l >= levelsSkipped) {
+            for (size_t i = 0; i < level.size(); ++i)
+                out.push_back((i % 4) == 3 ? uint8_t(std::lround(std::clamp(level[i], 0.0f, 1.0f) * 255.0f))
+                                           : linearToSrgb8(level[i]));
+            ++levels;
+        }
+        if (w == 1 && h == 1) break;
+        const uint32_t nw = std::max(w / 2, 1u), nh = std::max(h / 2, 1u);
+        std::vector<float> next(size_t(nw) * nh * 4);
+        for (uint32_t y = 0; y < nh; ++y)
+            for (uint32_t x = 0; x < nw; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    const uint32_t x0 = std::min(2 * x, w - 1), x1 = std::min(2 * x + 1, w - 1);
+                    const uint32_t y0 = std::min(2 * y, h - 1), y1 = std::min(2 * y + 1, h - 1);
+                    auto at = [&](uint32_t xx, uint32_t yy) { return level[(size_t(yy) * w + xx) * 4 + c]; };
+                    next[(size_t(y) * nw + x) * 4 + c] = 0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
+                }
+        level = std::move(next);
+        w = nw;
+        h = nh;
+    }
+    return out;
+}
+
+GpuMaterials::GpuMaterials(vk::Context& ctx, const Scene& scene) {
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(ctx.physicalDevice(), &props);
+    const uint32_t maxDim = props.limits.maxImageDimension2D;
+    {
+        Texture white;
+        white.image = vk::Image(ctx, {1, 1, VK_FORMAT_R8G8B8A8_SRGB, VK_IMAGE_USAGE_SAMPLED_BIT |
+                                      VK_IMAGE_USAGE_TRANSFER_DST_BIT}, "white texture");
+        const uint8_t texel[4] = {255, 255, 255, 255};
+        vk::uploadImage(ctx, white.image, texel, 4);
+        white.sampler = vk::Sampler(ctx, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_REPEAT, VK_SAMPLER_ADDRESS_MODE_REPEAT);
+        textures_.push_back(std::move(white));
+    }
+    for (const vkprt::Texture& t : scene.textures) {
+        uint32_t skip = 0;
+        while ((std::max(t.width, t.height) >> skip) > maxDim) ++skip;
+        uint32_t levels = 0;
+        std::vector<uint8_t> chain = srgbMipChain(t, skip, levels);
+        Texture g;
+        g.image = vk::Image(ctx, {std::max(t.width >> skip, 1u), std::max(t.height >> skip, 1u), VK_FORMAT_R8G8B8A8_SRGB,
+                                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                  VK_IMAGE_ASPECT_COLOR_BIT, levels},
+                            "base colour texture");
+        vk::uploadImage(ctx, g.image, chain.data(), chain.size());
+        g.sampler = vk::Sampler(ctx, VK_FILTER_LINEAR, addressMode(t.wrapS), addressMode(t.wrapT), float(levels - 1));
+        textures_.push_back(std::move(g));
+    }
+    setLayout_ = createMaterialSetLayout(ctx);
+    pool_ = vk::createDescriptorPool(ctx, kMaterialBindings, uint32_t(textures_.size()));
+    for (const Texture& t : textures_) {
+        VkDescriptorSet set = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
+        vk::DescriptorWriter(set)
+            .image(MATERIAL_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, t.image.view(),
+                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, t.sampler.handle())
+            .update(ctx);
+        sets_.push_back(set);
+    }
+}
+
+GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const GpuMaterials> materials)
+    : ctx_(ctx), materials_(materials ? std::move(materials) : std::make_shared<const GpuMaterials>(ctx, scene)) {
+    PRT_ASSERT(materials_->textureCount() == scene.textures.size(), "the materials were made for this scene");
     std::vector<glm::vec3> positions, normals;
+    std::vector<glm::vec2> uvs;
     std::vector<uint32_t> indices;
     struct Range { uint32_t firstIndex, indexCount, firstVertex; };
     std::vector<Range> ranges;
@@ -46,6 +149,8 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
+        if (m.uvs.size() == m.positions.size()) uvs.insert(uvs.end(), m.uvs.begin(), m.uvs.end());
+        else uvs.resize(positions.size(), glm::vec2(0.0f));
     }
     PRT_ASSERT(!indices.empty(), "a loaded scene has triangles");
     positions_ = vk::uploadBuffer(ctx, std::span<const glm::vec3>(positions), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
@@ -54,20 +159,22 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "normals");
     indices_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(indices), VK_BUFFER_USAGE_INDEX_BUFFER_BIT |
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "indices");
-    std::vector<gpu::ObjectData> objects = objectData(scene);
-    objects_ = vk::uploadBuffer(ctx, std::span<const gpu::ObjectData>(objects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                "objects");
+    uvs_ = vk::uploadBuffer(ctx, std::span<const glm::vec2>(uvs), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "uvs");
     uint32_t objectFirstVertex = 0;
     std::vector<uint32_t> vertexObjects; // per global vertex, its object
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
-        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i});
+        const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
+        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
         worldFromFrame_.push_back(transfer::frameRotation(scene.objects[i].worldFromObject));
     }
     vertexCount_ = objectFirstVertex;
+    std::vector<gpu::ObjectData> objects = objectData(scene, draws_);
+    objects_ = vk::uploadBuffer(ctx, std::span<const gpu::ObjectData>(objects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                "objects");
     vertexObjects_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(vertexObjects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                       "vertex objects");
     setLayout_ = createSceneSetLayout(ctx);
@@ -76,6 +183,7 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene) : ctx_(ctx) {
     vk::DescriptorWriter(set_)
         .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
         .buffer(SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, vertexObjects_.handle())
+        .buffer(SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, normals_.handle())
         .update(ctx);
 }
 
@@ -83,7 +191,7 @@ void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads
     PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
     for (uint32_t i = 0; i < scene.objects.size(); ++i)
         worldFromFrame_[i] = transfer::frameRotation(scene.objects[i].worldFromObject);
-    std::vector<gpu::ObjectData> objects = objectData(scene);
+    std::vector<gpu::ObjectData> objects = objectData(scene, draws_);
     VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
     vk::UploadArena::Slice staged = uploads.stage(objects.data(), bytes);
     // earlier frames' vertex shaders read the table -> the copy overwrites it
@@ -119,7 +227,8 @@ const vk::Binding kRadianceBindings[] = {
     {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per group, DISPLAY_FLAG_* bits
 };
 struct RadiancePush {
-    uint32_t vertexCount, mode, visualize, pad;
+    uint32_t vertexCount, mode, visualize;
+    float ambient;
 };
 
 // RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
@@ -152,7 +261,9 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     : ctx_(ctx), colorFormat_(colorFormat), output_(outputMode(colorFormat)) {
     setLayout_ = vk::createDescriptorSetLayout(ctx, kShadeBindings);
     sceneSetLayout_ = createSceneSetLayout(ctx);
-    VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle()}; // SHADE_SET_FRAME, SHADE_SET_SCENE
+    materialSetLayout_ = createMaterialSetLayout(ctx);
+    // SHADE_SET_FRAME, SHADE_SET_SCENE, SHADE_SET_MATERIAL
+    VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle(), materialSetLayout_.handle()};
     layout_ = vk::createPipelineLayout(ctx, sets);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
@@ -262,6 +373,7 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
 void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
     prtShade_.reset();
+    prtTextured_.reset();
     radiancePipeline_.reset();
     if (!transfer.buffer) {
         rebind(bindings_->probe, bindings_->lighting, nullptr);
@@ -280,6 +392,11 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
     prt.specialization = {uint32_t(transfer.bands), output_};
     prtShade_ = vk::createGraphicsPipeline(ctx_, prt);
+    prt.vertexShader = "prt_textured.vert";
+    prt.fragmentShader = "prt_textured.frag";
+    prt.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
+    prt.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+    prtTextured_ = vk::createGraphicsPipeline(ctx_, prt);
     const uint32_t spec[] = {uint32_t(transfer.bands), transfer.halfPrecision ? 1u : 0u};
     radiancePipeline_ = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
@@ -350,7 +467,7 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
     const uint32_t count = scene.vertexCount();
     const bool visualize = displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
-    RadiancePush push{count, uint32_t(displayMode_), visualize ? displayFlags_ : 0u, 0u};
+    RadiancePush push{count, uint32_t(displayMode_), visualize ? displayFlags_ : 0u, ambient_};
     vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
     vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
     // the pass writes the radiance -> this frame's vertex fetches read it
@@ -463,16 +580,25 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                         cachedBackground ? VK_ATTACHMENT_LOAD_OP_LOAD : VK_ATTACHMENT_LOAD_OP_CLEAR);
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, prt ? prtShade_.handle() : shade_.handle());
+    const bool textured = prt && displayMode_ == DisplayMode::Textured;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
+                      textured ? prtTextured_.handle() : prt ? prtShade_.handle() : shade_.handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
+    VkDescriptorSet boundMaterial = VK_NULL_HANDLE;
     for (const GpuScene::Draw& d : scene.draws()) {
         // Meshes may be shared, transfer is per object: each draw binds its own ranges of both.
         VkBuffer buffers[] = {scene.positions().handle(),
-                              prt ? bindings_->radiance->handle() : scene.normals().handle()};
+                              prt ? bindings_->radiance->handle() : scene.normals().handle(), scene.uvs().handle()};
         VkDeviceSize offsets[] = {VkDeviceSize(d.meshFirstVertex) * 12,
                                   prt ? VkDeviceSize(d.objectFirstVertex) * sizeof(glm::vec4)
-                                      : VkDeviceSize(d.meshFirstVertex) * 12};
-        vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+                                      : VkDeviceSize(d.meshFirstVertex) * 12,
+                                  VkDeviceSize(d.meshFirstVertex) * sizeof(glm::vec2)};
+        vkCmdBindVertexBuffers(cmd, 0, textured ? 3 : 2, buffers, offsets);
+        if (textured && scene.materials()->set(d.texture) != boundMaterial) {
+            boundMaterial = scene.materials()->set(d.texture);
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), SHADE_SET_MATERIAL, 1,
+                                    &boundMaterial, 0, nullptr);
+        }
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
     if (view.background && !cachedBackground) {

@@ -27,10 +27,39 @@ namespace vkprt {
 
 // The layout of descriptor set SHADE_SET_SCENE (the object table), shared by every GpuScene and pipeline.
 vk::DescriptorSetLayout createSceneSetLayout(vk::Context& ctx);
+// The layout of descriptor set SHADE_SET_MATERIAL (one base-colour texture), shared by GpuMaterials and pipelines.
+vk::DescriptorSetLayout createMaterialSetLayout(vk::Context& ctx);
+
+// The scene's base-colour textures on the GPU: sRGB RGBA8 with a full mip chain made on the CPU (box filter in
+// linear light; levels above the device's maxImageDimension2D left out), the glTF wrap modes, trilinear
+// filtering, and a 1x1 white texture for objects without one. Uploaded once: a GpuScene rebuilt for a
+// deformation keeps the same GpuMaterials.
+class GpuMaterials {
+public:
+    GpuMaterials(vk::Context& ctx, const Scene& scene);
+    // The SHADE_SET_MATERIAL set of Scene::textures[texture], or of the white texture for -1.
+    VkDescriptorSet set(int texture) const { return sets_[size_t(texture + 1)]; }
+    size_t textureCount() const { return sets_.size() - 1; }
+
+private:
+    struct Texture {
+        vk::Image image;
+        vk::Sampler sampler;
+    };
+    std::vector<Texture> textures_; // [0] white, then Scene::textures
+    vk::DescriptorSetLayout setLayout_;
+    vk::DescriptorPool pool_;
+    std::vector<VkDescriptorSet> sets_;
+};
+
+// The mip chain of a texture as uploadImage takes it (level after level), from `levelsSkipped` levels down:
+// each level is the 2x2 box (a clamped 2x1 / 1x2 at odd edges) of the one above, averaged in linear light.
+std::vector<uint8_t> srgbMipChain(const Texture& texture, uint32_t levelsSkipped, uint32_t& levels);
 
 class GpuScene {
 public:
-    GpuScene(vk::Context& ctx, const Scene& scene);
+    // `materials`: the textures to draw with (a rebuilt scene passes its predecessor's); null uploads them.
+    GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const GpuMaterials> materials = nullptr);
     // Rewrites transforms and colours in place (object count and meshes must be unchanged), ordered after
     // the frames already submitted that read them: recorded into a frame's commands, or submitted and waited.
     void recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene);
@@ -45,17 +74,21 @@ public:
         uint32_t meshFirstVertex;   // into positions() and normals()
         uint32_t objectFirstVertex; // global vertex numbering of the bake (transfer::Inputs)
         uint32_t object;            // becomes gl_InstanceIndex
+        int texture;                // Scene::textures index of its base colour, or -1
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
     const vk::Buffer& normals() const { return normals_; }
+    const vk::Buffer& uvs() const { return uvs_; } // vec2 per position, (0, 0) where a mesh has none
+    const std::shared_ptr<const GpuMaterials>& materials() const { return materials_; }
     const vk::Buffer& indices() const { return indices_; }
     const vk::Buffer& objects() const { return objects_; }
     uint32_t vertexCount() const { return vertexCount_; } // in the bake's global numbering
 
 private:
     vk::Context& ctx_;
-    vk::Buffer positions_, normals_, indices_, objects_;
+    vk::Buffer positions_, normals_, indices_, objects_, uvs_;
+    std::shared_ptr<const GpuMaterials> materials_;
     vk::Buffer vertexObjects_; // SCENE_BINDING_VERTEX_OBJECTS
     uint32_t vertexCount_ = 0;
     vk::DescriptorSetLayout setLayout_;
@@ -112,9 +145,11 @@ public:
     const glm::mat3& lightingRotation() const { return worldFromProbe_; }
     // Shades with precomputed transfer from now on (or unshadowed again with an empty view).
     void setTransfer(const TransferView& transfer);
-    // What the objects show (the thesis's Figure 7): Diffuse, albedo x sum L_i T_i; Transfer, sum L_i T_i alone
-    // (grey: the shadows only); Unshadowed, albedo x the probe's 3-band irradiance (no transfer).
-    enum class DisplayMode : uint32_t { Diffuse = 0, Transfer = 1, Unshadowed = 2 };
+    // What the objects show (the thesis's Figure 7): Diffuse, albedo x sum L_i T_i, the albedo one colour per
+    // object (ObjectData::baseColor); Transfer, sum L_i T_i alone (grey: the shadows only); Unshadowed, albedo x
+    // the probe's 3-band irradiance (no transfer); Textured, sum L_i T_i x baseColorFactor x the base-colour
+    // texture, per fragment (objects without a texture look as in Diffuse).
+    enum class DisplayMode : uint32_t { Diffuse = 0, Transfer = 1, Unshadowed = 2, Textured = 3 };
     void setDisplayMode(DisplayMode mode) { displayMode_ = mode; }
     DisplayMode displayMode() const { return displayMode_; }
     // Highlighting by vertex group (a Session: its update chunks): each vertex's group, once, then per frame
@@ -122,6 +157,11 @@ public:
     void setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount);
     void setGroupFlags(std::vector<uint32_t> flags) { groupFlagValues_ = std::move(flags); }
     void setDisplayFlags(uint32_t flags) { displayFlags_ = flags; }
+    // Adds `strength` x the unshadowed diffuse term (albedo x the lighting's first 3 bands convolved with the
+    // clamped cosine, no visibility) to the shadowed one in the transfer modes: an ambient fill that lifts the
+    // shadows. 0 (the default) leaves it out.
+    void setAmbient(float strength) { ambient_ = strength; }
+    float ambient() const { return ambient_; }
     // Shade with the lighting's bands 0 .. bands-1 only (0: all the transfer has): what each SH order adds.
     void setShownBands(int bands) { shownBands_ = bands; }
     int shownBands() const { return shownBands_; }
@@ -174,9 +214,10 @@ private:
     uint32_t output_ = SHADE_OUTPUT_HDR;
     float exposure_ = 0.0f;
     uint32_t curve_ = TONEMAP_CLAMP;
-    vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_;
+    vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_, materialSetLayout_;
     vk::PipelineLayout layout_, radianceLayout_;
-    vk::Pipeline shade_, background_, prtShade_, radiancePipeline_;
+    vk::Pipeline shade_, background_, prtShade_, prtTextured_, radiancePipeline_;
+    float ambient_ = 0.0f;
     TransferView transfer_;
     sh::Window window_ = sh::Window::None;
     double windowStrength_ = 1.0;

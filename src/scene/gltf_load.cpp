@@ -1,6 +1,7 @@
 // src/scene/gltf_load.cpp: glTF 2.0 -> Scene with tinygltf. Reads the default scene's node tree (matrix or
 // TRS transforms), every triangle primitive (lists, strips and fans; indexed or not), positions, normals
-// (computed when absent), and baseColorFactor. Accessors are read with bounds checks, any component type,
+// (computed when absent), baseColorFactor and the base-colour texture with its texture coordinates (PNG or
+// JPEG through stb_image, decoded once per texture the objects use). Accessors are read with bounds checks, any component type,
 // byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
 #include <algorithm>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <tiny_gltf.h>
 
 #include "core/file_io.h"
+#include "render/image_io.h"
 #include "scene/scene.h"
 
 namespace vkprt {
@@ -186,6 +188,16 @@ std::vector<uint32_t> toTriangleList(const std::vector<uint32_t>& idx, int mode)
     return out;
 }
 
+Texture::Wrap wrapMode(int glWrap) {
+    switch (glWrap) {
+    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Texture::Wrap::ClampToEdge;
+    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Texture::Wrap::MirroredRepeat;
+    default: return Texture::Wrap::Repeat;
+    }
+}
+
+float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
+
 class Loader {
 public:
     Loader(const Model& model, Scene& scene) : m_(model), scene_(scene) {}
@@ -194,6 +206,7 @@ public:
 private:
     Status visit(int node, const glm::mat4& parentWorld, size_t depth);
     Result<uint32_t> meshFor(int mesh, int primitive, const std::string& where);
+    int textureFor(int texture, const std::string& where);
     void warn(const std::string& w) {
         if (warned_.insert(w).second) scene_.warnings.push_back(w);
     }
@@ -203,6 +216,7 @@ private:
     const Model& m_;
     Scene& scene_;
     std::map<std::pair<int, int>, uint32_t> meshes_; // (glTF mesh, primitive) -> Scene::meshes index
+    std::map<int, int> textures_;                    // glTF texture -> Scene::textures index, or -1
     std::set<std::string> warned_;
     std::set<std::string> names_;
 };
@@ -256,12 +270,78 @@ Result<uint32_t> Loader::meshFor(int meshIndex, int primIndex, const std::string
     } else {
         computeNormals(mesh);
     }
+    // The texture coordinates the primitive's base-colour texture reads (TEXCOORD_0 unless it names another set).
+    if (prim.material >= 0 && static_cast<size_t>(prim.material) < m_.materials.size()) {
+        const tinygltf::TextureInfo& info = m_.materials[prim.material].pbrMetallicRoughness.baseColorTexture;
+        std::string set = "TEXCOORD_" + std::to_string(std::max(info.texCoord, 0));
+        auto uv = prim.attributes.find(set);
+        if (info.index >= 0 && uv != prim.attributes.end()) {
+            Result<std::vector<float>> t = readAccessor(m_, uv->second, 2, where + " " + set);
+            if (!t) return t.error();
+            if (t->size() / 2 != mesh.positions.size()) return Error{where + ": " + set + " and POSITION counts differ"};
+            mesh.uvs.resize(mesh.positions.size());
+            for (size_t i = 0; i < mesh.uvs.size(); ++i) {
+                mesh.uvs[i] = glm::vec2((*t)[2 * i], (*t)[2 * i + 1]);
+                if (!std::isfinite(mesh.uvs[i].x) || !std::isfinite(mesh.uvs[i].y))
+                    return Error{where + ": " + set + " holds a NaN or infinite value"};
+            }
+        } else if (info.index >= 0) {
+            warn(where + ": its material has a base colour texture but the primitive has no " + set +
+                 "; drawn with the baseColorFactor alone");
+        }
+    }
     if (!prim.targets.empty()) warn(where + ": morph targets are not supported; the base shape is used");
     computeBounds(mesh);
     uint32_t id = static_cast<uint32_t>(scene_.meshes.size());
     scene_.meshes.push_back(std::move(mesh));
     meshes_[{meshIndex, primIndex}] = id;
     return id;
+}
+
+// Decodes glTF texture `index` once; -1 (with a warning) when it cannot be used.
+int Loader::textureFor(int index, const std::string& where) {
+    if (auto it = textures_.find(index); it != textures_.end()) return it->second;
+    int& slot = textures_[index];
+    slot = -1;
+    if (index < 0 || static_cast<size_t>(index) >= m_.textures.size()) {
+        warn(where + ": base colour texture " + std::to_string(index) + " does not exist; untextured");
+        return -1;
+    }
+    const tinygltf::Texture& t = m_.textures[index];
+    if (t.source < 0 || static_cast<size_t>(t.source) >= m_.images.size()) {
+        warn(where + ": texture " + std::to_string(index) + " has no image vkprt can read (PNG or JPEG); untextured");
+        return -1;
+    }
+    const tinygltf::Image& image = m_.images[t.source];
+    std::string name = !image.uri.empty() && image.uri.rfind("data:", 0) != 0 ? image.uri
+                       : !image.name.empty()                                 ? image.name
+                                                                            : "image " + std::to_string(t.source);
+    if (image.image.empty()) {
+        warn(where + ": image '" + name + "' could not be read (missing file?); untextured");
+        return -1;
+    }
+    Texture texture;
+    texture.name = name;
+    Result<std::vector<uint8_t>> rgba = decodePngOrJpeg(image.image.data(), image.image.size(), "image '" + name + "'",
+                                                        texture.width, texture.height);
+    if (!rgba) {
+        warn(where + ": " + rgba.error().message + "; untextured");
+        return -1;
+    }
+    texture.rgba = std::move(*rgba);
+    if (t.sampler >= 0 && static_cast<size_t>(t.sampler) < m_.samplers.size()) {
+        texture.wrapS = wrapMode(m_.samplers[t.sampler].wrapS);
+        texture.wrapT = wrapMode(m_.samplers[t.sampler].wrapT);
+    }
+    float lut[256];
+    for (int i = 0; i < 256; ++i) lut[i] = srgbToLinear(i / 255.0f);
+    glm::dvec3 sum(0.0);
+    for (size_t i = 0; i < texture.rgba.size(); i += 4)
+        sum += glm::dvec3(lut[texture.rgba[i]], lut[texture.rgba[i + 1]], lut[texture.rgba[i + 2]]);
+    texture.meanLinear = glm::vec3(sum / double(texture.rgba.size() / 4));
+    slot = static_cast<int>(scene_.textures.size());
+    scene_.textures.push_back(std::move(texture));
+    return slot;
 }
 
 Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) {
@@ -302,6 +382,9 @@ Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) 
                 const std::vector<double>& f = mat.pbrMetallicRoughness.baseColorFactor;
                 if (f.size() == 4) o.baseColor = glm::vec4(f[0], f[1], f[2], f[3]);
                 o.material = mat.name;
+                if (mat.pbrMetallicRoughness.baseColorTexture.index >= 0 && !scene_.meshes[*mesh].uvs.empty())
+                    o.baseColorTexture = textureFor(mat.pbrMetallicRoughness.baseColorTexture.index,
+                                                    "material '" + mat.name + "'");
             }
             scene_.objects.push_back(std::move(o));
         }
@@ -319,8 +402,6 @@ void Loader::noteUnsupported() {
     if (!m_.cameras.empty()) warn("glTF cameras are not used; vkprt frames the scene itself");
     for (const tinygltf::Material& mat : m_.materials) {
         std::string name = "material '" + mat.name + "'";
-        if (mat.pbrMetallicRoughness.baseColorTexture.index >= 0)
-            warn(name + ": base colour texture is not used yet; its baseColorFactor is");
         if (mat.alphaMode != "OPAQUE" && !mat.alphaMode.empty())
             warn(name + ": alphaMode " + mat.alphaMode + " is treated as OPAQUE");
     }
@@ -350,10 +431,15 @@ Status Loader::run() {
     return {};
 }
 
-// Images are not decoded here: vkprt does not use textures yet, and a broken texture must not stop loading.
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+// tinygltf hands over each image's encoded bytes; they are kept as they are and decoded later, only for the
+// textures the objects use, so that a broken or unused image never stops loading.
+bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+    image->image.assign(bytes, bytes + std::max(size, 0));
+    image->as_is = true;
     return true;
 }
+
 
 } // namespace
 
@@ -365,7 +451,7 @@ Result<Scene> loadScene(const std::string& path) {
     if (bytes->empty()) return fileError(path, "file is empty");
 
     tinygltf::TinyGLTF gltf;
-    gltf.SetImageLoader(skipImage, nullptr);
+    gltf.SetImageLoader(keepEncodedImage, nullptr);
     Model model;
     std::string err, warn;
     bool isBinary = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;

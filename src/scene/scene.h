@@ -39,6 +39,8 @@ struct Mesh {
     std::vector<glm::vec3> positions; // object space
     std::vector<glm::vec3> normals;   // object space, unit length, one per position
     std::vector<uint32_t> indices;    // triangle list, counter-clockwise seen from the front
+    std::vector<glm::vec2> uvs;       // TEXCOORD_0, one per position, or empty; glTF's convention: (0, 0) is
+                                      // the image's first (top-left) texel, v grows downwards
     Bounds bounds;
     bool normalsComputed = false;     // true when the file had none and they were derived from the triangles
     uint32_t triangleCount() const { return static_cast<uint32_t>(indices.size() / 3); }
@@ -51,13 +53,26 @@ struct Object {
     uint32_t mesh = 0;     // index into Scene::meshes
     glm::mat4 worldFromObject{1.0f};
     glm::vec4 baseColor{1.0f}; // linear RGBA, glTF baseColorFactor
+    int baseColorTexture = -1; // index into Scene::textures (multiplies baseColor), or -1; only when the mesh has uvs
     std::string material;
+};
+
+// A decoded base-colour texture (glTF texture = image + sampler).
+struct Texture {
+    enum class Wrap : uint8_t { Repeat, MirroredRepeat, ClampToEdge };
+    std::string name;                 // the image's name or URI, for messages and the HUD
+    uint32_t width = 0, height = 0;
+    std::vector<uint8_t> rgba;        // width*height*4, sRGB-encoded 8-bit, row 0 = the image's top
+    Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+    glm::vec3 meanLinear{1.0f};       // the mean of the texels in linear RGB: the object's "diffuse colour"
+                                      // where the viewer shows one colour per object
 };
 
 struct Scene {
     std::string path;
     std::vector<Mesh> meshes;
     std::vector<Object> objects;
+    std::vector<Texture> textures;
     std::vector<std::string> warnings; // features the file uses that vkprt does not, each named
 
     const Object* findObject(std::string_view name) const;
@@ -71,8 +86,10 @@ struct Scene {
 void computeNormals(Mesh& mesh);
 void computeBounds(Mesh& mesh);
 
-// Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): the default scene's node tree.
-// Errors name the file and say what is wrong in one line; unsupported features become Scene::warnings.
+// Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): the default scene's node tree,
+// with the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
+// is wrong in one line; unsupported features become Scene::warnings, and so does a texture that is missing or
+// cannot be decoded (its object keeps its baseColorFactor alone).
 Result<Scene> loadScene(const std::string& path);
 
 } // namespace vkprt

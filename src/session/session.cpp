@@ -65,6 +65,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
         pass_.setVertexGroups(vertexChunk, uint32_t(planner_.size()));
     }
     pass_.setDisplayMode(options.display);
+    pass_.setAmbient(options.ambient);
     pass_.setDisplayFlags(options.displayFlags);
     view_.background = options.background;
     view_.width = options.width;
@@ -183,8 +184,9 @@ void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
         // geometry; the old ones live until the frames using them are done.
         bvh_ = bvh::buildBvh(scene_);
         scheduler_->retire(transfer_->replaceBvh(bvh_));
+        std::shared_ptr<const GpuMaterials> materials = gpuScene_->materials(); // textures stay as they are
         scheduler_->retire(std::move(gpuScene_));
-        gpuScene_ = std::make_shared<GpuScene>(ctx_, scene_);
+        gpuScene_ = std::make_shared<GpuScene>(ctx_, scene_, std::move(materials));
     } else {
         bvh::rebuildTopLevel(bvh_, scene_);
         transfer_->recordUploadTopLevel(compute, uploads, bvh_);

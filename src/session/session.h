@@ -61,6 +61,7 @@ struct SessionOptions {
     RetraceRule retrace = RetraceRule::Incremental;
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
     uint32_t displayFlags = 0; // DISPLAY_FLAG_*
+    float ambient = 0.0f;      // ScenePass::setAmbient
 };
 
 // One frame, once the device has finished it.
@@ -119,6 +120,8 @@ public:
     void setDisplayFlags(uint32_t flags) { pass_.setDisplayFlags(flags); }
     uint32_t displayFlags() const { return pass_.displayFlags(); }
     void setShownBands(int bands) { pass_.setShownBands(bands); } // ScenePass::setShownBands
+    void setAmbient(float strength) { pass_.setAmbient(strength); } // ScenePass::setAmbient
+    float ambient() const { return pass_.ambient(); }
     int shownBands() const { return pass_.shownBands(); }
     void setBackground(bool on) { view_.background = on; }
     bool background() const { return view_.background; }

@@ -57,7 +57,8 @@ const char* kHelp =
     "  0-9                  probe: 0 the one given (or the default), 1-9 the bundled ones; drop a file to load it\n"
     "  + / -                exposure up / down (1/2 EV)\n"
     "  T                    tone curve: clamp, Reinhard, ACES\n"
-    "  M                    display: albedo x transfer, transfer alone (grey), unshadowed\n"
+    "  M                    display: albedo x transfer, transfer alone (grey), unshadowed, transfer x texture\n"
+    "  G                    ambient fill (unshadowed term added): off, 0.25, 0.5, 1\n"
     "  K                    the probe as background (on / off)\n"
     "  U                    show the update: vertices being recomputed (red), their objects (amber)\n"
     "  O                    SH order shown: all, then bands 1, 2, ... (what each order adds)\n"
@@ -428,8 +429,13 @@ int runViewer(const ViewerOptions& options) {
                 break;
             case GLFW_KEY_R: spinLighting = !spinLighting; break;
             case GLFW_KEY_M:
-                session->setDisplayMode(ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % 3));
+                session->setDisplayMode(ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % 4));
                 break;
+            case GLFW_KEY_G: {
+                const float a = session->ambient();
+                session->setAmbient(a < 0.125f ? 0.25f : a < 0.375f ? 0.5f : a < 0.75f ? 1.0f : 0.0f);
+                break;
+            }
             case GLFW_KEY_K: session->setBackground(!session->background()); break;
             case GLFW_KEY_O: {
                 const int bands = session->transferSettings().bands, shown = session->shownBands();
@@ -601,8 +607,10 @@ int runViewer(const ViewerOptions& options) {
             const char* curves[] = {"clamp", "Reinhard", "ACES"};
             if (ImGui::Combo("tone curve", &curve, curves, 3)) session->setToneMap(session->exposure(), uint32_t(curve));
             int display = int(session->displayMode());
-            const char* displays[] = {"albedo x transfer", "transfer alone (grey)", "unshadowed"};
-            if (ImGui::Combo("display", &display, displays, 3)) session->setDisplayMode(ScenePass::DisplayMode(display));
+            const char* displays[] = {"albedo x transfer", "transfer alone (grey)", "unshadowed", "transfer x texture"};
+            if (ImGui::Combo("display", &display, displays, 4)) session->setDisplayMode(ScenePass::DisplayMode(display));
+            float ambient = session->ambient();
+            if (ImGui::SliderFloat("ambient fill", &ambient, 0.0f, 2.0f)) session->setAmbient(std::max(ambient, 0.0f));
             {
                 const int bands = session->transferSettings().bands;
                 int shown = session->shownBands() == 0 ? bands : session->shownBands();

@@ -7,7 +7,7 @@
 //   ctrl + left drag: turn the lighting about the vertical; R: turn it continuously;
 //   1-9: the bundled probes and the one given with --probe (0); dropping an .hdr or .exr file loads it;
 //   + / -: exposure; T: tone curve (clamp, Reinhard, ACES); V: present mode (fifo, mailbox, immediate);
-//   M: display mode; K: background; U: show the update; click: select; drag the selection: move it;
+//   M: display mode; G: ambient fill; K: background; U: show the update; click: select; drag the selection: move it;
 //   [ ] , . B N: turn, scale, bend, wave the selection; ctrl+Z / ctrl+Y: undo / redo;
 //   P or F12: screenshot (PNG); H: this help; Esc: quit.
 // The camera and the lighting never recompute transfer.

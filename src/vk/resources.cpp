@@ -149,7 +149,7 @@ Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ct
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = desc.format;
     info.extent = {desc.width, desc.height, 1};
-    info.mipLevels = 1;
+    info.mipLevels = std::max(desc.mipLevels, 1u);
     info.arrayLayers = 1;
     info.samples = VK_SAMPLE_COUNT_1_BIT;
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -175,7 +175,7 @@ Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ct
     viewInfo.image = image_;
     viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
     viewInfo.format = desc.format;
-    viewInfo.subresourceRange = {desc.aspect, 0, 1, 0, 1};
+    viewInfo.subresourceRange = {desc.aspect, 0, info.mipLevels, 0, 1};
     VK_CHECK(vkCreateImageView(device_, &viewInfo, nullptr, &view_));
 }
 
@@ -209,16 +209,17 @@ void Image::release() {
 
 // ---- Sampler ------------------------------------------------------------------------------------------
 
-Sampler::Sampler(Context& ctx, VkFilter filter, VkSamplerAddressMode addressU, VkSamplerAddressMode addressV)
+Sampler::Sampler(Context& ctx, VkFilter filter, VkSamplerAddressMode addressU, VkSamplerAddressMode addressV,
+                 float maxLod)
     : device_(ctx.device()) {
     VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     info.magFilter = filter;
     info.minFilter = filter;
-    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.mipmapMode = maxLod > 0.0f ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
     info.addressModeU = addressU;
     info.addressModeV = addressV;
     info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    info.maxLod = 0.0f;
+    info.maxLod = maxLod;
     VK_CHECK(vkCreateSampler(device_, &info, nullptr, &sampler_));
 }
 
@@ -255,7 +256,7 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
     b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.image = image;
-    b.subresourceRange = {aspect, 0, 1, 0, 1};
+    b.subresourceRange = {aspect, 0, VK_REMAINING_MIP_LEVELS, 0, 1};
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.imageMemoryBarrierCount = 1;
     dep.pImageMemoryBarriers = &b;
@@ -283,11 +284,24 @@ void uploadImage(Context& ctx, const Image& image, const void* texels, VkDeviceS
         imageBarrier(cmd, image, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                                   VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
                                   VK_ACCESS_2_TRANSFER_WRITE_BIT});
-        VkBufferImageCopy region{};
-        region.imageSubresource = {image.desc().aspect, 0, 0, 1};
-        region.imageExtent = {image.desc().width, image.desc().height, 1};
-        vkCmdCopyBufferToImage(cmd, staging.handle(), image.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                               &region);
+        const ImageDesc& d = image.desc();
+        uint64_t texels = 0;
+        for (uint32_t l = 0; l < d.mipLevels; ++l)
+            texels += uint64_t(std::max(d.width >> l, 1u)) * std::max(d.height >> l, 1u);
+        PRT_ASSERT(texels > 0 && sizeBytes % texels == 0, "uploadImage: the bytes are whole texels of every level");
+        const VkDeviceSize texelBytes = sizeBytes / texels;
+        std::vector<VkBufferImageCopy> regions(d.mipLevels);
+        VkDeviceSize offset = 0;
+        for (uint32_t l = 0; l < d.mipLevels; ++l) {
+            VkBufferImageCopy& region = regions[l];
+            region = {};
+            region.bufferOffset = offset;
+            region.imageSubresource = {d.aspect, l, 0, 1};
+            region.imageExtent = {std::max(d.width >> l, 1u), std::max(d.height >> l, 1u), 1};
+            offset += texelBytes * region.imageExtent.width * region.imageExtent.height;
+        }
+        vkCmdCopyBufferToImage(cmd, staging.handle(), image.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                               uint32_t(regions.size()), regions.data());
         // the copy writes the image -> shaders in any later submit sample it
         imageBarrier(cmd, image, {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                                   VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,

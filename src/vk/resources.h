@@ -102,6 +102,7 @@ struct ImageDesc {
     VkFormat format = VK_FORMAT_R8G8B8A8_UNORM;
     VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT;
     VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+    uint32_t mipLevels = 1; // the view covers them all; each level halves the previous one (at least 1 texel)
 };
 
 class Image {
@@ -130,7 +131,9 @@ private:
 class Sampler {
 public:
     Sampler() = default;
-    Sampler(Context& ctx, VkFilter filter, VkSamplerAddressMode addressU, VkSamplerAddressMode addressV);
+    // `maxLod` > 0: trilinear filtering over mips 0 .. maxLod.
+    Sampler(Context& ctx, VkFilter filter, VkSamplerAddressMode addressU, VkSamplerAddressMode addressV,
+            float maxLod = 0.0f);
     Sampler(Sampler&& other) noexcept;
     Sampler& operator=(Sampler&& other) noexcept;
     ~Sampler();
@@ -141,7 +144,7 @@ private:
     VkSampler sampler_ = VK_NULL_HANDLE;
 };
 
-// One image layout transition with its hazard (synchronization2).
+// One image layout transition with its hazard (synchronization2), over every mip level.
 struct ImageTransition {
     VkImageLayout from;
     VkImageLayout to;
@@ -156,7 +159,8 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
 
-// Uploads tightly packed texels into mip 0 of `image` and leaves it in SHADER_READ_ONLY_OPTIMAL.
+// Uploads tightly packed texels into `image` and leaves it in SHADER_READ_ONLY_OPTIMAL: mip 0, or with
+// several mip levels each level after the previous one (level l is max(1, width >> l) x max(1, height >> l)).
 void uploadImage(Context& ctx, const Image& image, const void* texels, VkDeviceSize sizeBytes);
 
 // Records a copy of mip 0 of `image` (in TRANSFER_SRC_OPTIMAL) into `buffer`, tightly packed.

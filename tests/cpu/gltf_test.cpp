@@ -1,5 +1,6 @@
 // tests/cpu/gltf_test.cpp: glTF loading: the default scene's published counts, node hierarchies and their
-// transforms, primitive kinds, computed normals, and one-line errors for malformed files.
+// transforms, primitive kinds, computed normals, base-colour textures and texture coordinates (and the mip
+// chain made of them), and one-line errors for malformed files.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -10,6 +11,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "render/image_io.h"
+#include "render/renderer.h"
 #include "scene/scene.h"
 
 using namespace vkprt;
@@ -64,6 +67,7 @@ struct GltfBuilder {
                          "],\"max\":[" + std::to_string(hi.x) + "," + std::to_string(hi.y) + "," + std::to_string(hi.z) + "]";
         return add(p.data(), p.size() * 12, p.size(), "VEC3", 5126, mm);
     }
+    int uvs(const std::vector<glm::vec2>& t) { return add(t.data(), t.size() * 8, t.size(), "VEC2", 5126); }
     int indices(const std::vector<uint16_t>& i) { return add(i.data(), i.size() * 2, i.size(), "SCALAR", 5123); }
 
     // The document with `meshes`, `nodes`, `scenes` JSON given; buffer embedded as a data URI or at `binUri`.
@@ -280,4 +284,107 @@ TEST(Gltf, MalformedFilesGiveOneLineErrors) {
     Result<Scene> missing = loadScene((dir / "nope.gltf").string());
     ASSERT_FALSE(missing.ok());
     EXPECT_NE(missing.error().message.find("file not found"), std::string::npos);
+}
+
+// TEXCOORD_0 and the base-colour texture: decoded once however many objects use it, with its sampler's wrap
+// modes and its mean in linear light; a missing or undecodable image, or a texture on a primitive without
+// texture coordinates, is a warning and leaves the object untextured (drawn with its baseColorFactor).
+TEST(Gltf, BaseColourTexturesAndTexCoordsAreRead) {
+    fs::path dir = tempDir("texture");
+    // 2 x 2: red, green / blue, mid grey (sRGB 188 = linear 0.5029)
+    const std::vector<uint8_t> texels = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 188, 188, 188, 255};
+    ASSERT_TRUE(writePng((dir / "tex.png").string(), 2, 2, texels.data()).ok());
+    writeText(dir / "bad.png", "not an image at all");
+    GltfBuilder b;
+    const std::vector<glm::vec2> uv = {{0, 0}, {1, 0}, {0, 1}};
+    std::string pos = std::to_string(b.positions(kTriangle)), tc = std::to_string(b.uvs(uv));
+    auto prim = [&](int material, bool withUv) {
+        return "{\"primitives\":[{\"attributes\":{\"POSITION\":" + pos + (withUv ? ",\"TEXCOORD_0\":" + tc : "") +
+               "},\"material\":" + std::to_string(material) + "}]}";
+    };
+    auto material = [](const char* name, int texture) {
+        return std::string("{\"name\":\"") + name + "\",\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.5,1,1,1],"
+               "\"baseColorTexture\":{\"index\":" + std::to_string(texture) + "}}}";
+    };
+    std::string body =
+        "\"images\":[{\"uri\":\"tex.png\"},{\"uri\":\"bad.png\"},{\"uri\":\"missing.png\"}],"
+        "\"samplers\":[{\"wrapS\":33071,\"wrapT\":33648}],"
+        "\"textures\":[{\"source\":0,\"sampler\":0},{\"source\":1},{\"source\":2}],"
+        "\"materials\":[" + material("Tex", 0) + "," + material("Bad", 1) + "," + material("Missing", 2) + "],"
+        "\"meshes\":[" + prim(0, true) + "," + prim(1, true) + "," + prim(2, true) + "," + prim(0, false) + "],"
+        "\"nodes\":[{\"name\":\"A\",\"mesh\":0},{\"name\":\"B\",\"mesh\":1},{\"name\":\"C\",\"mesh\":2},"
+        "{\"name\":\"D\",\"mesh\":3},{\"name\":\"E\",\"mesh\":0}],\"scenes\":[{\"nodes\":[0,1,2,3,4]}]";
+    writeText(dir / "t.gltf", b.json(body));
+    Result<Scene> loaded = loadScene((dir / "t.gltf").string());
+    ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+    const Scene& scene = *loaded;
+    ASSERT_EQ(scene.objects.size(), 5u);
+    ASSERT_EQ(scene.textures.size(), 1u) << "one texture decoded, once";
+    const Texture& t = scene.textures[0];
+    EXPECT_EQ(t.width, 2u);
+    EXPECT_EQ(t.height, 2u);
+    EXPECT_EQ(t.rgba, texels) << "rows top first, as the file has them";
+    EXPECT_EQ(t.wrapS, Texture::Wrap::ClampToEdge);
+    EXPECT_EQ(t.wrapT, Texture::Wrap::MirroredRepeat);
+    const float grey = std::pow((188 / 255.0f + 0.055f) / 1.055f, 2.4f);
+    EXPECT_NEAR(t.meanLinear.r, (1.0f + grey) / 4.0f, 1e-5f);
+    EXPECT_NEAR(t.meanLinear.b, (1.0f + grey) / 4.0f, 1e-5f);
+    EXPECT_EQ(scene.objects[0].baseColorTexture, 0);
+    EXPECT_EQ(scene.objects[4].baseColorTexture, 0);
+    EXPECT_NEAR(scene.objects[0].baseColor.r, 0.5f, 1e-6f) << "the factor stays the factor";
+    for (int o : {1, 2, 3}) EXPECT_EQ(scene.objects[o].baseColorTexture, -1) << scene.objects[o].name;
+    const Mesh& mesh = scene.meshes[scene.objects[0].mesh];
+    ASSERT_EQ(mesh.uvs.size(), 3u);
+    EXPECT_EQ(mesh.uvs[1], glm::vec2(1, 0));
+    EXPECT_EQ(mesh.uvs[2], glm::vec2(0, 1));
+    EXPECT_TRUE(scene.meshes[scene.objects[3].mesh].uvs.empty());
+    auto warned = [&](const std::string& what) {
+        for (const std::string& w : scene.warnings)
+            if (w.find(what) != std::string::npos) return true;
+        return false;
+    };
+    EXPECT_TRUE(warned("'bad.png': not a PNG or JPEG image"));
+    EXPECT_TRUE(warned("'missing.png' could not be read"));
+    EXPECT_TRUE(warned("no TEXCOORD_0"));
+    for (const std::string& w : scene.warnings) EXPECT_EQ(w.find('\n'), std::string::npos) << w;
+}
+
+// The bundled chess set is the textured scene: its three base-colour JPEGs (1024 x 1024) on every object.
+TEST(Gltf, ChessSetHasItsTextures) {
+    Result<Scene> loaded = loadScene(PRT_SOURCE_DIR "/scenes/chess_set/chess_set.gltf");
+    ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+    ASSERT_EQ(loaded->textures.size(), 3u);
+    for (const Texture& t : loaded->textures) {
+        EXPECT_EQ(t.width, 1024u);
+        EXPECT_EQ(t.height, 1024u);
+        EXPECT_EQ(t.rgba.size(), 1024u * 1024u * 4u);
+    }
+    for (const Object& o : loaded->objects) {
+        EXPECT_GE(o.baseColorTexture, 0) << o.name;
+        EXPECT_EQ(loaded->meshes[o.mesh].uvs.size(), loaded->meshes[o.mesh].positions.size()) << o.name;
+    }
+    EXPECT_TRUE(loaded->warnings.empty()) << loaded->warnings.front();
+}
+
+// Each mip level is the 2 x 2 box of the one above in linear light (not in sRGB), down to 1 x 1; odd sizes
+// clamp at the edge; levels skipped (a texture above the device's size limit) are left out.
+TEST(Gltf, TextureMipChainAveragesInLinearLight) {
+    Texture t;
+    t.width = 3;
+    t.height = 2;
+    t.rgba = {255, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255, 0,
+              255, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255, 0};
+    uint32_t levels = 0;
+    std::vector<uint8_t> chain = srgbMipChain(t, 0, levels);
+    ASSERT_EQ(levels, 2u); // 3x2, 1x1
+    ASSERT_EQ(chain.size(), (6u + 1u) * 4u);
+    EXPECT_TRUE(std::equal(t.rgba.begin(), t.rgba.end(), chain.begin())) << "level 0 is the texture";
+    // level 1 = the 2x2 box of the first two columns: red and black -> linear 0.5 red -> sRGB 188
+    EXPECT_EQ(chain[24], 188);
+    EXPECT_EQ(chain[25], 0);
+    EXPECT_EQ(chain[27], 255);
+    chain = srgbMipChain(t, 1, levels);
+    EXPECT_EQ(levels, 1u);
+    EXPECT_EQ(chain.size(), 4u);
+    EXPECT_EQ(chain[0], 188);
 }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "render/renderer.h"
 #include "transfer/bake.h"
 
@@ -349,4 +351,104 @@ TEST_F(GpuTest, ShownBandsLeaveOutTheHigherOrders) {
     diff = 0.0;
     for (size_t i = 0; i < all.size(); ++i) diff = std::max(diff, double(std::abs(all[i] - band0[i])));
     EXPECT_GT(diff, 0.05) << "the linear sky's band 1 shows";
+}
+
+// The textured display mode: transfer x baseColorFactor x the texture, per fragment, with glTF's texture
+// coordinates ((0, 0) = the image's top-left texel). A plane facing the camera carries an 8 x 8 texture of
+// four coloured quadrants; each quadrant's centre shows (textured / diffuse) = texel / the texture's mean,
+// since the diffuse mode shades with factor x mean. An object without a texture looks the same in both.
+TEST_F(GpuTest, TexturedModeMultipliesTheBaseColourTexture) {
+    vk::Context& ctx = context();
+    Scene scene = planeScene(glm::vec3(0, 0, 1), glm::vec4(0.5f, 0.8f, 1.0f, 1.0f), 1.0f);
+    Mesh& m = scene.meshes[0];
+    for (int i = 0; i < 4; ++i) m.uvs.push_back(glm::vec2((i & 1) ? 1.0f : 0.0f, (i & 2) ? 0.0f : 1.0f));
+    // planeScene's corners: u = right (+x seen from +z), v = up; uv (0, 0) at the top-left corner.
+    const uint8_t quadrant[4][3] = {{230, 40, 40}, {40, 200, 60}, {50, 60, 220}, {250, 250, 250}}; // TL TR BL BR
+    Texture t;
+    t.width = t.height = 8;
+    for (uint32_t y = 0; y < 8; ++y)
+        for (uint32_t x = 0; x < 8; ++x) {
+            const uint8_t* q = quadrant[(y >= 4 ? 2 : 0) + (x >= 4 ? 1 : 0)];
+            t.rgba.insert(t.rgba.end(), {q[0], q[1], q[2], 255});
+        }
+    auto linear = [](uint8_t c) {
+        float v = c / 255.0f;
+        return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+    };
+    glm::vec3 mean(0.0f);
+    for (int q = 0; q < 4; ++q) mean += 0.25f * glm::vec3(linear(quadrant[q][0]), linear(quadrant[q][1]), linear(quadrant[q][2]));
+    t.meanLinear = mean;
+    scene.textures.push_back(t);
+    scene.objects[0].baseColorTexture = 0;
+    // a second, untextured object beside it (a small plane behind, off to the side, out of the way)
+    Scene other = planeScene(glm::vec3(0, 0, 1), glm::vec4(0.3f, 0.6f, 0.9f, 1.0f), 0.2f);
+    scene.meshes.push_back(other.meshes[0]);
+    Object side = other.objects[0];
+    side.name = "Side";
+    side.mesh = 1;
+    side.worldFromObject = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 0.5f));
+    scene.objects.push_back(side);
+
+    transfer::BakeRequest request;
+    request.settings = {64, 3, 1, false};
+    Result<transfer::Baked> baked = transfer::bakeScene(&ctx, scene, request);
+    ASSERT_TRUE(baked.ok()) << baked.error().message;
+    GpuScene gpuScene(ctx, scene);
+    ScenePass pass(ctx);
+    pass.setProbe(linearSky());
+    pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+    ToneMapPass toneMap(ctx);
+    ViewSettings view = facing(glm::vec3(0, 0, 1), 64);
+    view.background = false;
+    RenderedFrame diffuse = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    pass.setDisplayMode(ScenePass::DisplayMode::Textured);
+    RenderedFrame textured = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+    auto pixel = [&](const RenderedFrame& f, glm::vec3 world) {
+        glm::vec4 c = view.camera.clipFromWorld(1.0f) * glm::vec4(world, 1.0f);
+        glm::vec2 ndc = glm::vec2(c) / c.w;
+        uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * view.width), y = uint32_t((ndc.y * 0.5f + 0.5f) * view.height);
+        const float* p = &f.hdr.rgba[4 * (size_t(y) * view.width + x)];
+        return glm::vec3(p[0], p[1], p[2]);
+    };
+    // quadrant centres in world space (x right, y up on the plane): TL, TR, BL, BR; skip where "Side" covers
+    const glm::vec3 centres[4] = {{-0.6f, 0.6f, 0}, {0.6f, 0.6f, 0}, {-0.6f, -0.6f, 0}, {0.6f, -0.6f, 0}};
+    for (int q = 0; q < 4; ++q) {
+        glm::vec3 d = pixel(diffuse, centres[q]), x = pixel(textured, centres[q]);
+        for (int c = 0; c < 3; ++c) {
+            ASSERT_GT(d[c], 0.01f);
+            EXPECT_NEAR(x[c] / d[c], linear(quadrant[q][c]) / mean[c], 0.02f * linear(quadrant[q][c]) / mean[c] + 2e-3f)
+                << "quadrant " << q << " channel " << c;
+        }
+    }
+    glm::vec3 ds = pixel(diffuse, glm::vec3(0.0f, 0.0f, 0.5f)), xs = pixel(textured, glm::vec3(0.0f, 0.0f, 0.5f));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(xs[c], ds[c], 1e-3f) << "an untextured object is drawn as in diffuse";
+    EXPECT_GT(ds.b, 1.2f * ds.r) << "and that pixel is the side plane's bluish colour";
+}
+
+// The ambient fill adds strength x the unshadowed term: (diffuse with ambient a) - (diffuse) = a x (the
+// unshadowed mode), pixel for pixel, on the default scene under a sky brighter above.
+TEST_F(GpuTest, AmbientAddsTheUnshadowedTerm) {
+    vk::Context& ctx = context();
+    BakedDefault d = bakeDefault(ctx, 64, 96, 54);
+    ScenePass& pass = *d.pass;
+    ViewSettings view = d.view;
+    view.background = false;
+    pass.setProbe(linearSky());
+    ToneMapPass toneMap(ctx);
+    auto render = [&](ScenePass::DisplayMode mode, float ambient) {
+        pass.setDisplayMode(mode);
+        pass.setAmbient(ambient);
+        return renderOffscreen(ctx, *d.gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP).hdr.rgba;
+    };
+    std::vector<float> plain = render(ScenePass::DisplayMode::Diffuse, 0.0f);
+    std::vector<float> filled = render(ScenePass::DisplayMode::Diffuse, 0.5f);
+    std::vector<float> unshadowed = render(ScenePass::DisplayMode::Unshadowed, 0.0f);
+    double worst = 0.0, largest = 0.0;
+    for (size_t i = 0; i < plain.size(); i += 4)
+        for (int c = 0; c < 3; ++c) {
+            worst = std::max(worst, double(std::abs(filled[i + c] - plain[i + c] - 0.5f * unshadowed[i + c])));
+            largest = std::max(largest, double(unshadowed[i + c]));
+        }
+    EXPECT_GT(largest, 0.5);
+    EXPECT_LT(worst, 4e-3 * largest) << "ambient = 0.5 x unshadowed";
 }

@@ -30,6 +30,11 @@ void main() {
         putM(objects[k].worldFromObject);
         putM(objects[k].normalWorldFromObject);
         putV(objects[k].baseColor);
+        putV(objects[k].baseColorFactor);
+        putU(objects[k].meshFirstVertex);
+        putU(objects[k].objectFirstVertex);
+        putU(objects[k].pad0);
+        putU(objects[k].pad1);
     }
     putU(tone.width);
     putU(tone.height);

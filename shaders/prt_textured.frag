@@ -1,0 +1,16 @@
+#version 460
+// prt_textured.frag: the interpolated per-vertex radiance times the object's base-colour texture (sRGB
+// texels, so the sampler returns linear values), written as sh_shade.frag does (shared/shade_output.h).
+#extension GL_GOOGLE_include_directive : require
+#include "shared/shade_output.h"
+
+layout(constant_id = 1) const int OUTPUT = SHADE_OUTPUT_HDR;
+layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
+layout(set = SHADE_SET_MATERIAL, binding = MATERIAL_BINDING_BASE_COLOR) uniform sampler2D baseColor;
+layout(location = 0) in vec3 inRadiance;
+layout(location = 1) in vec2 inUv;
+layout(location = 0) out vec4 outColor;
+
+void main() {
+    outColor = shadeOutput(inRadiance * texture(baseColor, inUv).rgb, OUTPUT, frame.exposureScale, frame.toneCurve);
+}
