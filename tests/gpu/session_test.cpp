@@ -260,9 +260,27 @@ TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
     BenchOptions bench;
     bench.session = smallSession();
     bench.session.background = true;
+    // drawn textured, with the ambient fill: the floor gets a checker texture, and its deformation rebuilds the
+    // drawn geometry while the textures stay
+    bench.session.display = ScenePass::DisplayMode::Textured;
+    bench.session.ambient = 0.25f;
     bench.frameCapHz = 0.0;
     bench.fixedStep = 1.0 / 60.0;
-    Result<BenchReport> report = runBench(*ctx, loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
+    Scene scene = loadDefault();
+    Texture checker;
+    checker.width = checker.height = 4;
+    for (uint32_t i = 0; i < 16; ++i) {
+        const uint8_t v = ((i % 4) + (i / 4)) % 2 ? 230 : 40;
+        checker.rgba.insert(checker.rgba.end(), {v, v, v, 255});
+    }
+    scene.textures.push_back(checker);
+    for (Object& o : scene.objects)
+        if (o.name == "Floor") {
+            o.baseColorTexture = 0;
+            Mesh& floor = scene.meshes[o.mesh];
+            for (const glm::vec3& p : floor.positions) floor.uvs.push_back(glm::vec2(p.x, p.z) * 0.5f);
+        }
+    Result<BenchReport> report = runBench(*ctx, std::move(scene), makeConstantProbe(glm::vec3(1.0f)),
                                           script.value(), bench);
     ASSERT_TRUE(report) << report.error().message;
     EXPECT_TRUE(report.value().settled);
