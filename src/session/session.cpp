@@ -217,7 +217,7 @@ double Session::budgetMs() const {
         std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
         render = sorted[sorted.size() / 2];
     }
-    return std::max(target - render - options_.marginMs, 0.0);
+    return std::max(target - render - options_.marginMs - hostReserveMs_, 0.0);
 }
 
 void Session::collectFinished(uint32_t slotIndex) {
@@ -490,6 +490,7 @@ void Session::takeTimes() {
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
         }
         lastGraphicsEndMs_ = ft.graphicsEndMs;
+        lastDeviceMs_ = ft.graphicsMs + ft.computeMs;
         if (ft.graphicsMs > 0.0) {
             renderTimes_.push_back(ft.graphicsMs);
             if (renderTimes_.size() > 15) renderTimes_.pop_front();

@@ -23,6 +23,7 @@
 // epsilon is that of the scene as loaded, for the whole session.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -121,6 +122,13 @@ public:
     uint32_t displayFlags() const { return pass_.displayFlags(); }
     void setShownBands(int bands) { pass_.setShownBands(bands); } // ScenePass::setShownBands
     void setAmbient(float strength) { pass_.setAmbient(strength); } // ScenePass::setAmbient
+    // Milliseconds of every frame the update's batches leave to the caller's own serialized work, beyond the
+    // margin: a viewer on a CPU device, where presenting (the copy to the window) shares the cores with
+    // rendering, measures it and reserves it here. 0 by default (the bench).
+    void setHostReserveMs(double ms) { hostReserveMs_ = std::max(ms, 0.0); }
+    double hostReserveMs() const { return hostReserveMs_; }
+    // The device time (graphics + compute) of the latest finished frame.
+    double lastDeviceMs() const { return lastDeviceMs_; }
     float ambient() const { return pass_.ambient(); }
     int shownBands() const { return pass_.shownBands(); }
     void setBackground(bool on) { view_.background = on; }
@@ -237,6 +245,8 @@ private:
     std::vector<UpdateRecord> updates_;
     uint64_t endingFrame_ = 0;              // the frame that shows the running update's last jobs
     std::deque<double> renderTimes_;        // the last frames' measured graphics times
+    double lastDeviceMs_ = 0.0;             // the last finished frame's graphics + compute device time
+    double hostReserveMs_ = 0.0;
     CostModel cost_;                        // of update jobs, from their measured device times
     double lastFrameStart_ = 0.0;
 };

@@ -2,6 +2,7 @@
 #include "session/update_planner.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "core/check.h"
@@ -96,9 +97,17 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(double budget, const JobCost& 
     for (const std::vector<uint32_t>* list : {&coarse, &refine}) {
         for (uint32_t i : *list) {
             State& s = state_[i];
-            const uint32_t n = step(s.nextSample);
-            const double cost = jobCost(i, uint64_t(chunks_[i].vertexCount) * n);
+            uint32_t n = step(s.nextSample);
+            double cost = jobCost(i, uint64_t(chunks_[i].vertexCount) * n);
             if (!jobs.empty() && used + cost > budget) return jobs;
+            if (jobs.empty() && cost > budget && n > kMinStepSamples) {
+                // The one job a frame always gets, shrunk to what the budget holds (in whole kMinStepSamples),
+                // so that a frame with no room left pays only for the smallest step.
+                const double unit = jobCost(i, uint64_t(chunks_[i].vertexCount) * kMinStepSamples);
+                const double units = unit > 0.0 ? std::floor(std::max(budget, 0.0) / unit) : 0.0;
+                n = std::clamp(uint32_t(std::min(units, double(n))) * kMinStepSamples, kMinStepSamples, n);
+                cost = jobCost(i, uint64_t(chunks_[i].vertexCount) * n);
+            }
             gpu::TransferJob job{chunks_[i].firstVertex, chunks_[i].vertexCount, s.nextSample, s.nextSample + n, s.mode};
             if (s.mode == TRANSFER_TRACE_BOX) {
                 // an empty box: the absent box, which no ray enters (bvh.h; an inverted min > max box is entered

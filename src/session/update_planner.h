@@ -75,6 +75,7 @@ private:
 
 class UpdatePlanner {
 public:
+    static constexpr uint32_t kMinStepSamples = 8;
     struct Settings {
         uint32_t samples = 1024;       // the full count per vertex
         uint32_t coarseSamples = 64;   // the first step
@@ -92,7 +93,9 @@ public:
     void setPriority(uint32_t chunk, float priority) { state_[chunk].priority = priority; }
 
     // One frame's jobs: chunks in the order above until their samples (vertexCount x step) reach
-    // `sampleBudget`, and always at least one job while any chunk is incomplete. `chunksOut` (if given)
+    // `sampleBudget`, and always at least one job while any chunk is incomplete; when even the first step does
+    // not fit, that one job is shrunk to the multiple of kMinStepSamples that does (at least kMinStepSamples),
+    // so that an overfull frame pays for the smallest step only and the update still advances. `chunksOut` (if given)
     // receives the chunk of each job. `frame` numbers frames (increasing): it orders the coarse steps.
     std::vector<gpu::TransferJob> plan(uint64_t sampleBudget, uint64_t frame, std::vector<uint32_t>* chunksOut = nullptr);
     // The same with each job's cost given by `cost(chunk, vertexSamples)` (vertexCount x step) against

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <thread>
 
@@ -298,12 +299,42 @@ int runViewer(const ViewerOptions& options) {
     std::optional<std::string> failure;
     const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
     Clock::time_point nextFrame = t0;
+    // On a CPU device (lavapipe) vkQueuePresentKHR does the presentation's work itself: it waits until the
+    // frame is rendered and copies it to the window (XPutImage). Presenting frame k right after submitting it
+    // would leave the device idle while that happens and while frame k+1 is prepared, so there each frame is
+    // presented after the next one is submitted: the device renders k+1 while the host shows k. A GPU
+    // presents asynchronously, so there every frame is presented at once (no added latency). Needs a second
+    // image to acquire while one waits (the swapchain asks for minImageCount + 1).
+    const bool deferPresent = ctx.deviceInfo().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    std::optional<uint32_t> pendingPresent;
+    // There the host's share of a frame is measured too: per frame, the time the loop was busy (all but the
+    // frame cap's sleep) minus the device time; its median over the last frames is reserved out of the
+    // update's budget (Session::setHostReserveMs), so that batches fill what the window leaves of each frame.
+    std::deque<double> hostShare;
+    std::optional<Clock::time_point> busySince;
+    auto measureHostShare = [&](Clock::time_point busyEnd) {
+        if (!deferPresent || !busySince) return;
+        const double busyMs = std::chrono::duration<double, std::milli>(busyEnd - *busySince).count();
+        const double targetMs = 1000.0 / options.session.targetHz;
+        if (busyMs > 4.0 * targetMs) return; // a stall (minimised, a screenshot, a swapchain rebuild)
+        hostShare.push_back(busyMs - session->lastDeviceMs());
+        if (hostShare.size() > 31) hostShare.pop_front();
+        std::vector<double> sorted(hostShare.begin(), hostShare.end());
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        session->setHostReserveMs(std::clamp(sorted[sorted.size() / 2], 0.0, 0.5 * targetMs));
+    };
+    auto flushPresent = [&] {
+        if (pendingPresent && !swapchain.present(*pendingPresent)) recreate = true;
+        pendingPresent.reset();
+    };
     while (!win.shouldClose()) {
+        measureHostShare(Clock::now());
         if (period > 0.0) {
             std::this_thread::sleep_until(nextFrame);
             nextFrame = std::max(nextFrame + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
                                  Clock::now());
         }
+        busySince = Clock::now();
         win.poll();
         if (hud) hud->newFrame();
         InputEvents ev = win.events();
@@ -563,6 +594,7 @@ int runViewer(const ViewerOptions& options) {
             ImGui::Text("%.1f fps, frame %.2f ms, GPU %.2f ms (render %.2f, update %.2f)", dt > 0 ? 1.0 / dt : 0.0,
                         last ? last->frameMs : 0.0, last ? last->graphicsMs + last->computeMs : 0.0,
                         last ? last->graphicsMs : 0.0, last ? last->computeMs : 0.0);
+            if (deferPresent) ImGui::Text("presenting on the host: %.2f ms a frame kept from the update", session->hostReserveMs());
             if (!ms.empty()) ImGui::PlotLines("##frames", ms.data(), int(ms.size()), 0, "frame time (ms)", 0.0f, 50.0f, ImVec2(300, 40));
             const auto& u = session->currentUpdate();
             if (u && last) {
@@ -708,11 +740,13 @@ int runViewer(const ViewerOptions& options) {
 
         // ---- the frame ----
         if (size.x == 0 || size.y == 0) { // minimised: nothing to present
+            flushPresent();
             if (hud) hud->skipFrame();
             win.waitEvents();
             continue;
         }
         if (ev.resized || recreate || size.x != swapchain.extent().width || size.y != swapchain.extent().height) {
+            flushPresent();
             swapchain.recreate({size.x, size.y}, mode);
             if (hud) hud->swapchainRecreated(swapchain);
             session->resize(swapchain.extent().width, swapchain.extent().height);
@@ -752,7 +786,12 @@ int runViewer(const ViewerOptions& options) {
         out.waits = {wait};
         out.signals = {signal};
         session->frame(t, &out);
-        if (!swapchain.present(index)) recreate = true;
+        if (deferPresent) {
+            flushPresent(); // the previous frame, now that this one is queued behind it
+            pendingPresent = index;
+        } else if (!swapchain.present(index)) {
+            recreate = true;
+        }
         if (shotBuffer) { // a screenshot of the window: waits for this frame (a key press, not the frame loop)
             ctx.wait(session->lastGraphicsTicket());
             shotBuffer->invalidate();
@@ -789,6 +828,7 @@ int runViewer(const ViewerOptions& options) {
         if ((options.exitAfterScript && driver && driver->finished(t) && !session->updating()))
             win.requestClose();
     }
+    flushPresent();
     session->finish();
     if (session->captureError() && !failure) failure = session->captureError()->message;
     for (const std::string& c : captures) std::printf("wrote %s\n", c.c_str());

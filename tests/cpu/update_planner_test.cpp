@@ -131,8 +131,16 @@ TEST(PlannerTest, BudgetTakesJobsWhileTheyFitAndAlwaysAtLeastOne) {
                                     {2 * coarse, 2}, {3 * coarse, 3}, {100 * coarse, 5}}) {
         UpdatePlanner p(uniformChunks(5), {});
         for (uint32_t i = 0; i < 5; ++i) p.invalidate(i);
-        EXPECT_EQ(p.plan(budget, 1).size(), expected) << "budget " << budget;
+        std::vector<gpu::TransferJob> jobs = p.plan(budget, 1);
+        EXPECT_EQ(jobs.size(), expected) << "budget " << budget;
+        // the one job of a budget too small for a coarse step is shrunk to whole 8-sample steps that fit
+        const uint32_t first = jobs[0].sampleEnd - jobs[0].firstSample;
+        EXPECT_EQ(first, budget < coarse ? 8u : 64u) << "budget " << budget;
     }
+    UpdatePlanner p(uniformChunks(1), {});
+    p.invalidate(0);
+    EXPECT_EQ(p.plan(64 * 8 * 5 + 100, 1)[0].sampleEnd, 40u) << "5 whole 8-sample steps fit";
+    EXPECT_EQ(p.plan(0, 2)[0].firstSample, 40u) << "and the chunk goes on from there";
 }
 
 TEST(PlannerTest, AChunkGetsAtMostOneJobPerFrame) {
@@ -204,8 +212,8 @@ TEST(PlannerTest, CoarseStepsComeBeforeRefinementAndRefinementTakesTheFewestSamp
     p.invalidate(3);
     p.setPriority(3, 0.0f);
     EXPECT_EQ(next(one + 2 * one, 5), (std::vector<uint32_t>{3, 2})); // 2's 128-sample step costs two
-    EXPECT_EQ(next(0, 6), (std::vector<uint32_t>{3}));                // at 64, fewer than the others' 128
-    EXPECT_EQ(next(0, 7), (std::vector<uint32_t>{1}));                // 0 and 1 at 128, 1 first
+    EXPECT_EQ(next(one, 6), (std::vector<uint32_t>{3}));              // at 64, fewer than the others' 128
+    EXPECT_EQ(next(one, 7), (std::vector<uint32_t>{1}));              // 0, 1 and 3 at 128, 1 first
 }
 
 // Random invalidations and budgets: every job continues its chunk where the last one ended (0 after an
@@ -257,6 +265,9 @@ TEST(PlannerTest, AnyRunEndsWithEveryChunkCompleteInContiguousRanges) {
                 cost += uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
             }
             if (jobs.size() > 1) EXPECT_LE(cost, budget);
+            if (jobs.size() == 1 && cost > budget)
+                EXPECT_LE(jobs[0].sampleEnd - jobs[0].firstSample, UpdatePlanner::kMinStepSamples)
+                    << "an overfull frame's job is the smallest step";
             EXPECT_EQ(p.remainingSamples(), remaining - cost);
         }
         EXPECT_TRUE(p.complete());
