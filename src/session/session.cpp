@@ -421,7 +421,9 @@ void Session::frame(double t, const FrameOutput* output) {
     clearRows_.clear();
     const JobCosts& c = cost_.costs();
     slot.jobs = planner_.plan(
-        budgetMs() - c.fixedMs,
+        // at least kMinUpdateShare of every frame, so that an update advances even when rendering (and a
+        // window's presenting) already fill the frame: frames then run that much longer, no more
+        std::max(budgetMs(), kMinUpdateShare * 1000.0 / options_.targetHz) - c.fixedMs,
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));

@@ -93,6 +93,10 @@ struct UpdateRecord {
     uint64_t rays = 0;
 };
 
+// The share of each frame an update gets even when rendering leaves none (the 1-5% frame-rate cost the
+// thesis reports during updates; below it an update on a saturated device would take minutes).
+constexpr double kMinUpdateShare = 0.05;
+
 class Session {
 public:
     // Bakes every vertex first (blocking; TransferPass::bake).
