@@ -207,6 +207,21 @@ void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
 
 // ---- frames ---------------------------------------------------------------------------------------------
 
+Session::ObjectProgress Session::updateObjectProgress() const {
+    std::vector<uint8_t> state(scene_.objects.size(), 0); // 1: in the update, 2: with a chunk still to do
+    for (uint32_t c = 0; c < planner_.size(); ++c) {
+        if (!inUpdate_[c]) continue;
+        uint8_t& s = state[planner_.chunk(c).object];
+        s = std::max<uint8_t>(s, planner_.complete(c) ? 1 : 2);
+    }
+    ObjectProgress p;
+    for (uint8_t s : state) {
+        p.queued += s != 0;
+        p.done += s == 1;
+    }
+    return p;
+}
+
 double Session::budgetMs() const {
     const double target = 1000.0 / options_.targetHz;
     // The median of the last frames' render times: lavapipe's share of two cores makes single frames jump by

@@ -131,6 +131,11 @@ public:
     // rendering, measures it and reserves it here. 0 by default (the bench).
     void setHostReserveMs(double ms) { hostReserveMs_ = std::max(ms, 0.0); }
     double hostReserveMs() const { return hostReserveMs_; }
+    // The running update's objects (those with a chunk in it) and how many of them are recomputed in full.
+    struct ObjectProgress {
+        uint32_t queued = 0, done = 0;
+    };
+    ObjectProgress updateObjectProgress() const;
     // The device time (graphics + compute) of the latest finished frame.
     double lastDeviceMs() const { return lastDeviceMs_; }
     float ambient() const { return pass_.ambient(); }

@@ -603,7 +603,9 @@ int runViewer(const ViewerOptions& options) {
                     rays += double(allFrames[i].rays);
                     compute += allFrames[i].computeMs;
                 }
-                ImGui::Text("updating: %u of %u vertices done, %.1f s since the edit", last->done, last->queued, t - u->start);
+                const Session::ObjectProgress objects = session->updateObjectProgress();
+                ImGui::Text("updating: %u of %u objects, %u of %u vertices done, %.1f s since the edit", objects.done,
+                            objects.queued, last->done, last->queued, t - u->start);
                 ImGui::ProgressBar(last->queued ? float(last->done) / float(last->queued) : 0.0f, ImVec2(300, 0));
                 ImGui::Text("%.2f M rays/s of update time, %u edit(s)", compute > 0 ? rays / compute * 1e-3 : 0.0, u->edits);
             } else {

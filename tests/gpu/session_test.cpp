@@ -184,9 +184,14 @@ TEST_F(GpuTest, SessionTwoObjectsInQuickSuccession) {
     s.frame(t += 1.0 / 60.0);
     s.frame(t += 1.0 / 60.0);
     ASSERT_TRUE(s.updating());
+    const Session::ObjectProgress early = s.updateObjectProgress();
+    EXPECT_GE(early.queued, 2u) << "the cube and what it shadows";
+    EXPECT_LE(early.queued, uint32_t(s.scene().objects.size()));
+    EXPECT_LT(early.done, early.queued) << "two frames in, not every object is recomputed";
     s.setTransform(sphere, glm::translate(glm::mat4(1.0f), glm::vec3(-1.0f, 0, -0.6f)) *
                                s.scene().objects[sphere].worldFromObject);
     runUntilSettled(s, t);
+    EXPECT_EQ(s.updateObjectProgress().queued, 0u) << "no update runs";
     EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
     ASSERT_EQ(s.updates().size(), 1u);
     EXPECT_EQ(s.updates()[0].edits, 2u);
