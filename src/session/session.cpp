@@ -222,16 +222,20 @@ Session::ObjectProgress Session::updateObjectProgress() const {
     return p;
 }
 
+namespace {
+double median(const std::deque<double>& values) {
+    if (values.empty()) return 0.0;
+    std::vector<double> sorted(values.begin(), values.end());
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    return sorted[sorted.size() / 2];
+}
+} // namespace
+
 double Session::budgetMs() const {
     const double target = 1000.0 / options_.targetHz;
     // The median of the last frames' render times: lavapipe's share of two cores makes single frames jump by
     // half their time, and a mean would let every jump shrink the next budgets.
-    double render = 0.5 * target;
-    if (!renderTimes_.empty()) {
-        std::vector<double> sorted(renderTimes_.begin(), renderTimes_.end());
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        render = sorted[sorted.size() / 2];
-    }
+    const double render = renderTimes_.empty() ? 0.5 * target : median(renderTimes_);
     return std::max(target - render - options_.marginMs - hostReserveMs_, 0.0);
 }
 
@@ -373,6 +377,10 @@ void Session::frame(double t, const FrameOutput* output) {
     record.frame = scheduler_->frameIndex();
     record.t = t;
     record.wallMs = lastFrameStart_ > 0.0 ? startMs - lastFrameStart_ : 0.0;
+    if (record.wallMs > 0.0) {
+        wallTimes_.push_back(record.wallMs);
+        if (wallTimes_.size() > 15) wallTimes_.pop_front();
+    }
     lastFrameStart_ = startMs;
 
     VkCommandBuffer graphics = scheduler_->graphicsCommands(), compute = scheduler_->computeCommands();
@@ -436,9 +444,10 @@ void Session::frame(double t, const FrameOutput* output) {
     clearRows_.clear();
     const JobCosts& c = cost_.costs();
     slot.jobs = planner_.plan(
-        // at least kMinUpdateShare of every frame, so that an update advances even when rendering (and a
-        // window's presenting) already fill the frame: frames then run that much longer, no more
-        std::max(budgetMs(), kMinUpdateShare * 1000.0 / options_.targetHz) - c.fixedMs,
+        // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length
+        // when they run longer), so that an update advances even when rendering (and a window's presenting)
+        // already fill the frame: frames then run that much longer, no more
+        std::max(budgetMs(), kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_))) - c.fixedMs,
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));

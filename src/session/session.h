@@ -254,6 +254,7 @@ private:
     std::vector<UpdateRecord> updates_;
     uint64_t endingFrame_ = 0;              // the frame that shows the running update's last jobs
     std::deque<double> renderTimes_;        // the last frames' measured graphics times
+    std::deque<double> wallTimes_;          // the last frames' CPU intervals (FrameRecord::wallMs)
     double lastDeviceMs_ = 0.0;             // the last finished frame's graphics + compute device time
     double hostReserveMs_ = 0.0;
     CostModel cost_;                        // of update jobs, from their measured device times

@@ -310,6 +310,9 @@ int runViewer(const ViewerOptions& options) {
     // There the host's share of a frame is measured too: per frame, the time the loop was busy (all but the
     // frame cap's sleep) minus the device time; its median over the last frames is reserved out of the
     // update's budget (Session::setHostReserveMs), so that batches fill what the window leaves of each frame.
+    // At most a quarter of the frame: a host slowed down far more than the device (validation layers, a loaded
+    // machine) would otherwise leave the update only its minimum share (kMinUpdateShare).
+    constexpr double kMaxHostReserve = 0.25;
     std::deque<double> hostShare;
     std::optional<Clock::time_point> busySince;
     auto measureHostShare = [&](Clock::time_point busyEnd) {
@@ -321,7 +324,7 @@ int runViewer(const ViewerOptions& options) {
         if (hostShare.size() > 31) hostShare.pop_front();
         std::vector<double> sorted(hostShare.begin(), hostShare.end());
         std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        session->setHostReserveMs(std::clamp(sorted[sorted.size() / 2], 0.0, 0.5 * targetMs));
+        session->setHostReserveMs(std::clamp(sorted[sorted.size() / 2], 0.0, kMaxHostReserve * targetMs));
     };
     auto flushPresent = [&] {
         if (pendingPresent && !swapchain.present(*pendingPresent)) recreate = true;
@@ -349,7 +352,11 @@ int runViewer(const ViewerOptions& options) {
         const Clock::time_point now = Clock::now();
         const double dt = std::chrono::duration<double>(now - lastFrame).count();
         lastFrame = now;
-        t = std::chrono::duration<double>(now - t0).count();
+        // Session time follows the clock; while a script plays it advances at most 0.1 s a frame, so that a
+        // stall (lavapipe compiling shader variants on first use, a loaded machine) never jumps over a
+        // script's events and captures out of order: a replay shows every step.
+        if (driver) t += std::min(dt, 0.1);
+        else t = std::chrono::duration<double>(now - t0).count();
 
         // ---- input ----
         Camera cam = session->camera();

@@ -33,14 +33,14 @@ for _ in $(seq 50); do [[ -e /tmp/.X11-unix/X$n ]] && break; sleep 0.1; done
 export DISPLAY=:$n
 
 cat >"$tmp/move.json" <<'JSON'
-{"duration": 2.5,
+{"duration": 4.0,
  "events": [{"t": 0.0, "camera": {"eye": [2.0, 3.2, 5.5], "target": [-1.6, 0.2, -0.8], "fov": 45}},
             {"t": 0.9, "object": "Cube", "translate": [1.6, 0, 0]},
             {"t": 1.0, "lighting_rotate": [0, 1, 0, 30]}],
- "captures": [{"t": 0.7, "file": "before.png"}, {"t": 2.4, "file": "after.png"}]}
+ "captures": [{"t": 0.7, "file": "before.png"}, {"t": 3.9, "file": "after.png"}]}
 JSON
 timeout 300 "$vkprt" view "$scene" --script "$tmp/move.json" --capture "$tmp/shots" --exit-after-script --validate \
-  --samples 128 --width 480 --height 320 --report "$tmp/report.json" >"$tmp/out" 2>"$tmp/err"
+  --samples 128 --width 480 --height 320 --target-hz 20 --report "$tmp/report.json" >"$tmp/out" 2>"$tmp/err"
 status=$?
 [[ $status -eq 0 ]] || fail "vkprt view exited $status: $(tail -5 "$tmp/err")"
 [[ -s "$tmp/err" ]] && fail "vkprt view printed on stderr: $(head -5 "$tmp/err")"
