@@ -29,6 +29,12 @@ PRT_FN float linearToSrgbChannel(float x) {
     return x <= 0.0031308f ? 12.92f * x : 1.055f * pow(x, 1.0f / 2.4f) - 0.055f;
 }
 
+// The inverse: an sRGB-encoded value in [0, 1] to linear (textures decoded on the CPU; the GPU's _SRGB
+// formats do the same).
+PRT_FN float srgbToLinearChannel(float x) {
+    return x <= 0.04045f ? x / 12.92f : pow((x + 0.055f) / 1.055f, 2.4f);
+}
+
 PRT_FN vec3 linearToSrgb(vec3 c) {
     return vec3(linearToSrgbChannel(c.x), linearToSrgbChannel(c.y), linearToSrgbChannel(c.z));
 }

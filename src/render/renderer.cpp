@@ -50,11 +50,9 @@ VkSamplerAddressMode addressMode(Texture::Wrap wrap) {
     }
 }
 
-float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 uint8_t linearToSrgb8(float c) {
     c = std::clamp(c, 0.0f, 1.0f);
-    float e = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-    return uint8_t(std::lround(e * 255.0f));
+    return uint8_t(std::lround(gpu::linearToSrgbChannel(c) * 255.0f));
 }
 } // namespace
 
@@ -65,7 +63,7 @@ vk::DescriptorSetLayout createMaterialSetLayout(vk::Context& ctx) {
 
 std::vector<uint8_t> srgbMipChain(const Texture& texture, uint32_t levelsSkipped, uint32_t& levels) {
     float lut[256];
-    for (int i = 0; i < 256; ++i) lut[i] = srgbToLinear(i / 255.0f);
+    for (int i = 0; i < 256; ++i) lut[i] = gpu::srgbToLinearChannel(i / 255.0f);
     uint32_t w = texture.width, h = texture.height;
     std::vector<float> level(size_t(w) * h * 4); // linear RGB, alpha as is
     for (size_t i = 0; i < level.size(); ++i)

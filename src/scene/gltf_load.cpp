@@ -18,6 +18,7 @@
 #include "core/file_io.h"
 #include "render/image_io.h"
 #include "scene/scene.h"
+#include "shared/tonemap_types.h"
 
 namespace vkprt {
 namespace {
@@ -196,7 +197,6 @@ Texture::Wrap wrapMode(int glWrap) {
     }
 }
 
-float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
 class Loader {
 public:
@@ -334,7 +334,7 @@ int Loader::textureFor(int index, const std::string& where) {
         texture.wrapT = wrapMode(m_.samplers[t.sampler].wrapT);
     }
     float lut[256];
-    for (int i = 0; i < 256; ++i) lut[i] = srgbToLinear(i / 255.0f);
+    for (int i = 0; i < 256; ++i) lut[i] = gpu::srgbToLinearChannel(i / 255.0f);
     glm::dvec3 sum(0.0);
     for (size_t i = 0; i < texture.rgba.size(); i += 4)
         sum += glm::dvec3(lut[texture.rgba[i]], lut[texture.rgba[i + 1]], lut[texture.rgba[i + 2]]);

@@ -371,10 +371,7 @@ TEST_F(GpuTest, TexturedModeMultipliesTheBaseColourTexture) {
             const uint8_t* q = quadrant[(y >= 4 ? 2 : 0) + (x >= 4 ? 1 : 0)];
             t.rgba.insert(t.rgba.end(), {q[0], q[1], q[2], 255});
         }
-    auto linear = [](uint8_t c) {
-        float v = c / 255.0f;
-        return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-    };
+    auto linear = [](uint8_t c) { return gpu::srgbToLinearChannel(c / 255.0f); };
     glm::vec3 mean(0.0f);
     for (int q = 0; q < 4; ++q) mean += 0.25f * glm::vec3(linear(quadrant[q][0]), linear(quadrant[q][1]), linear(quadrant[q][2]));
     t.meanLinear = mean;
