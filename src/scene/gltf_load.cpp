@@ -400,6 +400,21 @@ void Loader::noteUnsupported() {
         if (!kHandled.count(e)) warn("extension " + e + " is not supported; ignored");
     if (!m_.animations.empty()) warn(std::to_string(m_.animations.size()) + " animation(s) are not supported; ignored");
     if (!m_.cameras.empty()) warn("glTF cameras are not used; vkprt frames the scene itself");
+    // Textures other than the base colour: one line for the file, by kind and how many materials have one.
+    std::map<std::string, int> unusedTextures;
+    for (const tinygltf::Material& mat : m_.materials) {
+        if (mat.normalTexture.index >= 0) ++unusedTextures["normal"];
+        if (mat.occlusionTexture.index >= 0) ++unusedTextures["occlusion"];
+        if (mat.emissiveTexture.index >= 0) ++unusedTextures["emissive"];
+        if (mat.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0) ++unusedTextures["metallic-roughness"];
+    }
+    if (!unusedTextures.empty()) {
+        std::string list;
+        for (const auto& [kind, count] : unusedTextures)
+            list += (list.empty() ? "" : ", ") + kind + " (" + std::to_string(count) + " material" +
+                    (count == 1 ? "" : "s") + ")";
+        warn("textures not used (vkprt shades diffuse with the base colour): " + list);
+    }
     for (const tinygltf::Material& mat : m_.materials) {
         std::string name = "material '" + mat.name + "'";
         if (mat.alphaMode != "OPAQUE" && !mat.alphaMode.empty())

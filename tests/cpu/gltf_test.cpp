@@ -310,7 +310,9 @@ TEST(Gltf, BaseColourTexturesAndTexCoordsAreRead) {
         "\"images\":[{\"uri\":\"tex.png\"},{\"uri\":\"bad.png\"},{\"uri\":\"missing.png\"}],"
         "\"samplers\":[{\"wrapS\":33071,\"wrapT\":33648}],"
         "\"textures\":[{\"source\":0,\"sampler\":0},{\"source\":1},{\"source\":2}],"
-        "\"materials\":[" + material("Tex", 0) + "," + material("Bad", 1) + "," + material("Missing", 2) + "],"
+        "\"materials\":[" + material("Tex", 0) + "," + material("Bad", 1) + "," + material("Missing", 2) +
+        ",{\"name\":\"Bumpy\",\"normalTexture\":{\"index\":0},\"occlusionTexture\":{\"index\":0}},"
+        "{\"name\":\"Bumpy2\",\"normalTexture\":{\"index\":0}}],"
         "\"meshes\":[" + prim(0, true) + "," + prim(1, true) + "," + prim(2, true) + "," + prim(0, false) + "],"
         "\"nodes\":[{\"name\":\"A\",\"mesh\":0},{\"name\":\"B\",\"mesh\":1},{\"name\":\"C\",\"mesh\":2},"
         "{\"name\":\"D\",\"mesh\":3},{\"name\":\"E\",\"mesh\":0}],\"scenes\":[{\"nodes\":[0,1,2,3,4]}]";
@@ -346,6 +348,8 @@ TEST(Gltf, BaseColourTexturesAndTexCoordsAreRead) {
     EXPECT_TRUE(warned("'bad.png': not a PNG or JPEG image"));
     EXPECT_TRUE(warned("'missing.png' could not be read"));
     EXPECT_TRUE(warned("no TEXCOORD_0"));
+    EXPECT_TRUE(warned("textures not used (vkprt shades diffuse with the base colour): normal (2 materials), "
+                       "occlusion (1 material)"));
     for (const std::string& w : scene.warnings) EXPECT_EQ(w.find('\n'), std::string::npos) << w;
 }
 
