@@ -1,6 +1,8 @@
 // src/viewer/interaction.cpp: camera rays, planes, picking, the edit history.
 #include "viewer/interaction.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace vkprt {
@@ -50,6 +52,16 @@ std::optional<Edit> EditHistory::redo() {
     undone_.pop_back();
     done_.push_back(e);
     return e;
+}
+
+double HostShare::add(double busyMs, double deviceMs) {
+    if (busyMs > 4.0 * targetMs_) return estimate_;
+    samples_.push_back(busyMs - deviceMs);
+    if (samples_.size() > kFrames) samples_.pop_front();
+    std::vector<double> sorted(samples_.begin(), samples_.end());
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    estimate_ = std::clamp(sorted[sorted.size() / 2], 0.0, maxShare_ * targetMs_);
+    return estimate_;
 }
 
 } // namespace vkprt

@@ -1,10 +1,11 @@
 // src/viewer/interaction.h: the viewer's pure logic, testable without a window: the camera ray through a
 // cursor position, ray-plane intersection for ground-plane drags, picking against the session's two-level
-// BVH, and the undo/redo history of object edits.
+// BVH, the undo/redo history of object edits, and the estimate of the host's share of a frame.
 // Conventions: cursor positions in framebuffer pixels, (0, 0) the top-left corner, y down (GLFW's).
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <vector>
 
@@ -59,6 +60,23 @@ public:
 
 private:
     std::vector<Edit> done_, undone_;
+};
+
+// The host's share of a frame on a CPU device, where presenting shares the cores with rendering: per frame,
+// the time the frame loop was busy (all but the frame cap's sleep) minus the device time of a frame; the
+// estimate is the median of the last kFrames samples, clamped to [0, maxShare x the target frame time].
+// Busy times above 4 target frames are stalls (minimised, a screenshot, a swapchain rebuild) and are left out.
+class HostShare {
+public:
+    static constexpr size_t kFrames = 31;
+    HostShare(double targetMs, double maxShare) : targetMs_(targetMs), maxShare_(maxShare) {}
+    // Adds a frame's sample and returns the estimate (ms).
+    double add(double busyMs, double deviceMs);
+    double estimate() const { return estimate_; }
+
+private:
+    double targetMs_, maxShare_, estimate_ = 0.0;
+    std::deque<double> samples_;
 };
 
 } // namespace vkprt

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <thread>
 
@@ -312,19 +311,12 @@ int runViewer(const ViewerOptions& options) {
     // update's budget (Session::setHostReserveMs), so that batches fill what the window leaves of each frame.
     // At most a quarter of the frame: a host slowed down far more than the device (validation layers, a loaded
     // machine) would otherwise leave the update only its minimum share (kMinUpdateShare).
-    constexpr double kMaxHostReserve = 0.25;
-    std::deque<double> hostShare;
+    HostShare hostShare(1000.0 / options.session.targetHz, 0.25);
     std::optional<Clock::time_point> busySince;
     auto measureHostShare = [&](Clock::time_point busyEnd) {
         if (!deferPresent || !busySince) return;
         const double busyMs = std::chrono::duration<double, std::milli>(busyEnd - *busySince).count();
-        const double targetMs = 1000.0 / options.session.targetHz;
-        if (busyMs > 4.0 * targetMs) return; // a stall (minimised, a screenshot, a swapchain rebuild)
-        hostShare.push_back(busyMs - session->lastDeviceMs());
-        if (hostShare.size() > 31) hostShare.pop_front();
-        std::vector<double> sorted(hostShare.begin(), hostShare.end());
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        session->setHostReserveMs(std::clamp(sorted[sorted.size() / 2], 0.0, kMaxHostReserve * targetMs));
+        session->setHostReserveMs(hostShare.add(busyMs, session->lastDeviceMs()));
     };
     auto flushPresent = [&] {
         if (pendingPresent && !swapchain.present(*pendingPresent)) recreate = true;

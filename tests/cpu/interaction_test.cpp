@@ -123,3 +123,24 @@ TEST(InteractionTest, HistoryUndoesAndRedoesInOrder) {
     EXPECT_FALSE(h.redo());
     EXPECT_EQ(h.undoable(), 2u);
 }
+
+// The host's share of a frame: the median of busy - device over the last 31 frames (one outlier does not
+// move it), never negative, at most maxShare of the target, and stalls left out.
+TEST(HostShare, MedianOfBusyMinusDeviceClampedAndStallsLeftOut) {
+    HostShare h(16.0, 0.25);
+    EXPECT_EQ(h.estimate(), 0.0);
+    for (int i = 0; i < 10; ++i) h.add(15.0, 13.0);
+    EXPECT_DOUBLE_EQ(h.estimate(), 2.0);
+    EXPECT_DOUBLE_EQ(h.add(30.0, 13.0), 2.0) << "one slow frame is not the median";
+    EXPECT_DOUBLE_EQ(h.add(100.0, 13.0), 2.0) << "a stall (> 4 frames) is left out";
+    for (int i = 0; i < 40; ++i) h.add(13.0, 14.0);
+    EXPECT_DOUBLE_EQ(h.estimate(), 0.0) << "the device busier than the host: no reserve";
+    for (int i = 0; i < 40; ++i) h.add(40.0, 10.0);
+    EXPECT_DOUBLE_EQ(h.estimate(), 4.0) << "at most a quarter of the 16 ms frame";
+    HostShare g(16.0, 0.25);
+    for (int i = 0; i < 16; ++i) g.add(13.0, 12.0); // 1 ms each
+    for (int i = 0; i < 15; ++i) g.add(16.0, 13.0); // 3 ms each: 16 of 31 still at 1
+    EXPECT_DOUBLE_EQ(g.estimate(), 1.0);
+    g.add(16.0, 13.0); // the oldest 1 ms sample drops out: 15 and 16
+    EXPECT_DOUBLE_EQ(g.estimate(), 3.0);
+}
