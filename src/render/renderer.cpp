@@ -50,10 +50,6 @@ VkSamplerAddressMode addressMode(Texture::Wrap wrap) {
     }
 }
 
-uint8_t linearToSrgb8(float c) {
-    c = std::clamp(c, 0.0f, 1.0f);
-    return uint8_t(std::lround(gpu::linearToSrgbChannel(c) * 255.0f));
-}
 } // namespace
 
 vk::DescriptorSetLayout createSceneSetLayout(vk::Context& ctx) { return vk::createDescriptorSetLayout(ctx, kSceneBindings); }
@@ -62,33 +58,45 @@ vk::DescriptorSetLayout createMaterialSetLayout(vk::Context& ctx) {
 }
 
 std::vector<uint8_t> srgbMipChain(const Texture& texture, uint32_t levelsSkipped, uint32_t& levels) {
-    float lut[256];
-    for (int i = 0; i < 256; ++i) lut[i] = gpu::srgbToLinearChannel(i / 255.0f);
+    // 8 bits all the way (an 8k texture's float copy would be a gigabyte): texels decoded through a table,
+    // averaged in linear light, and encoded back by the nearest sRGB code (the decoded midpoints between
+    // codes, searched).
+    float decode[256], midpoint[255];
+    for (int i = 0; i < 256; ++i) decode[i] = gpu::srgbToLinearChannel(i / 255.0f);
+    for (int i = 0; i < 255; ++i) midpoint[i] = gpu::srgbToLinearChannel((i + 0.5f) / 255.0f);
+    auto encode = [&](float v) { return uint8_t(std::upper_bound(midpoint, midpoint + 255, v) - midpoint); };
     uint32_t w = texture.width, h = texture.height;
-    std::vector<float> level(size_t(w) * h * 4); // linear RGB, alpha as is
-    for (size_t i = 0; i < level.size(); ++i)
-        level[i] = (i % 4) == 3 ? texture.rgba[i] / 255.0f : lut[texture.rgba[i]];
-    std::vector<uint8_t> out;
+    size_t total = 0;
+    for (uint32_t l = 0, lw = w, lh = h;; ++l, lw = std::max(lw / 2, 1u), lh = std::max(lh / 2, 1u)) {
+        if (l >= levelsSkipped) total += size_t(lw) * lh * 4;
+        if (lw == 1 && lh == 1) break;
+    }
+    std::vector<uint8_t> out, current;
+    out.reserve(total);
+    const uint8_t* level = texture.rgba.data();
     levels = 0;
     for (uint32_t l = 0;; ++l) {
         if (l >= levelsSkipped) {
-            for (size_t i = 0; i < level.size(); ++i)
-                out.push_back((i % 4) == 3 ? uint8_t(std::lround(std::clamp(level[i], 0.0f, 1.0f) * 255.0f))
-                                           : linearToSrgb8(level[i]));
+            out.insert(out.end(), level, level + size_t(w) * h * 4);
             ++levels;
         }
         if (w == 1 && h == 1) break;
         const uint32_t nw = std::max(w / 2, 1u), nh = std::max(h / 2, 1u);
-        std::vector<float> next(size_t(nw) * nh * 4);
-        for (uint32_t y = 0; y < nh; ++y)
-            for (uint32_t x = 0; x < nw; ++x)
-                for (int c = 0; c < 4; ++c) {
-                    const uint32_t x0 = std::min(2 * x, w - 1), x1 = std::min(2 * x + 1, w - 1);
-                    const uint32_t y0 = std::min(2 * y, h - 1), y1 = std::min(2 * y + 1, h - 1);
-                    auto at = [&](uint32_t xx, uint32_t yy) { return level[(size_t(yy) * w + xx) * 4 + c]; };
-                    next[(size_t(y) * nw + x) * 4 + c] = 0.25f * (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1));
-                }
-        level = std::move(next);
+        std::vector<uint8_t> next(size_t(nw) * nh * 4);
+        for (uint32_t y = 0; y < nh; ++y) {
+            const uint32_t y0 = std::min(2 * y, h - 1), y1 = std::min(2 * y + 1, h - 1);
+            for (uint32_t x = 0; x < nw; ++x) {
+                const uint32_t x0 = std::min(2 * x, w - 1), x1 = std::min(2 * x + 1, w - 1);
+                const uint8_t* p[4] = {level + (size_t(y0) * w + x0) * 4, level + (size_t(y0) * w + x1) * 4,
+                                       level + (size_t(y1) * w + x0) * 4, level + (size_t(y1) * w + x1) * 4};
+                uint8_t* q = &next[(size_t(y) * nw + x) * 4];
+                for (int c = 0; c < 3; ++c)
+                    q[c] = encode(0.25f * (decode[p[0][c]] + decode[p[1][c]] + decode[p[2][c]] + decode[p[3][c]]));
+                q[3] = uint8_t((p[0][3] + p[1][3] + p[2][3] + p[3][3] + 2) / 4);
+            }
+        }
+        current = std::move(next);
+        level = current.data();
         w = nw;
         h = nh;
     }

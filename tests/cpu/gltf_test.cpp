@@ -391,4 +391,13 @@ TEST(Gltf, TextureMipChainAveragesInLinearLight) {
     EXPECT_EQ(levels, 1u);
     EXPECT_EQ(chain.size(), 4u);
     EXPECT_EQ(chain[0], 188);
+    // a uniform texture stays the same code at every level, whatever the code (decode, average, encode)
+    Texture u;
+    u.width = u.height = 2;
+    for (int v = 0; v < 256; ++v) {
+        u.rgba.assign(16, uint8_t(v));
+        chain = srgbMipChain(u, 0, levels);
+        ASSERT_EQ(chain.size(), 20u);
+        for (int c = 16; c < 20; ++c) ASSERT_EQ(chain[c], v) << "code " << v;
+    }
 }
