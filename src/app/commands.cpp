@@ -227,6 +227,7 @@ const cli::Command kRenderSpec = {
         {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show: albedo x transfer, transfer "
          "alone (grey), unshadowed (as --unshadowed), transfer x the base-colour texture", "diffuse"},
         {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill that lifts the shadows)", "0"},
+        {"--shown-bands", "N", "shade with the lighting's bands 0..N-1 only: what each SH order adds", "all"},
         {"--window", "none|hanning|lanczos", "deringing window on the lighting: without it hard suns ring into negative light", "hanning"},
         {"--window-strength", "W", "window strength: 0 none, 1 zero at the first band not kept", "1"},
         {"--cache", "DIR", "bake cache folder: loaded when it matches the scene and settings, else written", "$XDG_CACHE_HOME/vkprt"},
@@ -241,6 +242,7 @@ struct RenderJob {
     uint32_t curve = TONEMAP_CLAMP;
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
     float ambient = 0.0f;
+    int shownBands = 0; // 0: all
     std::string out;
 };
 
@@ -283,6 +285,9 @@ Result<RenderJob> renderJob(const cli::Args& args) {
     Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
     if (!ambient) return ambient.error();
     job.ambient = float(*ambient);
+    Result<long> shown = args.getInt("--shown-bands", 0, 0, sh::kMaxBands);
+    if (!shown) return shown.error();
+    job.shownBands = int(*shown);
     return job;
 }
 
@@ -301,6 +306,7 @@ int runRender(const cli::Args& args) {
     vk::Buffer shown;
     pass.setDisplayMode(job->display);
     pass.setAmbient(job->ambient);
+    pass.setShownBands(job->shownBands);
     if (job->display != ScenePass::DisplayMode::Unshadowed) {
         Result<transfer::BakeRequest> request =
             bakeRequest(args, args.has("--no-cache") ? "" : args.get("--cache", defaultCacheDir()));
@@ -481,6 +487,8 @@ const cli::Command kViewSpec = {
         {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show (M cycles it)", "diffuse"},
         {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill; G cycles it)", "0"},
         {"--show-update", "", "tint the vertices being recomputed and their objects (U toggles it)", ""},
+        {"--shown-bands", "N", "shade with the lighting's bands 0..N-1 only: what each SH order adds (O cycles it)",
+         "all"},
         {"--no-hud", "", "hide the heads-up display", ""},
         {"--help-window", "", "open the controls window from the start", ""},
         {"--hud-folded", "", "start with the HUD's panel folded (its title bar only)", ""},
@@ -533,6 +541,9 @@ int runView(const cli::Args& args) {
     if (!ambient) return userError(ambient.error());
     o.session.ambient = float(*ambient);
     o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
+    Result<long> shown = args.getInt("--shown-bands", 0, 0, sh::kMaxBands);
+    if (!shown) return userError(shown.error());
+    o.shownBands = int(*shown);
     o.hud = !args.has("--no-hud");
     o.showHelp = args.has("--help-window");
     o.hudCollapsed = args.has("--hud-folded");

@@ -242,6 +242,7 @@ int runViewer(const ViewerOptions& options) {
     auto session = std::make_unique<Session>(ctx, std::move(scene.value()), *probe, so);
     session->setDisplayMode(options.display);
     session->setDisplayFlags(options.displayFlags);
+    session->setShownBands(options.shownBands);
     std::optional<ScriptDriver> driver;
     if (script) driver.emplace(*script, std::move(scriptProbes), bounds, options.captureDir);
     std::vector<std::string> probes = bundledProbes();

@@ -37,6 +37,7 @@ struct ViewerOptions {
     SessionOptions session;
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
     uint32_t displayFlags = 0;      // DISPLAY_FLAG_*
+    int shownBands = 0;             // Session::setShownBands (0: all)
     bool validate = false;
     std::string device;
 };
