@@ -45,6 +45,9 @@ expect_error 2 "--bogus" render "$scene" --bogus
 expect_error 2 "--camera" render "$scene" --camera 1,2,3
 expect_error 2 "--tonemap" render "$scene" --tonemap filmic
 expect_error 2 "--out" render "$scene" --out "$tmp/x.jpg"
+expect_error 2 "--display" render "$scene" --display sepia
+expect_error 2 "--ambient" render "$scene" --ambient -1
+expect_error 2 "--shown-bands" render "$scene" --shown-bands 9
 expect_error 2 "--device" render "$scene" --device no-such-device-anywhere
 expect_error 2 "frobnicate" frobnicate
 probe=$src/scenes/probes/potsdamer_platz_1k.hdr
