@@ -389,9 +389,16 @@ void Session::frame(double t, const FrameOutput* output) {
 
     // Graphics: the previous frame's estimates into the shown transfer, then the frame.
     std::vector<GpuTicket> graphicsWaits, computeWaits;
-    const bool showing = !previous.jobs.empty() && previous.frame + 1 == record.frame;
+    // An estimate goes on screen once its chunk has at least the coarse step's samples: the one small job an
+    // overfull frame gets (UpdatePlanner::kMinStepSamples) would otherwise show S + (N/k) D with k = 8, a
+    // blotch; until then the old shading stays.
+    std::vector<gpu::TransferJob> shownJobs;
+    const uint32_t showFrom = std::min(options_.coarseSamples, options_.settings.samples);
+    for (const gpu::TransferJob& j : previous.jobs)
+        if (j.sampleEnd >= showFrom) shownJobs.push_back(j);
+    const bool showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
     if (showing) {
-        transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, previous.jobs);
+        transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
         graphicsWaits.push_back(previous.compute);
         if (update_ && !update_->firstVisibleFrame) {
             update_->firstVisibleFrame = record.frame;

@@ -79,10 +79,14 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(double budget, const JobCost& 
     std::vector<uint32_t> coarse, refine;
     for (uint32_t i = 0; i < state_.size(); ++i) {
         if (state_[i].nextSample >= settings_.samples) continue;
-        (state_[i].nextSample == 0 ? coarse : refine).push_back(i);
+        (state_[i].nextSample < settings_.coarseSamples ? coarse : refine).push_back(i);
     }
     std::sort(coarse.begin(), coarse.end(), [&](uint32_t a, uint32_t b) {
         const State &x = state_[a], &y = state_[b];
+        // chunks whose coarse step was begun by shrunk jobs first, furthest first: their first estimate goes
+        // on screen once it has the coarse count (Session)
+        if ((x.nextSample > 0) != (y.nextSample > 0)) return x.nextSample > 0;
+        if (x.nextSample != y.nextSample) return x.nextSample > y.nextSample;
         if (x.lastCoarseFrame != y.lastCoarseFrame) return x.lastCoarseFrame < y.lastCoarseFrame;
         if (x.priority != y.priority) return x.priority > y.priority;
         return a < b;

@@ -143,6 +143,27 @@ TEST(PlannerTest, BudgetTakesJobsWhileTheyFitAndAlwaysAtLeastOne) {
     EXPECT_EQ(p.plan(0, 2)[0].firstSample, 40u) << "and the chunk goes on from there";
 }
 
+// With no budget each frame's one job is 8 samples, and it stays on the same chunk until that chunk has its
+// coarse count (so its first estimate can be shown soon), then goes on to the next; then doubling as usual.
+TEST(PlannerTest, ShrunkJobsFinishOneChunksCoarseStepBeforeTheNext) {
+    UpdatePlanner p(uniformChunks(2), {});
+    p.invalidate(0);
+    p.invalidate(1);
+    p.setPriority(1, 1.0f); // chunk 1 first
+    std::vector<std::pair<uint32_t, uint32_t>> seen; // (chunk, samples after the job)
+    for (uint64_t frame = 1; frame <= 17; ++frame) {
+        std::vector<uint32_t> chunks;
+        std::vector<gpu::TransferJob> jobs = p.plan(0, frame, &chunks);
+        ASSERT_EQ(jobs.size(), 1u);
+        EXPECT_EQ(jobs[0].sampleEnd - jobs[0].firstSample, 8u);
+        seen.push_back({chunks[0], jobs[0].sampleEnd});
+    }
+    for (int k = 0; k < 8; ++k) EXPECT_EQ(seen[k], std::make_pair(1u, 8u * (k + 1))) << k;
+    for (int k = 8; k < 16; ++k) EXPECT_EQ(seen[k], std::make_pair(0u, 8u * (k - 7))) << k;
+    EXPECT_EQ(seen[16], std::make_pair(1u, 72u)) << "then refinement, fewest samples first";
+    EXPECT_EQ(p.plan(1u << 30, 18)[0].sampleEnd, 128u) << "a full step from 64 doubles as before";
+}
+
 TEST(PlannerTest, AChunkGetsAtMostOneJobPerFrame) {
     UpdatePlanner p(uniformChunks(2), {});
     p.invalidate(0);
@@ -166,7 +187,7 @@ TEST(PlannerTest, CoarseStepsGoByPriorityThenIndex) {
     std::vector<uint32_t> order;
     for (uint64_t frame = 1; frame <= 4; ++frame) {
         std::vector<uint32_t> chunks;
-        p.plan(0, frame, &chunks); // one job per frame
+        p.plan(64 * 64, frame, &chunks); // one full coarse step per frame
         ASSERT_EQ(chunks.size(), 1u);
         order.push_back(chunks[0]);
     }
