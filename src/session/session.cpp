@@ -450,11 +450,13 @@ void Session::frame(double t, const FrameOutput* output) {
     transfer_->recordClearVisibility(compute, clearRows_);
     clearRows_.clear();
     const JobCosts& c = cost_.costs();
+    // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length when
+    // they run longer), so that an update advances even when rendering (and a window's presenting) already
+    // fill the frame: frames then run that much longer, no more
+    const double fits = budgetMs(), minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_));
+    updateBudget_ = {std::max(fits, minimum), fits < minimum};
     slot.jobs = planner_.plan(
-        // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length
-        // when they run longer), so that an update advances even when rendering (and a window's presenting)
-        // already fill the frame: frames then run that much longer, no more
-        std::max(budgetMs(), kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_))) - c.fixedMs,
+        updateBudget_.ms - c.fixedMs,
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));

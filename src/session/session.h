@@ -136,6 +136,13 @@ public:
         uint32_t queued = 0, done = 0;
     };
     ObjectProgress updateObjectProgress() const;
+    // The device time an update's batch got in the latest frame, and whether that was only the minimum share
+    // (kMinUpdateShare: rendering, and a window's presenting, left no room).
+    struct UpdateBudget {
+        double ms = 0.0;
+        bool minimum = false;
+    };
+    const UpdateBudget& updateBudget() const { return updateBudget_; }
     // The device time (graphics + compute) of the latest finished frame.
     double lastDeviceMs() const { return lastDeviceMs_; }
     float ambient() const { return pass_.ambient(); }
@@ -257,6 +264,7 @@ private:
     std::deque<double> wallTimes_;          // the last frames' CPU intervals (FrameRecord::wallMs)
     double lastDeviceMs_ = 0.0;             // the last finished frame's graphics + compute device time
     double hostReserveMs_ = 0.0;
+    UpdateBudget updateBudget_;
     CostModel cost_;                        // of update jobs, from their measured device times
     double lastFrameStart_ = 0.0;
 };

@@ -608,6 +608,9 @@ int runViewer(const ViewerOptions& options) {
                             objects.queued, last->done, last->queued, t - u->start);
                 ImGui::ProgressBar(last->queued ? float(last->done) / float(last->queued) : 0.0f, ImVec2(300, 0));
                 ImGui::Text("%.2f M rays/s of update time, %u edit(s)", compute > 0 ? rays / compute * 1e-3 : 0.0, u->edits);
+                const Session::UpdateBudget& budget = session->updateBudget();
+                ImGui::Text("update budget %.2f ms a frame%s", budget.ms,
+                            budget.minimum ? " (its minimum: rendering fills the frame)" : "");
             } else {
                 ImGui::Text("transfer up to date (%zu updates so far)", session->updates().size());
             }

@@ -322,3 +322,24 @@ TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
     ASSERT_EQ(s.updates().size(), 2u);
     EXPECT_EQ(s.updates()[0].vertices, uint32_t(s.inputs().vertices.size()));
 }
+
+// The update's budget: what the frame leaves (a slow 2 Hz target leaves plenty), or, when the frame is full
+// (here a margin that takes it all), the minimum share, 5% of the frame; either way the update finishes.
+TEST_F(GpuTest, SessionUpdateBudgetIsWhatTheFrameLeavesOrTheMinimumShare) {
+    for (bool full : {false, true}) {
+        SessionOptions o = smallSession();
+        o.targetHz = 2.0;
+        if (full) o.marginMs = 1e6;
+        Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), o);
+        const uint32_t cube = objectNamed(s.scene(), "Cube");
+        double t = 0.0;
+        for (int i = 0; i < 6; ++i) s.frame(t += 0.5); // render times measured (until then: half the frame)
+        s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0.4f, 0, 0)) * s.scene().objects[cube].worldFromObject);
+        s.frame(t += 0.5);
+        EXPECT_EQ(s.updateBudget().minimum, full);
+        if (full) EXPECT_NEAR(s.updateBudget().ms, 0.05 * 500.0, 1e-9) << "5% of the 500 ms frame";
+        else EXPECT_GT(s.updateBudget().ms, 0.5 * 500.0) << "a 64x48 frame leaves most of 500 ms";
+        runUntilSettled(s, t);
+        EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+    }
+}
