@@ -1,7 +1,7 @@
 // src/scene/gltf_load.cpp: glTF 2.0 -> Scene with tinygltf. Reads the default scene's node tree (matrix or
 // TRS transforms), every triangle primitive (lists, strips and fans; indexed or not), positions, normals
 // (computed when absent), baseColorFactor and the base-colour texture with its texture coordinates (PNG or
-// JPEG through stb_image, decoded once per texture the objects use). Accessors are read with bounds checks, any component type,
+// JPEG through stb_image, decoded once per texture the objects use; KHR_texture_transform applied to them). Accessors are read with bounds checks, any component type,
 // byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
 #include <algorithm>
 #include <cmath>
@@ -189,6 +189,39 @@ std::vector<uint32_t> toTriangleList(const std::vector<uint32_t>& idx, int mode)
     return out;
 }
 
+// KHR_texture_transform on a textureInfo: uv' = offset + R(rotation) (scale * uv), R turning counter-clockwise
+// in uv space as the extension's GLSL has it (columns (cos, sin) and (-sin, cos)); its texCoord, when given,
+// replaces the textureInfo's.
+struct UvTransform {
+    glm::vec2 offset{0.0f}, scale{1.0f};
+    float rotation = 0.0f;
+    int texCoord = 0;
+    glm::vec2 apply(glm::vec2 uv) const {
+        const glm::vec2 s = scale * uv;
+        const float c = std::cos(rotation), n = std::sin(rotation);
+        return offset + glm::vec2(c * s.x - n * s.y, n * s.x + c * s.y);
+    }
+};
+
+UvTransform uvTransform(const tinygltf::TextureInfo& info) {
+    UvTransform t;
+    t.texCoord = info.texCoord;
+    auto it = info.extensions.find("KHR_texture_transform");
+    if (it == info.extensions.end() || !it->second.IsObject()) return t;
+    const tinygltf::Value& v = it->second;
+    auto pair = [&](const char* key, glm::vec2& out) {
+        if (!v.Has(key)) return;
+        const tinygltf::Value& a = v.Get(key);
+        if (a.IsArray() && a.ArrayLen() == 2 && a.Get(0).IsNumber() && a.Get(1).IsNumber())
+            out = glm::vec2(float(a.Get(0).GetNumberAsDouble()), float(a.Get(1).GetNumberAsDouble()));
+    };
+    pair("offset", t.offset);
+    pair("scale", t.scale);
+    if (v.Has("rotation") && v.Get("rotation").IsNumber()) t.rotation = float(v.Get("rotation").GetNumberAsDouble());
+    if (v.Has("texCoord") && v.Get("texCoord").IsNumber()) t.texCoord = v.Get("texCoord").GetNumberAsInt();
+    return t;
+}
+
 Texture::Wrap wrapMode(int glWrap) {
     switch (glWrap) {
     case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Texture::Wrap::ClampToEdge;
@@ -270,10 +303,12 @@ Result<uint32_t> Loader::meshFor(int meshIndex, int primIndex, const std::string
     } else {
         computeNormals(mesh);
     }
-    // The texture coordinates the primitive's base-colour texture reads (TEXCOORD_0 unless it names another set).
+    // The texture coordinates the primitive's base-colour texture reads (TEXCOORD_0 unless it names another set),
+    // with its KHR_texture_transform applied.
     if (prim.material >= 0 && static_cast<size_t>(prim.material) < m_.materials.size()) {
         const tinygltf::TextureInfo& info = m_.materials[prim.material].pbrMetallicRoughness.baseColorTexture;
-        std::string set = "TEXCOORD_" + std::to_string(std::max(info.texCoord, 0));
+        const UvTransform transform = uvTransform(info);
+        std::string set = "TEXCOORD_" + std::to_string(std::max(transform.texCoord, 0));
         auto uv = prim.attributes.find(set);
         if (info.index >= 0 && uv != prim.attributes.end()) {
             Result<std::vector<float>> t = readAccessor(m_, uv->second, 2, where + " " + set);
@@ -281,7 +316,7 @@ Result<uint32_t> Loader::meshFor(int meshIndex, int primIndex, const std::string
             if (t->size() / 2 != mesh.positions.size()) return Error{where + ": " + set + " and POSITION counts differ"};
             mesh.uvs.resize(mesh.positions.size());
             for (size_t i = 0; i < mesh.uvs.size(); ++i) {
-                mesh.uvs[i] = glm::vec2((*t)[2 * i], (*t)[2 * i + 1]);
+                mesh.uvs[i] = transform.apply(glm::vec2((*t)[2 * i], (*t)[2 * i + 1]));
                 if (!std::isfinite(mesh.uvs[i].x) || !std::isfinite(mesh.uvs[i].y))
                     return Error{where + ": " + set + " holds a NaN or infinite value"};
             }
@@ -395,7 +430,8 @@ Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) 
 }
 
 void Loader::noteUnsupported() {
-    static const std::set<std::string> kHandled = {"KHR_materials_emissive_strength", "KHR_mesh_quantization"};
+    static const std::set<std::string> kHandled = {"KHR_materials_emissive_strength", "KHR_mesh_quantization",
+                                                   "KHR_texture_transform"}; // the base colour's
     for (const std::string& e : m_.extensionsUsed)
         if (!kHandled.count(e)) warn("extension " + e + " is not supported; ignored");
     if (!m_.animations.empty()) warn(std::to_string(m_.animations.size()) + " animation(s) are not supported; ignored");

@@ -353,6 +353,39 @@ TEST(Gltf, BaseColourTexturesAndTexCoordsAreRead) {
     for (const std::string& w : scene.warnings) EXPECT_EQ(w.find('\n'), std::string::npos) << w;
 }
 
+// KHR_texture_transform on the base colour: uv' = offset + R(rotation) (scale * uv), counter-clockwise in uv
+// space as the extension's GLSL has it, and its texCoord picks the set; the extension is then no warning.
+TEST(Gltf, TextureTransformIsAppliedToTheTexCoords) {
+    fs::path dir = tempDir("transform");
+    const std::vector<uint8_t> texel = {255, 255, 255, 255};
+    ASSERT_TRUE(writePng((dir / "w.png").string(), 1, 1, texel.data()).ok());
+    GltfBuilder b;
+    std::string pos = std::to_string(b.positions(kTriangle));
+    std::string set0 = std::to_string(b.uvs({{9, 9}, {9, 9}, {9, 9}}));
+    std::string set1 = std::to_string(b.uvs({{0, 0}, {1, 0}, {0, 1}}));
+    std::string body =
+        "\"extensionsUsed\":[\"KHR_texture_transform\"],\"images\":[{\"uri\":\"w.png\"}],\"textures\":[{\"source\":0}],"
+        "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0,\"extensions\":"
+        "{\"KHR_texture_transform\":{\"offset\":[0.5,0],\"scale\":[2,3],\"rotation\":1.5707963267948966,"
+        "\"texCoord\":1}}}}}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + pos + ",\"TEXCOORD_0\":" + set0 +
+        ",\"TEXCOORD_1\":" + set1 + "},\"material\":0}]}],\"nodes\":[{\"mesh\":0}]";
+    writeText(dir / "t.gltf", b.json(body));
+    Result<Scene> loaded = loadScene((dir / "t.gltf").string());
+    ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+    const std::vector<glm::vec2>& uv = loaded->meshes[0].uvs;
+    ASSERT_EQ(uv.size(), 3u);
+    // (0,0) -> offset; (1,0) -> scale (2,0) -> turned a quarter counter-clockwise (0,2) -> (0.5,2);
+    // (0,1) -> (0,3) -> (-3,0) -> (-2.5,0)
+    const glm::vec2 expected[3] = {{0.5f, 0.0f}, {0.5f, 2.0f}, {-2.5f, 0.0f}};
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(uv[i].x, expected[i].x, 1e-6f) << i;
+        EXPECT_NEAR(uv[i].y, expected[i].y, 1e-6f) << i;
+    }
+    EXPECT_EQ(loaded->objects[0].baseColorTexture, 0);
+    for (const std::string& w : loaded->warnings) EXPECT_EQ(w.find("KHR_texture_transform"), std::string::npos) << w;
+}
+
 // The bundled chess set is the textured scene: its three base-colour JPEGs (1024 x 1024) on every object.
 TEST(Gltf, ChessSetHasItsTextures) {
     Result<Scene> loaded = loadScene(PRT_SOURCE_DIR "/scenes/chess_set/chess_set.gltf");
