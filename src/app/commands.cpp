@@ -58,6 +58,26 @@ Result<ScenePass::DisplayMode> parseDisplayMode(const std::string& word) {
     return Error{"--display: '" + word + "' is not one of diffuse, transfer, unshadowed, textured"};
 }
 
+// What the objects show, as render, bench and view take it: --display, --ambient, --shown-bands (0: all).
+struct ShadingArgs {
+    ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
+    float ambient = 0.0f;
+    int shownBands = 0;
+};
+Result<ShadingArgs> parseShadingArgs(const cli::Args& args) {
+    ShadingArgs out;
+    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
+    if (!display) return display.error();
+    out.display = *display;
+    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
+    if (!ambient) return ambient.error();
+    out.ambient = float(*ambient);
+    Result<long> shown = args.getInt("--shown-bands", 0, 0, sh::kMaxBands);
+    if (!shown) return shown.error();
+    out.shownBands = int(*shown);
+    return out;
+}
+
 Result<uint32_t> parseToneCurve(const cli::Args& args) {
     std::string curve = args.get("--tonemap", "clamp");
     if (curve == "clamp") return TONEMAP_CLAMP;
@@ -240,9 +260,7 @@ struct RenderJob {
     ViewSettings view;
     float exposure = 0.0f;
     uint32_t curve = TONEMAP_CLAMP;
-    ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
-    float ambient = 0.0f;
-    int shownBands = 0; // 0: all
+    ShadingArgs shading;
     std::string out;
 };
 
@@ -279,15 +297,10 @@ Result<RenderJob> renderJob(const cli::Args& args) {
     job.view.background = !args.has("--no-background");
     job.exposure = static_cast<float>(*exposure);
     job.curve = *curve;
-    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
-    if (!display) return display.error();
-    job.display = args.has("--unshadowed") ? ScenePass::DisplayMode::Unshadowed : *display;
-    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
-    if (!ambient) return ambient.error();
-    job.ambient = float(*ambient);
-    Result<long> shown = args.getInt("--shown-bands", 0, 0, sh::kMaxBands);
-    if (!shown) return shown.error();
-    job.shownBands = int(*shown);
+    Result<ShadingArgs> shading = parseShadingArgs(args);
+    if (!shading) return shading.error();
+    job.shading = *shading;
+    if (args.has("--unshadowed")) job.shading.display = ScenePass::DisplayMode::Unshadowed;
     return job;
 }
 
@@ -304,10 +317,10 @@ int runRender(const cli::Args& args) {
     pass.setProbe(job->probe);
     std::optional<transfer::Baked> baked;
     vk::Buffer shown;
-    pass.setDisplayMode(job->display);
-    pass.setAmbient(job->ambient);
-    pass.setShownBands(job->shownBands);
-    if (job->display != ScenePass::DisplayMode::Unshadowed) {
+    pass.setDisplayMode(job->shading.display);
+    pass.setAmbient(job->shading.ambient);
+    pass.setShownBands(job->shading.shownBands);
+    if (job->shading.display != ScenePass::DisplayMode::Unshadowed) {
         Result<transfer::BakeRequest> request =
             bakeRequest(args, args.has("--no-cache") ? "" : args.get("--cache", defaultCacheDir()));
         if (!request) return userError(request.error());
@@ -397,12 +410,10 @@ int runBench(const cli::Args& args) {
     options.session.width = uint32_t(*width);
     options.session.height = uint32_t(*height);
     options.session.background = !args.has("--no-background");
-    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
-    if (!display) return userError(display.error());
-    options.session.display = *display;
-    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
-    if (!ambient) return userError(ambient.error());
-    options.session.ambient = float(*ambient);
+    Result<ShadingArgs> shading = parseShadingArgs(args);
+    if (!shading) return userError(shading.error());
+    options.session.display = shading->display;
+    options.session.ambient = shading->ambient;
     options.session.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     const std::string retrace = args.has("--retrace") ? args.get("--retrace") : "incremental";
     if (retrace == "incremental") options.session.retrace = RetraceRule::Incremental;
@@ -534,16 +545,12 @@ int runView(const cli::Args& args) {
     o.session.width = uint32_t(*width);
     o.session.height = uint32_t(*height);
     o.session.background = !args.has("--no-background");
-    Result<ScenePass::DisplayMode> display = parseDisplayMode(args.get("--display", "diffuse"));
-    if (!display) return userError(display.error());
-    o.display = *display;
-    Result<double> ambient = args.getFloat("--ambient", 0.0, 0.0, 16.0);
-    if (!ambient) return userError(ambient.error());
-    o.session.ambient = float(*ambient);
+    Result<ShadingArgs> shading = parseShadingArgs(args);
+    if (!shading) return userError(shading.error());
+    o.display = shading->display;
+    o.session.ambient = shading->ambient;
+    o.shownBands = shading->shownBands;
     o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
-    Result<long> shown = args.getInt("--shown-bands", 0, 0, sh::kMaxBands);
-    if (!shown) return userError(shown.error());
-    o.shownBands = int(*shown);
     o.hud = !args.has("--no-hud");
     o.showHelp = args.has("--help-window");
     o.hudCollapsed = args.has("--hud-folded");

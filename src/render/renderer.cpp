@@ -387,22 +387,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     }
     PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
     PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
-    vk::GraphicsPipelineDesc prt;
-    prt.vertexShader = "prt_shade.vert";
-    prt.fragmentShader = "sh_shade.frag";
-    prt.layout = layout_.handle();
-    prt.colorFormats = {colorFormat_};
-    prt.depthFormat = kDepthFormat;
-    prt.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-                          {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
-    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
-    prt.specialization = {uint32_t(transfer.bands), output_};
-    prtShade_ = vk::createGraphicsPipeline(ctx_, prt);
-    prt.vertexShader = "prt_textured.vert";
-    prt.fragmentShader = "prt_textured.frag";
-    prt.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
-    prt.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
-    prtTextured_ = vk::createGraphicsPipeline(ctx_, prt);
+    prtShade_ = createPrtPipeline(false); // the textured one when the textured mode is first drawn
     const uint32_t spec[] = {uint32_t(transfer.bands), transfer.halfPrecision ? 1u : 0u};
     radiancePipeline_ = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
@@ -410,6 +395,24 @@ void ScenePass::setTransfer(const TransferView& transfer) {
                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                                  vk::MemoryKind::DeviceLocal, "vertex radiance");
     rebind(bindings_->probe, bindings_->lighting, std::move(radiance));
+}
+
+vk::Pipeline ScenePass::createPrtPipeline(bool textured) {
+    vk::GraphicsPipelineDesc prt;
+    prt.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
+    prt.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
+    prt.layout = layout_.handle();
+    prt.colorFormats = {colorFormat_};
+    prt.depthFormat = kDepthFormat;
+    prt.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                          {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
+    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
+    if (textured) {
+        prt.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
+        prt.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+    }
+    prt.specialization = {uint32_t(transfer_.bands), output_};
+    return vk::createGraphicsPipeline(ctx_, prt);
 }
 
 void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
@@ -587,6 +590,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     const bool textured = prt && displayMode_ == DisplayMode::Textured;
+    if (textured && !prtTextured_) prtTextured_ = createPrtPipeline(true);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
                       textured ? prtTextured_.handle() : prt ? prtShade_.handle() : shade_.handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);

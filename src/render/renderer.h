@@ -208,6 +208,7 @@ private:
         bool operator==(const BackgroundKey&) const = default;
     };
     void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
+    vk::Pipeline createPrtPipeline(bool textured); // for the current transfer's band count
 
     vk::Context& ctx_;
     VkFormat colorFormat_;
