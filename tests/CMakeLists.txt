@@ -3,6 +3,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The independent reference tracer (Embree; tests and benchmarks only, never linked into vkprt).
+find_package(embree 3 REQUIRED CONFIG)
+add_library(vkprt_reference STATIC reference/reference_tracer.cpp)
+target_include_directories(vkprt_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vkprt_reference PUBLIC vkprt_core embree)
+target_compile_options(vkprt_reference PRIVATE -Wall -Wextra)
+
 add_executable(vkprt_cpu_tests
   cpu/gltf_test.cpp
   cpu/probe_test.cpp
@@ -15,8 +22,9 @@ add_executable(vkprt_cpu_tests
   cpu/bake_test.cpp
   cpu/json_test.cpp cpu/deform_test.cpp cpu/script_test.cpp
   cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp
-  cpu/update_planner_test.cpp cpu/change_set_test.cpp)
-target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core GTest::gtest_main)
+  cpu/update_planner_test.cpp cpu/change_set_test.cpp
+  cpu/reference_tracer_test.cpp)
+target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest_main)
 target_compile_definitions(vkprt_cpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(vkprt_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 
@@ -28,8 +36,9 @@ add_executable(vkprt_gpu_tests
   gpu/sh_project_test.cpp
   gpu/transfer_test.cpp
   gpu/session_test.cpp
+  gpu/reference_test.cpp
   cpu/reference_data.cpp)
-target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core GTest::gtest)
+target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest)
 gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>

@@ -12,6 +12,7 @@ packages=(
   libimgui-dev                              # the viewer's heads-up display (Dear ImGui with GLFW/Vulkan backends)
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
   libgtest-dev                              # tests
+  libembree-dev                             # the tests' independent reference tracer (never linked into vkprt)
   xvfb xdotool                              # a virtual X display and synthetic input for the viewer's test
 )
 

@@ -1,0 +1,276 @@
+// tests/gpu/reference_test.cpp: the device bake against the independent reference tracer
+// (tests/reference/reference_tracer.h: Embree, world-space triangles, the contact policy from its written
+// definition, its own frames, quaternions and SH), vertex by vertex, on the default scene and on scenes built for
+// the hard cases (tests/reference/hard_scenes.h); and the progressive estimates: after k of N samples a
+// bake's estimate is the reference's k-sample estimate of the same directions, and an update's (the totals plus
+// the change, TRANSFER_TRACE_BOX and _UNLESS_SELF) is S + (N/k) D with S and D from the reference's answers of
+// the configurations before and after the move.
+//
+// Tolerance: both trace the same rays, so they may differ only where a ray's answer depends on rounding: it
+// touches a triangle's edge, meets a surface at the limit of the contact band or leaves along the horizon. The
+// reference marks those rays ambiguous (reference_tracer.h) and allows each coefficient the sum of their terms,
+// plus 1e-4 for float sums; every vertex must agree within that, and fewer than 0.5% of the rays may be
+// ambiguous. One vertex in a thousand may still differ: a ray that grazes a surface it starts on (a floor
+// vertex at a wall's foot, leaving almost parallel to the wall) starts on that surface's plane in float, however
+// far back it is moved, and there Embree makes no promise (1 ray in 1.3 million on the default scene).
+#include "gpu_fixture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "reference/hard_scenes.h"
+#include "reference/reference_tracer.h"
+#include "transfer/transfer_pass.h"
+
+using namespace vkprt;
+using vkprt::test::GpuTest;
+
+namespace {
+
+reference::Estimator estimatorOf(const transfer::Settings& settings, const transfer::Inputs& inputs) {
+    return {settings.samples, settings.bands, settings.seed, inputs.epsilon};
+}
+
+struct Agreement {
+    uint32_t vertices = 0, disagreeing = 0, worstVertex = 0;
+    double worst = 0.0;            // the largest excess over the allowance
+    double meanDcDevice = 0.0, meanDcReference = 0.0, meanDcAllowance = 0.0;
+};
+
+// Compares the device's estimates (fp32, [vertex * bands^2 + i]) with the reference's, coefficient by
+// coefficient, allowing for the reference's ambiguous rays (`allowance`, same layout) and float sums (1e-4).
+Agreement compare(const std::vector<float>& device, const std::vector<double>& ref, const std::vector<double>& allowance,
+                  int bands) {
+    const int n = bands * bands;
+    Agreement a;
+    a.vertices = uint32_t(ref.size() / n);
+    EXPECT_EQ(device.size(), ref.size());
+    if (device.size() != ref.size()) return a;
+    for (uint32_t v = 0; v < a.vertices; ++v) {
+        double excess = 0.0;
+        for (int i = 0; i < n; ++i) {
+            const size_t k = size_t(v) * n + i;
+            excess = std::max(excess, std::abs(double(device[k]) - ref[k]) - allowance[k] - 1e-4);
+        }
+        if (excess > 0.0) ++a.disagreeing;
+        if (excess > a.worst) {
+            a.worst = excess;
+            a.worstVertex = v;
+        }
+        a.meanDcDevice += device[size_t(v) * n];
+        a.meanDcReference += ref[size_t(v) * n];
+        a.meanDcAllowance += allowance[size_t(v) * n];
+    }
+    a.meanDcDevice /= a.vertices;
+    a.meanDcReference /= a.vertices;
+    a.meanDcAllowance /= a.vertices;
+    return a;
+}
+
+void expectAgreement(const Agreement& a, const std::string& what) {
+    EXPECT_LE(a.disagreeing, a.vertices / 1000) << what << ": " << a.disagreeing << " of " << a.vertices
+                                 << " vertices differ from the reference (worst: vertex " << a.worstVertex << ", by "
+                                 << a.worst << " beyond its allowance)";
+    EXPECT_NEAR(a.meanDcDevice, a.meanDcReference, a.meanDcAllowance + 1e-5) << what << ": mean DC coefficient";
+}
+
+// The 64-vertex jobs over every vertex, one object at a time, with the mode and boxes given per object.
+std::vector<gpu::TransferJob> jobsFor(const transfer::Inputs& inputs, uint32_t first, uint32_t end,
+                                      const std::function<gpu::TransferJob(uint32_t object)>& shape) {
+    std::vector<gpu::TransferJob> jobs;
+    for (uint32_t o = 0; o < inputs.objects.size(); ++o) {
+        const uint32_t begin = inputs.objects[o].info.x, count = inputs.objects[o].info.y;
+        for (uint32_t v = begin; v < begin + count; v += TRANSFER_THREADS) {
+            gpu::TransferJob job = shape(o);
+            job.firstVertex = v;
+            job.vertexCount = std::min<uint32_t>(TRANSFER_THREADS, begin + count - v);
+            job.firstSample = first;
+            job.sampleEnd = end;
+            jobs.push_back(job);
+        }
+    }
+    return jobs;
+}
+
+// Runs one dispatch of `jobs` and shows their estimates; returns the shown transfer.
+transfer::Result runJobs(vk::Context& ctx, TransferPass& pass, const std::vector<gpu::TransferJob>& jobs) {
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        pass.recordJobs(cmd, 0, jobs);
+        pass.recordStatistics(cmd, 0);
+        pass.recordShow(cmd, 0, jobs);
+    });
+    TransferPass::Statistics stats = pass.readStatistics(0);
+    EXPECT_FALSE(stats.loopBudgetExceeded) << "use fewer samples per dispatch";
+    return pass.readBack();
+}
+
+void bakeAndCompare(vk::Context& ctx, const Scene& scene, const transfer::Settings& settings, const std::string& what) {
+    bvh::BvhScene bvh = bvh::buildBvh(scene);
+    transfer::Inputs inputs = transfer::prepareInputs(scene, settings);
+    TransferPass pass(ctx, bvh, inputs, settings);
+    transfer::Result device = pass.bake(1024);
+    ASSERT_FALSE(device.loopBudgetExceeded);
+    reference::Sums ref = reference::trace(scene, estimatorOf(settings, inputs), 0, settings.samples);
+    std::printf("%s: %llu rays, %llu of them ambiguous\n", what.c_str(), (unsigned long long)ref.rays,
+                (unsigned long long)ref.ambiguousRays);
+    expectAgreement(compare(device.coefficients, ref.estimate(settings.samples), ref.allowance(settings.samples),
+                            settings.bands), what);
+    {
+        const std::vector<double> allow = ref.allowance(settings.samples);
+        const int n = settings.bands * settings.bands;
+        uint32_t sharp = 0;
+        for (uint32_t v = 0; v < ref.vertexCount; ++v) sharp += allow[size_t(v) * n] < 0.005;
+        std::printf("%s: %u of %u vertices with a DC allowance under 0.005\n", what.c_str(), sharp, ref.vertexCount);
+        // The scenes put many vertices exactly on the lines where surfaces meet, whose rays touch edges at t = 0;
+        // most must still be compared sharply.
+        EXPECT_GE(sharp, ref.vertexCount * 6 / 10) << what << ": the comparison would mean little";
+    }
+    // The same rays above the horizon (a cosine that rounds to the other side of 0 may differ).
+    EXPECT_NEAR(double(device.raysTraced), double(ref.rays), 1e-4 * double(ref.rays)) << what;
+    // The visibility sets: an object the device's rays found may block some ray; an object that alone blocks a
+    // ray for certain was found.
+    for (uint32_t a = 0; a < scene.objects.size(); ++a)
+        for (uint32_t b = 0; b < scene.objects.size(); ++b) {
+            const std::string pair = what + ": " + scene.objects[a].name + " and " + scene.objects[b].name;
+            if (device.sees(a, b)) EXPECT_TRUE(ref.mayHit[a][b]) << pair;
+            if (ref.sees[a][b]) EXPECT_TRUE(device.sees(a, b)) << pair;
+        }
+}
+
+glm::vec4 corner(const Bounds& b, float pad, bool max) {
+    return glm::vec4(max ? b.max + pad : b.min - pad, 0.0f);
+}
+
+Bounds worldBounds(const Scene& scene, uint32_t object) {
+    const Object& o = scene.objects[object];
+    Bounds b;
+    for (const glm::vec3& p : scene.meshes[o.mesh].positions) b.extend(glm::vec3(o.worldFromObject * glm::vec4(p, 1)));
+    return b;
+}
+
+} // namespace
+
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnTheDefaultScene) {
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    bakeAndCompare(context(), *scene, {256, 4, 7, false}, "default scene");
+}
+
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnABoxOnAFloor) {
+    bakeAndCompare(context(), test::boxOnFloor(), {256, 4, 3, false}, "box on a floor");
+}
+
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnAWallOnAFloor) {
+    bakeAndCompare(context(), test::wallOnFloor(), {256, 4, 5, false}, "wall on a floor");
+}
+
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceInAClosedRoomWithAWindow) {
+    bakeAndCompare(context(), test::roomWithWindow(), {256, 4, 11, false}, "room with a window");
+}
+
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnAThinPanelAndAMirroredBox) {
+    bakeAndCompare(context(), test::panelAndMirror(), {256, 5, 13, false}, "panel and mirrored box");
+}
+
+// After k of N samples every vertex's estimate is the reference's k-sample estimate of the same directions,
+// (4/k) times the sum over the first k; and the mean over vertices is an unbiased estimate of the full bake's.
+TEST_F(GpuTest, PartialBakeEstimatesAreTheReferenceKSampleEstimates) {
+    const Scene scene = test::panelAndMirror();
+    const transfer::Settings settings{256, 4, 17, false};
+    bvh::BvhScene bvh = bvh::buildBvh(scene);
+    transfer::Inputs inputs = transfer::prepareInputs(scene, settings);
+    const reference::Estimator est = estimatorOf(settings, inputs);
+    const reference::Sums full = reference::trace(scene, est, 0, settings.samples);
+    TransferPass pass(context(), bvh, inputs, settings);
+    auto all = [](uint32_t) { return gpu::TransferJob{0, 0, 0, 0, TRANSFER_TRACE_ALL}; };
+    uint32_t done = 0;
+    for (uint32_t k : {8u, 32u, 100u, 256u}) {
+        transfer::Result shown = runJobs(context(), pass, jobsFor(inputs, done, k, all));
+        done = k;
+        const reference::Sums prefix = reference::trace(scene, est, 0, k);
+        const std::string what = "after " + std::to_string(k) + " of 256 samples";
+        expectAgreement(compare(shown.coefficients, prefix.estimate(k), prefix.allowance(k), settings.bands), what);
+        // Unbiased: the k-sample estimates' mean over vertices is the full bake's, within 4 standard errors of the
+        // per-vertex differences (every vertex's directions are independently rotated).
+        const int n = settings.bands * settings.bands;
+        const std::vector<double> reference = full.estimate(settings.samples);
+        double mean = 0.0, square = 0.0;
+        for (uint32_t v = 0; v < shown.vertexCount; ++v) {
+            double d = shown.coefficients[size_t(v) * n] - reference[size_t(v) * n];
+            mean += d;
+            square += d * d;
+        }
+        mean /= shown.vertexCount;
+        const double sd = std::sqrt(std::max(square / shown.vertexCount - mean * mean, 0.0));
+        EXPECT_LE(std::abs(mean), 4.0 * sd / std::sqrt(double(shown.vertexCount)) + 1e-6) << what;
+    }
+}
+
+// A move: the cube of the box-on-floor scene slides 0.35 m. The update's jobs (the cube's own vertices
+// TRANSFER_TRACE_UNLESS_SELF, the floor's TRANSFER_TRACE_BOX with the boxes it left and entered) after k of N
+// samples show S + (N/k) D, where S is the sum over all N samples before the move and D the change over the
+// first k, both from the reference's answers of the two configurations; after N, the full bake of the new one.
+TEST_F(GpuTest, UpdateEstimatesAreTheTotalsPlusTheExtrapolatedChange) {
+    Scene before = test::boxOnFloor();
+    const transfer::Settings settings{192, 3, 23, false};
+    bvh::BvhScene bvh = bvh::buildBvh(before);
+    transfer::Inputs inputs = transfer::prepareInputs(before, settings);
+    TransferPass pass(context(), bvh, inputs, settings);
+    transfer::Result baked = pass.bake(1024);
+    const reference::Estimator est = estimatorOf(settings, inputs);
+    const reference::Sums old = reference::trace(before, est, 0, settings.samples);
+    expectAgreement(compare(baked.coefficients, old.estimate(settings.samples), old.allowance(settings.samples),
+                            settings.bands), "before the move");
+
+    Scene after = before;
+    const uint32_t cube = 1;
+    after.objects[cube].worldFromObject = glm::translate(glm::mat4(1), {0.35f, 0.3f, -0.2f}) *
+                                          glm::rotate(glm::mat4(1), 0.3f, glm::vec3(0, 1, 0));
+    bvh::rebuildTopLevel(bvh, after);
+    transfer::updateInputs(after, settings, {cube}, inputs);
+    pass.uploadTopLevel(bvh);
+    pass.uploadInputs(inputs);
+    const float pad = 2.0f * transfer::contactBand(inputs);
+    const Bounds oldBox = worldBounds(before, cube), newBox = worldBounds(after, cube);
+    auto update = [&](uint32_t object) {
+        gpu::TransferJob job{0, 0, 0, 0, object == cube ? TRANSFER_TRACE_UNLESS_SELF : TRANSFER_TRACE_BOX};
+        job.oldMin = corner(oldBox, pad, false);
+        job.oldMax = corner(oldBox, pad, true);
+        job.newMin = corner(newBox, pad, false);
+        job.newMax = corner(newBox, pad, true);
+        return job;
+    };
+    const reference::Sums now = reference::trace(after, est, 0, settings.samples);
+    const int n = settings.bands * settings.bands;
+    const double N = settings.samples;
+    uint32_t done = 0;
+    for (uint32_t k : {16u, 64u, 192u}) {
+        transfer::Result shown = runJobs(context(), pass, jobsFor(inputs, done, k, update));
+        done = k;
+        const reference::Sums oldPrefix = reference::trace(before, est, 0, k);
+        const reference::Sums newPrefix = reference::trace(after, est, 0, k);
+        std::vector<double> expected(old.sums.size()), allowance(old.sums.size());
+        for (size_t i = 0; i < expected.size(); ++i) {
+            expected[i] = 4.0 / N * (old.sums[i] + N / k * (newPrefix.sums[i] - oldPrefix.sums[i]));
+            allowance[i] = 4.0 / N * (old.slack[i] + N / k * (newPrefix.slack[i] + oldPrefix.slack[i]));
+        }
+        const std::string what = "update after " + std::to_string(k) + " of 192 samples";
+        expectAgreement(compare(shown.coefficients, expected, allowance, settings.bands), what);
+        if (k == settings.samples) {
+            expectAgreement(compare(shown.coefficients, now.estimate(settings.samples), now.allowance(settings.samples),
+                                    settings.bands),
+                            "update at the full count against the reference bake after the move");
+        } else {
+            // The update must have changed something where the cube left and entered, and the extrapolation must
+            // matter: S + (N/k) D is not S + D.
+            double change = 0.0;
+            for (size_t i = 0; i < expected.size(); i += n)
+                change = std::max(change, std::abs(newPrefix.sums[i] - oldPrefix.sums[i]) * 4.0 / k);
+            EXPECT_GT(change, 0.05) << what << ": the move changes the floor's transfer";
+        }
+    }
+}
