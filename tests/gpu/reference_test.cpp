@@ -18,12 +18,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
+
+#include <unistd.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "reference/hard_scenes.h"
 #include "reference/reference_tracer.h"
+#include "core/npy.h"
+#include "transfer/bake.h"
 #include "transfer/transfer_pass.h"
 
 using namespace vkprt;
@@ -273,4 +278,33 @@ TEST_F(GpuTest, UpdateEstimatesAreTheTotalsPlusTheExtrapolatedChange) {
             EXPECT_GT(change, 0.05) << what << ": the move changes the floor's transfer";
         }
     }
+}
+
+// The world-space export (`vkprt bake --export-npy`): each vertex's transfer turned into world space is the
+// reference's estimate with the SH of the world directions, on objects turned about tilted axes and mirrored.
+TEST_F(GpuTest, WorldSpaceExportIsTheReferenceWorldSpaceTransfer) {
+    const Scene scene = test::panelAndMirror();
+    const transfer::Settings settings{256, 4, 29, false};
+    bvh::BvhScene bvh = bvh::buildBvh(scene);
+    transfer::Inputs inputs = transfer::prepareInputs(scene, settings);
+    TransferPass pass(context(), bvh, inputs, settings);
+    transfer::Result device = pass.bake(1024);
+    const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("vkprt_export_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string prefix = (dir / "panel").string();
+    ASSERT_TRUE(transfer::exportNpy(prefix, scene, device).ok());
+    Result<NpyArray> world = readNpyFloat32(prefix + ".transfer.npy");
+    std::filesystem::remove_all(dir);
+    ASSERT_TRUE(world.ok()) << world.error().message;
+    reference::Estimator est = estimatorOf(settings, inputs);
+    est.worldSpace = true;
+    const reference::Sums ref = reference::trace(scene, est, 0, settings.samples);
+    expectAgreement(compare(world->data, ref.estimate(settings.samples), ref.allowance(settings.samples), settings.bands),
+                    "world-space export");
+    // And it is not the frame-space transfer: the objects are turned, so the two differ.
+    est.worldSpace = false;
+    const std::vector<double> frame = reference::trace(scene, est, 0, settings.samples).estimate(settings.samples);
+    double differ = 0.0;
+    for (size_t i = 0; i < frame.size(); ++i) differ = std::max(differ, std::abs(frame[i] - double(world->data[i])));
+    EXPECT_GT(differ, 0.1);
 }

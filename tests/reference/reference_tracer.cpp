@@ -321,10 +321,11 @@ Sums trace(const Scene& scene, const Estimator& est, uint32_t first, uint32_t en
                         mayHit[worker][size_t(o) * objects + hit] = 1;
                     }
                     if (blocked) mayHit[worker][size_t(o) * objects + hit] = 1;
+                    const glm::dvec3 shDirection = est.worldSpace ? d : s;
                     if (ambiguous) {
                         out.ambiguous[at] = 1;
                         ambiguousRays.fetch_add(1, std::memory_order_relaxed);
-                        shBasis(s, est.bands, y);
+                        shBasis(shDirection, est.bands, y);
                         for (int i = 0; i < n; ++i) slack[i] += std::abs(c * y[i]);
                     }
                     if (!(c > 0.0)) continue;
@@ -334,7 +335,7 @@ Sums trace(const Scene& scene, const Estimator& est, uint32_t first, uint32_t en
                         out.blocked[at] = 1;
                         continue;
                     }
-                    shBasis(s, est.bands, y);
+                    shBasis(shDirection, est.bands, y);
                     for (int i = 0; i < n; ++i) sum[i] += c * y[i];
                 }
             }

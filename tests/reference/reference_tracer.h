@@ -85,6 +85,8 @@ struct Estimator {
     uint32_t seed = 1;
     float epsilon = 0.0f;   // the ray-origin offset (transfer::Inputs::epsilon)
     bool ambiguity = true;  // also trace the loose and tight versions (3x the rays) and fill Sums::slack
+    bool worldSpace = false; // SH of the world direction F s instead of s: transfer in world space, as the
+                             // world-space export (transfer::exportNpy) should hold it
 };
 
 // Per vertex and sample range: the unnormalised sums S_i = sum over samples [first, end) of [c > 0] c V Y_i(s)
