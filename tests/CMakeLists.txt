@@ -25,6 +25,7 @@ add_executable(vkprt_gpu_tests
   gpu/validation_test.cpp
   gpu/layout_test.cpp
   gpu/render_test.cpp
+  gpu/render_reference_test.cpp gpu/prt_reference.cpp
   gpu/sh_project_test.cpp
   gpu/transfer_test.cpp
   gpu/session_test.cpp

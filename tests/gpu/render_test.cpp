@@ -1,7 +1,9 @@
 // tests/gpu/render_test.cpp: headless renders on the device checked against analytic values: a plane under a
 // constant probe is uniform, a linear sky gives the exact irradiance per facing, the background shows the
-// probe in the documented orientation, and the default scene renders.
+// probe in the documented orientation, and the default scene renders; its baked shadows are checked against
+// ray casting and the CPU reference of prt_reference.h (render_reference_test.cpp checks whole images).
 #include "gpu_fixture.h"
+#include "prt_reference.h"
 
 #include <cmath>
 #include <numbers>
@@ -206,23 +208,57 @@ TEST_F(GpuTest, DefaultSceneRendersItsObjectsInTheirColours) {
     EXPECT_NEAR(p[2], sphere->baseColor.b, 5e-3f);
 }
 
-// With baked transfer the default scene shows the thesis's shadows: under a constant sky, the floor beside
-// the sphere, and each wall beside the cube, are darker than open floor and open wall.
+// With baked transfer the default scene shows the thesis's shadows, at the right values. Under a constant white
+// sky a point's shaded value is albedo x (1/pi) integral of V cos: the fraction of cosine-weighted directions that
+// leave the scene. At floor and wall vertices in the sphere's and the cube's shadows and in the open, the bake's
+// value (from its world-space export) must equal that fraction found by brute-force ray casting
+// (prt_reference.h: every triangle, no BVH, no SH) within the bake's sampling noise, and the render at those
+// points must equal the export-based CPU reference image (prt_reference.h) to float and fp16 rounding.
 TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
     vk::Context& ctx = context();
     BakedDefault d = bakeDefault(ctx, 512, 320, 180);
     ToneMapPass toneMap(ctx);
     RenderedFrame frame = renderOffscreen(ctx, *d.gpuScene, *d.pass, toneMap, d.view, 0.0f, TONEMAP_CLAMP);
-    auto shade = [&](glm::vec3 world) { return d.at(frame, world).g; };
-    float besideSphere = shade({0.6f, 0.0f, 0.9f}), openFloor = shade({2.5f, 0.0f, 1.5f});
-    // Points the camera sees beside (not behind) the cube, and the same heights far from it.
-    float wall1BesideCube = shade({-2.0f, 0.3f, -2.0f}), wall1Open = shade({-0.8f, 0.3f, -2.0f});
-    float wall2BesideCube = shade({-3.5f, 0.3f, -0.5f}), wall2Open = shade({-3.5f, 0.3f, 1.0f});
-    EXPECT_LT(besideSphere, 0.85f * openFloor) << "the sphere shadows the floor";
-    EXPECT_LT(wall1BesideCube, 0.9f * wall1Open) << "the cube shadows the back wall";
-    EXPECT_LT(wall2BesideCube, 0.9f * wall2Open) << "the cube shadows the left wall";
-    // Open floor far from the walls still sees most of the sky: 0.8 (its albedo) times most of 1.
-    EXPECT_GT(openFloor, 0.8f * 0.8f);
+    const test::WorldExport world = test::exportWorld(d.scene, d.baked.result, "default_shadows");
+    const std::vector<glm::vec3> lighting = test::projectLatLongWorld(makeConstantProbe(glm::vec3(1.0f), 64, 32), 3);
+    const test::ReferenceImage ref = test::rasterize(d.scene, world, test::vertexRadiance(d.scene, world, lighting),
+                                                     d.view.camera, d.view.width, d.view.height);
+    struct Point {
+        const char* object;
+        glm::vec3 at;        // seen by the camera, away from creases
+        float visibleFraction = 0.0f;
+    };
+    // Beside (not behind) the sphere and the cube, and the same surfaces far from them.
+    Point points[] = {{"Floor", {0.6f, 0.0f, 0.9f}},   {"Floor", {2.5f, 0.0f, 1.5f}},
+                      {"Wall1", {-2.0f, 0.3f, -2.0f}}, {"Wall1", {-0.8f, 0.3f, -2.0f}},
+                      {"Wall2", {-3.5f, 0.3f, -0.5f}}, {"Wall2", {-3.5f, 0.3f, 1.0f}}};
+    for (Point& p : points) {
+        SCOPED_TRACE(std::string(p.object) + " at " + std::to_string(p.at.x) + ", " + std::to_string(p.at.y) + ", " +
+                     std::to_string(p.at.z));
+        const Object* object = d.scene.findObject(p.object);
+        const int objectIndex = int(object - d.scene.objects.data());
+        // The bake at the object's vertex nearest the point, against ray casting from that vertex.
+        uint32_t first = 0;
+        for (int o = 0; o < objectIndex; ++o) first += uint32_t(d.scene.meshes[d.scene.objects[size_t(o)].mesh].positions.size());
+        uint32_t nearest = first;
+        for (uint32_t v = first; v < first + d.scene.meshes[object->mesh].positions.size(); ++v)
+            if (glm::distance(world.position(v), p.at) < glm::distance(world.position(nearest), p.at)) nearest = v;
+        float baked = 0.0f;
+        for (int i = 0; i < 9; ++i) baked += lighting[size_t(i)].g * world.transfer[size_t(nearest) * 9 + i];
+        p.visibleFraction = test::visibleCosineFraction(d.scene, world.position(nearest), world.normal(nearest));
+        EXPECT_NEAR(baked, p.visibleFraction, 0.02f) << "the bake's shadow value (vertex " << nearest << ")";
+        // The render at the point against the reference image.
+        glm::uvec2 px = ref.pixelOf(p.at);
+        const size_t i = size_t(px.y) * ref.width + px.x;
+        ASSERT_EQ(ref.object[i], objectIndex) << "the point is seen";
+        ASSERT_FALSE(ref.nearCrease[i]);
+        for (int k = 0; k < 3; ++k)
+            EXPECT_NEAR(frame.hdr.rgba[4 * i + k], ref.radiance[i][k], 3e-3f) << "the render, channel " << k;
+    }
+    // The points are where the test means them to be: in shadow, and in the open.
+    EXPECT_LT(points[0].visibleFraction, 0.85f * points[1].visibleFraction) << "the sphere shadows the floor";
+    EXPECT_LT(points[2].visibleFraction, 0.9f * points[3].visibleFraction) << "the cube shadows the back wall";
+    EXPECT_LT(points[4].visibleFraction, 0.9f * points[5].visibleFraction) << "the cube shadows the left wall";
 }
 
 // A frame loop's colour target (TRANSFER_DST) gets the background from the pass's cache: the same pixels as
@@ -308,8 +344,21 @@ TEST_F(GpuTest, DisplayModesAndTheUpdateHighlight) {
     EXPECT_NEAR(g.g, g.b, 2e-3f);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(d[k], g[k] * cube->baseColor[k], 5e-3f) << "diffuse = albedo x transfer";
     // Unshadowed: the floor beside the sphere is as bright as open floor (under a constant sky, albedo x 1).
-    EXPECT_NEAR(at(unshadowed, besideSphere).g, at(unshadowed, openFloor).g, 1e-2f);
-    EXPECT_LT(at(diffuse, besideSphere).g, 0.85f * at(unshadowed, besideSphere).g) << "the shadow is transfer's";
+    const float floorAlbedo = scene->findObject("Floor")->baseColor.g;
+    EXPECT_NEAR(at(unshadowed, besideSphere).g, floorAlbedo, 5e-3f);
+    EXPECT_NEAR(at(unshadowed, openFloor).g, floorAlbedo, 5e-3f);
+    // Diffuse keeps the shadow: there it equals the CPU reference from the bake's world-space export, which is
+    // well below the unshadowed value.
+    const test::WorldExport world = test::exportWorld(*scene, baked.baked.result, "display_modes");
+    const std::vector<glm::vec3> lighting = test::projectLatLongWorld(makeConstantProbe(glm::vec3(1.0f), 64, 32), 3);
+    const test::ReferenceImage ref = test::rasterize(*scene, world, test::vertexRadiance(*scene, world, lighting),
+                                                     view.camera, view.width, view.height);
+    const glm::uvec2 q = ref.pixelOf(besideSphere);
+    const glm::vec3 expected = ref.at(q.x, q.y);
+    ASSERT_EQ(ref.object[size_t(q.y) * ref.width + q.x], int(scene->findObject("Floor") - scene->objects.data()));
+    for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(diffuse.hdr.rgba[4 * (size_t(q.y) * view.width + q.x) + k], expected[k], 3e-3f) << "channel " << k;
+    EXPECT_LT(expected.g, 0.85f * floorAlbedo) << "the reference point is in the sphere's shadow";
 
     // Highlight: group 0 = the cube's vertices, group 1 = the rest; only group 0 flagged as queued.
     const uint32_t cubeIndex = uint32_t(cube - scene->objects.data());
