@@ -104,7 +104,10 @@ Comparison compare(const RenderedFrame& frame, const test::ReferenceImage& ref, 
             for (int k = 0; k < 3; ++k)
                 worst = std::max(worst, std::abs(int(frame.rgba8[4 * i + k]) - int(test::clampToSrgb8(r[k]))));
             if (worst > tolerance) ++c.over;
-            if (worst > c.worst) c.worst = worst, c.worstPixel = {x, y};
+            if (worst > c.worst) {
+                c.worst = worst;
+                c.worstPixel = {x, y};
+            }
         }
     return c;
 }

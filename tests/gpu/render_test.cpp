@@ -225,13 +225,21 @@ TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
                                                      d.view.camera, d.view.width, d.view.height);
     struct Point {
         const char* object;
-        glm::vec3 at;        // seen by the camera, away from creases
+        glm::vec3 at;                // the object's vertex nearest this point is checked
+        bool seen = true;            // by the camera, away from creases: the render is checked there too
+        glm::vec3 intoRoom{0.0f};    // for a vertex on a crease: where the ray caster's origin moves to be inside
         float visibleFraction = 0.0f;
     };
-    // Beside (not behind) the sphere and the cube, and the same surfaces far from them.
-    Point points[] = {{"Floor", {0.6f, 0.0f, 0.9f}},   {"Floor", {2.5f, 0.0f, 1.5f}},
-                      {"Wall1", {-2.0f, 0.3f, -2.0f}}, {"Wall1", {-0.8f, 0.3f, -2.0f}},
-                      {"Wall2", {-3.5f, 0.3f, -0.5f}}, {"Wall2", {-3.5f, 0.3f, 1.0f}}};
+    // Beside (not behind) the sphere and the cube, and the same surfaces far from them; and where the floor meets
+    // the back wall, on either side of the crease (the bake's contact band decides those).
+    Point points[] = {{"Floor", {0.6f, 0.0f, 0.9f}},
+                      {"Floor", {2.5f, 0.0f, 1.5f}},
+                      {"Wall1", {-2.0f, 0.3f, -2.0f}},
+                      {"Wall1", {-0.8f, 0.3f, -2.0f}},
+                      {"Wall2", {-3.5f, 0.3f, -0.5f}},
+                      {"Wall2", {-3.5f, 0.3f, 1.0f}},
+                      {"Floor", {-0.5f, 0.0f, -2.0f}, false, {0.0f, 0.0f, 2e-3f}},
+                      {"Wall1", {-0.5f, 0.0f, -2.0f}, false, {0.0f, 2e-3f, 0.0f}}};
     for (Point& p : points) {
         SCOPED_TRACE(std::string(p.object) + " at " + std::to_string(p.at.x) + ", " + std::to_string(p.at.y) + ", " +
                      std::to_string(p.at.z));
@@ -245,8 +253,9 @@ TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
             if (glm::distance(world.position(v), p.at) < glm::distance(world.position(nearest), p.at)) nearest = v;
         float baked = 0.0f;
         for (int i = 0; i < 9; ++i) baked += lighting[size_t(i)].g * world.transfer[size_t(nearest) * 9 + i];
-        p.visibleFraction = test::visibleCosineFraction(d.scene, world.position(nearest), world.normal(nearest));
+        p.visibleFraction = test::visibleCosineFraction(d.scene, world.position(nearest) + p.intoRoom, world.normal(nearest));
         EXPECT_NEAR(baked, p.visibleFraction, 0.02f) << "the bake's shadow value (vertex " << nearest << ")";
+        if (!p.seen) continue;
         // The render at the point against the reference image.
         glm::uvec2 px = ref.pixelOf(p.at);
         const size_t i = size_t(px.y) * ref.width + px.x;
@@ -259,6 +268,8 @@ TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
     EXPECT_LT(points[0].visibleFraction, 0.85f * points[1].visibleFraction) << "the sphere shadows the floor";
     EXPECT_LT(points[2].visibleFraction, 0.9f * points[3].visibleFraction) << "the cube shadows the back wall";
     EXPECT_LT(points[4].visibleFraction, 0.9f * points[5].visibleFraction) << "the cube shadows the left wall";
+    EXPECT_LT(points[6].visibleFraction, 0.75f) << "the back wall hides half the floor's sky at the crease";
+    EXPECT_LT(points[7].visibleFraction, 0.75f) << "the floor hides half the wall's sky at the crease";
 }
 
 // A frame loop's colour target (TRANSFER_DST) gets the background from the pass's cache: the same pixels as
