@@ -102,7 +102,7 @@ std::vector<glm::vec3> projectLatLongWorld(const Probe& probe, int bands) {
     if (probe.layout != ProbeLayout::LatLong) throw std::runtime_error("projectLatLongWorld needs a lat-long probe");
     const int n = bands * bands;
     std::vector<glm::dvec3> sum(size_t(n), glm::dvec3(0.0));
-    std::vector<float> y(size_t(n));
+    std::vector<float> y(static_cast<size_t>(n));
     for (uint32_t row = 0; row < probe.height; ++row) {
         double t0 = std::numbers::pi * row / probe.height, t1 = std::numbers::pi * (row + 1) / probe.height;
         double solidAngle = 2.0 * std::numbers::pi / probe.width * (std::cos(t0) - std::cos(t1));
@@ -195,7 +195,7 @@ ReferenceImage rasterize(const Scene& scene, const WorldExport& world, const std
                     bool crease = false;
                     const glm::vec2 corner[3] = {a, b, c};
                     for (int k = 0; k < 3; ++k)
-                        if ((boundary[t / 3] >> k) & 1u) crease |= segmentDistance(corner[k], corner[(k + 1) % 3], p) < 1.5f;
+                        if ((boundary[t / 3] >> k) & 1u) crease |= segmentDistance(corner[k], corner[(k + 1) % 3], p) < 1.0f;
                     img.nearCrease[i] = crease;
                 }
         }

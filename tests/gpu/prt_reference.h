@@ -51,7 +51,7 @@ struct ReferenceImage {
     uint32_t width = 0, height = 0;
     std::vector<glm::vec3> radiance; // linear, row 0 = top
     std::vector<int> object;         // -1: background
-    std::vector<uint8_t> nearCrease; // 1: within 1.5 px of a triangle edge that is an index-topology boundary
+    std::vector<uint8_t> nearCrease; // 1: within 1 px of a triangle edge that is an index-topology boundary
                                      // (a crease or seam, where the interpolated value may jump)
     glm::vec3 at(uint32_t x, uint32_t y) const { return radiance[size_t(y) * width + x]; }
     // The pixel that `world` projects into.

@@ -76,8 +76,9 @@ struct Comparison {
 
 // Compares the render's 8-bit pixels with the reference's, over pixels covered by the same object in its whole
 // 3x3 neighbourhood (in the reference), covered in the render, and not near a crease: every channel within
-// `tolerance`. Where the reference's 3x3 neighbourhood is all one object or all background, the render's
-// coverage must agree.
+// `tolerance`. Silhouettes are left out because the two rasterizers may give a pixel centre on an edge to
+// different sides, creases (a cube's edges, seams) because the interpolated value jumps there. Where the
+// reference's 3x3 neighbourhood is all one object or all background, the render's coverage must agree.
 Comparison compare(const RenderedFrame& frame, const test::ReferenceImage& ref, int tolerance, size_t objects) {
     Comparison c;
     c.comparedPerObject.assign(objects, 0);
@@ -134,7 +135,7 @@ Fixture bakeTilted(vk::Context& ctx) {
     f.view.width = 160;
     f.view.height = 90;
     f.view.background = false;
-    f.view.camera.eye = {0.6f, 3.2f, 5.0f};
+    f.view.camera.eye = {0.5f, 2.6f, 3.9f};
     f.view.camera.target = {0.0f, 0.4f, 0.0f};
     f.view.camera.fovYDegrees = 45.0f;
     f.view.camera.nearPlane = 0.5f;
@@ -165,6 +166,13 @@ TEST_F(GpuTest, TiltedAndMirroredObjectsMatchTheWorldSpaceReference) {
     pass.setProbe(f.probe);
     pass.setTransfer({&f.baked.pass->shownTransfer(), 5, false, f.baked.pass->shownStrideBytes()});
     ToneMapPass toneMap(ctx);
+    // The probe is what the test needs: every band 1-4 carries a good share of band 0's energy.
+    auto bandEnergy = [&](int l) {
+        float e = 0.0f;
+        for (int i = l * l; i < (l + 1) * (l + 1); ++i) e += glm::dot(f.lighting[size_t(i)], f.lighting[size_t(i)]);
+        return e;
+    };
+    for (int l = 1; l < 5; ++l) EXPECT_GT(bandEnergy(l), 0.01f * bandEnergy(0)) << "band " << l;
     for (float ambient : {0.0f, 0.5f}) {
         SCOPED_TRACE("ambient " + std::to_string(ambient));
         pass.setAmbient(ambient);
@@ -175,7 +183,7 @@ TEST_F(GpuTest, TiltedAndMirroredObjectsMatchTheWorldSpaceReference) {
         Comparison c = compare(frame, ref, 2, f.scene.objects.size());
         EXPECT_EQ(c.over, 0u) << describe(c, ref);
         EXPECT_EQ(c.coverageMismatch, 0u) << "pixels well inside an object (or the background) in the reference and not in the render";
-        EXPECT_GT(double(c.compared), 0.8 * double(c.covered)) << describe(c, ref);
+        EXPECT_GT(double(c.compared), 0.85 * double(c.covered)) << describe(c, ref);
         for (size_t o = 0; o < f.scene.objects.size(); ++o)
             EXPECT_GT(c.comparedPerObject[o], 100u) << f.scene.objects[o].name << " is compared over enough pixels";
     }
