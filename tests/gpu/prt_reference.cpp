@@ -177,8 +177,10 @@ ReferenceImage rasterize(const Scene& scene, const WorldExport& world, const std
             const glm::vec2 a(s[0]), b(s[1]), c(s[2]);
             const float area = edge(a, b, c);
             if (std::abs(area) < 1e-12f) continue;
-            int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x})))), x1 = std::min(int(width) - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
-            int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y})))), y1 = std::min(int(height) - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
+            const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}))));
+            const int x1 = std::min(int(width) - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
+            const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y}))));
+            const int y1 = std::min(int(height) - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
             for (int py = y0; py <= y1; ++py)
                 for (int px = x0; px <= x1; ++px) {
                     const glm::vec2 p(px + 0.5f, py + 0.5f);
@@ -195,7 +197,8 @@ ReferenceImage rasterize(const Scene& scene, const WorldExport& world, const std
                     bool crease = false;
                     const glm::vec2 corner[3] = {a, b, c};
                     for (int k = 0; k < 3; ++k)
-                        if ((boundary[t / 3] >> k) & 1u) crease |= segmentDistance(corner[k], corner[(k + 1) % 3], p) < 1.0f;
+                        if ((boundary[t / 3] >> k) & 1u)
+                            crease |= segmentDistance(corner[k], corner[(k + 1) % 3], p) < 1.0f;
                     img.nearCrease[i] = crease;
                 }
         }

@@ -62,7 +62,8 @@ Scene tiltedScene() {
     add("Cube", "MirroredCube",
         turned({1.3f, 0.75f, -0.3f}, 55.0f, {-0.3f, 0.8f, 0.6f}) * glm::scale(glm::mat4(1.0f), {-1.0f, 1.0f, 1.0f}),
         {0.85f, 0.6f, 0.2f, 1.0f});
-    add("Sphere", "TiltedSphere", turned({0.1f, 0.7f, 1.0f}, 70.0f, {0.7f, 0.2f, -0.7f}) * glm::scale(glm::mat4(1.0f), glm::vec3(0.8f)),
+    add("Sphere", "TiltedSphere",
+        turned({0.1f, 0.7f, 1.0f}, 70.0f, {0.7f, 0.2f, -0.7f}) * glm::scale(glm::mat4(1.0f), glm::vec3(0.8f)),
         {0.8f, 0.3f, 0.25f, 1.0f});
     return s;
 }
@@ -89,7 +90,8 @@ Comparison compare(const RenderedFrame& frame, const test::ReferenceImage& ref, 
             bool uniform = true;
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
-                    int nx = std::clamp(int(x) + dx, 0, int(ref.width) - 1), ny = std::clamp(int(y) + dy, 0, int(ref.height) - 1);
+                    int nx = std::clamp(int(x) + dx, 0, int(ref.width) - 1);
+                    int ny = std::clamp(int(y) + dy, 0, int(ref.height) - 1);
                     uniform &= ref.object[size_t(ny) * ref.width + nx] == object;
                 }
             const float* hdr = &frame.hdr.rgba[4 * i];
@@ -182,7 +184,7 @@ TEST_F(GpuTest, TiltedAndMirroredObjectsMatchTheWorldSpaceReference) {
                             f.view.camera, f.view.width, f.view.height);
         Comparison c = compare(frame, ref, 2, f.scene.objects.size());
         EXPECT_EQ(c.over, 0u) << describe(c, ref);
-        EXPECT_EQ(c.coverageMismatch, 0u) << "pixels well inside an object (or the background) in the reference and not in the render";
+        EXPECT_EQ(c.coverageMismatch, 0u) << "pixels well inside an object or the background differ in coverage";
         EXPECT_GT(double(c.compared), 0.85 * double(c.covered)) << describe(c, ref);
         for (size_t o = 0; o < f.scene.objects.size(); ++o)
             EXPECT_GT(c.comparedPerObject[o], 100u) << f.scene.objects[o].name << " is compared over enough pixels";

@@ -247,13 +247,15 @@ TEST_F(GpuTest, DefaultSceneShowsItsShadowsWithBakedTransfer) {
         const int objectIndex = int(object - d.scene.objects.data());
         // The bake at the object's vertex nearest the point, against ray casting from that vertex.
         uint32_t first = 0;
-        for (int o = 0; o < objectIndex; ++o) first += uint32_t(d.scene.meshes[d.scene.objects[size_t(o)].mesh].positions.size());
+        for (int o = 0; o < objectIndex; ++o)
+            first += uint32_t(d.scene.meshes[d.scene.objects[size_t(o)].mesh].positions.size());
         uint32_t nearest = first;
         for (uint32_t v = first; v < first + d.scene.meshes[object->mesh].positions.size(); ++v)
             if (glm::distance(world.position(v), p.at) < glm::distance(world.position(nearest), p.at)) nearest = v;
         float baked = 0.0f;
         for (int i = 0; i < 9; ++i) baked += lighting[size_t(i)].g * world.transfer[size_t(nearest) * 9 + i];
-        p.visibleFraction = test::visibleCosineFraction(d.scene, world.position(nearest) + p.intoRoom, world.normal(nearest));
+        p.visibleFraction =
+            test::visibleCosineFraction(d.scene, world.position(nearest) + p.intoRoom, world.normal(nearest));
         EXPECT_NEAR(baked, p.visibleFraction, 0.02f) << "the bake's shadow value (vertex " << nearest << ")";
         if (!p.seen) continue;
         // The render at the point against the reference image.
