@@ -350,9 +350,12 @@ const cli::Command kBenchSpec = {
     "Bakes SCENE, then renders it offscreen frame by frame while the script's timed events move, rotate, scale\n"
     "and deform objects, turn or swap the lighting and move the camera; the transfer they invalidate is\n"
     "recomputed progressively by compute batches between the frames, each frame's batch sized from GPU\n"
-    "timestamps to fit the target frame time. Prints a summary and writes the full report (JSON) with --report;\n"
-    "tools/plot-bench turns it into plots. After the script ends, frames go on until a running update finishes.\n"
-    "With --verify the final transfer is compared with a from-scratch bake (exit status 1 above 1e-4).",
+    "timestamps to fit the target frame time (or, with --samples-per-frame, a fixed count of samples: with\n"
+    "--fixed-step and --frame-cap 0 the session's frames, samples and captures are then the same on any machine).\n"
+    "Prints a summary and writes the full report (JSON) with --report; tools/plot-bench turns it into plots.\n"
+    "After the script ends, frames go on until the running update has settled, as long as every frame makes\n"
+    "progress; with --verify the final transfer is then compared with a from-scratch bake (exit status 1 above\n"
+    "1e-4, or when the update did not settle).",
     {
         {"--script", "FILE", "the session script (JSON; see README)", "required"},
         {"--report", "FILE", "write the report here (JSON)", "none"},
@@ -368,6 +371,8 @@ const cli::Command kBenchSpec = {
         {"--coarse", "N", "samples of an update's first, coarse estimate per vertex", "64"},
         {"--target-hz", "HZ", "the frame rate the update's batches are sized for", "60"},
         {"--margin-ms", "MS", "of every frame, kept free of update work", "1"},
+        {"--samples-per-frame", "N", "give each frame's update jobs N vertex samples instead of the time the frame "
+                                     "leaves: deterministic, whatever the machine's speed", "the timed budget"},
         {"--retrace", "MODE", "which rays an update traces again: incremental (the bits' rules), no-self (the edited "
                               "object's own rays all, others by the box rules), full (every ray of every affected "
                               "vertex); for measuring what the bits save", "incremental"},
@@ -391,11 +396,13 @@ int runBench(const cli::Args& args) {
     Result<long> coarse = args.getInt("--coarse", 64, 1, 1 << 20);
     Result<double> target = args.getFloat("--target-hz", 60.0, 1.0, 10000.0);
     Result<double> margin = args.getFloat("--margin-ms", 1.0, 0.0, 1000.0);
+    Result<long> perFrame = args.getInt("--samples-per-frame", 0, 1, 1L << 40);
     Result<long> width = args.getInt("--width", 1280, 1, 16384);
     Result<long> height = args.getInt("--height", 720, 1, 16384);
     auto failed = [](const auto& r) -> const Error* { return r ? nullptr : &r.error(); };
     for (const Error* e : {failed(frames), failed(cap), failed(step), failed(samples), failed(bands), failed(seed),
-                           failed(coarse), failed(target), failed(margin), failed(width), failed(height)})
+                           failed(coarse), failed(target), failed(margin), failed(perFrame), failed(width),
+                           failed(height)})
         if (e) return userError(*e);
     BenchOptions options;
     options.maxFrames = args.has("--frames") ? uint64_t(*frames) : 0;
@@ -407,6 +414,7 @@ int runBench(const cli::Args& args) {
     options.session.coarseSamples = uint32_t(*coarse);
     options.session.targetHz = *target;
     options.session.marginMs = *margin;
+    options.session.samplesPerFrame = args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0;
     options.session.width = uint32_t(*width);
     options.session.height = uint32_t(*height);
     options.session.background = !args.has("--no-background");
@@ -443,22 +451,39 @@ int runBench(const cli::Args& args) {
 
     const BenchReport& r = *report;
     std::string pacing = options.frameCapHz > 0 ? "capped at " + jsonNumber(options.frameCapHz) + " Hz" : "uncapped";
-    std::printf("bench %s, script %s, on %s: %zu frames, %s\n", scenePath.c_str(), r.script.c_str(), r.device.c_str(),
-                r.frames.size(), pacing.c_str());
+    std::string budget = options.session.samplesPerFrame
+                             ? std::to_string(options.session.samplesPerFrame) + " samples a frame for updates"
+                             : "update budget timed";
+    std::printf("bench %s, script %s, on %s: %zu frames, %s, %s\n", scenePath.c_str(), r.script.c_str(),
+                r.device.c_str(), r.frames.size(), pacing.c_str(), budget.c_str());
     std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", r.idle.median, r.idle.p95, r.idle.count);
     std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", r.update.median, r.update.p95,
                 r.update.count);
     for (size_t i = 0; i < r.updates.size(); ++i) {
         const UpdateRecord& u = r.updates[i];
-        std::printf("update %zu: %u vertices, %.3f s from t = %.3f s, first change visible %llu frame(s) after the "
-                    "edit, %.2f M rays, %u edit(s)\n",
-                    i + 1, u.vertices, u.end - u.start, u.start, (unsigned long long)(u.firstVisibleFrame - u.startFrame),
+        std::printf("update %zu: %u vertices, %.3f s and %llu frames from t = %.3f s, first change visible %llu "
+                    "frame(s) after the edit, %.2f M samples, %.2f M rays, %u edit(s)\n",
+                    i + 1, u.vertices, u.end - u.start, (unsigned long long)(u.endFrame - u.startFrame), u.start,
+                    (unsigned long long)(u.firstVisibleFrame - u.startFrame), double(u.samples) * 1e-6,
                     double(u.rays) * 1e-6, u.edits);
     }
-    if (!r.settled) std::printf("an update was still running when the bench stopped\n");
+    std::string unsettled;
+    if (r.stalled)
+        unsettled = "the update did not settle: " + std::to_string(options.stallFrames) +
+                    " frames in a row made no progress, " + std::to_string(r.remainingSamples) + " vertex samples left";
+    else if (!r.settled)
+        unsettled = "the update had not settled when --frames stopped the bench, " +
+                    std::to_string(r.remainingSamples) + " vertex samples left";
+    else if (!r.updates.empty())
+        std::printf("settled %llu frame(s) after the script's end\n", (unsigned long long)r.settleFrames);
+    if (!unsettled.empty()) std::printf("%s\n", unsettled.c_str());
     for (const std::string& c : r.captures) std::printf("wrote %s\n", c.c_str());
     if (args.has("--report")) std::printf("report: %s\n", args.get("--report").c_str());
     int status = context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
+    if (options.verify && !r.settled) { // nothing to compare: say so, and fail
+        std::fprintf(stderr, "vkprt: bench --verify: %s\n", unsettled.c_str());
+        status = kExitFailure;
+    }
     if (r.finalMaxDiff) {
         bool ok = *r.finalMaxDiff <= 1e-4;
         std::printf("final transfer vs a from-scratch bake: max difference %.3g (%s)\n", *r.finalMaxDiff,
@@ -572,6 +597,8 @@ const cli::Command kDemoSpec = {
         {"--out-dir", "DIR", "folder for the images", "out"},
         {"--width", "W", "image width in pixels", "1280"},
         {"--height", "H", "image height in pixels", "720"},
+        {"--samples-per-frame", "N", "the cube move's update jobs get N vertex samples a frame (as vkprt bench's)",
+         "the timed budget"},
     }};
 
 int runDemo(const cli::Args& args) {
@@ -579,8 +606,10 @@ int runDemo(const cli::Args& args) {
     std::string dir = args.get("--out-dir", "out");
     Result<long> width = args.getInt("--width", 1280, 1, 16384);
     Result<long> height = args.getInt("--height", 720, 1, 16384);
+    Result<long> perFrame = args.getInt("--samples-per-frame", 0, 1, 1L << 40);
     if (!width) return userError(width.error());
     if (!height) return userError(height.error());
+    if (!perFrame) return userError(perFrame.error());
     Result<Scene> scene = loadScene(resolveDataPath(kDefaultScene));
     if (!scene) return userError(scene.error());
     printWarnings(*scene);
@@ -642,6 +671,7 @@ int runDemo(const cli::Args& args) {
     bench.session.width = 640;
     bench.session.height = 360;
     bench.session.toneCurve = TONEMAP_ACES;
+    bench.session.samplesPerFrame = args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0;
     bench.captureDir = dir + "/move_cube";
     bench.verify = true;
     Result<BenchReport> report = runBench(context, *scene, *probe, *script, bench);
@@ -651,16 +681,20 @@ int runDemo(const cli::Args& args) {
     if (Status s = writeBytesAtomically(reportPath, json.data(), json.size()); !s) return userError(s.error());
     std::printf("  the cube moved at t = 1 s: frame time idle %.2f ms, while updating %.2f ms (medians, 60 Hz cap);\n",
                 report->idle.median, report->update.median);
-    if (!report->updates.empty())
-        std::printf("  update of %u vertices in %.2f s, first change %llu frame(s) after the edit, final max difference "
-                    "from a fresh bake %.2g\n",
+    if (!report->settled)
+        std::printf("  the update did not settle (%llu vertex samples left): nothing to compare with a fresh bake\n",
+                    (unsigned long long)report->remainingSamples);
+    else if (!report->updates.empty())
+        std::printf("  update of %u vertices in %.2f s (%llu frames), first change %llu frame(s) after the edit, final "
+                    "max difference from a fresh bake %.2g\n",
                     report->updates[0].vertices, report->updates[0].end - report->updates[0].start,
+                    (unsigned long long)(report->updates[0].endFrame - report->updates[0].startFrame),
                     (unsigned long long)(report->updates[0].firstVisibleFrame - report->updates[0].startFrame),
                     report->finalMaxDiff.value_or(0.0));
     for (const std::string& c : report->captures) std::printf("  wrote %s\n", c.c_str());
     std::printf("  wrote %s (tools/plot-bench draws it)\n", reportPath.c_str());
     std::printf("images are in %s/\n", std::filesystem::absolute(dir).lexically_normal().string().c_str());
-    return context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
+    return context.validationMessageCount() == 0 && report->settled ? kExitOk : kExitFailure;
 }
 
 // ---- sh -----------------------------------------------------------------------------------------------

@@ -138,14 +138,16 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
     Clock::time_point next = t0;
     double t = 0.0;
+    uint64_t remaining = session.planner().remainingSamples(), stalled = 0; // frames in a row without progress
     for (uint64_t frame = 0;; ++frame) {
         if (options.maxFrames && frame >= options.maxFrames) break;
         if (driver.finished(t) && frame > 0) {
             if (!session.updating()) break;
-            if (t > script.duration + options.settleSeconds) {
-                report.settled = false;
+            if (stalled >= options.stallFrames) {
+                report.stalled = true;
                 break;
             }
+            ++report.settleFrames;
         }
         if (period > 0.0) {
             std::this_thread::sleep_until(next);
@@ -156,6 +158,11 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
                                     : std::chrono::duration<double>(Clock::now() - t0).count();
         for (std::string& path : driver.apply(session, t)) report.captures.push_back(std::move(path));
         session.frame(t);
+        // Progress: the samples still to plan changed (while any are left, every frame plans at least one job),
+        // or no update runs. An update ends with the frame after its last jobs, so a healthy one never stalls.
+        const uint64_t left = session.planner().remainingSamples();
+        stalled = left != remaining || !session.updating() ? 0 : stalled + 1;
+        remaining = left;
     }
     session.finish();
     if (session.captureError()) return *session.captureError();
@@ -163,11 +170,14 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     report.updates = session.updates();
     report.cost = session.costModel().costs();
     report.raysPerSample = session.costModel().raysPerSample();
-    if (session.currentUpdate()) report.settled = false;
+    if (session.updating()) {
+        report.settled = false;
+        report.remainingSamples = session.planner().remainingSamples();
+    }
 
     summarizeFrames(report, options.warmupFrames);
 
-    if (options.verify) {
+    if (options.verify && report.settled) {
         transfer::Result shown = session.readShown();
         transfer::Result reference = session.bakeReference();
         double diff = 0.0;
@@ -201,7 +211,7 @@ std::string reportJson(const BenchReport& r) {
       << ", \"samples\": " << so.settings.samples << ", \"bands\": " << so.settings.bands
       << ", \"seed\": " << so.settings.seed << ", \"target_hz\": " << num(so.targetHz)
       << ", \"frame_cap_hz\": " << num(r.options.frameCapHz) << ", \"fixed_step\": " << num(r.options.fixedStep)
-      << ",\n \"frames\": [";
+      << ", \"samples_per_frame\": " << so.samplesPerFrame << ",\n \"frames\": [";
     for (size_t i = 0; i < r.frames.size(); ++i) {
         const FrameRecord& f = r.frames[i];
         o << (i ? ",\n  " : "\n  ") << "{\"frame\": " << f.frame << ", \"t\": " << num(f.t)
@@ -219,12 +229,14 @@ std::string reportJson(const BenchReport& r) {
           << ", \"end\": " << num(u.end) << ", \"start_frame\": " << u.startFrame
           << ", \"first_visible_frame\": " << u.firstVisibleFrame << ", \"end_frame\": " << u.endFrame
           << ", \"frames_to_first_visible\": " << (u.firstVisibleFrame - u.startFrame)
-          << ", \"seconds\": " << num(u.end - u.start) << ", \"vertices\": " << u.vertices << ", \"rays\": " << u.rays
+          << ", \"frames\": " << (u.endFrame - u.startFrame) << ", \"seconds\": " << num(u.end - u.start)
+          << ", \"vertices\": " << u.vertices << ", \"samples\": " << u.samples << ", \"rays\": " << u.rays
           << ", \"edits\": " << u.edits << "}";
     }
     o << "],\n \"idle_ms\": " << summaryJson(r.idle) << ",\n \"update_ms\": " << summaryJson(r.update)
       << ",\n \"idle_wall_ms\": " << summaryJson(r.idleWall) << ",\n \"update_wall_ms\": " << summaryJson(r.updateWall)
-      << ",\n \"settled\": " << (r.settled ? "true" : "false")
+      << ",\n \"settled\": " << (r.settled ? "true" : "false") << ", \"settle_frames\": " << r.settleFrames
+      << ", \"remaining_samples\": " << r.remainingSamples
       << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";
     for (size_t i = 0; i < r.captures.size(); ++i) o << (i ? ", " : "") << json::quote(r.captures[i]);
     o << "], \"cost_model\": {\"fixed_ms\": " << num(r.cost.fixedMs) << ", \"ms_per_sample\": " << num(r.cost.msPerSample)

@@ -21,8 +21,11 @@ struct BenchOptions {
     double fixedStep = 0.0;    // > 0: session time advances by exactly this per frame instead of the clock
     uint64_t maxFrames = 0;    // > 0: stop after this many frames
     std::string captureDir;    // where the script's captures go; empty: captures are skipped
-    bool verify = false;       // compare the final shown transfer with a from-scratch bake
-    double settleSeconds = 60; // after the script's end, how long a running update may take to finish
+    bool verify = false;       // compare the final shown transfer with a from-scratch bake (once settled)
+    // After the script's end frames go on until the running update has finished (settled), however long that
+    // takes; the bench gives up (settled false) only when this many frames in a row leave the update's
+    // remaining samples as they were: progress, not time, bounds it.
+    uint32_t stallFrames = 16;
     uint32_t warmupFrames = 5; // left out of the idle summary (pipeline warm-up)
 };
 
@@ -39,7 +42,10 @@ struct BenchReport {
     std::vector<UpdateRecord> updates;
     FrameSummary idle, update;         // frame_ms of the frames without / with an update running
     FrameSummary idleWall, updateWall; // the same for wall_ms
-    bool settled = true;               // every update finished before the end
+    bool settled = true;               // every update finished before the bench stopped
+    uint64_t settleFrames = 0;         // frames after the script's end, until then (or until the bench gave up)
+    uint64_t remainingSamples = 0;     // vertex samples the running update had left to plan when it stopped
+    bool stalled = false;              // it stopped because stallFrames frames made no progress (not --frames)
     std::optional<double> finalMaxDiff;
     std::vector<std::string> captures; // files written
     CostModel::Costs cost;             // the session's final fit of its jobs' device cost
@@ -79,12 +85,15 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames);
 
 // The report as JSON:
 // {"scene", "script", "device", "width", "height", "samples", "bands", "seed", "target_hz", "frame_cap_hz",
-//  "fixed_step", "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
+//  "fixed_step", "samples_per_frame" (0: the timed budget),
+//  "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
 //  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done"}],
 //  "updates": [{"start", "first_visible", "end" (session seconds), "start_frame", "first_visible_frame",
-//  "end_frame", "frames_to_first_visible", "seconds", "vertices", "rays", "edits"}],
+//  "end_frame", "frames_to_first_visible", "frames" (start to end), "seconds", "vertices", "samples", "rays",
+//  "edits"}],
 //  "idle_ms", "update_ms", "idle_wall_ms", "update_wall_ms": {"count", "median", "p95", "mean", "max"},
-//  "settled", "final_max_diff" (null without --verify), "captures", "ms_per_sample"}
+//  "settled", "settle_frames", "remaining_samples", "final_max_diff" (null without --verify or unsettled),
+//  "captures", "cost_model": {"fixed_ms", "ms_per_sample", "ms_per_ray", "rays_per_sample"}}
 std::string reportJson(const BenchReport& report);
 
 } // namespace vkprt

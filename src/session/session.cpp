@@ -239,6 +239,27 @@ double Session::budgetMs() const {
     return std::max(target - render - options_.marginMs - hostReserveMs_, 0.0);
 }
 
+std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint32_t>& chunks) {
+    if (options_.samplesPerFrame > 0) { // deterministic: the same jobs on any machine
+        updateBudget_ = {0.0, false, options_.samplesPerFrame};
+        return planner_.plan(options_.samplesPerFrame, frame, &chunks);
+    }
+    const JobCosts& c = cost_.costs();
+    // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length when
+    // they run longer), so that an update advances even when rendering (and a window's presenting) already
+    // fill the frame: frames then run that much longer, no more
+    const double fits = budgetMs(), minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_));
+    updateBudget_ = {std::max(fits, minimum), fits < minimum, 0};
+    return planner_.plan(
+        updateBudget_.ms - c.fixedMs,
+        [&](uint32_t chunk, uint64_t vertexSamples) {
+            double rays = planner_.raysPerSample(chunk);
+            if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
+            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays);
+        },
+        frame, &chunks);
+}
+
 void Session::collectFinished(uint32_t slotIndex) {
     // The slot's previous frame has finished: its statistics and capture are readable.
     SlotState& slot = slots_[slotIndex];
@@ -449,20 +470,7 @@ void Session::frame(double t, const FrameOutput* output) {
     clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
     transfer_->recordClearVisibility(compute, clearRows_);
     clearRows_.clear();
-    const JobCosts& c = cost_.costs();
-    // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length when
-    // they run longer), so that an update advances even when rendering (and a window's presenting) already
-    // fill the frame: frames then run that much longer, no more
-    const double fits = budgetMs(), minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_));
-    updateBudget_ = {std::max(fits, minimum), fits < minimum};
-    slot.jobs = planner_.plan(
-        updateBudget_.ms - c.fixedMs,
-        [&](uint32_t chunk, uint64_t vertexSamples) {
-            double rays = planner_.raysPerSample(chunk);
-            if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
-            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays);
-        },
-        record.frame, &slot.chunks);
+    slot.jobs = planJobs(record.frame, slot.chunks);
     slot.generations.clear();
     for (uint32_t c : slot.chunks) slot.generations.push_back(planner_.generation(c));
     slot.frame = record.frame;
@@ -489,6 +497,7 @@ void Session::frame(double t, const FrameOutput* output) {
     for (const gpu::TransferJob& j : slot.jobs) record.samples += uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
     record.updating = update_.has_value();
     if (update_) {
+        update_->samples += record.samples;
         record.queued = update_->vertices;
         for (uint32_t c = 0; c < planner_.size(); ++c)
             if (inUpdate_[c] && planner_.complete(c)) record.done += planner_.chunk(c).vertexCount;

@@ -13,10 +13,11 @@
 //     GPU, for that frame's compute ticket), then the frame: the probe as background, every object shaded by
 //     sum L_i T_i with the lighting rotated into its frame, tone mapped into an sRGB RGBA8 image (what a
 //     window would present).
-//  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a sample
-//     budget: the target frame time minus the measured render time minus a margin, in samples by the fitted
-//     cost per sample), then the statistics readback. They wait for the graphics ticket of the previous frame,
-//     which read the output slot they write.
+//  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a
+//     budget: by default the target frame time minus the measured render time minus a margin, in device time by
+//     the fitted cost per sample; or a fixed count of samples, SessionOptions::samplesPerFrame), then the
+//     statistics readback. They wait for the graphics ticket of the previous frame, which read the output slot
+//     they write.
 //  Edits never stall the loop: the old shading stays on screen until each chunk's new estimate is copied in.
 //  Probe switches wait for the probe's own upload only.
 // Conventions: session time t in seconds, as the caller gives it; frame times in milliseconds; the ray-origin
@@ -63,6 +64,15 @@ struct SessionOptions {
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
     uint32_t displayFlags = 0; // DISPLAY_FLAG_*
     float ambient = 0.0f;      // ScenePass::setAmbient
+    // The update's budget per frame. 0 (the default): timed, sized from GPU timestamps to what the target frame
+    // time leaves (at least kMinUpdateShare of it), so an update's frame count depends on the machine's speed.
+    // N > 0: deterministic, every frame's jobs are planned against N vertex samples (UpdatePlanner::plan's
+    // sample budget; targetHz, marginMs, the host reserve and the measured times are then ignored), so what
+    // each frame plans depends only on the edits and the frame count: an update takes the same frames and
+    // samples on any device and under any load. Tests and reproducible captures use it. A frame plans at most
+    // N samples (or its one job, shrunk to whole 8-sample steps, when N is below a chunk's step), and more than
+    // N minus the job that did not fit unless every incomplete chunk got its one job of the frame.
+    uint64_t samplesPerFrame = 0;
 };
 
 // One frame, once the device has finished it.
@@ -90,6 +100,7 @@ struct UpdateRecord {
     double start = 0.0, firstVisible = 0.0, end = 0.0;           // session times of those frames
     uint32_t vertices = 0; // distinct vertices it recomputed
     uint32_t edits = 0;
+    uint64_t samples = 0;  // vertex samples of its jobs (more than vertices x samples when edits restarted chunks)
     uint64_t rays = 0;
 };
 
@@ -137,10 +148,12 @@ public:
     };
     ObjectProgress updateObjectProgress() const;
     // The device time an update's batch got in the latest frame, and whether that was only the minimum share
-    // (kMinUpdateShare: rendering, and a window's presenting, left no room).
+    // (kMinUpdateShare: rendering, and a window's presenting, left no room); with SessionOptions::samplesPerFrame,
+    // ms is 0 and `samples` is that fixed count instead.
     struct UpdateBudget {
         double ms = 0.0;
         bool minimum = false;
+        uint64_t samples = 0; // the deterministic budget in vertex samples; 0: the timed one (ms)
     };
     const UpdateBudget& updateBudget() const { return updateBudget_; }
     // The device time (graphics + compute) of the latest finished frame.
@@ -224,7 +237,8 @@ private:
     void takeTimes();
     void joinCaptures(bool all); // takes the results of the finished PNG writes (all: waits for every one)
     void retireRecords(uint64_t lastFinished);
-    double budgetMs() const; // this frame's device time for update jobs
+    double budgetMs() const; // this frame's device time for update jobs (the timed budget)
+    std::vector<gpu::TransferJob> planJobs(uint64_t frame, std::vector<uint32_t>& chunks); // sets updateBudget_
 
     vk::Context& ctx_;
     SessionOptions options_;
