@@ -7,7 +7,9 @@ visible change. Two cases: the frame cap at 60 Hz (the thesis's criterion: updat
 idle, the update done in under 1.5 s, the first change within 3 frames) and uncapped.
 
 Frame times are device times between the ends of successive frames' graphics work (what a display would show
-them at). Every run also verifies that the final transfer equals a from-scratch bake (1e-4).
+them at). Every run also verifies that the final transfer equals a from-scratch bake (1e-4): `vkprt bench
+--verify` runs frames until the update has settled, however long that takes while frames make progress, and
+fails otherwise, so whether an update settles is not a time criterion; the times above are the only ones.
 
 Usage: tools/bench_update.py [--vkprt build/vkprt] [--runs N] [--width W --height H] [--plots PREFIX]
                              [--device INDEX|NAME] [--quick] [--drag]
@@ -44,6 +46,9 @@ def run(vkprt, cap, args, report, script=SCRIPT, viewer=False):
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     with open(report) as f:
         r = json.load(f)
+    if not r.get("settled", False) or not r["updates"]:  # the viewer's report; the bench's --verify fails first
+        sys.exit(f"bench_update: {' '.join(cmd)}: the update did not settle "
+                 f"({r.get('remaining_samples', '?')} vertex samples left)")
     u = r["updates"][0]
     return {
         "report": report,
@@ -51,6 +56,7 @@ def run(vkprt, cap, args, report, script=SCRIPT, viewer=False):
         "idle_median_ms": r["idle_ms"]["median"], "idle_p95_ms": r["idle_ms"]["p95"],
         "update_median_ms": r["update_ms"]["median"], "update_p95_ms": r["update_ms"]["p95"],
         "update_s": u["seconds"], "frames_to_first_visible": u["frames_to_first_visible"],
+        "update_frames": u.get("frames", u["end_frame"] - u["start_frame"]),
         "rays": u["rays"], "vertices": u["vertices"],
         "final_max_diff": r["final_max_diff"] if r["final_max_diff"] is not None else 0.0,
     }
@@ -59,7 +65,7 @@ def run(vkprt, cap, args, report, script=SCRIPT, viewer=False):
 def case(vkprt, name, cap, args, tmp, script=SCRIPT, viewer=False):
     rows = [run(vkprt, cap, args, os.path.join(tmp, f"{name}.{i}.json"), script, viewer) for i in range(args.runs)]
     keys = ["idle_median_ms", "idle_p95_ms", "update_median_ms", "update_p95_ms", "update_s",
-            "frames_to_first_visible"]
+            "frames_to_first_visible", "update_frames"]
     out = {"case": name, "frame_cap_hz": cap, "runs": args.runs, "device": rows[0]["device"],
            "vertices": rows[0]["vertices"], "rays": rows[0]["rays"],
            "final_max_diff": max(r["final_max_diff"] for r in rows)}

@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # tests/cli/bench_test.sh VKPRT SOURCE_DIR: `vkprt bench`'s contract: --help describes every option; a bad
 # script, scene or argument gives one line naming it and status 2, and leaves no report; a real scripted run
-# (a cube move) writes a report with the documented keys whose final transfer equals a fresh bake, the
-# captures before and after the move differ, and tools/plot-bench plots the real report.
+# (a cube move, in the deterministic budget: --samples-per-frame, --fixed-step) writes a report with the
+# documented keys whose update settles in the frames its work takes and whose final transfer equals a fresh
+# bake; its captures change where the move changes the picture (the floor where the cube stood brightens,
+# where it went darkens, the cube's pixels move) and nowhere else beyond a small tolerance; a second run
+# writes the same captures byte for byte and the same frames; --verify says plainly, and fails, when the
+# update has not settled; and tools/plot-bench plots the real report.
 set -u
 vkprt=$1
 src=$2
@@ -23,7 +27,7 @@ expect_error() { # STATUS NEEDLE ARGS...: exits with STATUS, exactly one line on
 
 "$vkprt" bench --help >"$tmp/help" || fail "vkprt bench --help failed"
 for o in --script --report --frames --frame-cap --fixed-step --capture --verify --probe --samples --bands --seed \
-         --coarse --target-hz --margin-ms --retrace --width --height --no-background --validate; do
+         --coarse --target-hz --margin-ms --samples-per-frame --retrace --width --height --no-background --validate; do
   grep -q -- "$o" "$tmp/help" || fail "vkprt bench --help does not describe $o"
 done
 
@@ -41,39 +45,172 @@ expect_error 2 "Teapot" bench "$scene" --script "$tmp/noobj.json" --report "$tmp
 [[ -e "$tmp/bad.json" ]] && fail "a failed bench left a report"
 expect_error 2 "--frame-cap" bench "$scene" --script "$tmp/still.json" --frame-cap fast
 expect_error 2 "--retrace" bench "$scene" --script "$tmp/still.json" --retrace some
+expect_error 2 "--samples-per-frame" bench "$scene" --script "$tmp/still.json" --samples-per-frame 0
 expect_error 2 "--display" bench "$scene" --script "$tmp/still.json" --display sepia
 expect_error 2 "$tmp/missing.gltf" bench "$tmp/missing.gltf" --script "$tmp/still.json"
 
-# A real run: the cube moves at t = 0.2; captures before and after.
+# A real run, deterministic: the camera of viewer_test.sh, the cube moves 1.6 m along +x at t = 0.2; captures
+# before the move and well after the update has settled (asserted below from the report).
 cat >"$tmp/move.json" <<'JSON'
 {"duration": 1.0,
- "events": [{"t": 0.2, "object": "Cube", "translate": [0.6, 0, 0.3]}],
+ "events": [{"t": 0.0, "camera": {"eye": [2.0, 3.2, 5.5], "target": [-1.6, 0.2, -0.8], "fov": 45}},
+            {"t": 0.2, "object": "Cube", "translate": [1.6, 0, 0]}],
  "captures": [{"t": 0.1, "file": "before.png"}, {"t": 0.95, "file": "after.png"}]}
 JSON
-"$vkprt" bench "$scene" --script "$tmp/move.json" "${small[@]}" --validate --verify --report "$tmp/report.json" \
+real=(--samples 64 --bands 3 --width 480 --height 320 --frame-cap 0 --fixed-step 0.0166667 --samples-per-frame 65536)
+"$vkprt" bench "$scene" --script "$tmp/move.json" "${real[@]}" --validate --verify --report "$tmp/report.json" \
   --capture "$tmp/shots" >"$tmp/out" 2>"$tmp/err" || fail "vkprt bench failed: $(cat "$tmp/err")"
 grep -q "within 1e-4" "$tmp/out" || fail "bench --verify did not report the final difference: $(cat "$tmp/out")"
 python3 - "$tmp/report.json" <<'PY' || fail "the report does not hold what the README documents"
 import json, sys
 r = json.load(open(sys.argv[1]))
-for k in ("frames", "updates", "idle_ms", "update_ms", "final_max_diff", "target_hz", "device"):
+for k in ("frames", "updates", "idle_ms", "update_ms", "final_max_diff", "target_hz", "device", "settled",
+          "settle_frames", "remaining_samples", "samples_per_frame"):
     assert k in r, k
+assert r["samples_per_frame"] == 65536, r["samples_per_frame"]
 assert len(r["frames"]) > 30, len(r["frames"])
 for f in r["frames"]:
-    for k in ("t", "cpu_ms", "gpu_ms", "frame_ms", "updating"):
+    for k in ("t", "cpu_ms", "gpu_ms", "frame_ms", "updating", "samples"):
         assert k in f, k
+    assert f["samples"] <= 65536, f
 assert any(f["updating"] for f in r["frames"]) and not all(f["updating"] for f in r["frames"])
 assert len(r["updates"]) == 1, r["updates"]
 u = r["updates"][0]
-assert 0.2 <= u["start"] <= u["first_visible"] <= u["end"], u
+assert 0.2 <= u["start"] <= u["first_visible"] <= u["end"] < 0.95, u  # settled before the after.png capture
 assert u["frames_to_first_visible"] <= 3, u
 assert u["vertices"] > 0 and u["rays"] > 0, u
+# one edit: every vertex's 64 samples once, in the frames that work takes at 65,536 samples a frame: a frame
+# leaves less than its largest job (64 vertices x 64 samples, the one step of a chunk) unused, unless every
+# incomplete chunk got its job, which can happen once (a chunk has one step)
+assert u["samples"] == 64 * u["vertices"], u
+assert u["samples"] == sum(f["samples"] for f in r["frames"]), u
+least, most = -(-u["samples"] // 65536), u["samples"] // (65536 - 64 * 64 + 1) + 1
+assert least <= u["frames"] <= most, (least, u["frames"], most)
+assert r["settled"] and r["remaining_samples"] == 0 and r["settle_frames"] == 0, r["settle_frames"]
 for s in ("idle_ms", "update_ms"):
     assert r[s]["count"] > 0 and 0 < r[s]["median"] <= r[s]["p95"], r[s]
 assert r["final_max_diff"] is not None and r["final_max_diff"] <= 1e-4, r["final_max_diff"]
+print("bench_test: the update: %d vertices, %d samples, %d frames (%d to %d from the work)"
+      % (u["vertices"], u["samples"], u["frames"], least, most))
 PY
 for f in before after; do [[ -s "$tmp/shots/$f.png" ]] || fail "bench did not capture $f.png"; done
-cmp -s "$tmp/shots/before.png" "$tmp/shots/after.png" && fail "the captures before and after the move are equal"
+
+python3 - "$tmp/shots/before.png" "$tmp/shots/after.png" <<'PY' || fail "the captures do not change where the move should"
+import math, struct, sys, zlib
+
+def read_png(path):  # 8-bit RGB or RGBA, non-interlaced: what vkprt writes
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    pos, idat = 8, b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
+            assert depth == 8 and ctype in (2, 6) and interlace == 0, "unexpected PNG format"
+            bpp = 3 if ctype == 2 else 4
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, rows, prev, stride = zlib.decompress(idat), [], bytearray(w * bpp), w * bpp
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1: line[i] = (line[i] + a) & 255
+            elif f == 2: line[i] = (line[i] + b) & 255
+            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(line)
+        prev = line
+    return w, h, [[tuple(r[x * bpp:x * bpp + 3]) for x in range(w)] for r in rows]
+
+def project(p, eye=(2.0, 3.2, 5.5), target=(-1.6, 0.2, -0.8), fov=45, w=480, h=320):  # as viewer_test.sh
+    sub = lambda a, b: [a[i] - b[i] for i in range(3)]
+    dot = lambda a, b: sum(a[i] * b[i] for i in range(3))
+    cross = lambda a, b: [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    norm = lambda a: [x / math.sqrt(dot(a, a)) for x in a]
+    f = norm(sub(target, eye)); s = norm(cross(f, [0, 1, 0])); u = cross(s, f)
+    d = sub(p, eye)
+    x, y, z = dot(d, s), dot(d, u), dot(d, f)
+    t = 1 / math.tan(math.radians(fov) / 2)
+    return (x * t / (w / h) / z + 1) / 2 * w, (-y * t / z + 1) / 2 * h
+
+(w, h, before), (_, _, after) = read_png(sys.argv[1]), read_png(sys.argv[2])
+assert (w, h) == (480, 320), (w, h)
+lum = lambda q: 0.2126 * q[0] + 0.7152 * q[1] + 0.0722 * q[2]
+def patch(img, px, py, r=2):  # mean luminance of a (2r+1)^2 patch
+    return sum(lum(img[y][x]) for y in range(int(py) - r, int(py) + r + 1)
+               for x in range(int(px) - r, int(px) + r + 1)) / (2 * r + 1) ** 2
+
+# Where the edit changes the picture: the floor just in front of the cube's old place (it leaves) brightens,
+# in front of its new place darkens; the cube's front face is at its old place before, at its new one after.
+old, new = [-2.7, 0.0, -1.2], [-1.1, 0.0, -1.2]
+front = lambda c: [c[0], 0.0, c[2] + 0.47]
+po, pn = project(front(old)), project(front(new))
+bo, ao, bn, an = patch(before, *po), patch(after, *po), patch(before, *pn), patch(after, *pn)
+print("floor in front of the old place: %.1f -> %.1f; of the new place: %.1f -> %.1f" % (bo, ao, bn, an))
+assert ao > bo * 1.1, "the floor where the cube was did not brighten"
+assert an < bn * 0.9, "the floor where the cube went did not darken"
+blue = lambda q: q[2] > q[0] + 20 and q[2] > q[1]
+face = lambda c: project([c[0], 0.4, c[2] + 0.4])  # the front face's centre
+for img, c, want, name in ((before, old, True, "before, old place"), (before, new, False, "before, new place"),
+                           (after, old, False, "after, old place"), (after, new, True, "after, new place")):
+    x, y = face(c)
+    q = img[int(y)][int(x)]
+    assert blue(q) == want, "%s: the cube (blue) %s: %s" % (name, "missing" if want else "there", q)
+
+# Nowhere else beyond a small tolerance: every pixel that changes by more than 6 (of 255) in a channel lies in
+# the picture of what the move can shade, the box from the back and left walls to 1 m past the cube's new place
+# and up to the walls' top; outside it no pixel changes by more than 6 and the mean change stays below 0.5.
+near = [project([x, y, z]) for x in (-3.5, 0.3) for y in (0.0, 2.0) for z in (-2.0, 0.3)]
+x0, x1 = min(p[0] for p in near), max(p[0] for p in near)
+y0, y1 = min(p[1] for p in near), max(p[1] for p in near)
+far, worst, total, changed = 0, 0, 0, 0
+for y in range(h):
+    for x in range(w):
+        d = max(abs(a - b) for a, b in zip(before[y][x], after[y][x]))
+        if x0 <= x <= x1 and y0 <= y <= y1:
+            changed += d > 6
+            continue
+        far += 1
+        worst = max(worst, d)
+        total += d
+print("pixels changed by more than 6 near the edit: %d; far from it (%d pixels, outside x %.0f-%.0f, y %.0f-%.0f): "
+      "largest change %d, mean %.3f" % (changed, far, x0, x1, y0, y1, worst, total / max(far, 1)))
+assert far > w * h // 5, "the far region is too small to say anything: %d pixels" % far
+assert changed > 500, "the move changed only %d pixels near it" % changed
+assert worst <= 6, "a pixel far from the edit changed by %d" % worst
+assert total / far < 0.5, "pixels far from the edit changed by %.3f on average" % (total / far)
+PY
+
+# The same run again: the same captures byte for byte and the same frames (the deterministic budget).
+"$vkprt" bench "$scene" --script "$tmp/move.json" "${real[@]}" --report "$tmp/report2.json" --capture "$tmp/shots2" \
+  >"$tmp/out" 2>"$tmp/err" || fail "vkprt bench (second run) failed: $(cat "$tmp/err")"
+for f in before after; do
+  cmp -s "$tmp/shots/$f.png" "$tmp/shots2/$f.png" || fail "a second run's $f.png differs from the first's"
+done
+python3 - "$tmp/report.json" "$tmp/report2.json" <<'PY' || fail "a second run's frames differ from the first's"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+work = lambda r: [(f["frame"], f["jobs"], f["samples"], f["rays"], f["queued"], f["done"]) for f in r["frames"]]
+assert work(a) == work(b), "per-frame jobs, samples, rays or progress differ"
+keys = ("start_frame", "first_visible_frame", "end_frame", "vertices", "samples", "rays", "edits")
+assert [[u[k] for k in keys] for u in a["updates"]] == [[u[k] for k in keys] for u in b["updates"]]
+PY
+
+# --verify with an update still running when --frames stops the bench: one line that says so, status 1.
+"$vkprt" bench "$scene" --script "$tmp/move.json" "${small[@]}" --samples-per-frame 4096 --frames 16 --verify \
+  >"$tmp/out" 2>"$tmp/err"
+[[ $? -eq 1 ]] || fail "bench --verify with an unsettled update did not exit 1"
+[[ $(wc -l <"$tmp/err") -eq 1 ]] && grep -q "did not settle\|had not settled" "$tmp/err" ||
+  fail "bench --verify with an unsettled update: $(cat "$tmp/err")"
+grep -q "within 1e-4\|ABOVE 1e-4" "$tmp/out" && fail "bench --verify compared an unsettled update"
+
 "$src/tools/plot-bench" "$tmp/report.json" --out "$tmp/plot" >"$tmp/out" 2>"$tmp/err" ||
   fail "plot-bench on a real report failed: $(cat "$tmp/err")"
 for kind in frames convergence; do [[ -s "$tmp/plot.$kind.png" ]] || fail "plot-bench wrote no $kind plot"; done

@@ -2,10 +2,15 @@
 // bakes of the final configuration with the same seed (1e-4 per coefficient), in the hard cases: an object
 // moved away leaves no stale shadow, an object moved next to one that could not see it casts a new shadow
 // there, two objects edited in quick succession, a drag, a deformation, lighting and camera edits that must
-// not recompute anything; and a scripted session under synchronisation validation.
+// not recompute anything; and a scripted session under synchronisation validation. Every session plans its
+// update against a fixed count of samples a frame (SessionOptions::samplesPerFrame), so each test asserts on
+// work done, frames and samples, which are the same on any machine under any load; only the budget test runs
+// the timed budget, and asserts on its relations to the frame, not on how long anything took.
 #include "gpu_fixture.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -22,6 +27,8 @@ namespace {
 
 const std::string kDefaultScene = std::string(PRT_SOURCE_DIR) + "/scenes/sphere_cube.gltf";
 
+constexpr uint64_t kSamplesPerFrame = 32768; // 8 chunks of 64 vertices at 64 samples
+
 SessionOptions smallSession() {
     SessionOptions o;
     o.settings = {128, 3, 7, false}; // samples, bands, seed, fp16
@@ -29,6 +36,7 @@ SessionOptions smallSession() {
     o.width = 64;
     o.height = 48;
     o.background = false;
+    o.samplesPerFrame = kSamplesPerFrame;
     return o;
 }
 
@@ -44,12 +52,54 @@ uint32_t objectNamed(const Scene& scene, const std::string& name) {
     throw std::runtime_error("no object " + name);
 }
 
-// Frames at a fixed 60 Hz step until the update that the edits started has finished (at most `maxFrames`).
-void runUntilSettled(Session& s, double& t, int maxFrames = 3000) {
+// Frames at a fixed 60 Hz step until the update that the edits started has finished. Bounded by progress, in
+// either budget: while samples are left every frame plans some (UpdatePlanner::plan gives at least one job),
+// and the frame after the last jobs shows them and ends the update.
+void runUntilSettled(Session& s, double& t) {
     s.frame(t += 1.0 / 60.0); // the edits apply here
-    for (int i = 0; i < maxFrames && s.updating(); ++i) s.frame(t += 1.0 / 60.0);
-    ASSERT_FALSE(s.updating()) << "the update did not finish within " << maxFrames << " frames";
+    uint64_t left = s.planner().remainingSamples();
+    int idle = 0; // frames with nothing left to plan, the update still running
+    for (int frame = 1; s.updating(); ++frame) {
+        s.frame(t += 1.0 / 60.0);
+        const uint64_t now = s.planner().remainingSamples();
+        if (left > 0) ASSERT_LT(now, left) << "frame " << frame << " of the update planned nothing, " << left << " left";
+        else ASSERT_LE(++idle, 1) << "the update goes on with nothing left to plan";
+        left = now;
+    }
     s.finish();
+}
+
+// Steps of one chunk from 0 to the full count (UpdatePlanner: the coarse step, then doubling, capped by
+// maxStep), and the largest of them.
+struct Steps {
+    uint32_t count = 0, largest = 0;
+};
+Steps chunkSteps(const UpdatePlanner::Settings& p) {
+    Steps st;
+    for (uint32_t at = 0; at < p.samples; ++st.count) {
+        const uint32_t n = std::min({at == 0 ? p.coarseSamples : std::max(p.coarseSamples, at), p.samples - at, p.maxStep});
+        st.largest = std::max(st.largest, n);
+        at += n;
+    }
+    return st;
+}
+
+// What the deterministic budget promises an update of u.samples vertex samples (SessionOptions::samplesPerFrame
+// = B): it plans in frames startFrame .. endFrame - 1, each at most B samples, so at least samples / B frames;
+// and each plans more than B minus one job (J, at most TRANSFER_THREADS vertices x the largest step) unless
+// every incomplete chunk got its one job of the frame, which happens at most as many times as a chunk has
+// steps between two edits: so at most samples / (B - J + 1) + edits x steps frames.
+void expectFramesFromWork(const Session& s, const UpdateRecord& u) {
+    const uint64_t b = kSamplesPerFrame, frames = u.endFrame - u.startFrame;
+    const Steps st = chunkSteps(s.planner().settings());
+    const uint64_t j = uint64_t(TRANSFER_THREADS) * st.largest;
+    ASSERT_GT(b, j) << "the budget holds a job";
+    const uint64_t least = (u.samples + b - 1) / b, most = u.samples / (b - j + 1) + uint64_t(u.edits) * st.count;
+    EXPECT_GE(frames, least) << u.samples << " samples at " << b << " a frame";
+    EXPECT_LE(frames, most) << u.samples << " samples at " << b << " a frame, " << st.count << " steps a chunk";
+    std::printf("[ update   ] %u vertices, %llu samples, %llu frames (%llu to %llu from the work), %u edit(s)\n",
+                u.vertices, (unsigned long long)u.samples, (unsigned long long)frames, (unsigned long long)least,
+                (unsigned long long)most, u.edits);
 }
 
 double maxDiff(const transfer::Result& a, const transfer::Result& b) {
@@ -141,8 +191,11 @@ TEST_F(GpuTest, SessionMoveAwayLeavesNoStaleShadow) {
     EXPECT_GT(meanDcNear(s, after, floor, {at.x, at.z}, 0.45f), 1.3 * dcBefore) << "the old shadow is gone";
     EXPECT_LE(maxDiff(after, s.bakeReference()), 1e-4);
     ASSERT_EQ(s.updates().size(), 1u);
-    EXPECT_EQ(s.updates()[0].edits, 1u);
-    EXPECT_GT(s.updates()[0].vertices, 0u);
+    const UpdateRecord& u = s.updates()[0];
+    EXPECT_EQ(u.edits, 1u);
+    EXPECT_GT(u.vertices, 0u);
+    EXPECT_EQ(u.samples, uint64_t(u.vertices) * 128) << "one edit: every vertex traced once, in full";
+    expectFramesFromWork(s, u);
 }
 
 // A box under the pad's horizon cannot be seen by it; moved onto the pad it shadows it, although the pad
@@ -172,6 +225,9 @@ TEST_F(GpuTest, SessionMoveNextToObjectThatCouldNotSeeIt) {
     EXPECT_LT(meanDcNear(s, after, 0, {0, 0}, 0.35f), 0.8 * dcBefore) << "the pad is shadowed now";
     EXPECT_TRUE(sees(after, 0, 1));
     EXPECT_LE(maxDiff(after, s.bakeReference()), 1e-4);
+    ASSERT_EQ(s.updates().size(), 1u);
+    EXPECT_EQ(s.updates()[0].samples, uint64_t(s.updates()[0].vertices) * 128);
+    expectFramesFromWork(s, s.updates()[0]);
 }
 
 // Two objects moved in consecutive frames, the second while the first's update runs: one update, both edits.
@@ -194,10 +250,15 @@ TEST_F(GpuTest, SessionTwoObjectsInQuickSuccession) {
     EXPECT_EQ(s.updateObjectProgress().queued, 0u) << "no update runs";
     EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
     ASSERT_EQ(s.updates().size(), 1u);
-    EXPECT_EQ(s.updates()[0].edits, 2u);
+    const UpdateRecord& u = s.updates()[0];
+    EXPECT_EQ(u.edits, 2u);
+    EXPECT_GE(u.samples, uint64_t(u.vertices) * 128) << "chunks the second edit restarted are traced again";
+    expectFramesFromWork(s, u);
 }
 
-// Scripted through runBench, as `vkprt bench` runs: a drag, a rotation and a deformation.
+// Scripted through runBench, as `vkprt bench` runs: a drag, a rotation and a deformation. Run twice: in the
+// deterministic budget both runs plan the same jobs in the same frames, trace the same rays and settle in the
+// same frame.
 TEST_F(GpuTest, SessionScriptedDragRotateDeformMatchesBake) {
     Result<Script> script = parseScript(R"({"duration": 1.0, "events": [
         {"t": 0.1, "object": "Cube", "translate": [0.8, 0, 0.4], "over": 0.3},
@@ -210,21 +271,61 @@ TEST_F(GpuTest, SessionScriptedDragRotateDeformMatchesBake) {
     options.frameCapHz = 0.0;
     options.fixedStep = 1.0 / 60.0;
     options.verify = true;
-    Result<BenchReport> report = runBench(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
-                                          script.value(), options);
-    ASSERT_TRUE(report) << report.error().message;
-    EXPECT_TRUE(report.value().settled);
-    ASSERT_TRUE(report.value().finalMaxDiff);
-    EXPECT_LE(*report.value().finalMaxDiff, 1e-4);
-    ASSERT_FALSE(report.value().updates.empty());
-    uint32_t edits = 0;
-    for (const UpdateRecord& u : report.value().updates) {
-        edits += u.edits;
-        EXPECT_GE(u.firstVisibleFrame, u.startFrame);
-        EXPECT_LE(u.firstVisibleFrame - u.startFrame, 3u) << "the first change shows within 3 frames";
-        EXPECT_GE(u.endFrame, u.firstVisibleFrame);
+    std::vector<BenchReport> runs;
+    for (int run = 0; run < 2; ++run) {
+        Result<BenchReport> report = runBench(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
+                                              script.value(), options);
+        ASSERT_TRUE(report) << report.error().message;
+        const BenchReport& r = report.value();
+        EXPECT_TRUE(r.settled);
+        ASSERT_TRUE(r.finalMaxDiff);
+        EXPECT_LE(*r.finalMaxDiff, 1e-4);
+        ASSERT_FALSE(r.updates.empty());
+        uint32_t edits = 0;
+        for (const UpdateRecord& u : r.updates) {
+            edits += u.edits;
+            EXPECT_GE(u.firstVisibleFrame, u.startFrame);
+            EXPECT_LE(u.firstVisibleFrame - u.startFrame, 3u) << "the first change shows within 3 frames";
+            EXPECT_GE(u.endFrame, u.firstVisibleFrame);
+            EXPECT_GE(u.samples, uint64_t(u.vertices) * 128);
+        }
+        EXPECT_GT(edits, 3u) << "the drag's steps join the running update";
+        uint64_t planned = 0;
+        for (const FrameRecord& f : r.frames) {
+            EXPECT_LE(f.samples, kSamplesPerFrame) << "frame " << f.frame;
+            planned += f.samples;
+        }
+        uint64_t updateSamples = 0;
+        for (const UpdateRecord& u : r.updates) updateSamples += u.samples;
+        EXPECT_EQ(planned, updateSamples) << "every job belongs to an update";
+        std::printf("[ run %d    ] %zu frames, %zu update(s), the last ended in frame %llu, %llu samples\n", run,
+                    r.frames.size(), r.updates.size(), (unsigned long long)r.updates.back().endFrame,
+                    (unsigned long long)planned);
+        runs.push_back(std::move(report.value()));
     }
-    EXPECT_GT(edits, 3u) << "the drag's steps join the running update";
+    const BenchReport &a = runs[0], &b = runs[1];
+    ASSERT_EQ(a.frames.size(), b.frames.size()) << "the same frames until settled";
+    for (size_t i = 0; i < a.frames.size(); ++i) {
+        const FrameRecord &x = a.frames[i], &y = b.frames[i];
+        EXPECT_EQ(x.frame, y.frame);
+        EXPECT_EQ(x.jobs, y.jobs) << "frame " << x.frame;
+        EXPECT_EQ(x.samples, y.samples) << "frame " << x.frame;
+        EXPECT_EQ(x.rays, y.rays) << "frame " << x.frame;
+        EXPECT_EQ(x.queued, y.queued) << "frame " << x.frame;
+        EXPECT_EQ(x.done, y.done) << "frame " << x.frame;
+    }
+    ASSERT_EQ(a.updates.size(), b.updates.size());
+    for (size_t i = 0; i < a.updates.size(); ++i) {
+        const UpdateRecord &x = a.updates[i], &y = b.updates[i];
+        EXPECT_EQ(x.startFrame, y.startFrame);
+        EXPECT_EQ(x.firstVisibleFrame, y.firstVisibleFrame);
+        EXPECT_EQ(x.endFrame, y.endFrame);
+        EXPECT_EQ(x.vertices, y.vertices);
+        EXPECT_EQ(x.samples, y.samples);
+        EXPECT_EQ(x.rays, y.rays);
+        EXPECT_EQ(x.edits, y.edits);
+    }
+    EXPECT_EQ(a.settleFrames, b.settleFrames);
 }
 
 // Turning the lighting or moving the camera changes the picture, never the transfer.
@@ -295,9 +396,11 @@ TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
 }
 
 // Changing the sample count (the old shading stays meanwhile) and then the band count: each change recomputes
-// every vertex progressively to exactly a fresh bake with the new settings.
+// every vertex progressively to exactly a fresh bake with the new settings, every vertex's samples once, in the
+// frames that work takes at the fixed budget.
 TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
     Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), smallSession());
+    const uint64_t vertices = s.inputs().vertices.size();
     double t = 0.0;
     s.frame(t);
     transfer::Settings more = s.transferSettings();
@@ -312,6 +415,10 @@ TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
     runUntilSettled(s, t);
     EXPECT_EQ(s.transferSettings().samples, 192u);
     EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+    ASSERT_EQ(s.updates().size(), 1u);
+    EXPECT_EQ(s.updates()[0].vertices, uint32_t(vertices));
+    EXPECT_EQ(s.updates()[0].samples, vertices * 192);
+    expectFramesFromWork(s, s.updates()[0]);
     transfer::Settings bands = s.transferSettings();
     bands.bands = 4;
     s.setTransferSettings(bands);
@@ -320,26 +427,51 @@ TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
     EXPECT_EQ(after.bands, 4);
     EXPECT_LE(maxDiff(after, s.bakeReference()), 1e-4);
     ASSERT_EQ(s.updates().size(), 2u);
-    EXPECT_EQ(s.updates()[0].vertices, uint32_t(s.inputs().vertices.size()));
+    EXPECT_EQ(s.updates()[1].samples, vertices * 192);
+    expectFramesFromWork(s, s.updates()[1]);
+    EXPECT_EQ(s.updates()[1].endFrame - s.updates()[1].startFrame, s.updates()[0].endFrame - s.updates()[0].startFrame)
+        << "the same work in the same frames: the planner's choices depend on the work alone";
 }
 
-// The update's budget: what the frame leaves (a slow 2 Hz target leaves plenty), or, when the frame is full
-// (here a margin that takes it all), the minimum share, 5% of the frame; either way the update finishes.
+// The timed budget (SessionOptions::samplesPerFrame = 0): what the frame leaves, or, when the frame is full (here
+// a margin that takes it all), the minimum share, 5% of the frame, or of the frames' real length when they run
+// longer; either way the update finishes. Asserted as relations to the target and to the frames' measured
+// length, so a slow or loaded machine changes the figures but not the outcome; the frames it takes depend on
+// the machine, so only progress bounds them (runUntilSettled).
 TEST_F(GpuTest, SessionUpdateBudgetIsWhatTheFrameLeavesOrTheMinimumShare) {
     for (bool full : {false, true}) {
         SessionOptions o = smallSession();
-        o.targetHz = 2.0;
+        o.samplesPerFrame = 0;
+        // a 10 s frame, of which a 64x48 render leaves most on any machine; full: a 500 ms frame, all margin
+        o.targetHz = full ? 2.0 : 0.1;
         if (full) o.marginMs = 1e6;
+        const double targetMs = 1000.0 / o.targetHz;
         Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), o);
         const uint32_t cube = objectNamed(s.scene(), "Cube");
         double t = 0.0;
         for (int i = 0; i < 6; ++i) s.frame(t += 0.5); // render times measured (until then: half the frame)
         s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0.4f, 0, 0)) * s.scene().objects[cube].worldFromObject);
         s.frame(t += 0.5);
-        EXPECT_EQ(s.updateBudget().minimum, full);
-        if (full) EXPECT_NEAR(s.updateBudget().ms, 0.05 * 500.0, 1e-9) << "5% of the 500 ms frame";
-        else EXPECT_GT(s.updateBudget().ms, 0.5 * 500.0) << "a 64x48 frame leaves most of 500 ms";
+        const Session::UpdateBudget budget = s.updateBudget();
+        EXPECT_EQ(budget.samples, 0u) << "the timed budget";
+        EXPECT_EQ(budget.minimum, full);
         runUntilSettled(s, t);
         EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+        if (!full) {
+            EXPECT_LE(budget.ms, targetMs - o.marginMs) << "never more than the frame has";
+            EXPECT_GT(budget.ms, 0.5 * targetMs) << "a 64x48 frame leaves most of 10 s";
+            continue;
+        }
+        // 5% of the larger of the target and the frames' median length: between 5% of the shortest and of the
+        // longest of the frames before the edit's
+        double shortest = 1e300, longest = 0.0;
+        for (const FrameRecord& f : s.takeFrames())
+            if (f.frame <= s.updates().at(0).startFrame && f.wallMs > 0.0) {
+                shortest = std::min(shortest, f.wallMs);
+                longest = std::max(longest, f.wallMs);
+            }
+        ASSERT_GT(longest, 0.0);
+        EXPECT_GE(budget.ms, kMinUpdateShare * std::max(targetMs, shortest) - 1e-9);
+        EXPECT_LE(budget.ms, kMinUpdateShare * std::max(targetMs, longest) + 1e-9);
     }
 }
