@@ -164,28 +164,31 @@ for img, c, want, name in ((before, old, True, "before, old place"), (before, ne
     q = img[int(y)][int(x)]
     assert blue(q) == want, "%s: the cube (blue) %s: %s" % (name, "missing" if want else "there", q)
 
-# Nowhere else beyond a small tolerance: every pixel that changes by more than 6 (of 255) in a channel lies in
-# the picture of what the move can shade, the box from the back and left walls to 1 m past the cube's new place
-# and up to the walls' top; outside it no pixel changes by more than 6 and the mean change stays below 0.5.
-near = [project([x, y, z]) for x in (-3.5, 0.3) for y in (0.0, 2.0) for z in (-2.0, 0.3)]
-x0, x1 = min(p[0] for p in near), max(p[0] for p in near)
-y0, y1 = min(p[1] for p in near), max(p[1] for p in near)
-far, worst, total, changed = 0, 0, 0, 0
-for y in range(h):
-    for x in range(w):
-        d = max(abs(a - b) for a, b in zip(before[y][x], after[y][x]))
-        if x0 <= x <= x1 and y0 <= y <= y1:
-            changed += d > 6
-            continue
-        far += 1
-        worst = max(worst, d)
-        total += d
-print("pixels changed by more than 6 near the edit: %d; far from it (%d pixels, outside x %.0f-%.0f, y %.0f-%.0f): "
-      "largest change %d, mean %.3f" % (changed, far, x0, x1, y0, y1, worst, total / max(far, 1)))
-assert far > w * h // 5, "the far region is too small to say anything: %d pixels" % far
-assert changed > 500, "the move changed only %d pixels near it" % changed
-assert worst <= 6, "a pixel far from the edit changed by %d" % worst
-assert total / far < 0.5, "pixels far from the edit changed by %.3f on average" % (total / far)
+# Nowhere else beyond a small tolerance (3 of 255 in any channel): the floor and the sphere 2.5 m and more from
+# both of the cube's places, the columns right of the sphere (the floor beyond x = 1.5 m, 2.6 m away, and the
+# probe), the rows above the walls (the probe). Near the move, between the walls and the sphere, it changes a lot.
+def change(x, y):
+    return max(abs(a - b) for a, b in zip(before[y][x], after[y][x]))
+centres = [[c[0], 0.4, c[2]] for c in (old, new)]
+far = [[x, 0.0, z] for x in (-1.0, 0.0, 1.5, 2.5) for z in (-1.5, -0.5, 0.5, 1.2, 1.7)] + \
+      [[1.2, 0.6, 0.2], [0.6, 1.2, 0.2], [1.0, 1.0, 0.5]]  # the sphere's right side and top
+inside = lambda q: 2 <= q[0] < w - 2 and 2 <= q[1] < h - 2
+far = [p for p in far if min(math.dist(p, c) for c in centres) >= 2.5 and inside(project(p))]
+assert len(far) >= 12, len(far)
+worst = 0
+for p in far:
+    px, py = map(int, project(p))
+    worst = max([worst] + [change(x, y) for y in range(py - 2, py + 3) for x in range(px - 2, px + 3)])
+strip = [change(x, y) for y in range(h) for x in range(400, w)] + [change(x, y) for y in range(45) for x in range(w)]
+near = [project([x, y, z]) for x in (-3.5, 0.3) for y in (0.0, 0.8) for z in (-2.0, -0.4)]
+x0, x1 = int(min(p[0] for p in near)), int(max(p[0] for p in near))
+y0, y1 = int(min(p[1] for p in near)), int(max(p[1] for p in near))
+changed = sum(change(x, y) > 6 for y in range(y0, y1 + 1) for x in range(x0, x1 + 1))
+print("far from the move: %d patches, largest change %d; right columns and top rows: largest %d, mean %.3f; "
+      "near it: %d pixels changed by more than 6" % (len(far), worst, max(strip), sum(strip) / len(strip), changed))
+assert worst <= 3, "a pixel 2.5 m or more from the move changed by %d" % worst
+assert max(strip) <= 3 and sum(strip) / len(strip) < 0.1, "the far columns or rows changed"
+assert changed > 2000, "the move changed only %d pixels near it" % changed
 PY
 
 # The same run again: the same captures byte for byte and the same frames (the deterministic budget).

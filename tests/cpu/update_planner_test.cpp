@@ -5,6 +5,7 @@
 // CostModel's fit (prior, recovery of known linear costs, samplesFor, tracking a change of speed).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -311,6 +312,46 @@ TEST(PlannerTest, AnyRunEndsWithEveryChunkCompleteInContiguousRanges) {
             EXPECT_EQ(a[f][k].mode, b[f][k].mode);
         }
     }
+}
+
+// A fixed sample budget B (SessionOptions::samplesPerFrame) makes an update's frame count a function of its
+// work: each frame plans at most B samples, and more than B minus the largest job J unless every incomplete
+// chunk got its one job of the frame, which happens at most once per step of a chunk; so an update of S
+// samples takes between S / B and S / (B - J + 1) + steps frames, whatever the chunks and settings.
+TEST(PlannerTest, AFixedSampleBudgetTakesTheFramesItsWorkSays) {
+    const std::vector<std::vector<std::pair<uint32_t, uint32_t>>> layouts = {
+        {{0, 10450}}, {{0, 200}, {200, 3}, {203, 64}, {267, 65}}, {{0, 1520}, {1520, 1520}, {3040, 4784}, {7824, 24}}};
+    const UpdatePlanner::Settings settings[] = {{128, 32, 128}, {400, 64, 256}, {64, 64, 64}, {192, 32, 64}};
+    for (const auto& objects : layouts)
+        for (const UpdatePlanner::Settings& st : settings)
+            for (uint64_t budget : {uint64_t(1) << 15, uint64_t(1) << 16, uint64_t(100000)}) {
+                UpdatePlanner p(makeChunks(objects), st);
+                for (uint32_t i = 0; i < p.size(); ++i) p.invalidate(i);
+                const uint64_t work = p.remainingSamples();
+                uint32_t steps = 0, largest = 0;
+                for (uint32_t at = 0; at < st.samples; ++steps) {
+                    const uint32_t n = std::min({at == 0 ? st.coarseSamples : std::max(st.coarseSamples, at),
+                                                 st.samples - at, st.maxStep});
+                    largest = std::max(largest, n);
+                    at += n;
+                }
+                const uint64_t job = uint64_t(TRANSFER_THREADS) * largest;
+                ASSERT_GT(budget, job);
+                uint64_t frames = 0, planned = 0;
+                for (; !p.complete() && frames < 100000; ++frames) {
+                    const uint32_t incomplete = p.incompleteChunks();
+                    std::vector<gpu::TransferJob> jobs = p.plan(budget, frames + 1);
+                    uint64_t samples = 0;
+                    for (const gpu::TransferJob& j : jobs) samples += uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
+                    EXPECT_LE(samples, budget);
+                    if (jobs.size() < incomplete) EXPECT_GT(samples, budget - job) << "a frame left a job's room";
+                    planned += samples;
+                }
+                EXPECT_EQ(planned, work);
+                EXPECT_GE(frames, (work + budget - 1) / budget);
+                EXPECT_LE(frames, work / (budget - job + 1) + steps)
+                    << work << " samples, budget " << budget << ", " << steps << " steps";
+            }
 }
 
 // ---- trace modes and boxes ------------------------------------------------------------------------------
