@@ -8,9 +8,9 @@ BUILD ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 
-# lavapipe and the loader want a private runtime folder; tests must fail, not skip, without a device.
+# lavapipe and the loader want a private runtime folder. (Tests fail, not skip, without a device unless
+# PRT_ALLOW_SKIP=1: tests/skip_rule.h.)
 export XDG_RUNTIME_DIR ?= $(CURDIR)/$(BUILD)/xdg-runtime
-export PRT_REQUIRE_GPU ?= 1
 
 .PHONY: all deps configure build run test bench clean
 

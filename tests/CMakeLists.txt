@@ -17,6 +17,7 @@ add_executable(vkprt_cpu_tests
   cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp
   cpu/update_planner_test.cpp cpu/change_set_test.cpp)
 target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core GTest::gtest_main)
+target_include_directories(vkprt_cpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}) # skip_rule.h
 target_compile_definitions(vkprt_cpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(vkprt_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 
@@ -30,6 +31,7 @@ add_executable(vkprt_gpu_tests
   gpu/session_test.cpp
   cpu/reference_data.cpp)
 target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core GTest::gtest)
+target_include_directories(vkprt_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages vkprt builds, tests and runs with, and only those that are missing.
+# Installs the Debian 12 packages vkprt builds, tests and runs with (every test's needs included: a test that
+# lacks one fails, tests/skip_rule.h), and only those that are missing.
 # Quiet when everything is present; runs `apt-get update` only when something must be installed.
 set -euo pipefail
 
@@ -12,6 +13,8 @@ packages=(
   libimgui-dev                              # the viewer's heads-up display (Dear ImGui with GLFW/Vulkan backends)
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
   libgtest-dev                              # tests
+  python3-numpy                             # tests: numpy reads the .npy export (NpyTest)
+  libembree-dev                             # tests: Embree, an independent reference tracer
   xvfb xdotool                              # a virtual X display and synthetic input for the viewer's test
 )
 

@@ -1,5 +1,8 @@
-// src/viewer/viewer.cpp: the viewer's frame loop, input handling and presentation.
+// src/viewer/viewer.cpp: the viewer's frame loop, input handling and presentation, and the event lines it prints
+// for whoever drives it (tests/cli/viewer_test.sh waits for them instead of the clock).
 #include "viewer/viewer.h"
+
+#include <sys/stat.h>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -70,6 +73,26 @@ const char* kHelp =
 int userError(const std::string& message) {
     std::fprintf(stderr, "vkprt: %s\n", message.c_str());
     return kExitUsage;
+}
+
+// One line on stdout for an event that a test or a script driving the window waits for, flushed at once:
+//   capture N written: PATH          the N-th capture or screenshot of the run is complete at PATH
+//   selected NAME, selection cleared a click picked an object, or nothing
+//   drag started: NAME               a press on the selection began dragging it
+//   drag ended: NAME at (X, Y, Z)    the button was released; the object's origin, world space
+//   update settled: ...              no update runs any more: every edit so far is on screen at its full count
+void printEvent(const std::string& line) {
+    std::fputs((line + "\n").c_str(), stdout);
+    std::fflush(stdout);
+}
+
+// Which file a path names now (device and inode; nullopt: none). PNGs are written to a temporary name and renamed
+// into place, so once the path names another file than when a capture was requested, that capture is complete.
+using FileIdentity = std::pair<dev_t, ino_t>;
+std::optional<FileIdentity> fileIdentity(const std::string& path) {
+    struct stat st{};
+    if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+    return FileIdentity{st.st_dev, st.st_ino};
 }
 
 std::vector<std::string> bundledProbes() {
@@ -295,7 +318,30 @@ int runViewer(const ViewerOptions& options) {
     const Clock::time_point t0 = Clock::now();
     Clock::time_point lastTitle = t0, lastFrame = t0;
     double t = 0.0;
+    uint64_t loops = 0; // frames begun, for --fixed-step
     std::vector<std::string> captures;
+    // Captures that the session writes beside the frame loop, not yet complete: their number in `captures`
+    // (from 1), path, and the file the path named when they were requested.
+    struct PendingCapture {
+        size_t number;
+        std::string path;
+        std::optional<FileIdentity> was;
+    };
+    std::vector<PendingCapture> pendingCaptures;
+    auto captureRequested = [&](const std::string& path) {
+        captures.push_back(path);
+        pendingCaptures.push_back({captures.size(), path, fileIdentity(path)});
+    };
+    auto reportWrittenCaptures = [&] {
+        std::erase_if(pendingCaptures, [](const PendingCapture& c) {
+            const std::optional<FileIdentity> now = fileIdentity(c.path);
+            if (!now || now == c.was) return false;
+            printEvent("capture " + std::to_string(c.number) + " written: " + c.path);
+            return true;
+        });
+    };
+    bool wasUpdating = false;
+    size_t updatesSettled = 0; // update records already described by an "update settled" line
     std::optional<std::string> failure;
     const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
     Clock::time_point nextFrame = t0;
@@ -347,9 +393,12 @@ int runViewer(const ViewerOptions& options) {
         lastFrame = now;
         // Session time follows the clock; while a script plays it advances at most 0.1 s a frame, so that a
         // stall (lavapipe compiling shader variants on first use, a loaded machine) never jumps over a
-        // script's events and captures out of order: a replay shows every step.
-        if (driver) t += std::min(dt, 0.1);
+        // script's events and captures out of order: a replay shows every step. --fixed-step: exactly that
+        // much a frame (frame k at k * step, as in `vkprt bench`), whatever the machine's speed.
+        if (options.fixedStep > 0.0) t = double(loops) * options.fixedStep;
+        else if (driver) t += std::min(dt, 0.1);
         else t = std::chrono::duration<double>(now - t0).count();
+        ++loops;
 
         // ---- input ----
         Camera cam = session->camera();
@@ -371,21 +420,21 @@ int runViewer(const ViewerOptions& options) {
                 }
                 d.start = stateOf(*session, hit->object);
                 drag = d;
+                printEvent("drag started: " + describe(d.object));
             } else {
                 selected = hit ? std::optional<uint32_t>(hit->object) : std::nullopt;
                 std::printf(selected ? "selected %s\n" : "selection cleared\n", selected ? describe(*selected).c_str() : "");
                 std::fflush(stdout);
             }
         }
-        for (int b : ev.buttonsReleased)
-            if (b == GLFW_MOUSE_BUTTON_LEFT && drag) {
-                history.push({drag->object, drag->start, stateOf(*session, drag->object)});
-                drag.reset();
-            }
+        // A release ends the drag after this frame's motion: a move and the release polled together still move.
+        const bool dragReleased =
+            drag && std::find(ev.buttonsReleased.begin(), ev.buttonsReleased.end(), GLFW_MOUSE_BUTTON_LEFT) !=
+                        ev.buttonsReleased.end();
         const bool left = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT);
         const bool middle = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE);
         const bool right = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT);
-        if (drag && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT)) {
+        if (drag && (dragReleased || win.buttonDown(GLFW_MOUSE_BUTTON_LEFT))) {
             const Ray ray = cursorRay(cam, win.cursorPixels(), size);
             if (std::optional<glm::vec3> p = intersectPlane(ray, drag->planePoint, drag->planeNormal)) {
                 glm::vec3 delta = *p - drag->last;
@@ -397,6 +446,14 @@ int runViewer(const ViewerOptions& options) {
                 if (delta != glm::vec3(0.0f))
                     session->setTransform(drag->object, glm::translate(glm::mat4(1.0f), delta) *
                                                             session->scene().objects[drag->object].worldFromObject);
+            }
+            if (dragReleased) {
+                history.push({drag->object, drag->start, stateOf(*session, drag->object)});
+                const glm::vec3 origin(session->scene().objects[drag->object].worldFromObject[3]);
+                char at[96];
+                std::snprintf(at, sizeof at, " at (%.3f, %.3f, %.3f)", origin.x, origin.y, origin.z);
+                printEvent("drag ended: " + describe(drag->object) + at);
+                drag.reset();
             }
         } else if (left && win.modifierDown(GLFW_MOD_CONTROL) && sun.on) {
             if (ev.cursorDelta != glm::dvec2(0.0)) {
@@ -727,7 +784,7 @@ int runViewer(const ViewerOptions& options) {
 
         // ---- the script, screenshots ----
         if (driver)
-            for (std::string& c : driver->apply(*session, t)) captures.push_back(std::move(c));
+            for (const std::string& c : driver->apply(*session, t)) captureRequested(c);
         if (options.screenshotAfter >= 0.0 && !windowShotArmed && t >= options.screenshotAfter) {
             windowShot = options.windowScreenshot;
             windowShotArmed = true;
@@ -740,7 +797,7 @@ int runViewer(const ViewerOptions& options) {
         }
         if (screenshot) {
             session->requestCapture(*screenshot);
-            captures.push_back(*screenshot);
+            captureRequested(*screenshot);
         }
 
         // ---- the frame ----
@@ -812,6 +869,7 @@ int runViewer(const ViewerOptions& options) {
                 break;
             }
             captures.push_back(*windowShot);
+            printEvent("capture " + std::to_string(captures.size()) + " written: " + *windowShot);
             windowShot.reset();
             if (options.screenshotAfter >= 0.0 && !script) win.requestClose();
         }
@@ -829,6 +887,23 @@ int runViewer(const ViewerOptions& options) {
             failure = session->captureError()->message;
             break;
         }
+        reportWrittenCaptures();
+        // Edits are applied by session->frame(), so when no update runs after it, every edit made so far is
+        // shown at its full sample count (the update ends with the frame that shows its last jobs).
+        const bool updatingNow = session->updating();
+        if (wasUpdating && !updatingNow) {
+            std::string line = "update settled";
+            if (session->updates().size() > updatesSettled) {
+                const UpdateRecord& u = session->updates().back();
+                char detail[128];
+                std::snprintf(detail, sizeof detail, ": %u edit(s), %u vertices, %.2f s of session time", u.edits,
+                              u.vertices, u.end - u.start);
+                line += detail;
+            }
+            printEvent(line);
+            updatesSettled = session->updates().size();
+        }
+        wasUpdating = updatingNow;
         if (options.screenshotAfter >= 0.0 && screenshotTaken && !script) win.requestClose();
         if ((options.exitAfterScript && driver && driver->finished(t) && !session->updating()))
             win.requestClose();
@@ -836,6 +911,7 @@ int runViewer(const ViewerOptions& options) {
     flushPresent();
     session->finish();
     if (session->captureError() && !failure) failure = session->captureError()->message;
+    reportWrittenCaptures();
     for (const std::string& c : captures) std::printf("wrote %s\n", c.c_str());
     int status = kExitOk;
     if (!options.report.empty()) {

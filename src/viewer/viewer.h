@@ -34,6 +34,7 @@ struct ViewerOptions {
     bool directional = false;       // start with the directional light instead of the probe
     std::string windowScreenshot;   // with --screenshot-after: also the window (HUD included) to this PNG
     double frameCapHz = 0.0;        // > 0: start frames at most this often (besides the present mode's pacing)
+    double fixedStep = 0.0;         // > 0: session time advances by exactly this per frame instead of the clock
     SessionOptions session;
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
     uint32_t displayFlags = 0;      // DISPLAY_FLAG_*

@@ -1,16 +1,25 @@
 #!/usr/bin/env bash
 # tests/cli/viewer_test.sh VKPRT SOURCE_DIR: the real viewer (`vkprt view`) under Xvfb on lavapipe, with
-# validation on, plays a script that moves the cube and turns the lighting, captures the frames before and
-# after, and exits; the pixels show the cube's shadow moved: the floor in front of its old place is brighter
-# after, in front of its new place darker, and the cube is where the camera puts it. Then, driven by xdotool, a
-# click selects the cube and a drag moves it (picking and dragging through the real window). Also: without a
-# display the viewer says so in one line (status 2), and --present takes only its three modes.
+# validation on, plays a script that turns the lighting and moves the cube; once the viewer reports that the
+# update settled, a screenshot (the P key) shows the cube's shadow moved: the floor in front of its old place is
+# brighter than in the capture before, in front of its new place darker, and the cube is where the camera puts
+# it. Then, driven by xdotool, a click selects the cube and a drag moves it (picking and dragging through the real
+# window), and the screenshot after the drag's update shows it at its new place. Also: without a display the
+# viewer says so in one line (status 2), and --present takes only its three modes.
+# Nothing here waits on the clock: each step waits for the line the viewer prints for the event it needs
+# (src/viewer/viewer.cpp, printEvent), session time advances by --fixed-step per frame, and a generous deadline
+# (300 s a run) only guards against hangs.
 set -u
 vkprt=$1
 src=$2
 tmp=$(mktemp -d)
 xvfb_pid=
-cleanup() { [[ -n $xvfb_pid ]] && kill "$xvfb_pid" 2>/dev/null; rm -rf "$tmp"; }
+viewer=
+cleanup() {
+  [[ -n $viewer ]] && kill "$viewer" 2>/dev/null
+  [[ -n $xvfb_pid ]] && kill "$xvfb_pid" 2>/dev/null
+  rm -rf "$tmp"
+}
 trap cleanup EXIT
 export XDG_CACHE_HOME=$tmp/xdg-cache
 failures=0
@@ -32,22 +41,82 @@ for _ in $(seq 50); do [[ -e /tmp/.X11-unix/X$n ]] && break; sleep 0.1; done
 [[ -e /tmp/.X11-unix/X$n ]] || { fail "Xvfb :$n did not start: $(cat "$tmp/xvfb.log")"; exit 1; }
 export DISPLAY=:$n
 
+# wait_for OUT FROM PATTERN: waits until a line of OUT after its first FROM lines matches PATTERN (grep -E) and
+# puts that line in $got; fails (status 1) when the viewer ($viewer) exits first or the run's deadline passes.
+deadline=0
+got=
+wait_for() {
+  local out=$1 from=$2 pattern=$3 alive=1
+  while :; do
+    kill -0 "$viewer" 2>/dev/null || alive=0
+    got=$(tail -n +$((from + 1)) "$out" | grep -E -m1 -- "$pattern") && return 0
+    if ((!alive)); then
+      fail "the viewer exited before printing '$pattern'; stdout: $(tail -5 "$out"); stderr: $(tail -5 "${out%.out}.err")"
+      return 1
+    fi
+    if ((SECONDS > deadline)); then
+      fail "no '$pattern' from the viewer within 300 s (hung?); stdout: $(tail -5 "$out")"
+      return 1
+    fi
+    sleep 0.05 # polls the file; no step depends on how long this takes
+  done
+}
+lines() { wc -l <"$1"; }
+# find_window: the viewer's window in $wid (xdotool's keys go to the window under the pointer, with the focus)
+find_window() {
+  wid=$(timeout $((deadline > SECONDS ? deadline - SECONDS : 1)) xdotool search --sync --onlyvisible --name "^vkprt" | head -1)
+  [[ -n $wid ]] || { fail "the viewer's window did not appear"; return 1; }
+}
+# screenshot OUT: P (the scene without the HUD); the PNG's path in $shot once the viewer has written it
+shot=
+screenshot() {
+  local from
+  from=$(lines "$1")
+  xdotool mousemove --window "$wid" 5 5 windowfocus "$wid" key p
+  wait_for "$1" "$from" "^capture [0-9]+ written: .*vkprt-screenshot-[0-9]+\.png$" || return 1
+  shot=${got#*written: }
+}
+# quit ERR: Esc, then checks the exit status; stop: ends a viewer that is still running after a failure
+quit() {
+  xdotool mousemove --window "$wid" 5 5 windowfocus "$wid" key Escape
+  wait "$viewer"
+  local status=$?
+  viewer=
+  [[ $status -eq 0 ]] || fail "vkprt view exited $status: $(tail -5 "$1")"
+}
+stop() {
+  [[ -n $viewer ]] || return 0
+  kill "$viewer" 2>/dev/null
+  wait "$viewer" 2>/dev/null
+  viewer=
+}
+
+# A script: the lighting turns, then the cube moves 1.6 m; the capture before comes first (session time 0.7 s is
+# frame 14 at 0.05 s a frame). The screenshot after waits for the update to settle.
 cat >"$tmp/move.json" <<'JSON'
-{"duration": 4.0,
+{"duration": 1.5,
  "events": [{"t": 0.0, "camera": {"eye": [2.0, 3.2, 5.5], "target": [-1.6, 0.2, -0.8], "fov": 45}},
-            {"t": 0.9, "object": "Cube", "translate": [1.6, 0, 0]},
-            {"t": 1.0, "lighting_rotate": [0, 1, 0, 30]}],
- "captures": [{"t": 0.7, "file": "before.png"}, {"t": 3.9, "file": "after.png"}]}
+            {"t": 0.8, "lighting_rotate": [0, 1, 0, 30]},
+            {"t": 0.9, "object": "Cube", "translate": [1.6, 0, 0]}],
+ "captures": [{"t": 0.7, "file": "before.png"}]}
 JSON
-timeout 300 "$vkprt" view "$scene" --script "$tmp/move.json" --capture "$tmp/shots" --exit-after-script --validate \
-  --samples 128 --width 480 --height 320 --target-hz 20 --report "$tmp/report.json" >"$tmp/out" 2>"$tmp/err"
-status=$?
-[[ $status -eq 0 ]] || fail "vkprt view exited $status: $(tail -5 "$tmp/err")"
-[[ -s "$tmp/err" ]] && fail "vkprt view printed on stderr: $(head -5 "$tmp/err")"
-for f in before after; do [[ -s "$tmp/shots/$f.png" ]] || fail "no $f.png"; done
+deadline=$((SECONDS + 300))
+timeout 600 "$vkprt" view "$scene" --script "$tmp/move.json" --capture "$tmp/shots" --validate --fixed-step 0.05 \
+  --samples 128 --width 480 --height 320 --target-hz 20 --report "$tmp/report.json" >"$tmp/run.out" 2>"$tmp/run.err" &
+viewer=$!
+after=
+if find_window && wait_for "$tmp/run.out" 0 "^capture 1 written: .*/before\.png$" &&
+   wait_for "$tmp/run.out" 0 "^update settled" && screenshot "$tmp/run.out"; then
+  after=$shot
+  quit "$tmp/run.err"
+fi
+stop
+[[ -s "$tmp/run.err" ]] && fail "vkprt view printed on stderr: $(head -5 "$tmp/run.err")"
+[[ -s "$tmp/shots/before.png" ]] || fail "no before.png"
+[[ -n $after && -s $after ]] || fail "no screenshot after the update: $(cat "$tmp/run.out")"
 [[ -s "$tmp/report.json" ]] || fail "no report"
 
-python3 - "$tmp/shots/before.png" "$tmp/shots/after.png" "$tmp/report.json" <<'PY' || fail "the shadow did not move as it should"
+[[ -n $after ]] && python3 - "$tmp/shots/before.png" "$after" "$tmp/report.json" <<'PY' || fail "the shadow did not move as it should"
 import json, math, struct, sys, zlib
 
 def read_png(path):  # 8-bit RGB or RGBA, non-interlaced: what vkprt writes
@@ -122,17 +191,20 @@ for img, c, name in ((before, old, "before"), (after, new, "after")):
     r, g, b = colour(img, *project([c[0], 0.4, c[2] + 0.4], eye, target, fov, w, h))  # the front face's centre
     assert b > r + 20 and b > g, "%s: the cube (blue) is not where it should be: %s" % (name, (r, g, b))
 rep = json.load(open(sys.argv[3]))
-assert len(rep["updates"]) >= 1 and rep["updates"][0]["frames_to_first_visible"] <= 3, rep["updates"]
+# how many frames the first estimate takes depends on the machine's speed (tools/bench_update.py measures it);
+# here only that the update showed, ended and was reported
+assert len(rep["updates"]) >= 1 and rep["updates"][0]["frames_to_first_visible"] >= 1, rep["updates"]
+assert rep["updates"][0]["end"] > rep["updates"][0]["start"], rep["updates"]
 assert rep["idle_ms"]["count"] > 0 and rep["update_ms"]["count"] > 0
 PY
 
 # Interaction in the real window (xdotool): click the cube to select it, drag it 1.2 m along +x on the
-# ground plane; the viewer's report shows the edit's update, and the cube is at its new place afterwards.
+# ground plane; the viewer's report shows the edit's update, and once it settled the cube is at its new place.
 command -v xdotool >/dev/null || { fail "xdotool is not installed (tools/install-deps.sh installs it)"; exit 1; }
 cat >"$tmp/idle.json" <<'JSON'
-{"duration": 10.0,
+{"duration": 1.0,
  "events": [{"t": 0.0, "camera": {"eye": [2.0, 3.2, 5.5], "target": [-1.6, 0.2, -0.8], "fov": 45}}],
- "captures": [{"t": 0.5, "file": "before.png"}, {"t": 9.9, "file": "after.png"}]}
+ "captures": [{"t": 0.5, "file": "before.png"}]}
 JSON
 read -r cx cy dx dy < <(python3 - <<'PY'
 import math
@@ -150,33 +222,46 @@ b = project([-1.5, 0.4, -0.8])   # 1.2 m along +x at the same height
 print(a[0], a[1], b[0], b[1])
 PY
 )
-timeout 300 "$vkprt" view "$scene" --script "$tmp/idle.json" --capture "$tmp/ishots" --exit-after-script --validate \
-  --samples 128 --width 480 --height 320 --no-hud --report "$tmp/ireport.json" >"$tmp/iout" 2>"$tmp/ierr" &
+deadline=$((SECONDS + 300))
+timeout 600 "$vkprt" view "$scene" --script "$tmp/idle.json" --capture "$tmp/ishots" --validate --fixed-step 0.05 \
+  --samples 128 --width 480 --height 320 --no-hud --report "$tmp/ireport.json" >"$tmp/drag.out" 2>"$tmp/drag.err" &
 viewer=$!
-wid=$(timeout 60 xdotool search --sync --onlyvisible --name "^vkprt" | head -1)
-if [[ -z $wid ]]; then
-  fail "the viewer's window did not appear"
-else
-  # the viewer prints its first line once the bake is done and frames begin; then a little for the first
-  # frames (the camera event), on a machine that may be running other tests beside this one
-  for _ in $(seq 600); do grep -q "press H" "$tmp/iout" && break; sleep 0.1; done
-  sleep 2
-  xdotool mousemove --window "$wid" "$cx" "$cy" click 1   # select
-  sleep 1
-  xdotool mousemove --window "$wid" "$cx" "$cy" mousedown 1
-  sleep 0.8
-  xdotool mousemove --window "$wid" $(( (cx + dx) / 2 )) $(( (cy + dy) / 2 ))
-  sleep 0.8
-  xdotool mousemove --window "$wid" "$dx" "$dy"
-  sleep 0.8
-  xdotool mouseup 1
+iafter=
+ended=
+# the camera event is applied and shown once the capture after it is written
+if find_window && wait_for "$tmp/drag.out" 0 "^capture 1 written: .*/before\.png$"; then
+  from=$(lines "$tmp/drag.out")
+  xdotool mousemove --window "$wid" "$cx" "$cy" click 1 # select
+  if wait_for "$tmp/drag.out" "$from" "^(selected|selection cleared)"; then
+    [[ $got == "selected Cube" ]] || fail "the click did not select the cube: $got"
+    from=$(lines "$tmp/drag.out")
+    xdotool mousemove --window "$wid" "$cx" "$cy" mousedown 1
+    if wait_for "$tmp/drag.out" "$from" "^drag started: Cube$"; then
+      from=$(lines "$tmp/drag.out")
+      xdotool mousemove --window "$wid" $(((cx + dx) / 2)) $(((cy + dy) / 2)) mousemove --window "$wid" "$dx" "$dy" \
+        mouseup 1
+      if wait_for "$tmp/drag.out" "$from" "^drag ended: Cube at "; then
+        ended=$got
+        from=$(lines "$tmp/drag.out")
+        wait_for "$tmp/drag.out" "$from" "^update settled" && screenshot "$tmp/drag.out" && iafter=$shot
+      fi
+    fi
+  fi
+  [[ -n $iafter ]] && quit "$tmp/drag.err"
 fi
-wait "$viewer"
-status=$?
-[[ $status -eq 0 ]] || fail "vkprt view (interaction) exited $status: $(tail -5 "$tmp/ierr")"
-grep -q "selected Cube" "$tmp/iout" || fail "the click did not select the cube: $(cat "$tmp/iout")"
-grep -q "^wrote .*after.png" "$tmp/iout" || fail "the interaction run wrote no after.png: $(cat "$tmp/iout" "$tmp/ierr")"
-python3 - "$tmp/ishots/before.png" "$tmp/ishots/after.png" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
+stop
+[[ -s "$tmp/drag.err" ]] && fail "vkprt view (interaction) printed on stderr: $(head -5 "$tmp/drag.err")"
+# the drag ends where the cursor went: 1.2 m along +x at the cube's height
+[[ -n $ended ]] && python3 - "$ended" <<'PY' || fail "the drag did not end where the cursor went: $ended"
+import re, sys
+m = re.fullmatch(r"drag ended: Cube at \((\S+), (\S+), (\S+)\)", sys.argv[1])
+x, y, z = map(float, m.groups())
+assert abs(x - (-2.7 + 1.2)) < 0.05 and abs(y - 0.4) < 1e-4 and abs(z - (-1.2)) < 0.05, (x, y, z)
+PY
+grep -q "^wrote .*vkprt-screenshot-1.png" "$tmp/drag.out" ||
+  fail "the interaction run did not list its screenshot: $(cat "$tmp/drag.out" "$tmp/drag.err")"
+[[ -n $iafter && -s $iafter ]] || fail "no screenshot after the drag's update"
+[[ -n $iafter ]] && python3 - "$tmp/ishots/before.png" "$iafter" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
 import json, struct, sys, zlib
 def read_png(path):
     data = open(path, "rb").read(); pos, idat = 8, b""

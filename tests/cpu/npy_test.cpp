@@ -1,8 +1,9 @@
 // tests/cpu/npy_test.cpp: the .npy writer and reader: the exact bytes of the header (magic, version, 64-byte
 // alignment, dict text), round trips, version 2.0 input and one-line errors for bad files; numpy itself reads
-// the output when it is installed.
+// the output (without numpy that test fails, or skips under PRT_ALLOW_SKIP=1: tests/skip_rule.h).
 #include <gtest/gtest.h>
 
+#include "skip_rule.h"
 #include "temp_dir_test.h"
 
 #include <bit>
@@ -192,8 +193,17 @@ TEST_F(NpyTest, BadFilesGiveOneLineErrorsNamingTheFile) {
     EXPECT_FALSE(folder.ok());
 }
 
+// A Python that imports numpy: python3 on PATH, else Debian's own, which python3-numpy serves when PATH leads to
+// another one (pyenv's, a virtual environment's); empty if neither has numpy.
+std::string pythonWithNumpy() {
+    for (const char* python : {"python3", "/usr/bin/python3"})
+        if (std::system((std::string(python) + " -c 'import numpy' >/dev/null 2>&1").c_str()) == 0) return python;
+    return {};
+}
+
 TEST_F(NpyTest, NumpyReadsTheFile) {
-    if (std::system("python3 -c 'import numpy' >/dev/null 2>&1") != 0) GTEST_SKIP() << "numpy is not installed";
+    const std::string python = pythonWithNumpy();
+    if (python.empty()) PRT_CANNOT_RUN("numpy is not installed (Debian: python3-numpy; tools/install-deps.sh installs it)");
     std::vector<float> data = pattern(3 * 4);
     ASSERT_TRUE(writeNpyFloat32(path("np.npy"), data.data(), {3, 4}).ok());
     const std::string script = "import numpy as np; a = np.load('" + path("np.npy") +
@@ -207,7 +217,7 @@ TEST_F(NpyTest, NumpyReadsTheFile) {
                                    }
                                    return list;
                                }() + "], dtype=np.float32)).all(), a";
-    EXPECT_EQ(std::system(("python3 -c \"" + script + "\"").c_str()), 0);
+    EXPECT_EQ(std::system((python + " -c \"" + script + "\"").c_str()), 0);
 }
 
 } // namespace

@@ -511,29 +511,45 @@ TEST(ProbeSolidAngle, AngularRimTexelsGetOnlyTheirCoveredPart) {
     EXPECT_NEAR(covered / referenceAngularTexel(n, n - 1, n / 2), 1.0, 2e-2);
 }
 
-// ---- the probes shipped in shared/data --------------------------------------------------------------------------
+// ---- the bundled probes (scenes/probes) and those in ../shared/data ----------------------------------------------
 
-TEST(SharedProbes, LoadWithPlausibleValues) {
-    const fs::path probes = fs::path(PRT_SHARED_DATA_DIR) / "probes";
-    if (!fs::exists(probes)) GTEST_SKIP() << probes.string() << " does not exist";
-    for (const char* name : {"grace_latlong_pbrt.exr", "potsdamer_platz_1k.hdr"}) {
-        SCOPED_TRACE(name);
-        Result<Probe> probe = loadProbe((probes / name).string());
-        ASSERT_TRUE(probe.ok()) << probe.error().message;
-        EXPECT_EQ(probe->width, 1024u);
-        EXPECT_EQ(probe->height, 512u);
-        EXPECT_EQ(probe->layout, ProbeLayout::LatLong);
-        double mean[3] = {0, 0, 0};
-        for (size_t i = 0; i < probe->rgb.size(); ++i) {
-            ASSERT_TRUE(std::isfinite(probe->rgb[i]) && probe->rgb[i] >= 0.0f) << i;
-            mean[i % 3] += probe->rgb[i];
-        }
-        for (double& m : mean) {
-            m /= double(probe->width) * probe->height;
-            EXPECT_GT(m, 1e-3);
-            EXPECT_LT(m, 1e2);
-        }
+// A 1024x512 lat-long probe of finite, non-negative radiance whose channel means are plausible for a sky.
+void expectPlausibleProbe(const fs::path& path) {
+    SCOPED_TRACE(path.string());
+    Result<Probe> probe = loadProbe(path.string());
+    ASSERT_TRUE(probe.ok()) << probe.error().message;
+    EXPECT_EQ(probe->width, 1024u);
+    EXPECT_EQ(probe->height, 512u);
+    EXPECT_EQ(probe->layout, ProbeLayout::LatLong);
+    double mean[3] = {0, 0, 0};
+    for (size_t i = 0; i < probe->rgb.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(probe->rgb[i]) && probe->rgb[i] >= 0.0f) << i;
+        mean[i % 3] += probe->rgb[i];
     }
+    for (double& m : mean) {
+        m /= double(probe->width) * probe->height;
+        EXPECT_GT(m, 1e-3);
+        EXPECT_LT(m, 1e2);
+    }
+}
+
+// The probes that ship with the repository: always there, so this never skips.
+TEST(BundledProbes, LoadWithPlausibleValues) {
+    const fs::path probes = fs::path(PRT_SOURCE_DIR) / "scenes" / "probes";
+    std::vector<fs::path> hdrs;
+    for (const auto& e : fs::directory_iterator(probes))
+        if (e.path().extension() == ".hdr") hdrs.push_back(e.path());
+    std::sort(hdrs.begin(), hdrs.end());
+    ASSERT_GE(hdrs.size(), 5u) << probes.string();
+    EXPECT_TRUE(std::find(hdrs.begin(), hdrs.end(), probes / "potsdamer_platz_1k.hdr") != hdrs.end());
+    for (const fs::path& p : hdrs) expectPlausibleProbe(p);
+}
+
+// An EXR probe from ../shared/data, outside the repository: skipped (saying so) where that folder is absent.
+TEST(SharedProbes, LoadWithPlausibleValues) {
+    const fs::path exr = fs::path(PRT_SHARED_DATA_DIR) / "probes" / "grace_latlong_pbrt.exr";
+    if (!fs::exists(exr)) GTEST_SKIP() << exr.string() << " does not exist (shared data outside the repository)";
+    expectPlausibleProbe(exr);
 }
 
 } // namespace

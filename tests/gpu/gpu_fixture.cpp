@@ -21,18 +21,12 @@ std::unique_ptr<vk::Context> openTestContext(bool synchronizationValidation, std
     return std::move(ctx.value());
 }
 
-bool gpuRequired() {
-    const char* require = std::getenv("PRT_REQUIRE_GPU");
-    return require && std::string(require) == "1";
-}
+bool gpuRequired() { return !skipAllowed(); }
 
 void GpuTest::SetUp() {
     std::string whyNot;
     context_ = openTestContext(false, whyNot);
-    if (!context_) {
-        if (gpuRequired()) FAIL() << "no Vulkan device: " << whyNot;
-        GTEST_SKIP() << "no Vulkan device with validation: " << whyNot;
-    }
+    if (!context_) PRT_CANNOT_RUN("no Vulkan device with validation: " << whyNot);
 }
 
 void GpuTest::TearDown() {

@@ -248,10 +248,7 @@ TEST_F(GpuTest, SessionLightingAndCameraDoNotRecompute) {
 TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
     std::string whyNot;
     std::unique_ptr<vk::Context> ctx = test::openTestContext(true, whyNot);
-    if (!ctx) {
-        if (test::gpuRequired()) FAIL() << "no Vulkan device: " << whyNot;
-        GTEST_SKIP() << "no Vulkan device with validation: " << whyNot;
-    }
+    if (!ctx) PRT_CANNOT_RUN("no Vulkan device with validation: " << whyNot);
     const std::string probe = std::string(PRT_SOURCE_DIR) + "/scenes/probes/lebombo_1k.hdr";
     Result<Script> script = parseScript(R"({"duration": 0.5, "events": [
         {"t": 0.05, "object": "Cube", "translate": [0.5, 0, 0.2], "over": 0.1},
