@@ -428,13 +428,12 @@ int runViewer(const ViewerOptions& options) {
             }
         }
         // A release ends the drag after this frame's motion: a move and the release polled together still move.
-        const bool dragReleased =
-            drag && std::find(ev.buttonsReleased.begin(), ev.buttonsReleased.end(), GLFW_MOUSE_BUTTON_LEFT) !=
-                        ev.buttonsReleased.end();
+        const bool leftReleased = std::find(ev.buttonsReleased.begin(), ev.buttonsReleased.end(),
+                                            GLFW_MOUSE_BUTTON_LEFT) != ev.buttonsReleased.end();
         const bool left = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT);
         const bool middle = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE);
         const bool right = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT);
-        if (drag && (dragReleased || win.buttonDown(GLFW_MOUSE_BUTTON_LEFT))) {
+        if (drag && (leftReleased || win.buttonDown(GLFW_MOUSE_BUTTON_LEFT))) {
             const Ray ray = cursorRay(cam, win.cursorPixels(), size);
             if (std::optional<glm::vec3> p = intersectPlane(ray, drag->planePoint, drag->planeNormal)) {
                 glm::vec3 delta = *p - drag->last;
@@ -447,7 +446,7 @@ int runViewer(const ViewerOptions& options) {
                     session->setTransform(drag->object, glm::translate(glm::mat4(1.0f), delta) *
                                                             session->scene().objects[drag->object].worldFromObject);
             }
-            if (dragReleased) {
+            if (leftReleased) {
                 history.push({drag->object, drag->start, stateOf(*session, drag->object)});
                 const glm::vec3 origin(session->scene().objects[drag->object].worldFromObject[3]);
                 char at[96];
