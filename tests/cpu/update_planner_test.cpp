@@ -446,10 +446,10 @@ TEST(CostModelTest, RecoversKnownLinearCosts) {
         EXPECT_NEAR(predictedMs(m, samples, rays), t.ms(samples, rays), 0.01 * t.ms(samples, rays));
 }
 
-// The same with the default decay (~20 frames' memory). Fails: the prior's pull, one typical frame's worth on
-// each coefficient separately (diag(scale^2)), is not weak against 20 frames where the per-sample cost is the
-// least determined term: msPerSample comes out ~1.6x the truth (4.9e-5 for 3e-5), fixedMs 10% low, and
-// frame predictions up to ~7% off, however many noiseless frames it sees.
+// The same with the default decay (~20 frames' memory). The prior's pull, a hundredth of a typical frame on each
+// coefficient (diag(scale^2) / 100), is weak against those 20 frames: the fit lands within ~1% of the truth
+// (msPerSample, the least determined term, 1.2% high) and predicts frames within 0.2%. (With a whole frame's
+// pull, before 28e61b7, msPerSample came out ~1.6x the truth however many frames it saw.)
 TEST(CostModelTest, RecoversKnownLinearCostsWithTheDefaultDecay) {
     const Truth t{1.5, 3e-5, 4e-4};
     CostModel m;
