@@ -62,10 +62,21 @@ wait_for() {
   done
 }
 lines() { wc -l <"$1"; }
-# find_window: the viewer's window in $wid (xdotool's keys go to the window under the pointer, with the focus)
+# find_window ERR: the viewer's window in $wid (xdotool's keys go to the window under the pointer, with the focus)
 find_window() {
-  wid=$(timeout $((deadline > SECONDS ? deadline - SECONDS : 1)) xdotool search --sync --onlyvisible --name "^vkprt" | head -1)
-  [[ -n $wid ]] || { fail "the viewer's window did not appear"; return 1; }
+  while :; do
+    wid=$(xdotool search --onlyvisible --name "^vkprt" 2>/dev/null | head -1)
+    [[ -n $wid ]] && return 0
+    if ! kill -0 "$viewer" 2>/dev/null; then
+      fail "the viewer exited before its window appeared: $(tail -5 "$1")"
+      return 1
+    fi
+    if ((SECONDS > deadline)); then
+      fail "the viewer's window did not appear within 300 s"
+      return 1
+    fi
+    sleep 0.05
+  done
 }
 # screenshot OUT: P (the scene without the HUD); the PNG's path in $shot once the viewer has written it
 shot=
@@ -105,7 +116,7 @@ timeout 600 "$vkprt" view "$scene" --script "$tmp/move.json" --capture "$tmp/sho
   --samples 128 --width 480 --height 320 --target-hz 20 --report "$tmp/report.json" >"$tmp/run.out" 2>"$tmp/run.err" &
 viewer=$!
 after=
-if find_window && wait_for "$tmp/run.out" 0 "^capture 1 written: .*/before\.png$" &&
+if find_window "$tmp/run.err" && wait_for "$tmp/run.out" 0 "^capture 1 written: .*/before\.png$" &&
    wait_for "$tmp/run.out" 0 "^update settled" && screenshot "$tmp/run.out"; then
   after=$shot
   quit "$tmp/run.err"
@@ -229,7 +240,7 @@ viewer=$!
 iafter=
 ended=
 # the camera event is applied and shown once the capture after it is written
-if find_window && wait_for "$tmp/drag.out" 0 "^capture 1 written: .*/before\.png$"; then
+if find_window "$tmp/drag.err" && wait_for "$tmp/drag.out" 0 "^capture 1 written: .*/before\.png$"; then
   from=$(lines "$tmp/drag.out")
   xdotool mousemove --window "$wid" "$cx" "$cy" click 1 # select
   if wait_for "$tmp/drag.out" "$from" "^(selected|selection cleared)"; then
