@@ -423,8 +423,7 @@ int runViewer(const ViewerOptions& options) {
                 printEvent("drag started: " + describe(d.object));
             } else {
                 selected = hit ? std::optional<uint32_t>(hit->object) : std::nullopt;
-                std::printf(selected ? "selected %s\n" : "selection cleared\n", selected ? describe(*selected).c_str() : "");
-                std::fflush(stdout);
+                printEvent(selected ? "selected " + describe(*selected) : std::string("selection cleared"));
             }
         }
         // A release ends the drag after this frame's motion: a move and the release polled together still move.
