@@ -7,7 +7,11 @@ reference path on the default scene at 400 beside them: the device-to-CPU ratio 
 machine, where absolute figures do not. Targets (issue 4, 2-core CPU through lavapipe): the default scene at
 400 samples under 1 s of bake time, at 10,000 under 20 s.
 
-Usage: tools/bench_bake.py [--vkprt build/vkprt] [--runs N] [--device INDEX|NAME] [--quick]
+Beside them, the yardstick: the independent Embree reference tracer (build/tools/bench_reference, built with the
+tests) on the same scenes and estimator, and vkprt's ratio to it.
+
+Usage: tools/bench_bake.py [--vkprt build/vkprt] [--reference build/tools/bench_reference] [--runs N]
+       [--device INDEX|NAME] [--quick]
 The last line of stdout is one JSON object with every figure.
 """
 
@@ -49,6 +53,7 @@ def case(vkprt, name, scene, samples, runs, extra):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vkprt", default=os.path.join(ROOT, "build", "vkprt"))
+    parser.add_argument("--reference", default=os.path.join(ROOT, "build", "tools", "bench_reference"))
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--device", default=None)
     parser.add_argument("--quick", action="store_true", help="skip the 10,000-sample case")
@@ -65,7 +70,24 @@ def main():
                      max(1, args.runs // 3), device))
     ratio = rows[0]["traced_rays_per_s"] / rows[1]["traced_rays_per_s"]
     print(f"device / CPU reference traced rays/s on the default scene: {ratio:.2f}x")
-    print(json.dumps({"cases": rows, "device_to_cpu_rays_ratio": ratio}))
+    # The yardstick: the independent Embree reference (tests/reference, every core) on the same scenes and
+    # estimator, in this same run: a slow day slows it too, a slow change does not.
+    yardstick = {}
+    if os.path.exists(args.reference):
+        for name, scene, samples in [("default scene, 400 samples", "scenes/sphere_cube.gltf", 400),
+                                     ("chess set, 1,024 samples", "scenes/chess_set/chess_set.gltf", 1024)]:
+            out = subprocess.run([args.reference, os.path.join(ROOT, scene), "--samples", str(samples),
+                                  "--runs", str(max(1, args.runs // 3))], check=True, capture_output=True,
+                                 text=True).stdout
+            ref = json.loads(out.strip().splitlines()[-1])
+            vkprt_row = next(r for r in rows if r["case"] == name)
+            yardstick[name] = {"embree_rays_per_s": ref["traced_rays_per_s"],
+                               "vkprt_to_embree": vkprt_row["traced_rays_per_s"] / ref["traced_rays_per_s"]}
+            print(f"{name:34s} Embree reference {ref['traced_rays_per_s'] / 1e6:7.2f} M rays/s; "
+                  f"vkprt / Embree {yardstick[name]['vkprt_to_embree']:.2f}x", flush=True)
+    else:
+        print(f"no yardstick: {args.reference} is not built (it is built with the tests)")
+    print(json.dumps({"cases": rows, "device_to_cpu_rays_ratio": ratio, "yardstick": yardstick}))
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -86,32 +87,45 @@ void policyFilter(const RTCFilterFunctionNArguments* args) {
 } // namespace
 
 void shBasis(const glm::dvec3& direction, int bands, double* out) {
-    glm::dvec3 d = glm::normalize(direction);
-    const double x = d.z;                                  // cos theta
-    const double sinTheta = std::sqrt(std::max(0.0, 1.0 - x * x));
-    const double phi = std::atan2(d.y, d.x);
+    // K_l^m = sqrt((2l + 1) / (4 pi) (l - m)! / (l + m)!), times sqrt(2) for m > 0: computed once.
+    static const std::vector<double> norm = [] {
+        std::vector<double> k(64);
+        for (int l = 0; l < 8; ++l)
+            for (int m = 0; m <= l; ++m)
+                k[l * (l + 1) + m] = std::sqrt((2.0 * l + 1.0) / (4.0 * kPi) * factorialRatio(l, m)) * (m ? std::sqrt(2.0) : 1.0);
+        return k;
+    }();
+    const glm::dvec3 d = glm::normalize(direction);
+    const double x = d.z; // cos theta
+    // With sin^m theta factored out of P_l^m: cos(m phi) sin^m theta and sin(m phi) sin^m theta are the real and
+    // imaginary parts of (d.x + i d.y)^m.
+    double re = 1.0, im = 0.0;
     for (int m = 0; m < bands; ++m) {
-        // P_m^m = (-1)^m (2m - 1)!! sin^m theta (Condon-Shortley phase), then the three-term recurrence in l.
-        double pmm = 1.0;
-        for (int k = 1; k <= m; ++k) pmm *= -(2.0 * k - 1.0) * sinTheta;
-        double pPrev = 0.0, p = pmm;
+        // Q_l^m = P_l^m / sin^m theta: Q_m^m = (-1)^m (2m - 1)!! (Condon-Shortley phase), Q_(m+1)^m = x (2m + 1) Q_m^m,
+        // Q_l^m = ((2l - 1) x Q_(l-1)^m - (l + m - 1) Q_(l-2)^m) / (l - m).
+        double qmm = 1.0;
+        for (int k = 1; k <= m; ++k) qmm *= -(2.0 * k - 1.0);
+        double qPrev = 0.0, q = qmm;
         for (int l = m; l < bands; ++l) {
             if (l == m + 1) {
-                pPrev = p;
-                p = x * (2.0 * m + 1.0) * pmm;
+                qPrev = q;
+                q = x * (2.0 * m + 1.0) * qmm;
             } else if (l > m + 1) {
-                double next = ((2.0 * l - 1.0) * x * p - (l + m - 1.0) * pPrev) / (l - m);
-                pPrev = p;
-                p = next;
+                const double next = ((2.0 * l - 1.0) * x * q - (l + m - 1.0) * qPrev) / (l - m);
+                qPrev = q;
+                q = next;
             }
-            const double k = std::sqrt((2.0 * l + 1.0) / (4.0 * kPi) * factorialRatio(l, m));
+            const double k = norm[l * (l + 1) + m] * q;
             if (m == 0) {
-                out[l * (l + 1)] = k * p;
+                out[l * (l + 1)] = k;
             } else {
-                out[l * (l + 1) + m] = std::sqrt(2.0) * k * p * std::cos(m * phi);
-                out[l * (l + 1) - m] = std::sqrt(2.0) * k * p * std::sin(m * phi);
+                out[l * (l + 1) + m] = k * re;
+                out[l * (l + 1) - m] = k * im;
             }
         }
+        const double nextRe = re * d.x - im * d.y; // (re + i im)(d.x + i d.y)
+        im = re * d.y + im * d.x;
+        re = nextRe;
     }
 }
 
@@ -278,8 +292,9 @@ Sums trace(const Scene& scene, const Estimator& est, uint32_t first, uint32_t en
     out.ambiguous.assign(vertices.size() * range, 0);
     out.slack.assign(vertices.size() * n, 0.0);
     const size_t objects = scene.objects.size();
-    std::vector<std::vector<uint8_t>> sees(2, std::vector<uint8_t>(objects * objects, 0));
-    std::vector<std::vector<uint8_t>> mayHit(2, std::vector<uint8_t>(objects * objects, 0));
+    const unsigned threads = est.threads ? est.threads : std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::vector<uint8_t>> sees(threads, std::vector<uint8_t>(objects * objects, 0));
+    std::vector<std::vector<uint8_t>> mayHit(threads, std::vector<uint8_t>(objects * objects, 0));
     std::atomic<uint32_t> next{0};
     std::atomic<uint64_t> rays{0}, ambiguousRays{0};
     auto work = [&](int worker) {
@@ -341,17 +356,22 @@ Sums trace(const Scene& scene, const Estimator& est, uint32_t first, uint32_t en
             }
         }
     };
-    std::thread helper(work, 1);
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, int(t));
     work(0);
-    helper.join();
+    for (std::thread& t : pool) t.join();
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.rays = rays.load();
     out.ambiguousRays = ambiguousRays.load();
     out.sees.assign(objects, std::vector<uint8_t>(objects, 0));
     out.mayHit.assign(objects, std::vector<uint8_t>(objects, 0));
     for (size_t a = 0; a < objects; ++a)
         for (size_t b = 0; b < objects; ++b) {
-            out.sees[a][b] = sees[0][a * objects + b] | sees[1][a * objects + b];
-            out.mayHit[a][b] = mayHit[0][a * objects + b] | mayHit[1][a * objects + b];
+            for (unsigned t = 0; t < threads; ++t) {
+                out.sees[a][b] |= sees[t][a * objects + b];
+                out.mayHit[a][b] |= mayHit[t][a * objects + b];
+            }
         }
     return out;
 }

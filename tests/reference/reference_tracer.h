@@ -87,6 +87,7 @@ struct Estimator {
     bool ambiguity = true;  // also trace the loose and tight versions (3x the rays) and fill Sums::slack
     bool worldSpace = false; // SH of the world direction F s instead of s: transfer in world space, as the
                              // world-space export (transfer::exportNpy) should hold it
+    unsigned threads = 2;    // 0: every core
 };
 
 // Per vertex and sample range: the unnormalised sums S_i = sum over samples [first, end) of [c > 0] c V Y_i(s)
@@ -104,6 +105,7 @@ struct Sums {
     std::vector<std::vector<uint8_t>> sees;
     std::vector<std::vector<uint8_t>> mayHit;
     uint64_t rays = 0, ambiguousRays = 0;
+    double seconds = 0.0; // tracing and summing, without building Embree's BVH (the benchmarks' yardstick)
 
     const double* vertex(uint32_t v) const { return &sums[size_t(v) * bands * bands]; }
     // The estimate after `k` samples from sums over [0, k): (4 / k) S; and its allowance for ambiguous rays.
@@ -111,7 +113,7 @@ struct Sums {
     std::vector<double> allowance(uint32_t k) const;
 };
 
-// Traces samples [first, end) of every vertex of `scene` (2 threads).
+// Traces samples [first, end) of every vertex of `scene` (on Estimator::threads threads).
 Sums trace(const Scene& scene, const Estimator& estimator, uint32_t first, uint32_t end);
 
 } // namespace vkprt::reference
