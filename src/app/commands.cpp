@@ -512,6 +512,8 @@ const cli::Command kViewSpec = {
         {"--present", "fifo|mailbox|immediate", "present mode (V cycles it)", "fifo"},
         {"--frame-cap", "HZ", "start frames at most HZ times a second; 0: as the present mode paces them", "0"},
         {"--fixed-step", "S", "advance session time by S seconds per frame instead of by the clock", "the clock"},
+        {"--samples-per-frame", "N", "give each frame's update jobs N vertex samples instead of the time the frame "
+         "leaves (as vkprt bench's)", "the time the frame leaves"},
         {"--samples", "N", "sample directions per vertex", "400"},
         {"--bands", "B", "SH bands of the transfer, 1 to 8", "5"},
         {"--seed", "S", "seed of the per-vertex rotations of the direction set", "1"},
@@ -549,6 +551,7 @@ int runView(const cli::Args& args) {
     Result<double> after = args.getFloat("--screenshot-after", -1.0, 0.0, 1e6);
     Result<double> cap = args.getFloat("--frame-cap", 0.0, 0.0, 10000.0);
     Result<double> step = args.getFloat("--fixed-step", 0.0, 1e-6, 3600.0);
+    Result<long> perFrame = args.getInt("--samples-per-frame", 0, 1, 1L << 40);
     Result<long> samples = args.getInt("--samples", 400, 1, 1 << 20);
     Result<long> bands = args.getInt("--bands", 5, 1, sh::kMaxBands);
     Result<long> seed = args.getInt("--seed", 1, 0, 0xFFFFFFFFL);
@@ -560,12 +563,13 @@ int runView(const cli::Args& args) {
     if (!args.has("--tonemap")) withCurve.values["--tonemap"] = "aces";
     Result<uint32_t> curve = parseToneCurve(withCurve);
     auto failed = [](const auto& r) -> const Error* { return r ? nullptr : &r.error(); };
-    for (const Error* e : {failed(after), failed(cap), failed(step), failed(samples), failed(bands), failed(seed), failed(target), failed(exposure),
-                           failed(width), failed(height), failed(curve)})
+    for (const Error* e : {failed(after), failed(cap), failed(step), failed(perFrame), failed(samples), failed(bands),
+                           failed(seed), failed(target), failed(exposure), failed(width), failed(height), failed(curve)})
         if (e) return userError(*e);
     o.screenshotAfter = args.has("--screenshot-after") ? *after : -1.0;
     o.frameCapHz = *cap;
     o.fixedStep = args.has("--fixed-step") ? *step : 0.0;
+    o.session.samplesPerFrame = args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0;
     o.session.settings = transfer::Settings{uint32_t(*samples), int(*bands), uint32_t(*seed), false};
     o.session.targetHz = *target;
     o.session.exposure = float(*exposure);

@@ -34,11 +34,13 @@ DISPLAY=:0 "$vkprt" view "$scene" --present sometimes >"$tmp/out" 2>"$tmp/err"
 [[ $? -eq 2 ]] && grep -q -- "--present" "$tmp/err" || fail "view --present sometimes: $(cat "$tmp/err")"
 
 command -v Xvfb >/dev/null || { fail "Xvfb is not installed (tools/install-deps.sh installs it)"; exit 1; }
-for n in $(seq 90 140); do [[ -e /tmp/.X11-unix/X$n || -e /tmp/.X$n-lock ]] || break; done
-Xvfb ":$n" -screen 0 1024x768x24 -nolisten tcp >"$tmp/xvfb.log" 2>&1 &
+# -displayfd: Xvfb takes a free display number itself and writes it once it accepts clients, so that two runs
+# side by side (ctest -j, two checkouts) never share a display.
+Xvfb -displayfd 3 -screen 0 1024x768x24 -nolisten tcp 3>"$tmp/display" >"$tmp/xvfb.log" 2>&1 &
 xvfb_pid=$!
-for _ in $(seq 50); do [[ -e /tmp/.X11-unix/X$n ]] && break; sleep 0.1; done
-[[ -e /tmp/.X11-unix/X$n ]] || { fail "Xvfb :$n did not start: $(cat "$tmp/xvfb.log")"; exit 1; }
+for _ in $(seq 300); do [[ -s "$tmp/display" ]] && break; kill -0 $xvfb_pid 2>/dev/null || break; sleep 0.1; done
+n=$(head -n1 "$tmp/display" 2>/dev/null)
+[[ -n "$n" ]] || { fail "Xvfb did not start: $(cat "$tmp/xvfb.log")"; exit 1; }
 export DISPLAY=:$n
 
 # wait_for OUT FROM PATTERN: waits until a line of OUT after its first FROM lines matches PATTERN (grep -E) and
@@ -112,7 +114,7 @@ cat >"$tmp/move.json" <<'JSON'
  "captures": [{"t": 0.7, "file": "before.png"}]}
 JSON
 deadline=$((SECONDS + 300))
-timeout 600 "$vkprt" view "$scene" --script "$tmp/move.json" --capture "$tmp/shots" --validate --fixed-step 0.05 \
+timeout 600 "$vkprt" view "$scene" --script "$tmp/move.json" --capture "$tmp/shots" --validate --fixed-step 0.05 --samples-per-frame 32768 \
   --samples 128 --width 480 --height 320 --target-hz 20 --report "$tmp/report.json" >"$tmp/run.out" 2>"$tmp/run.err" &
 viewer=$!
 after=
@@ -234,7 +236,7 @@ print(a[0], a[1], b[0], b[1])
 PY
 )
 deadline=$((SECONDS + 300))
-timeout 600 "$vkprt" view "$scene" --script "$tmp/idle.json" --capture "$tmp/ishots" --validate --fixed-step 0.05 \
+timeout 600 "$vkprt" view "$scene" --script "$tmp/idle.json" --capture "$tmp/ishots" --validate --fixed-step 0.05 --samples-per-frame 32768 \
   --samples 128 --width 480 --height 320 --no-hud --report "$tmp/ireport.json" >"$tmp/drag.out" 2>"$tmp/drag.err" &
 viewer=$!
 iafter=
