@@ -10,6 +10,7 @@
 set -u
 vkprt=$1
 src=$2
+export PYTHONPATH="$src/tests/cli${PYTHONPATH:+:$PYTHONPATH}" # image_check.py
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export XDG_CACHE_HOME=$tmp/xdg-cache
@@ -96,49 +97,16 @@ PY
 for f in before after; do [[ -s "$tmp/shots/$f.png" ]] || fail "bench did not capture $f.png"; done
 
 python3 - "$tmp/shots/before.png" "$tmp/shots/after.png" <<'PY' || fail "the captures do not change where the move should"
-import math, struct, sys, zlib
+import math, sys
 
-def read_png(path):  # 8-bit RGB or RGBA, non-interlaced: what vkprt writes
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    pos, idat = 8, b""
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
-            assert depth == 8 and ctype in (2, 6) and interlace == 0, "unexpected PNG format"
-            bpp = 3 if ctype == 2 else 4
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, rows, prev, stride = zlib.decompress(idat), [], bytearray(w * bpp), w * bpp
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1: line[i] = (line[i] + a) & 255
-            elif f == 2: line[i] = (line[i] + b) & 255
-            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(line)
-        prev = line
-    return w, h, [[tuple(r[x * bpp:x * bpp + 3]) for x in range(w)] for r in rows]
+from image_check import project as camera_project, read_png as decode
+
+def read_png(path):  # (w, h, rows of RGB tuples)
+    img = decode(path)
+    return img.w, img.h, [[img.rgb(x, y) for x in range(img.w)] for y in range(img.h)]
 
 def project(p, eye=(2.0, 3.2, 5.5), target=(-1.6, 0.2, -0.8), fov=45, w=480, h=320):  # as viewer_test.sh
-    sub = lambda a, b: [a[i] - b[i] for i in range(3)]
-    dot = lambda a, b: sum(a[i] * b[i] for i in range(3))
-    cross = lambda a, b: [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    norm = lambda a: [x / math.sqrt(dot(a, a)) for x in a]
-    f = norm(sub(target, eye)); s = norm(cross(f, [0, 1, 0])); u = cross(s, f)
-    d = sub(p, eye)
-    x, y, z = dot(d, s), dot(d, u), dot(d, f)
-    t = 1 / math.tan(math.radians(fov) / 2)
-    return (x * t / (w / h) / z + 1) / 2 * w, (-y * t / z + 1) / 2 * h
+    return camera_project(p, eye, target, fov, w, h)
 
 (w, h, before), (_, _, after) = read_png(sys.argv[1]), read_png(sys.argv[2])
 assert (w, h) == (480, 320), (w, h)

@@ -12,6 +12,7 @@
 set -u
 vkprt=$1
 src=$2
+export PYTHONPATH="$src/tests/cli${PYTHONPATH:+:$PYTHONPATH}" # image_check.py
 tmp=$(mktemp -d)
 xvfb_pid=
 viewer=
@@ -130,51 +131,13 @@ stop
 [[ -s "$tmp/report.json" ]] || fail "no report"
 
 [[ -n $after ]] && python3 - "$tmp/shots/before.png" "$after" "$tmp/report.json" <<'PY' || fail "the shadow did not move as it should"
-import json, math, struct, sys, zlib
+import json, math, sys
 
-def read_png(path):  # 8-bit RGB or RGBA, non-interlaced: what vkprt writes
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    pos, idat, w = 8, b"", 0
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
-            assert depth == 8 and ctype in (2, 6) and interlace == 0, "unexpected PNG format"
-            bpp = 3 if ctype == 2 else 4
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, rows, prev = zlib.decompress(idat), [], bytearray(w * bpp)
-    stride = w * bpp
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1: line[i] = (line[i] + a) & 255
-            elif f == 2: line[i] = (line[i] + b) & 255
-            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(line)
-        prev = line
-    return w, h, bpp, rows
+from image_check import project, read_png as decode
 
-def project(p, eye, target, fov, w, h):  # as src/render/camera.cpp: glm::lookAt, perspective, Vulkan y down
-    sub = lambda a, b: [a[i] - b[i] for i in range(3)]
-    dot = lambda a, b: sum(a[i] * b[i] for i in range(3))
-    cross = lambda a, b: [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    norm = lambda a: [x / math.sqrt(dot(a, a)) for x in a]
-    f = norm(sub(target, eye)); s = norm(cross(f, [0, 1, 0])); u = cross(s, f)
-    d = sub(p, eye)
-    x, y, z = dot(d, s), dot(d, u), dot(d, f)  # z: the clip w, the distance along the view direction
-    t = 1 / math.tan(math.radians(fov) / 2)
-    ndc_x, ndc_y = x * t / (w / h) / z, -y * t / z
-    return (ndc_x + 1) / 2 * w, (ndc_y + 1) / 2 * h
+def read_png(path):  # (w, h, bytes per pixel, rows)
+    img = decode(path)
+    return img.w, img.h, img.bpp, img.rows
 
 def patch(img, px, py, r=2):  # mean luminance (sRGB values) of a (2r+1)^2 patch
     w, h, bpp, rows = img
@@ -220,16 +183,10 @@ cat >"$tmp/idle.json" <<'JSON'
  "captures": [{"t": 0.5, "file": "before.png"}]}
 JSON
 read -r cx cy dx dy < <(python3 - <<'PY'
-import math
+from image_check import project as camera_project
 def project(p, eye=(2.0, 3.2, 5.5), target=(-1.6, 0.2, -0.8), fov=45, w=480, h=320):
-    sub = lambda a, b: [a[i] - b[i] for i in range(3)]
-    dot = lambda a, b: sum(a[i] * b[i] for i in range(3))
-    cross = lambda a, b: [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    norm = lambda a: [x / math.sqrt(dot(a, a)) for x in a]
-    f = norm(sub(target, eye)); s = norm(cross(f, [0, 1, 0])); u = cross(s, f)
-    d = sub(p, eye); t = 1 / math.tan(math.radians(fov) / 2)
-    x, y, z = dot(d, s), dot(d, u), dot(d, f)
-    return int(round((x * t / (w / h) / z + 1) / 2 * w)), int(round((-y * t / z + 1) / 2 * h))
+    x, y = camera_project(p, eye, target, fov, w, h)
+    return int(round(x)), int(round(y))
 a = project([-2.7, 0.4, -0.8])   # the cube's front face, facing the camera
 b = project([-1.5, 0.4, -0.8])   # 1.2 m along +x at the same height
 print(a[0], a[1], b[0], b[1])
@@ -275,24 +232,11 @@ grep -q "^wrote .*vkprt-screenshot-1.png" "$tmp/drag.out" ||
   fail "the interaction run did not list its screenshot: $(cat "$tmp/drag.out" "$tmp/drag.err")"
 [[ -n $iafter && -s $iafter ]] || fail "no screenshot after the drag's update"
 [[ -n $iafter ]] && python3 - "$tmp/ishots/before.png" "$iafter" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
-import json, struct, sys, zlib
+import json, sys
+from image_check import read_png as decode
 def read_png(path):
-    data = open(path, "rb").read(); pos, idat = 8, b""
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8]); body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR": w, h, _, ctype = struct.unpack(">IIBB", body[:10]); bpp = 3 if ctype == 2 else 4
-        elif kind == b"IDAT": idat += body
-        pos += 12 + n
-    raw, rows, prev, stride = zlib.decompress(idat), [], bytearray(w * bpp), w * bpp
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0; b = prev[i]; c = prev[i - bpp] if i >= bpp else 0
-            p = a + b - c
-            pred = [0, a, b, (a + b) // 2, a if abs(p - a) <= abs(p - b) and abs(p - a) <= abs(p - c) else b if abs(p - b) <= abs(p - c) else c][f]
-            line[i] = (line[i] + pred) & 255
-        rows.append(line); prev = line
-    return lambda x, y: list(rows[y][x * bpp:x * bpp + 3])
+    img = decode(path)
+    return lambda x, y: list(img.rgb(x, y))
 before, after = read_png(sys.argv[1]), read_png(sys.argv[2])
 cx, cy, dx, dy = map(int, sys.argv[4:8])
 blue = lambda c: c[2] > c[0] + 20 and c[2] > c[1]
