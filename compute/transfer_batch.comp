@@ -19,9 +19,7 @@ layout(constant_id = 1) const bool HALF_OUTPUT = false;
 const int COEFFS = BANDS * BANDS;
 const int STRIDE = (COEFFS + 3) / 4 * 4; // coefficients per vertex in the shown-transfer buffer
 
-layout(set = 0, binding = 0) uniform samplerBuffer nodes; // bottom levels, then the top level
-layout(set = 0, binding = 1) uniform samplerBuffer triangles;
-layout(set = 0, binding = 3) uniform samplerBuffer instances;
+layout(set = 0, binding = 0) uniform samplerBuffer bvh; // nodes of both levels, instances, triangles (bvh_types.h)
 layout(set = 0, binding = 4, std430) readonly buffer Directions { vec4 directions[]; }; // plain loads: cheaper than
                                                                                         // texel fetches per sample
 layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
@@ -42,11 +40,14 @@ layout(push_constant) uniform Push { TransferParams params; };
 const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
 
 // Any hit in the whole scene; `hitObject` names the object whose triangle stopped the ray.
-// One loop walks both levels, and each iteration does one small step: test one triangle, enter one
-// instance, visit one node (both children's boxes) or pop the stack. Keeping the steps small and alike keeps
-// a subgroup's lanes doing the same work (on lavapipe a divergent branch costs every lane its time) and
-// every lane's loop short. Stack entries are inner nodes or leaves (LEAF_BIT, count in bits 28-30, first
-// primitive below); entering an instance remembers the stack depth at which its bottom level ends.
+// One loop walks both levels. lavapipe runs every branch of the loop body for every lane, taken or not, so
+// each pass does one step of each kind's work on the same BVH_FETCH_TEXELS texels, fetched from one address:
+// test one triangle, enter one instance or visit one node (both children's boxes); then, when the lane has
+// nothing left in hand, it pops the stack (leaving an instance on the way) in the same pass, so that every
+// pass does a step. Stack entries are inner nodes or leaves (LEAF_BIT, count in bits 28-30, first primitive
+// below); entering an instance remembers the stack depth at which its bottom level ends. The order of the
+// visits (nearer child first, a leaf's primitives in order) is the CPU traversal's, so both name the same
+// blocker (src/bvh/traverse_cpu.cpp).
 const uint NONE = 0xFFFFFFFFu;
 const uint LEAF_BIT = 0x80000000u;
 
@@ -64,45 +65,42 @@ bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
     int sp = 0, blasBase = -1; // blasBase >= 0 while inside an instance
     uint node = params.tlasRoot, leafFirst = 0u, leafCount = 0u;
     while (true) {
-        if (leafCount > 0u) {
-            uint first = leafFirst;
+        bool primitive = leafCount > 0u, inBlas = blasBase >= 0;
+        uint at = !primitive ? node * BVH_NODE_TEXELS
+                : inBlas     ? params.triangleTexel + leafFirst * BVH_TRIANGLE_TEXELS
+                             : params.instanceTexel + leafFirst * BVH_INSTANCE_TEXELS;
+        vec4 t0 = texelFetch(bvh, int(at)), t1 = texelFetch(bvh, int(at + 1u));
+        vec4 t2 = texelFetch(bvh, int(at + 2u)), t3 = texelFetch(bvh, int(at + 3u));
+        if (primitive) {
             ++leafFirst;
             --leafCount;
-            if (blasBase >= 0) { // a triangle
-                uint tb = first * BVH_TRIANGLE_TEXELS;
-                if (rayHitsTriangle(o, d, texelFetch(triangles, int(tb)).xyz, texelFetch(triangles, int(tb + 1u)).xyz,
-                                    texelFetch(triangles, int(tb + 2u)).xyz, params.contact, kInf))
-                    return true;
+            if (inBlas) { // a triangle
+                if (rayHitsTriangle(o, d, t0.xyz, t1.xyz, t2.xyz, params.contact, kInf)) return true;
             } else { // an instance: the ray goes into its object space, the rest of its leaf waits
-                if (leafCount > 0u) stack[sp++] = LEAF_BIT | (leafCount << 28) | leafFirst;
-                leafCount = 0u;
-                uint ib = first * BVH_INSTANCE_TEXELS;
-                vec4 r0 = texelFetch(instances, int(ib)), r1 = texelFetch(instances, int(ib + 1u));
-                vec4 r2 = texelFetch(instances, int(ib + 2u));
-                uvec4 info = floatBitsToUint(texelFetch(instances, int(ib + 3u)));
-                if (info.y == selfObject && (info.w & BVH_INSTANCE_CONVEX) != 0u) continue; // cannot shadow itself
-                o = transformPoint3x4(r0, r1, r2, oWorld);
-                d = transformVector3x4(r0, r1, r2, dWorld);
-                invD = safeInverse(d);
-                hitObject = info.y;
-                node = info.x;
-                blasBase = sp;
+                uvec4 info = floatBitsToUint(t3);
+                if (!(info.y == selfObject && (info.w & BVH_INSTANCE_CONVEX) != 0u)) { // else: cannot shadow itself
+                    if (leafCount > 0u) stack[sp++] = LEAF_BIT | (leafCount << 28) | leafFirst;
+                    leafCount = 0u;
+                    o = transformPoint3x4(t0, t1, t2, oWorld);
+                    d = transformVector3x4(t0, t1, t2, dWorld);
+                    invD = safeInverse(d);
+                    hitObject = info.y;
+                    node = info.x;
+                    blasBase = sp;
+                }
             }
-        } else if (node != NONE) {
-            uint base = node * BVH_NODE_TEXELS; // both levels share the node array (see TransferPass)
-            vec4 aMin = texelFetch(nodes, int(base)), aMax = texelFetch(nodes, int(base + 1u));
-            vec4 bMin = texelFetch(nodes, int(base + 2u)), bMax = texelFetch(nodes, int(base + 3u));
-            float tA = rayBoxEntry(o, invD, aMin.xyz, aMax.xyz, -params.contact, kInf);
-            float tB = rayBoxEntry(o, invD, bMin.xyz, bMax.xyz, -params.contact, kInf);
+        } else {
+            float tA = rayBoxEntry(o, invD, t0.xyz, t1.xyz, -params.contact, kInf);
+            float tB = rayBoxEntry(o, invD, t2.xyz, t3.xyz, -params.contact, kInf);
             uint first = NONE, second = NONE;
             if (tA < kInf && tB < kInf) {
                 bool aFirst = tA <= tB;
-                first = childEntry(aFirst ? aMin : bMin, aFirst ? aMax : bMax);
-                second = childEntry(aFirst ? bMin : aMin, aFirst ? bMax : aMax);
+                first = childEntry(aFirst ? t0 : t2, aFirst ? t1 : t3);
+                second = childEntry(aFirst ? t2 : t0, aFirst ? t3 : t1);
             } else if (tA < kInf) {
-                first = childEntry(aMin, aMax);
+                first = childEntry(t0, t1);
             } else if (tB < kInf) {
-                first = childEntry(bMin, bMax);
+                first = childEntry(t2, t3);
             }
             if (second != NONE) stack[sp++] = second;
             node = first;
@@ -111,21 +109,22 @@ bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
                 leafCount = (first >> 28) & 7u;
                 node = NONE;
             }
-        } else if (sp == blasBase) { // the instance is done: back to world space and the top level
-            blasBase = -1;
-            o = oWorld;
-            d = dWorld;
-            invD = invDWorld;
-        } else if (sp == 0) {
-            return false;
-        } else {
-            uint entry = stack[--sp];
-            if ((entry & LEAF_BIT) != 0u) {
-                leafFirst = entry & 0x0FFFFFFFu;
-                leafCount = (entry >> 28) & 7u;
-            } else {
-                node = entry;
+        }
+        if (leafCount == 0u && node == NONE) {
+            // Nothing in hand (an instance just entered has its root in `node`): the next stack entry, leaving
+            // the instance first when its bottom level is done.
+            if (sp == blasBase) {
+                blasBase = -1;
+                o = oWorld;
+                d = dWorld;
+                invD = invDWorld;
             }
+            if (sp == 0) return false;
+            uint entry = stack[--sp];
+            bool leaf = (entry & LEAF_BIT) != 0u;
+            leafFirst = entry & 0x0FFFFFFFu;
+            leafCount = leaf ? (entry >> 28) & 7u : 0u;
+            node = leaf ? NONE : entry;
         }
     }
 }

@@ -65,3 +65,7 @@ add_dependencies(vkprt_gpu_tests vkprt_test_shaders)
 add_executable(bench_reference ${PROJECT_SOURCE_DIR}/tools/bench_reference.cpp)
 target_link_libraries(bench_reference PRIVATE vkprt_reference)
 set_target_properties(bench_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
+# The ray-tracing yardstick: plain Embree on vkprt's rays (tools/bench_bake.py prints vkprt's ratio to it).
+add_executable(bench_embree ${PROJECT_SOURCE_DIR}/tools/bench_embree.cpp)
+target_link_libraries(bench_embree PRIVATE vkprt_core embree)
+set_target_properties(bench_embree PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)

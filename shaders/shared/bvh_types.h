@@ -7,6 +7,11 @@
 //    empty box (min = +inf, max = -inf) and count 1, ref 0, so that no ray enters it.
 //  - Bottom levels (one per mesh, object space) share one node array and one triangle array; `ref`s are
 //    absolute indices into them. The top level has its own node array over the instances.
+//  - On the GPU all of it is one RGBA32F texel buffer: the bottom levels' nodes, the top level's (room for
+//    every rebuild), the instances, then the triangles (TransferParams::instanceTexel, triangleTexel), and
+//    BVH_FETCH_TEXELS of padding. Each traversal step fetches BVH_FETCH_TEXELS texels from one address,
+//    whatever it visits (a node, an instance or a triangle): lavapipe runs every branch of a step for every
+//    lane, so one shared fetch costs a third of one per kind.
 //  - Boxes are padded outward (see kBoxPadding in src/bvh/bvh.h) so that the rounding differences between
 //    the CPU's and the GPU's slab tests can never skip a triangle that the (bit-identical) triangle test hits.
 #ifndef PRT_BVH_TYPES_H
@@ -16,6 +21,7 @@
 #define BVH_NODE_TEXELS 4      // texels per BvhNode
 #define BVH_TRIANGLE_TEXELS 3  // texels per BvhTriangle
 #define BVH_INSTANCE_TEXELS 4  // texels per BvhInstance
+#define BVH_FETCH_TEXELS 4     // texels one traversal step fetches (the largest record)
 #define BVH_MAX_STACK 64       // traversal stack entries per level; builders keep depth below it (asserted)
 
 PRT_NAMESPACE_BEGIN

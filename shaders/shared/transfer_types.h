@@ -7,8 +7,13 @@
 //  - T lives in the object's frame: world directions turned by the inverse of the rotation part of
 //    worldFromObject (for rigid transforms: object space). Lighting is rotated into that frame to shade.
 //  - Estimator: N directions s_j = Q_v b_j, b_j a fixed progressive low-discrepancy sphere set (every prefix
-//    well spread), Q_v a random rotation per vertex (seeded), so each s_j is uniform on the sphere and the
+//    well spread), Q_v a uniformly random rotation (seeded), so each s_j is uniform on the sphere and the
 //    estimate T_i = (4/N) sum_j max(N.s_j, 0) V(s_j) Y_i(s_j) is unbiased for any prefix of the set.
+//    Q_v is shared by TRANSFER_ROTATION_CHUNK consecutive vertices of an object (transfer::vertexRotation):
+//    each vertex's estimate keeps its distribution (unbiased, the same variance), but neighbours trace the
+//    same directions from nearby origins, so the lanes of a subgroup walk mostly the same BVH nodes. On
+//    lavapipe, whose 8 lanes run in lockstep, that traces 1.4x the rays per second of one rotation per vertex.
+//    Neighbours' errors are then alike: the noise of a coarse estimate comes in chunks, not speckles.
 //    Directions below the horizon count as samples but are not traced.
 //  - Ray origin: the vertex's world position moved along its world normal by a scene-relative epsilon
 //    (Inputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity, with a contact band
@@ -20,6 +25,8 @@
 #include "shared/ray_intersect.h"
 
 #define TRANSFER_THREADS 64      // invocations per workgroup of transfer_batch.comp: one vertex each
+#define TRANSFER_ROTATION_CHUNK 8 // consecutive vertices of an object that share their random rotation; jobs
+                                  // start at multiples of it (a subgroup then covers whole chunks)
 #define TRANSFER_RAY_COUNTERS 64 // 32-bit traced-ray counters, summed on the host (64 x 2^32 rays)
 #define TRANSFER_BUDGET_FLAG TRANSFER_RAY_COUNTERS // counter slot set to 1 when an invocation ran out of loop budget
 
@@ -86,6 +93,9 @@ struct TransferParams {
     float contact;        // rayHitsTriangle's contact band: 2 epsilon
     uint bitWords;        // uints per vertex and kind in the bit buffer: ceil(samples / 32)
     uint samples;         // the full count per vertex
+    uint instanceTexel;   // where the instances begin in the BVH array (bvh_types.h), in texels
+    uint triangleTexel;   // where the triangles begin
+    uint pad0, pad1;
 };
 
 // q v q^-1 for a unit quaternion, by multiplications and additions only (precise in GLSL).
@@ -113,7 +123,7 @@ PRT_NAMESPACE_END
 #ifdef __cplusplus
 static_assert(sizeof(vkprt::gpu::TransferVertex) == 48);
 static_assert(sizeof(vkprt::gpu::TransferObject) == 64);
-static_assert(sizeof(vkprt::gpu::TransferParams) == 48);
+static_assert(sizeof(vkprt::gpu::TransferParams) == 64);
 static_assert(sizeof(vkprt::gpu::TransferJob) == 96);
 #endif
 #endif

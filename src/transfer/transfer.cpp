@@ -40,7 +40,8 @@ std::vector<glm::vec4> baseDirections(uint32_t count) {
 }
 
 glm::vec4 vertexRotation(uint32_t seed, uint32_t object, uint32_t vertex) {
-    uint32_t h = hash32(seed * 0x9E3779B9u ^ hash32(object * 0x85EBCA6Bu ^ hash32(vertex + 0x27D4EB2Fu)));
+    const uint32_t chunk = vertex / TRANSFER_ROTATION_CHUNK;
+    uint32_t h = hash32(seed * 0x9E3779B9u ^ hash32(object * 0x85EBCA6Bu ^ hash32(chunk + 0x27D4EB2Fu)));
     double u1 = unitInterval(hash32(h ^ 0x68E31DA4u)), u2 = unitInterval(hash32(h ^ 0xB5297A4Du)),
            u3 = unitInterval(hash32(h ^ 0x1B56C4E9u));
     // Shoemake, "Uniform random rotations", Graphics Gems III (1992).

@@ -30,7 +30,9 @@ struct Settings {
 // spread, so the first 32 or 64 directions already make a fair estimate.
 std::vector<glm::vec4> baseDirections(uint32_t count);
 
-// Q_v: a uniformly random rotation (Shoemake's method) from a hash of the seed, the object and the vertex.
+// Q_v: a uniformly random rotation (Shoemake's method) from a hash of the seed, the object and the chunk of
+// TRANSFER_ROTATION_CHUNK consecutive vertices of the object that `vertex` (its index in the object's mesh) is
+// in: the vertices of a chunk share it (transfer_types.h says why).
 glm::vec4 vertexRotation(uint32_t seed, uint32_t object, uint32_t vertex);
 
 // Rotation part of worldFromObject (columns normalised and orthogonalised; a mirror is negated into a proper

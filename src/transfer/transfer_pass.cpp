@@ -14,14 +14,14 @@ namespace vkprt {
 
 namespace {
 enum Binding : uint32_t {
-    kNodes, kTriangles, kUnused, kInstances, kDirections, kVertices, kObjects, kSums, kOutput, kOutputHalf,
+    kBvh, kUnused1, kUnused2, kUnused3, kDirections, kVertices, kObjects, kSums, kOutput, kOutputHalf,
     kVisibility, kCounters, kJobs, kBits, kJobRays, kBindingCount
 };
 
 std::vector<vk::Binding> bindings() {
     std::vector<vk::Binding> b;
     for (uint32_t i = 0; i < kBindingCount; ++i) {
-        if (i == kUnused) continue;
+        if (i == kUnused1 || i == kUnused2 || i == kUnused3) continue;
         VkDescriptorType type = i < kDirections ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
                                                  : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         b.push_back({i, type, VK_SHADER_STAGE_COMPUTE_BIT});
@@ -72,11 +72,13 @@ void transferAfterCompute(VkCommandBuffer cmd) {
 }
 } // namespace
 
-// The BVH arrays and the descriptor set that binds them (with every other buffer): replaced as a whole when
-// a deformation rebuilds bottom levels, while dispatches recorded earlier still use the old one.
+// The BVH in one texel array (bvh_types.h: the bottom levels' nodes, the top level's, the instances, the
+// triangles) and the descriptor set that binds it (with every other buffer): replaced as a whole when a
+// deformation rebuilds bottom levels, while dispatches recorded earlier still use the old one.
 struct TransferPass::BvhBinding {
-    TexelArray nodes, triangles, instances;
+    TexelArray bvh;
     uint32_t blasNodeCount = 0, tlasCapacity = 0, tlasRoot = 0; // nodes: bottom levels, then the top level
+    uint32_t instanceTexel = 0, triangleTexel = 0;              // where the instances and the triangles begin
     vk::DescriptorPool pool;
     VkDescriptorSet set = VK_NULL_HANDLE;
 };
@@ -97,6 +99,10 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     contact_ = transfer::contactBand(inputs);
     objectCount_ = uint32_t(inputs.objects.size());
     visibilityWords_ = inputs.visibilityWords;
+    for (const gpu::TransferObject& o : inputs.objects) {
+        PRT_ASSERT(o.info.x + o.info.y <= vertexCount_, "an object's vertex range exceeds the vertices");
+        objectVertices_.push_back(glm::uvec2(o.info.x, o.info.y));
+    }
     PRT_ASSERT(vertexCount_ > 0, "a bake needs vertices");
     PRT_ASSERT(inputs.directions.size() >= settings.samples, "the direction set is shorter than the sample count");
     families_ = queueFamilies(ctx);
@@ -205,23 +211,24 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
     b->blasNodeCount = uint32_t(bvh.blasNodes.size());
     b->tlasCapacity = std::max<uint32_t>(uint32_t(bvh.instances.size()), 2u);
     b->tlasRoot = b->blasNodeCount;
-    std::vector<gpu::BvhNode> all = bvh.blasNodes;
+    b->instanceTexel = (b->blasNodeCount + b->tlasCapacity) * BVH_NODE_TEXELS;
+    b->triangleTexel = b->instanceTexel + objectCount_ * BVH_INSTANCE_TEXELS;
+    const size_t texels = size_t(b->triangleTexel) + bvh.triangles.size() * BVH_TRIANGLE_TEXELS + BVH_FETCH_TEXELS;
+    PRT_ASSERT(texels <= ctx_.properties().limits.maxTexelBufferElements, "the BVH exceeds the device's texel buffer size");
+    std::vector<glm::vec4> all(texels, glm::vec4(0.0f));
     std::vector<gpu::BvhNode> top = shiftedTopLevel(bvh, b->blasNodeCount, b->tlasCapacity);
-    all.insert(all.end(), top.begin(), top.end());
-    b->nodes.upload(ctx_, all.data(), all.size() * sizeof(gpu::BvhNode), "bvh nodes", families_);
-    b->triangles.upload(ctx_, bvh.triangles.data(), bvh.triangles.size() * sizeof(gpu::BvhTriangle), "triangles",
-                        families_);
-    b->instances.upload(ctx_, bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance), "instances",
-                        families_);
+    std::memcpy(all.data(), bvh.blasNodes.data(), bvh.blasNodes.size() * sizeof(gpu::BvhNode));
+    std::memcpy(all.data() + size_t(b->blasNodeCount) * BVH_NODE_TEXELS, top.data(), top.size() * sizeof(gpu::BvhNode));
+    std::memcpy(all.data() + b->instanceTexel, bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance));
+    std::memcpy(all.data() + b->triangleTexel, bvh.triangles.data(), bvh.triangles.size() * sizeof(gpu::BvhTriangle));
+    b->bvh.upload(ctx_, all.data(), all.size() * sizeof(glm::vec4), "bvh", families_);
 
     std::vector<vk::Binding> layout = bindings();
     b->pool = vk::createDescriptorPool(ctx_, layout, 1);
     b->set = vk::allocateDescriptorSet(ctx_, b->pool.handle(), d_->setLayout.handle());
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, storage = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     vk::DescriptorWriter(b->set)
-        .texelBuffer(kNodes, texel, b->nodes.view.handle())
-        .texelBuffer(kTriangles, texel, b->triangles.view.handle())
-        .texelBuffer(kInstances, texel, b->instances.view.handle())
+        .texelBuffer(kBvh, texel, b->bvh.view.handle())
         .buffer(kDirections, storage, d_->directions.buffer.handle())
         .buffer(kVertices, storage, d_->vertices.handle())
         .buffer(kObjects, storage, d_->objects.handle())
@@ -251,9 +258,10 @@ void TransferPass::recordUploadTopLevel(VkCommandBuffer cmd, vk::UploadArena& ar
     vk::UploadArena::Slice instances = arena.stage(bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance));
     transferAfterCompute(cmd); // earlier dispatches read the top level -> the copies overwrite it
     VkBufferCopy n{nodes.offset, VkDeviceSize(bvh_->blasNodeCount) * sizeof(gpu::BvhNode), top.size() * sizeof(gpu::BvhNode)};
-    vkCmdCopyBuffer(cmd, nodes.buffer, bvh_->nodes.buffer.handle(), 1, &n);
-    VkBufferCopy i{instances.offset, 0, bvh.instances.size() * sizeof(gpu::BvhInstance)};
-    vkCmdCopyBuffer(cmd, instances.buffer, bvh_->instances.buffer.handle(), 1, &i);
+    vkCmdCopyBuffer(cmd, nodes.buffer, bvh_->bvh.buffer.handle(), 1, &n);
+    VkBufferCopy i{instances.offset, VkDeviceSize(bvh_->instanceTexel) * sizeof(glm::vec4),
+                   bvh.instances.size() * sizeof(gpu::BvhInstance)};
+    vkCmdCopyBuffer(cmd, instances.buffer, bvh_->bvh.buffer.handle(), 1, &i);
     // (recordJobs orders its dispatch after these copies)
 }
 
@@ -319,7 +327,8 @@ void TransferPass::recordClearStatistics(VkCommandBuffer cmd) {
 void TransferPass::recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
                                   uint32_t firstSample, uint32_t sampleEnd) {
     gpu::TransferParams params{jobBase, outputBase, firstSample, sampleEnd, uint32_t(settings_.bands),
-                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, bitWords_, settings_.samples};
+                               objectCount_, visibilityWords_, bvh_->tlasRoot, 2u, contact_, bitWords_, settings_.samples,
+                               bvh_->instanceTexel, bvh_->triangleTexel};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->pipeline.handle());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &bvh_->set, 0, nullptr);
     vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
@@ -423,10 +432,13 @@ void TransferPass::recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<cons
 
 transfer::Result TransferPass::bake(uint32_t batchVertices) {
     PRT_ASSERT(batchVertices > 0, "batches need vertices");
-    // Every vertex in 64-vertex jobs in list 0; the sample ranges come from the push constants.
+    // Every vertex in jobs of up to 64 vertices of one object in list 0, each starting at a multiple of
+    // TRANSFER_ROTATION_CHUNK in its object (a subgroup then holds whole chunks of one rotation); the sample
+    // ranges come from the push constants.
     std::vector<gpu::TransferJob> jobs;
-    for (uint32_t first = 0; first < vertexCount_; first += TRANSFER_THREADS)
-        jobs.push_back({first, std::min<uint32_t>(TRANSFER_THREADS, vertexCount_ - first), 0, 0, TRANSFER_TRACE_ALL});
+    for (const glm::uvec2& range : objectVertices_)
+        for (uint32_t v = 0; v < range.y; v += TRANSFER_THREADS)
+            jobs.push_back({range.x + v, std::min<uint32_t>(TRANSFER_THREADS, range.y - v), 0, 0, TRANSFER_TRACE_ALL});
     std::memcpy(d_->jobs.mapped(), jobs.data(), jobs.size() * sizeof(gpu::TransferJob));
     d_->jobs.flush();
     const uint32_t perDispatch = std::max<uint32_t>(1, (batchVertices + TRANSFER_THREADS - 1) / TRANSFER_THREADS);

@@ -94,6 +94,7 @@ private:
     uint32_t jobCount_[kSlots] = {};
     float contact_ = 0.0f;
     std::vector<uint32_t> families_;
+    std::vector<glm::uvec2> objectVertices_; // per object: its first global vertex and its vertex count
     std::unique_ptr<Device> d_;
     std::shared_ptr<BvhBinding> bvh_;
     vk::Buffer shown_;

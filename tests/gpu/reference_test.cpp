@@ -199,19 +199,32 @@ TEST_F(GpuTest, PartialBakeEstimatesAreTheReferenceKSampleEstimates) {
         const reference::Sums prefix = reference::trace(scene, est, 0, k);
         const std::string what = "after " + std::to_string(k) + " of 256 samples";
         expectAgreement(compare(shown.coefficients, prefix.estimate(k), prefix.allowance(k), settings.bands), what);
-        // Unbiased: the k-sample estimates' mean over vertices is the full bake's, within 4 standard errors of the
-        // per-vertex differences (every vertex's directions are independently rotated).
+        // Unbiased: the k-sample estimates' mean over vertices is the full bake's, within 4 standard errors. The
+        // independent draws are the rotations, one per chunk of TRANSFER_ROTATION_CHUNK vertices of an object: the
+        // standard error is that of the chunks' mean differences.
         const int n = settings.bands * settings.bands;
         const std::vector<double> reference = full.estimate(settings.samples);
+        std::vector<double> chunkSum;
+        std::vector<uint32_t> chunkCount;
+        for (const gpu::TransferObject& o : inputs.objects)
+            for (uint32_t local = 0; local < o.info.y; ++local) {
+                const uint32_t v = o.info.x + local;
+                if (local % TRANSFER_ROTATION_CHUNK == 0) {
+                    chunkSum.push_back(0.0);
+                    chunkCount.push_back(0);
+                }
+                chunkSum.back() += shown.coefficients[size_t(v) * n] - reference[size_t(v) * n];
+                ++chunkCount.back();
+            }
         double mean = 0.0, square = 0.0;
-        for (uint32_t v = 0; v < shown.vertexCount; ++v) {
-            double d = shown.coefficients[size_t(v) * n] - reference[size_t(v) * n];
+        for (size_t c = 0; c < chunkSum.size(); ++c) {
+            const double d = chunkSum[c] / chunkCount[c];
             mean += d;
             square += d * d;
         }
-        mean /= shown.vertexCount;
-        const double sd = std::sqrt(std::max(square / shown.vertexCount - mean * mean, 0.0));
-        EXPECT_LE(std::abs(mean), 4.0 * sd / std::sqrt(double(shown.vertexCount)) + 1e-6) << what;
+        mean /= double(chunkSum.size());
+        const double sd = std::sqrt(std::max(square / double(chunkSum.size()) - mean * mean, 0.0));
+        EXPECT_LE(std::abs(mean), 4.0 * sd / std::sqrt(double(chunkSum.size())) + 1e-6) << what;
     }
 }
 

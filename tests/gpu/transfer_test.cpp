@@ -236,10 +236,18 @@ TEST_F(GpuTest, DefaultSceneVisibilitySetsFollowItsGeometry) {
 
 namespace {
 // Every `step`-th vertex of the bake's inputs: the estimator needs only each vertex's own record.
+// Every step-th vertex, each object's range renumbered (vertices stay grouped by object, in order). With step a
+// multiple of TRANSFER_ROTATION_CHUNK no two of them share a rotation.
 transfer::Inputs subset(const transfer::Inputs& in, uint32_t step) {
     transfer::Inputs out = in;
     out.vertices.clear();
-    for (size_t v = 0; v < in.vertices.size(); v += step) out.vertices.push_back(in.vertices[v]);
+    for (gpu::TransferObject& o : out.objects) o.info.x = o.info.y = 0;
+    for (size_t v = 0; v < in.vertices.size(); v += step) {
+        gpu::TransferObject& o = out.objects[glm::floatBitsToUint(in.vertices[v].origin.w)];
+        if (o.info.y == 0) o.info.x = uint32_t(out.vertices.size());
+        ++o.info.y;
+        out.vertices.push_back(in.vertices[v]);
+    }
     return out;
 }
 
