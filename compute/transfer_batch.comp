@@ -40,14 +40,18 @@ layout(push_constant) uniform Push { TransferParams params; };
 const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
 
 // Any hit in the whole scene; `hitObject` names the object whose triangle stopped the ray.
-// One loop walks both levels. lavapipe runs every branch of the loop body for every lane, taken or not, so
-// each pass does one step of each kind's work on the same BVH_FETCH_TEXELS texels, fetched from one address:
-// test one triangle, enter one instance or visit one node (both children's boxes); then, when the lane has
-// nothing left in hand, it pops the stack (leaving an instance on the way) in the same pass, so that every
-// pass does a step. Stack entries are inner nodes or leaves (LEAF_BIT, count in bits 28-30, first primitive
-// below); entering an instance remembers the stack depth at which its bottom level ends. The order of the
-// visits (nearer child first, a leaf's primitives in order) is the CPU traversal's, so both name the same
-// blocker (src/bvh/traverse_cpu.cpp).
+// One loop walks both levels. lavapipe (gallivm) runs every branch of the loop body for every lane, taken or
+// not, and pays for every assignment in every branch, so each pass is one straight run: it fetches
+// BVH_FETCH_TEXELS texels from one address, does each kind's step on them (test one triangle, enter one
+// instance, visit one node: both children's boxes), keeps what the kind in hand asks for with selects, writes
+// every variable once, and pops the stack in the same pass when nothing is left in hand (leaving an instance on
+// the way), so that every pass does a step. Measured on the default scene against one fetch per kind and a pass
+// for each pop: 2x the rays per second (with the shared rotations of transfer_types.h). Stack entries and `cur`
+// are inner nodes or leaves (LEAF_BIT, count in bits 28-30, first primitive below); entering an instance
+// remembers the stack depth at which its bottom level ends. The order of the visits (nearer child first, a
+// leaf's primitives in order) is the CPU traversal's, so both name the same blocker (src/bvh/traverse_cpu.cpp).
+// (A 4-wide BVH with quantised boxes, fetched in the same 4 texels, halves the visits but was no faster: its
+// four-box step costs every pass what the halved visits save.)
 const uint NONE = 0xFFFFFFFFu;
 const uint LEAF_BIT = 0x80000000u;
 
@@ -59,73 +63,52 @@ uint childEntry(vec4 lo, vec4 hi) {
 bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
     hitObject = 0u;
     vec3 invDWorld = safeInverse(dWorld);
-    vec3 o = oWorld, d = dWorld, invD = invDWorld;
-    uint stack[2 * BVH_MAX_STACK]; // both levels; a fixed size: lavapipe handles arrays sized by specialization
-                                   // constants far more slowly (measured 2x)
+    vec3 oLocal = oWorld, dLocal = dWorld, invDLocal = invDWorld; // the ray in the current instance's space
+    uint stack[2 * BVH_MAX_STACK + 1]; // both levels (+1: every pass writes the slot above the top); a fixed
+                                       // size: lavapipe handles arrays sized by specialization constants far
+                                       // more slowly (measured 2x)
     int sp = 0, blasBase = -1; // blasBase >= 0 while inside an instance
-    uint node = params.tlasRoot, leafFirst = 0u, leafCount = 0u;
+    uint cur = params.tlasRoot; // in hand: an inner node, or a leaf entry (the primitives not yet tested)
     while (true) {
-        bool primitive = leafCount > 0u, inBlas = blasBase >= 0;
-        uint at = !primitive ? node * BVH_NODE_TEXELS
-                : inBlas     ? params.triangleTexel + leafFirst * BVH_TRIANGLE_TEXELS
-                             : params.instanceTexel + leafFirst * BVH_INSTANCE_TEXELS;
+        bool inBlas = blasBase >= 0, leaf = (cur & LEAF_BIT) != 0u;
+        uint first = cur & 0x0FFFFFFFu, count = (cur >> 28) & 7u;
+        uint at = !leaf ? cur * BVH_NODE_TEXELS
+                : inBlas ? params.triangleTexel + first * BVH_TRIANGLE_TEXELS
+                         : params.instanceTexel + first * BVH_INSTANCE_TEXELS;
         vec4 t0 = texelFetch(bvh, int(at)), t1 = texelFetch(bvh, int(at + 1u));
         vec4 t2 = texelFetch(bvh, int(at + 2u)), t3 = texelFetch(bvh, int(at + 3u));
-        if (primitive) {
-            ++leafFirst;
-            --leafCount;
-            if (inBlas) { // a triangle
-                if (rayHitsTriangle(o, d, t0.xyz, t1.xyz, t2.xyz, params.contact, kInf)) return true;
-            } else { // an instance: the ray goes into its object space, the rest of its leaf waits
-                uvec4 info = floatBitsToUint(t3);
-                if (!(info.y == selfObject && (info.w & BVH_INSTANCE_CONVEX) != 0u)) { // else: cannot shadow itself
-                    if (leafCount > 0u) stack[sp++] = LEAF_BIT | (leafCount << 28) | leafFirst;
-                    leafCount = 0u;
-                    o = transformPoint3x4(t0, t1, t2, oWorld);
-                    d = transformVector3x4(t0, t1, t2, dWorld);
-                    invD = safeInverse(d);
-                    hitObject = info.y;
-                    node = info.x;
-                    blasBase = sp;
-                }
-            }
-        } else {
-            float tA = rayBoxEntry(o, invD, t0.xyz, t1.xyz, -params.contact, kInf);
-            float tB = rayBoxEntry(o, invD, t2.xyz, t3.xyz, -params.contact, kInf);
-            uint first = NONE, second = NONE;
-            if (tA < kInf && tB < kInf) {
-                bool aFirst = tA <= tB;
-                first = childEntry(aFirst ? t0 : t2, aFirst ? t1 : t3);
-                second = childEntry(aFirst ? t2 : t0, aFirst ? t3 : t1);
-            } else if (tA < kInf) {
-                first = childEntry(t0, t1);
-            } else if (tB < kInf) {
-                first = childEntry(t2, t3);
-            }
-            if (second != NONE) stack[sp++] = second;
-            node = first;
-            if (first != NONE && (first & LEAF_BIT) != 0u) {
-                leafFirst = first & 0x0FFFFFFFu;
-                leafCount = (first >> 28) & 7u;
-                node = NONE;
-            }
+        vec3 o = inBlas ? oLocal : oWorld, d = inBlas ? dLocal : dWorld, invD = inBlas ? invDLocal : invDWorld;
+        // A triangle.
+        if (leaf && inBlas && rayHitsTriangle(o, d, t0.xyz, t1.xyz, t2.xyz, params.contact, kInf)) return true;
+        uint rest = count > 1u ? LEAF_BIT | ((count - 1u) << 28) | (first + 1u) : NONE;
+        // An instance: the ray goes into its object space, the rest of its leaf waits.
+        uvec4 info = floatBitsToUint(t3);
+        bool enter = leaf && !inBlas && !(info.y == selfObject && (info.w & BVH_INSTANCE_CONVEX) != 0u);
+        if (enter) {
+            oLocal = transformPoint3x4(t0, t1, t2, oWorld);
+            dLocal = transformVector3x4(t0, t1, t2, dWorld);
+            invDLocal = safeInverse(dLocal);
+            hitObject = info.y;
         }
-        if (leafCount == 0u && node == NONE) {
-            // Nothing in hand (an instance just entered has its root in `node`): the next stack entry, leaving
-            // the instance first when its bottom level is done.
-            if (sp == blasBase) {
-                blasBase = -1;
-                o = oWorld;
-                d = dWorld;
-                invD = invDWorld;
-            }
-            if (sp == 0) return false;
-            uint entry = stack[--sp];
-            bool leaf = (entry & LEAF_BIT) != 0u;
-            leafFirst = entry & 0x0FFFFFFFu;
-            leafCount = leaf ? (entry >> 28) & 7u : 0u;
-            node = leaf ? NONE : entry;
-        }
+        // A node: both children's boxes, the nearer hit one next, the other on the stack.
+        float tA = rayBoxEntry(o, invD, t0.xyz, t1.xyz, -params.contact, kInf);
+        float tB = rayBoxEntry(o, invD, t2.xyz, t3.xyz, -params.contact, kInf);
+        bool aFirst = tA <= tB;
+        uint near = childEntry(aFirst ? t0 : t2, aFirst ? t1 : t3), far = childEntry(aFirst ? t2 : t0, aFirst ? t3 : t1);
+        bool both = tA < kInf && tB < kInf;
+        // What goes on the stack (a node's farther hit child, or the rest of the leaf of an instance entered) and
+        // what is next. Every variable is written once per pass: lavapipe pays for each assignment in every branch.
+        stack[sp] = leaf ? rest : far;
+        sp += leaf ? (enter && rest != NONE ? 1 : 0) : (both ? 1 : 0);
+        blasBase = enter ? sp : blasBase;
+        uint next = leaf ? (enter ? info.x : rest) : (min(tA, tB) < kInf ? near : NONE);
+        // Nothing in hand: the next stack entry, leaving the instance first when its bottom level is done.
+        bool pop = next == NONE;
+        blasBase = pop && sp == blasBase ? -1 : blasBase;
+        if (pop && sp == 0) return false;
+        uint popped = stack[max(sp - 1, 0)];
+        sp = pop ? sp - 1 : sp;
+        cur = pop ? popped : next;
     }
 }
 
