@@ -61,10 +61,6 @@ prt_add_shaders(vkprt_test_shaders
   tests/gpu/shaders/sh_eval.comp)
 add_dependencies(vkprt_gpu_tests vkprt_test_shaders)
 
-# The benchmarks' yardstick: the reference tracer's rays/s on a scene (tools/bench_bake.py runs it).
-add_executable(bench_reference ${PROJECT_SOURCE_DIR}/tools/bench_reference.cpp)
-target_link_libraries(bench_reference PRIVATE vkprt_reference)
-set_target_properties(bench_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
 # The ray-tracing yardstick: plain Embree on vkprt's rays (tools/bench_bake.py prints vkprt's ratio to it).
 add_executable(bench_embree ${PROJECT_SOURCE_DIR}/tools/bench_embree.cpp)
 target_link_libraries(bench_embree PRIVATE vkprt_core embree)

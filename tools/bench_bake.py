@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
-"""Bake benchmark: runs `vkprt bake --json` and prints medians of samples/s and traced rays/s.
+"""Bake benchmark: runs `vkprt bake --json` and prints medians of samples/s and traced rays/s, beside the yardstick.
 
-Cases: the default scene (scenes/sphere_cube.gltf, 10,450 vertices) at 400 and 10,000 samples per vertex and
-the chess set (scenes/chess_set/chess_set.gltf, 49,150 vertices) at 1,024, on the Vulkan device, and the CPU
-reference path on the default scene at 400 beside them: the device-to-CPU ratio of traced rays/s holds on any
-machine, where absolute figures do not. Targets (issue 4, 2-core CPU through lavapipe): the default scene at
-400 samples under 1 s of bake time, at 10,000 under 20 s.
+Cases, each at 400 samples per vertex and 5 bands: the default scene (scenes/sphere_cube.gltf, 10,450 vertices),
+the chess set (scenes/chess_set/chess_set.gltf, 49,150 vertices) and, where ../shared/data is there, the scenes in
+../shared/data/scenes (the flight helmet, the furnished living room, the sample building, the tea set, the Utah
+teapot). On each: the Vulkan device, the CPU reference path (`vkprt bake --cpu`, every core) and the yardstick,
+plain Embree 3 on every core tracing the same rays of the same estimator (build/tools/bench_embree, built with the
+tests; tools/bench_embree.cpp), one after another in this run. Printed: each one's traced rays/s and the device's
+and the CPU reference's as ratios to Embree's (issue 12's targets on a 2-core CPU through lavapipe: the device at
+least the CPU reference, and at least 0.3x Embree, on every scene). Ratios hold on a slow day; absolute figures
+do not. Without --quick, also the default scene at 10,000 samples (issue 4's target: under 20 s of bake time).
 
-Beside them, the yardstick: the independent Embree reference tracer (build/tools/bench_reference, built with the
-tests) on the same scenes and estimator, and vkprt's ratio to it.
-
-Usage: tools/bench_bake.py [--vkprt build/vkprt] [--reference build/tools/bench_reference] [--runs N]
+Usage: tools/bench_bake.py [--vkprt build/vkprt] [--embree build/tools/bench_embree] [--runs N]
        [--device INDEX|NAME] [--quick]
 The last line of stdout is one JSON object with every figure.
 """
@@ -50,44 +51,59 @@ def case(vkprt, name, scene, samples, runs, extra):
     return row
 
 
+SCENES = [("default scene", "scenes/sphere_cube.gltf"), ("chess set", "scenes/chess_set/chess_set.gltf")]
+SHARED = os.path.join(os.path.dirname(ROOT), "shared", "data", "scenes")
+SHARED_SCENES = [("flight helmet", "flight_helmet/FlightHelmet_geometry_only.gltf"),
+                 ("furnished living room", "furnished_living_room/furnished_living_room.gltf"),
+                 ("sample building", "sample_building/subpass_scene_opaque.gltf"),
+                 ("tea set", "tea_set/tea_set_posed.gltf"),
+                 ("Utah teapot", "utah_teapot/teapot.gltf")]
+
+
+def embree(tool, scene, samples, runs):
+    out = subprocess.run([tool, scene, "--samples", str(samples), "--runs", str(runs)], check=True,
+                         capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])["traced_rays_per_s"]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vkprt", default=os.path.join(ROOT, "build", "vkprt"))
-    parser.add_argument("--reference", default=os.path.join(ROOT, "build", "tools", "bench_reference"))
+    parser.add_argument("--embree", default=os.path.join(ROOT, "build", "tools", "bench_embree"))
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--device", default=None)
     parser.add_argument("--quick", action="store_true", help="skip the 10,000-sample case")
     args = parser.parse_args()
+    if not os.path.exists(args.embree):
+        sys.exit(f"bench_bake: {args.embree} is not built (it is built with the tests: make build)")
     device = ["--device", args.device] if args.device else []
-    rows = [
-        case(args.vkprt, "default scene, 400 samples", "scenes/sphere_cube.gltf", 400, args.runs, device),
-        case(args.vkprt, "CPU reference, default, 400", "scenes/sphere_cube.gltf", 400, args.runs, ["--cpu"]),
-    ]
+    scenes = [(n, os.path.join(ROOT, p)) for n, p in SCENES]
+    scenes += [(n, os.path.join(SHARED, p)) for n, p in SHARED_SCENES if os.path.exists(os.path.join(SHARED, p))]
+    rows, table = [], []
+    for name, scene in scenes:
+        dev = case(args.vkprt, f"{name}, 400 samples", scene, 400, args.runs, device)
+        cpu = case(args.vkprt, f"{name}, CPU reference", scene, 400, args.runs, ["--cpu"])
+        yard = embree(args.embree, scene, 400, args.runs)
+        entry = {"scene": name, "vertices": dev["vertices"], "device_rays_per_s": dev["traced_rays_per_s"],
+                 "cpu_rays_per_s": cpu["traced_rays_per_s"], "embree_rays_per_s": yard,
+                 "device_to_embree": dev["traced_rays_per_s"] / yard,
+                 "cpu_to_embree": cpu["traced_rays_per_s"] / yard,
+                 "device_to_cpu": dev["traced_rays_per_s"] / cpu["traced_rays_per_s"], "device_bake_s": dev["bake_s"]}
+        print(f"{name:34s} Embree {yard / 1e6:7.2f} M rays/s; device / Embree {entry['device_to_embree']:.2f}x, "
+              f"CPU reference / Embree {entry['cpu_to_embree']:.2f}x, device / CPU {entry['device_to_cpu']:.2f}x",
+              flush=True)
+        rows += [dev, cpu]
+        table.append(entry)
     if not args.quick:
-        rows.append(case(args.vkprt, "default scene, 10,000 samples", "scenes/sphere_cube.gltf", 10000,
-                         max(1, args.runs // 3), device))
-    rows.append(case(args.vkprt, "chess set, 1,024 samples", "scenes/chess_set/chess_set.gltf", 1024,
-                     max(1, args.runs // 3), device))
-    ratio = rows[0]["traced_rays_per_s"] / rows[1]["traced_rays_per_s"]
-    print(f"device / CPU reference traced rays/s on the default scene: {ratio:.2f}x")
-    # The yardstick: the independent Embree reference (tests/reference, every core) on the same scenes and
-    # estimator, in this same run: a slow day slows it too, a slow change does not.
-    yardstick = {}
-    if os.path.exists(args.reference):
-        for name, scene, samples in [("default scene, 400 samples", "scenes/sphere_cube.gltf", 400),
-                                     ("chess set, 1,024 samples", "scenes/chess_set/chess_set.gltf", 1024)]:
-            out = subprocess.run([args.reference, os.path.join(ROOT, scene), "--samples", str(samples),
-                                  "--runs", str(max(1, args.runs // 3))], check=True, capture_output=True,
-                                 text=True).stdout
-            ref = json.loads(out.strip().splitlines()[-1])
-            vkprt_row = next(r for r in rows if r["case"] == name)
-            yardstick[name] = {"embree_rays_per_s": ref["traced_rays_per_s"],
-                               "vkprt_to_embree": vkprt_row["traced_rays_per_s"] / ref["traced_rays_per_s"]}
-            print(f"{name:34s} Embree reference {ref['traced_rays_per_s'] / 1e6:7.2f} M rays/s; "
-                  f"vkprt / Embree {yardstick[name]['vkprt_to_embree']:.2f}x", flush=True)
-    else:
-        print(f"no yardstick: {args.reference} is not built (it is built with the tests)")
-    print(json.dumps({"cases": rows, "device_to_cpu_rays_ratio": ratio, "yardstick": yardstick}))
+        rows.append(case(args.vkprt, "default scene, 10,000 samples", os.path.join(ROOT, "scenes/sphere_cube.gltf"),
+                         10000, max(1, args.runs // 3), device))
+    print(f"{'scene':24s} {'device':>8s} {'CPU ref':>8s} {'Embree':>8s}  {'dev/Emb':>7s} {'CPU/Emb':>7s} {'dev/CPU':>7s}"
+          "   (M rays/s, 400 samples)")
+    for e in table:
+        print(f"{e['scene']:24s} {e['device_rays_per_s'] / 1e6:8.2f} {e['cpu_rays_per_s'] / 1e6:8.2f} "
+              f"{e['embree_rays_per_s'] / 1e6:8.2f}  {e['device_to_embree']:7.2f} {e['cpu_to_embree']:7.2f} "
+              f"{e['device_to_cpu']:7.2f}")
+    print(json.dumps({"cases": rows, "scenes": table, "device": rows[0]["device"]}))
 
 
 if __name__ == "__main__":
