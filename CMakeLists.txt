@@ -85,6 +85,7 @@ add_library(vkprt_core STATIC
   src/render/renderer.cpp
   src/render/sh_project_pass.cpp
   src/transfer/transfer.cpp
+  src/transfer/direction_set.cpp
   src/transfer/transfer_cpu.cpp
   src/transfer/transfer_pass.cpp
   src/transfer/bake.cpp

@@ -1,5 +1,5 @@
-// src/transfer/transfer.cpp: the direction set, the per-vertex rotations and frames, and the per-vertex
-// records both bake paths read.
+// src/transfer/transfer.cpp: the per-vertex rotations and frames, and the per-vertex records both bake paths
+// read (the direction set is in direction_set.cpp).
 #include "transfer/transfer.h"
 
 #include <cmath>
@@ -25,19 +25,6 @@ uint32_t hash32(uint32_t x) {
 
 double unitInterval(uint32_t bits) { return (bits >> 8) * (1.0 / 16777216.0); } // [0, 1), 24 bits
 } // namespace
-
-std::vector<glm::vec4> baseDirections(uint32_t count) {
-    // R2: x_n = frac(0.5 + n (1/g, 1/g^2)), g the plastic number (the real root of x^3 = x + 1).
-    constexpr double g = 1.32471795724474602596;
-    constexpr double a1 = 1.0 / g, a2 = 1.0 / (g * g);
-    std::vector<glm::vec4> out(count);
-    for (uint32_t n = 0; n < count; ++n) {
-        double u = std::fmod(0.5 + n * a1, 1.0), v = std::fmod(0.5 + n * a2, 1.0);
-        double z = 1.0 - 2.0 * u, r = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = 2.0 * kPi * v;
-        out[n] = glm::vec4(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z), 0.0f);
-    }
-    return out;
-}
 
 glm::vec4 vertexRotation(uint32_t seed, uint32_t object, uint32_t vertex) {
     uint32_t h = hash32(seed * 0x9E3779B9u ^ hash32(object * 0x85EBCA6Bu ^ hash32(vertex + 0x27D4EB2Fu)));

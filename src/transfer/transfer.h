@@ -25,9 +25,19 @@ struct Settings {
     bool halfPrecision = false; // store the shown transfer as fp16 instead of fp32
 };
 
-// The first `count` directions b_j of the progressive set: the R2 sequence (Roberts 2018, generalised golden
-// ratio) in [0,1)^2 mapped to the sphere by the area-preserving z = 1 - 2u, phi = 2 pi v. Any prefix is well
-// spread, so the first 32 or 64 directions already make a fair estimate.
+// The direction set b_0 .. b_{count-1} (direction_set.cpp): the spherical Fibonacci set of `count` points,
+// z_i = 1 - (2i + 1) / count, phi_i = 2 pi frac(i / golden ratio), i < count (Swinbank and Purser 2006), visited
+// in a greedy energy order, so that the whole set is as even as sphere sets of its size get and every prefix is
+// well spread too (the progressive update refines by sample ranges):
+//  - b_0 is point 0; each next b_k is the unused point p of least energy sum_{j<k} max(0, log(rho_j / |p - b_j|))
+//    against those already chosen, ties to the lower i; rho_j = min(2, 6 sqrt(4 pi / (j + 1))), six times the
+//    spacing of the first j + 1 points (each point's reach shrinks with the prefix it completed);
+//  - the set depends on `count` as a whole: the first k of N directions are a prefix of the N-point set, not
+//    the k-point set (no two counts share a point);
+//  - rotated per vertex (vertexRotation), the whole set has the per-vertex error of a randomly rotated Fibonacci
+//    set of its count, and the first k about 1.1-1.25 times that of a k-point one (the R2 sequence used before:
+//    1.34 times at 1,024 samples, 1.3-2.1 times for prefixes); tests/cpu/direction_set_test.cpp measures it.
+// O(count log count): about 10 ms for 1,024 directions, a second for 65,536.
 std::vector<glm::vec4> baseDirections(uint32_t count);
 
 // Q_v: a uniformly random rotation (Shoemake's method) from a hash of the seed, the object and the vertex.
