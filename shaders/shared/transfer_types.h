@@ -10,6 +10,9 @@
 //    well spread), Q_v a random rotation per vertex (seeded), so each s_j is uniform on the sphere and the
 //    estimate T_i = (4/N) sum_j max(N.s_j, 0) V(s_j) Y_i(s_j) is unbiased for any prefix of the set.
 //    Directions below the horizon count as samples but are not traced.
+//  - The direction set (transfer::baseDirections): the N-point spherical Fibonacci set in a greedy-energy order,
+//    so that the whole set has a Fibonacci set's noise and every prefix is well spread. After k < N samples the
+//    estimate is (4/k) times the sum over the first k of the N-point set (which is not the k-point set).
 //  - Ray origin: the vertex's world position moved along its world normal by a scene-relative epsilon
 //    (Inputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity, with a contact band
 //    of 2 epsilon in which only front faces block (ray_intersect.h): surfaces that touch the vertex, such as

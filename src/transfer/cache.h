@@ -30,7 +30,8 @@ namespace vkprt::transfer {
 // 50 bytes per vertex at 5 bands (the thesis's text files took 236). Estimates are bounded by 4 max|Y_i|, a
 // few units, far inside fp16's range; rounding to fp16 changes a value by at most 2^-11 of it (2^-25 below
 // 2^-14, where fp16 is subnormal).
-constexpr uint32_t kCacheFormatVersion = 1; // bump when the layout or the estimator changes
+constexpr uint32_t kCacheFormatVersion = 2; // bump when the layout or the estimator changes (2: the
+                                             // Fibonacci direction set)
 constexpr uint32_t kCacheHeaderBytes = 72;
 
 // FNV-1a 64 (Fowler, Noll, Vo; offset basis 0xcbf29ce484222325, prime 0x100000001b3) over, in order:

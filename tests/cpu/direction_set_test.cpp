@@ -215,8 +215,9 @@ TEST(DirectionSet, NoiseAtTheFullCountIsAFibonacciSets) {
         forEachIndex(e.size(), [&](size_t i) {
             const Probe& p = probes[i / kRotations];
             const uint32_t seed = uint32_t(i % kRotations) + 1;
-            const glm::dmat3 q = fibonacciOf ? randomRotation(0x5EED0000ull * n + 7919ull * i + 1)
-                                             : quaternionMatrix(glm::dvec4(transfer::vertexRotation(seed, p.object, p.vertex)));
+            const glm::dmat3 q = fibonacciOf
+                                     ? randomRotation(0x5EED0000ull * n + 7919ull * i + 1)
+                                     : quaternionMatrix(glm::dvec4(transfer::vertexRotation(seed, p.object, p.vertex)));
             e[i] = constantLight(tracer, p, b, q, ks, band);
         });
         std::vector<double> out(ks.size(), 0.0);

@@ -243,7 +243,8 @@ transfer::Inputs subset(const transfer::Inputs& in, uint32_t step) {
     return out;
 }
 
-// A stratified set: one jittered point per cell of an n x n grid over (u, v), mapped like baseDirections.
+// A stratified set: one jittered point per cell of an n x n grid over (u, v), mapped to the sphere by the
+// area-preserving z = 1 - 2u, phi = 2 pi v.
 std::vector<glm::vec4> stratifiedDirections(uint32_t n, uint32_t seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> jitter(0.0, 1.0);
@@ -279,7 +280,7 @@ TEST_F(GpuTest, EstimatorIsUnbiasedAndBeatsARotatedStratifiedSet) {
     transfer::Inputs all = transfer::prepareInputs(*scene, reference);
     transfer::Inputs inputs = subset(all, 40);
     std::vector<double> truth = constantLightValues(context(), bvh, inputs, reference);
-    inputs.directions.resize(1024);
+    inputs.directions = transfer::baseDirections(1024); // what a 1,024-sample bake uses (not a prefix of 65,536)
     std::vector<double> ours = constantLightValues(context(), bvh, inputs, coarse);
     inputs.directions = stratifiedDirections(32, 5);
     std::vector<double> stratified = constantLightValues(context(), bvh, inputs, coarse);
@@ -291,8 +292,8 @@ TEST_F(GpuTest, EstimatorIsUnbiasedAndBeatsARotatedStratifiedSet) {
     }
     bias /= double(truth.size());
     double rmseOurs = std::sqrt(mseOurs / truth.size()), rmseStratified = std::sqrt(mseStratified / truth.size());
-    std::printf("1,024 samples vs 65,536 over %zu vertices: mean signed error %.5f; RMSE %.5f (R2, rotated per "
-                "vertex) vs %.5f (stratified 32x32, rotated per vertex)\n",
+    std::printf("1,024 samples vs 65,536 over %zu vertices: mean signed error %.5f; RMSE %.5f (baseDirections, "
+                "rotated per vertex) vs %.5f (stratified 32x32, rotated per vertex)\n",
                 truth.size(), bias, rmseOurs, rmseStratified);
     EXPECT_LT(std::abs(bias), 0.002);
     EXPECT_LE(rmseOurs, rmseStratified);
