@@ -283,7 +283,7 @@ TEST_F(CacheTest, HostileFieldsUnderAValidChecksumAreCorrupt) {
     const Bytes good = saved("c.prtcache", r);
     auto with32 = [&](size_t at, uint32_t v) { Bytes b = good; put32(b, at, v); return resealed(b); };
     auto with64 = [&](size_t at, uint64_t v) { Bytes b = good; put64(b, at, v); return resealed(b); };
-    expectCorrupt("h.prtcache", with32(8, 2), r, "format version 2");
+    expectCorrupt("h.prtcache", with32(8, kCacheFormatVersion + 1), r, "a later format version");
     expectCorrupt("h.prtcache", with32(8, 0), r, "format version 0");
     expectCorrupt("h.prtcache", with32(12, 64), r, "header bytes 64");
     expectCorrupt("h.prtcache", with32(12, 0xffffffffu), r, "header bytes 2^32-1");
