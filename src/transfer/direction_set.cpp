@@ -128,7 +128,7 @@ private:
 } // namespace
 
 // Each step adds the new point's potential to the points within its reach, about kReach^2 pi count / k of them
-// at step k: O(count log count) in all (65,536 directions: about a second on one core).
+// at step k: O(count log count) in all (transfer.h says how long that takes).
 std::vector<glm::vec4> baseDirections(uint32_t count) {
     std::vector<glm::vec4> out;
     out.reserve(count);

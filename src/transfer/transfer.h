@@ -36,8 +36,9 @@ struct Settings {
 //    the k-point set (no two counts share a point);
 //  - rotated per vertex (vertexRotation), the whole set has the per-vertex error of a randomly rotated Fibonacci
 //    set of its count, and the first k about 1.1-1.25 times that of a k-point one (the R2 sequence used before:
-//    1.34 times at 1,024 samples, 1.3-2.1 times for prefixes); tests/cpu/direction_set_test.cpp measures it.
-// O(count log count): about 10 ms for 1,024 directions, a second for 65,536.
+//    1.31 times at 1,024 samples, 1.25-2.1 times for prefixes); tests/cpu/direction_set_test.cpp measures it.
+// O(count log count) on one thread; on the 2-core CI machine about 20 ms for 1,024 directions, 2 s for 65,536
+// and 1-2 minutes for the command line's most, 1,048,576 (whose bake takes hours).
 std::vector<glm::vec4> baseDirections(uint32_t count);
 
 // Q_v: a uniformly random rotation (Shoemake's method) from a hash of the seed, the object and the vertex.
