@@ -178,8 +178,9 @@ TEST(DirectionSet, IsTheSphericalFibonacciSetInAnotherOrder) {
     EXPECT_EQ(transfer::baseDirections(1000), transfer::baseDirections(1000)); // deterministic
 }
 
-// The prefixes' rotation-averaged error against a Fibonacci set of their own size (1 for the full set, about 1.35
-// for the R2 sequence the bake used before this set, 1.25-2.0 for its prefixes).
+// The prefixes' rotation-averaged error against a Fibonacci set of their own size: 1 for the full set; 1.1-1.25
+// here, where the R2 sequence the bake used before this set measures 1.35 for 400 points and 1.24-1.91 for its
+// prefixes.
 TEST(DirectionSet, EveryPrefixIsWellSpread) {
     for (uint32_t n : {400u, 1024u}) {
         const std::vector<glm::dvec3> b = product(n);
@@ -195,7 +196,7 @@ TEST(DirectionSet, EveryPrefixIsWellSpread) {
 // Issue 12's measure: per-vertex RMSE of the constant-light value against a 16,384-sample reference, at vertices
 // of the default scene away from object contacts, for the product's set rotated by vertexRotation and for a
 // spherical Fibonacci set of the same count rotated by this test's own random rotations.
-TEST(DirectionSet, NoiseAtTheFullCountIsAFibonacciSets) {
+TEST(DirectionSet, NoiseAtTheFullCountMatchesARotatedFibonacciSet) {
     Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
     ASSERT_TRUE(scene.ok());
     const double epsilon = 1e-4 * glm::length(glm::dvec3(scene->worldBounds().extent())), band = 2.0 * epsilon;
