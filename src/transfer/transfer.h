@@ -27,8 +27,8 @@ struct Settings {
 
 // The direction set b_0 .. b_{count-1} (direction_set.cpp): the spherical Fibonacci set of `count` points,
 // z_i = 1 - (2i + 1) / count, phi_i = 2 pi frac(i / golden ratio), i < count (Swinbank and Purser 2006), visited
-// in a greedy energy order, so that the whole set is as even as sphere sets of its size get and every prefix is
-// well spread too (the progressive update refines by sample ranges):
+// in a greedy energy order, so that the whole set is among the most even sphere sets of its size and every
+// prefix is well spread too (the progressive update refines by sample ranges):
 //  - b_0 is point 0; each next b_k is the unused point p of least energy sum_{j<k} max(0, log(rho_j / |p - b_j|))
 //    against those already chosen, ties to the lower i; rho_j = min(2, 6 sqrt(4 pi / (j + 1))), six times the
 //    spacing of the first j + 1 points (each point's reach shrinks with the prefix it completed);
