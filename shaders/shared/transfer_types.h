@@ -15,6 +15,9 @@
 //    lavapipe, whose 8 lanes run in lockstep, that traces 1.4x the rays per second of one rotation per vertex.
 //    Neighbours' errors are then alike: the noise of a coarse estimate comes in chunks, not speckles.
 //    Directions below the horizon count as samples but are not traced.
+//  - The direction set (transfer::baseDirections): the N-point spherical Fibonacci set in a greedy-energy order,
+//    so that the whole set has a Fibonacci set's noise and every prefix is well spread. After k < N samples the
+//    estimate is (4/k) times the sum over the first k of the N-point set (which is not the k-point set).
 //  - Ray origin: the vertex's world position moved along its world normal by a scene-relative epsilon
 //    (Inputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity, with a contact band
 //    of 2 epsilon in which only front faces block (ray_intersect.h): surfaces that touch the vertex, such as
