@@ -459,6 +459,16 @@ int runBench(const cli::Args& args) {
     std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", r.idle.median, r.idle.p95, r.idle.count);
     std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", r.update.median, r.update.p95,
                 r.update.count);
+    if (r.idlePasses.mask) {
+        std::string passes;
+        for (uint32_t p = 0; p < kFramePassCount; ++p)
+            if (r.idlePasses.mask & (1u << p)) {
+                char ms[32];
+                std::snprintf(ms, sizeof ms, " %.2f", r.idlePasses.medianMs[p]);
+                passes += std::string(passes.empty() ? "" : ", ") + framePassName(FramePass(p)) + ms;
+            }
+        std::printf("device time, idle:  graphics %.2f ms: %s (medians, ms)\n", r.idleGraphics.median, passes.c_str());
+    }
     for (size_t i = 0; i < r.updates.size(); ++i) {
         const UpdateRecord& u = r.updates[i];
         std::printf("update %zu: %u vertices, %.3f s and %llu frames from t = %.3f s, first change visible %llu "

@@ -526,11 +526,13 @@ void depthForClear(VkCommandBuffer cmd, const vk::Image& depth) {
 } // namespace
 
 void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
-                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth) {
+                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
+                       const PassMarker& endPass) {
     const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
     if (prt) {
         recordLighting(cmd, uploads, scene);
         recordRadiance(cmd, scene);
+        if (endPass) endPass(FramePass::Radiance);
     }
     float aspect = float(view.width) / float(view.height);
     gpu::FrameUniforms frame{};
@@ -576,6 +578,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                       VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                       VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+        if (endPass) endPass(FramePass::Background);
     } else {
         // earlier reads of the colour image (copies, tone map) -> this frame overwrites it
         vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
@@ -616,6 +619,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
         vkCmdDraw(cmd, 3, 1, 0, 0);
     }
     vkCmdEndRendering(cmd);
+    if (endPass) endPass(FramePass::Scene);
 }
 
 void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUniforms& frame, const vk::Image& color,

@@ -15,6 +15,7 @@
 #include "math/sh.h"
 #include "math/sh_projection.h"
 #include "render/camera.h"
+#include "render/frame_pass.h"
 #include "render/image_io.h"
 #include "scene/probe.h"
 #include "scene/scene.h"
@@ -177,8 +178,10 @@ public:
     // writes. Every update is ordered after the frames recorded before. When `color` allows TRANSFER_DST the
     // background is rendered into a cached image only when what it shows changes (camera, lighting turn,
     // probe, exposure, curve, size) and copied in each frame (a frame loop; a one-off frame draws it).
+    // `endPass`, when given, ends FramePass::Radiance (in the transfer modes), Background (when the cached
+    // background is copied in) and Scene.
     void record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene, const ViewSettings& view,
-                const vk::Image& color, const vk::Image& depth);
+                const vk::Image& color, const vk::Image& depth, const PassMarker& endPass = {});
 
 private:
     struct ProbeTexture {

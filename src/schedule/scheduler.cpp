@@ -41,7 +41,7 @@ Scheduler::Scheduler(vk::Context& ctx) : ctx_(ctx) {
         s.compute = allocate(ctx, s.computePool);
         VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
         q.queryType = VK_QUERY_TYPE_TIMESTAMP;
-        q.queryCount = 4;
+        q.queryCount = 4 + kMaxPassMarks;
         VK_CHECK(vkCreateQueryPool(ctx.device(), &q, nullptr, &s.queries));
     }
 }
@@ -90,7 +90,8 @@ void Scheduler::beginFrame() {
     begin(s.compute);
     begin(s.graphics);
     vkCmdResetQueryPool(s.compute, s.queries, 0, 2);
-    vkCmdResetQueryPool(s.graphics, s.queries, 2, 2);
+    vkCmdResetQueryPool(s.graphics, s.queries, 2, 2 + kMaxPassMarks);
+    s.marks.clear();
     if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits)
         vkCmdWriteTimestamp2(s.compute, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 0);
     if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits)
@@ -98,6 +99,16 @@ void Scheduler::beginFrame() {
     s.frame = frame_;
     s.used = true;
     open_ = true;
+}
+
+void Scheduler::endPass(FramePass pass) {
+    PRT_ASSERT(open_, "endPass outside a frame");
+    Slot& s = slots_[frame_ % kMaxFramesInFlight];
+    if (!ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits || s.marks.size() >= kMaxPassMarks) return;
+    // After all earlier commands: lavapipe flushes its rendering here and takes the time when its rasteriser
+    // reaches the mark, so the pass's vertex and fragment work both count before it.
+    vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, s.queries, 4 + uint32_t(s.marks.size()));
+    s.marks.push_back(pass);
 }
 
 VkCommandBuffer Scheduler::computeCommands() const { return slots_[frame_ % kMaxFramesInFlight].compute; }
@@ -134,20 +145,33 @@ double Scheduler::ticksToMs(uint64_t a, uint64_t b, uint32_t queue) const {
     return double((b - a) & mask) * ctx_.properties().limits.timestampPeriod * 1e-6;
 }
 
-void Scheduler::readTimes(Slot& s) {
-    uint64_t ticks[4] = {};
-    VkResult r = vkGetQueryPoolResults(ctx_.device(), s.queries, 0, 4, sizeof ticks, ticks, sizeof(uint64_t),
-                                       VK_QUERY_RESULT_64_BIT);
+bool Scheduler::readQueries(const Slot& s, uint32_t first, uint32_t count, uint64_t* ticks) const {
+    VkResult r = vkGetQueryPoolResults(ctx_.device(), s.queries, first, count, count * sizeof(uint64_t), ticks,
+                                       sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
     switch (r) {
-    case VK_SUCCESS: break;
-    case VK_NOT_READY: return; // queues without timestamps leave the queries unwritten
-    default: throw VulkanError(__FILE__, __LINE__, "vkGetQueryPoolResults(device, slot queries, 0, 4, ...)", r);
+    case VK_SUCCESS: return true;
+    case VK_NOT_READY: return false; // not written: the frame's submission has not finished (never after its wait)
+    default: throw VulkanError(__FILE__, __LINE__, "vkGetQueryPoolResults(device, slot queries, first, count, ...)", r);
     }
+}
+
+void Scheduler::readTimes(Slot& s) {
     FrameTimes t;
     t.frame = s.frame;
-    t.computeMs = ticksToMs(ticks[0], ticks[1], ctx_.computeQueueIndex());
-    t.graphicsMs = ticksToMs(ticks[2], ticks[3], vk::Context::kGraphicsQueue);
-    t.graphicsEndMs = ticksToMs(0, ticks[3], vk::Context::kGraphicsQueue);
+    uint64_t ticks[4 + kMaxPassMarks] = {};
+    const uint32_t compute = ctx_.computeQueueIndex(), graphics = vk::Context::kGraphicsQueue;
+    if (ctx_.queue(compute).timestampValidBits && readQueries(s, 0, 2, ticks))
+        t.computeMs = ticksToMs(ticks[0], ticks[1], compute);
+    const uint32_t marks = uint32_t(s.marks.size());
+    if (ctx_.queue(graphics).timestampValidBits && readQueries(s, 2, 2 + marks, ticks + 2)) {
+        t.graphicsMs = ticksToMs(ticks[2], ticks[3], graphics);
+        t.graphicsEndMs = ticksToMs(0, ticks[3], graphics);
+        for (uint32_t i = 0; i < marks; ++i) {
+            const uint32_t p = uint32_t(s.marks[i]);
+            t.passMs[p] += ticksToMs(i == 0 ? ticks[2] : ticks[4 + i - 1], ticks[4 + i], graphics);
+            t.passMask |= 1u << p;
+        }
+    }
     finished_.push_back(t);
 }
 

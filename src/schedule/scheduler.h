@@ -4,17 +4,21 @@
 //    vkQueueWaitIdle or vkDeviceWaitIdle, and the CPU blocks only on the ticket of the frame slot it reuses.
 //  - kMaxFramesInFlight frame slots, each with a graphics command buffer, a compute command buffer (on the
 //    compute queue when the device has a separate one, else on the graphics queue, as on lavapipe) and
-//    timestamp queries, read back without waiting when the slot comes round again.
+//    timestamp queries, read back without waiting when the slot comes round again: the two submissions' times
+//    and, in the graphics one, each pass the recording code ends with endPass (render/frame_pass.h). A queue
+//    whose timestampValidBits is 0 writes none, and its times read 0.
 //  - retire() keeps a resource alive until a ticket has passed; nothing else delays destruction.
 //  - Not thread-safe: use it from the thread that owns the Context.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <span>
 #include <vector>
 
+#include "render/frame_pass.h"
 #include "vk/context.h"
 #include "vk/resources.h"
 
@@ -38,6 +42,11 @@ public:
         double graphicsMs = 0.0; // the frame's graphics submission (transfer copies and rendering)
         double graphicsEndMs = 0.0; // when the graphics submission ended, on the device's clock (ms): the
                                     // difference between two frames' values is the interval between them
+        // Per FramePass, the device time from the end of the pass before it (or the submission's start) to its
+        // own end; passMask has bit p set for each pass p that the frame ended (endPass). Their sum is at most
+        // graphicsMs.
+        std::array<double, kFramePassCount> passMs{};
+        uint32_t passMask = 0;
     };
 
     // Starts frame `index`: waits until the slot's previous frame has finished (the one blocking wait of
@@ -48,6 +57,10 @@ public:
     VkCommandBuffer graphicsCommands() const; // record transfer copies and the frame here
     vk::UploadArena& uploads();               // staging for this frame's copies (both command buffers)
     uint32_t slot() const { return uint32_t(frame_ % kMaxFramesInFlight); } // of the frame begun last
+    // Ends `pass` in the open frame's graphics commands: a timestamp after everything recorded there so far
+    // (nothing where the graphics queue has no timestamps, or after kMaxPassMarks marks in one frame).
+    void endPass(FramePass pass);
+    static constexpr uint32_t kMaxPassMarks = 16;
 
     // Submits the graphics commands, which wait (on the GPU) for `graphicsWaits` only (the tickets of the
     // batches whose results the frame shows), then the compute commands, which wait for `computeWaits` only
@@ -87,13 +100,15 @@ private:
         std::unique_ptr<vk::UploadArena> uploads;
         VkCommandPool graphicsPool = VK_NULL_HANDLE, computePool = VK_NULL_HANDLE;
         VkCommandBuffer graphics = VK_NULL_HANDLE, compute = VK_NULL_HANDLE;
-        VkQueryPool queries = VK_NULL_HANDLE; // 0-1 compute, 2-3 graphics
+        VkQueryPool queries = VK_NULL_HANDLE; // 0-1 compute, 2-3 graphics, then the graphics pass marks
+        std::vector<FramePass> marks;          // the pass each mark (query 4 + i) ended
         GpuTicket computeTicket, graphicsTicket;
         uint64_t frame = 0;
         bool used = false, computeRecorded = false;
     };
     void collect();
     void readTimes(Slot& slot);
+    bool readQueries(const Slot& slot, uint32_t first, uint32_t count, uint64_t* ticks) const;
     double ticksToMs(uint64_t a, uint64_t b, uint32_t queue) const;
 
     vk::Context& ctx_;

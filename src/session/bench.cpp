@@ -97,22 +97,44 @@ std::vector<std::string> ScriptDriver::apply(Session& session, double t) {
     return captures;
 }
 
+namespace {
+PassSummary summarizePasses(const std::vector<const FrameRecord*>& frames) {
+    PassSummary s;
+    for (uint32_t p = 0; p < kFramePassCount; ++p) {
+        std::vector<double> ms;
+        for (const FrameRecord* f : frames)
+            if (f->passMask & (1u << p)) ms.push_back(f->passMs[p]);
+        if (ms.empty()) continue;
+        s.medianMs[p] = summarize(ms).median;
+        s.mask |= 1u << p;
+    }
+    return s;
+}
+} // namespace
+
 void summarizeFrames(BenchReport& report, uint32_t warmupFrames) {
-    std::vector<double> idle, busy, idleWall, busyWall;
+    std::vector<double> idle, busy, idleWall, busyWall, idleGraphics;
+    std::vector<const FrameRecord*> idleFrames, busyFrames;
     for (const FrameRecord& f : report.frames) {
         if (f.frameMs <= 0.0) continue; // the first frame has no interval
         if (f.updating) {
             busy.push_back(f.frameMs);
             busyWall.push_back(f.wallMs);
+            busyFrames.push_back(&f);
         } else if (f.frame > warmupFrames) {
             idle.push_back(f.frameMs);
             idleWall.push_back(f.wallMs);
+            idleGraphics.push_back(f.graphicsMs);
+            idleFrames.push_back(&f);
         }
     }
     report.idle = summarize(idle);
     report.update = summarize(busy);
     report.idleWall = summarize(idleWall);
     report.updateWall = summarize(busyWall);
+    report.idleGraphics = summarize(idleGraphics);
+    report.idlePasses = summarizePasses(idleFrames);
+    report.updatePasses = summarizePasses(busyFrames);
 }
 
 Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
@@ -201,6 +223,17 @@ std::string summaryJson(const FrameSummary& s) {
     return "{\"count\": " + std::to_string(s.count) + ", \"median\": " + num(s.median) + ", \"p95\": " + num(s.p95) +
            ", \"mean\": " + num(s.mean) + ", \"max\": " + num(s.max) + "}";
 }
+
+// {"radiance": ms, ...}: the passes of `mask`, in FramePass order
+std::string passesJson(const std::array<double, kFramePassCount>& ms, uint32_t mask) {
+    std::string out = "{";
+    for (uint32_t p = 0; p < kFramePassCount; ++p) {
+        if (!(mask & (1u << p))) continue;
+        if (out.size() > 1) out += ", ";
+        out += json::quote(framePassName(FramePass(p))) + ": " + num(ms[p]);
+    }
+    return out + "}";
+}
 } // namespace
 
 std::string reportJson(const BenchReport& r) {
@@ -220,7 +253,7 @@ std::string reportJson(const BenchReport& r) {
           << ", \"graphics_ms\": " << num(f.graphicsMs) << ", \"compute_ms\": " << num(f.computeMs)
           << ", \"updating\": " << (f.updating ? "true" : "false") << ", \"jobs\": " << f.jobs
           << ", \"samples\": " << f.samples << ", \"rays\": " << f.rays << ", \"queued\": " << f.queued
-          << ", \"done\": " << f.done << "}";
+          << ", \"done\": " << f.done << ", \"passes\": " << passesJson(f.passMs, f.passMask) << "}";
     }
     o << "],\n \"updates\": [";
     for (size_t i = 0; i < r.updates.size(); ++i) {
@@ -235,6 +268,9 @@ std::string reportJson(const BenchReport& r) {
     }
     o << "],\n \"idle_ms\": " << summaryJson(r.idle) << ",\n \"update_ms\": " << summaryJson(r.update)
       << ",\n \"idle_wall_ms\": " << summaryJson(r.idleWall) << ",\n \"update_wall_ms\": " << summaryJson(r.updateWall)
+      << ",\n \"idle_graphics_ms\": " << summaryJson(r.idleGraphics)
+      << ",\n \"idle_pass_ms\": " << passesJson(r.idlePasses.medianMs, r.idlePasses.mask)
+      << ",\n \"update_pass_ms\": " << passesJson(r.updatePasses.medianMs, r.updatePasses.mask)
       << ",\n \"settled\": " << (r.settled ? "true" : "false") << ", \"settle_frames\": " << r.settleFrames
       << ", \"remaining_samples\": " << r.remainingSamples
       << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";

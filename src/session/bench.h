@@ -4,6 +4,7 @@
 // from a from-scratch bake. The report's JSON format is written down at reportJson().
 #pragma once
 
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -35,6 +36,12 @@ struct FrameSummary {
 };
 FrameSummary summarize(std::vector<double> values);
 
+// Per FramePass, the median of its device time over the frames that had it (bit p of mask: some frame had pass p).
+struct PassSummary {
+    std::array<double, kFramePassCount> medianMs{};
+    uint32_t mask = 0;
+};
+
 struct BenchReport {
     std::string scene, script, device;
     BenchOptions options;
@@ -42,6 +49,8 @@ struct BenchReport {
     std::vector<UpdateRecord> updates;
     FrameSummary idle, update;         // frame_ms of the frames without / with an update running
     FrameSummary idleWall, updateWall; // the same for wall_ms
+    FrameSummary idleGraphics;         // graphics_ms of the idle frames
+    PassSummary idlePasses, updatePasses; // the per-pass device times of the same frames
     bool settled = true;               // every update finished before the bench stopped
     uint64_t settleFrames = 0;         // frames after the script's end, until then (or until the bench gave up)
     uint64_t remainingSamples = 0;     // vertex samples the running update had left to plan when it stopped
@@ -87,11 +96,16 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames);
 // {"scene", "script", "device", "width", "height", "samples", "bands", "seed", "target_hz", "frame_cap_hz",
 //  "fixed_step", "samples_per_frame" (0: the timed budget),
 //  "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
-//  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done"}],
+//  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done", "passes": {NAME: ms
+//  for each FramePass the frame had, by framePassName: "show", "radiance", "background", "scene", "capture";
+//  device time from the end of the pass before it, so they add up to at most graphics_ms; {} where the queue has
+//  no timestamps}}],
 //  "updates": [{"start", "first_visible", "end" (session seconds), "start_frame", "first_visible_frame",
 //  "end_frame", "frames_to_first_visible", "frames" (start to end), "seconds", "vertices", "samples", "rays",
 //  "edits"}],
-//  "idle_ms", "update_ms", "idle_wall_ms", "update_wall_ms": {"count", "median", "p95", "mean", "max"},
+//  "idle_ms", "update_ms", "idle_wall_ms", "update_wall_ms", "idle_graphics_ms": {"count", "median", "p95",
+//  "mean", "max"}, "idle_pass_ms", "update_pass_ms": {NAME: the median of that pass's ms over the idle / updating
+//  frames that had it},
 //  "settled", "settle_frames", "remaining_samples", "final_max_diff" (null without --verify or unsettled),
 //  "captures", "cost_model": {"fixed_ms", "ms_per_sample", "ms_per_ray", "rays_per_sample"}}
 std::string reportJson(const BenchReport& report);

@@ -418,8 +418,10 @@ void Session::frame(double t, const FrameOutput* output) {
     for (const gpu::TransferJob& j : previous.jobs)
         if (j.sampleEnd >= showFrom) shownJobs.push_back(j);
     const bool showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
+    const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
     if (showing) {
         transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
+        endPass(FramePass::Show);
         graphicsWaits.push_back(previous.compute);
         if (update_ && !update_->firstVisibleFrame) {
             update_->firstVisibleFrame = record.frame;
@@ -438,7 +440,7 @@ void Session::frame(double t, const FrameOutput* output) {
             if (!flags[c] && objectBusy[planner_.chunk(c).object]) flags[c] = DISPLAY_FLAG_AFFECTED;
         pass_.setGroupFlags(std::move(flags));
     }
-    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_);
+    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
     VkImageLayout colorLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     if (captureRequest_) {
         const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
@@ -457,6 +459,7 @@ void Session::frame(double t, const FrameOutput* output) {
         // the copy writes -> the host reads, once the frame has finished
         vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+        endPass(FramePass::Capture);
         slot.capture = *captureRequest_;
         slot.captureWidth = view_.width;
         slot.captureHeight = view_.height;
@@ -532,6 +535,8 @@ void Session::takeTimes() {
             r.graphicsMs = ft.graphicsMs;
             r.computeMs = ft.computeMs;
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
+            r.passMs = ft.passMs;
+            r.passMask = ft.passMask;
         }
         lastGraphicsEndMs_ = ft.graphicsEndMs;
         lastDeviceMs_ = ft.graphicsMs + ft.computeMs;

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -91,6 +92,10 @@ struct FrameRecord {
     uint64_t rays = 0;       // rays its jobs traced
     uint32_t queued = 0;     // vertices of the running update
     uint32_t done = 0;       // of them, those at the full sample count (after this frame's jobs)
+    // device: per FramePass, the time of that pass of the graphics submission (Scheduler::FrameTimes); bit p of
+    // passMask is set for each pass p the frame had and timed (none where the queue has no timestamps)
+    std::array<double, kFramePassCount> passMs{};
+    uint32_t passMask = 0;
 };
 
 // One update: from the edit that started it to the frame that showed its last estimate. Edits made while it
@@ -184,6 +189,8 @@ public:
         std::vector<VkSemaphoreSubmitInfo> waits, signals;
     };
     void frame(double t, const FrameOutput* output = nullptr);
+    // Ends a pass of the frame being recorded (FrameOutput::record's passes: Present, Hud), for its timestamp.
+    void endPass(FramePass pass) { scheduler_->endPass(pass); }
     // Waits for the frame two back, which the next frame() would wait for anyway: what it waited for (an
     // acquire semaphore of the same slot) can be reused once this returns. nextSlot(): that frame's slot.
     void waitForNextSlot() { scheduler_->waitForNextSlot(); }
