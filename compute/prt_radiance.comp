@@ -10,8 +10,19 @@
 #include "shared/sh_basis.h"
 
 layout(local_size_x = 64) in;
+// What changes per frame is a push constant; what picks code is a specialization constant, one pipeline each:
+// lavapipe runs both sides of every branch, taken or not.
 layout(constant_id = 0) const int BANDS = 5;
 layout(constant_id = 1) const bool HALF_TRANSFER = false;
+layout(constant_id = 2) const uint MODE = 0; // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone
+                                             // (grey), 3 textured (baseColorFactor here, the texture in
+                                             // prt_textured.frag)
+layout(constant_id = 3) const bool AMBIENT = false;   // the ambient fill is on (push: its weight)
+layout(constant_id = 4) const bool VISUALIZE = false; // highlights are on (push: which DISPLAY_FLAG_*)
+// The transfer and the lighting through texel views (bindings 6, 7: lavapipe fetches texels without the per-lane
+// loop and bounds checks of its storage-buffer loads), or, where they exceed the device's maxTexelBufferElements,
+// from the storage buffers (bindings 0, 3, 1).
+layout(constant_id = 5) const bool TEXELS = true;
 const int COEFFS = BANDS * BANDS;
 const int STRIDE = (COEFFS + 3) / 4 * 4;
 
@@ -24,14 +35,14 @@ layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) re
     uint vertexObjects[];
 };
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_NORMALS, std430) readonly buffer Normals { float normals[]; };
+layout(set = 0, binding = 6) uniform samplerBuffer transferTexels; // RGBA32F or RGBA16F: [v * STRIDE / 4 + k]
+layout(set = 0, binding = 7) uniform samplerBuffer lightingTexels; // RGBA32F: [object * COEFFS + i]
 layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
 layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
 layout(push_constant) uniform Push {
     uint vertexCount;
-    uint mode;      // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone (grey), 3 textured
-                    // (baseColorFactor here, the texture in prt_textured.frag)
-    uint visualize; // DISPLAY_FLAG_* to show
-    float ambient;  // weight of the unshadowed term (0: none)
+    uint visualize; // DISPLAY_FLAG_* to show (VISUALIZE)
+    float ambient;  // weight of the unshadowed term (AMBIENT)
 };
 
 // The rotation from an object's frame to world: transfer::frameRotation (src/transfer/transfer.cpp), the
@@ -48,6 +59,8 @@ mat3 frameRotation(mat4 m) {
     return mat3(x, y, z);
 }
 
+vec3 light(uint index) { return TEXELS ? texelFetch(lightingTexels, int(index)).rgb : lighting[index].rgb; }
+
 float coefficient(uint v, int i) {
     if (HALF_TRANSFER) {
         vec2 pair = unpackHalf2x16(transferHalf[(v * uint(STRIDE) + uint(i)) / 2u]);
@@ -62,10 +75,18 @@ void main() {
     uint object = vertexObjects[v];
     uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);
-    PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += lighting[base + uint(i)].rgb * coefficient(v, i);
-    vec3 albedo = mode == 1u ? vec3(1.0) : mode == 3u ? objects[object].baseColorFactor.rgb : objects[object].baseColor.rgb;
+    if (TEXELS) {
+        PRT_UNROLL for (int k = 0; k < STRIDE / 4; ++k) {
+            vec4 t = texelFetch(transferTexels, int(v) * (STRIDE / 4) + k);
+            PRT_UNROLL for (int j = 0; j < 4; ++j)
+                if (4 * k + j < COEFFS) r += light(base + uint(4 * k + j)) * t[j];
+        }
+    } else {
+        PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += light(base + uint(i)) * coefficient(v, i);
+    }
+    vec3 albedo = MODE == 1u ? vec3(1.0) : MODE == 3u ? objects[object].baseColorFactor.rgb : objects[object].baseColor.rgb;
     vec3 c = max(r, vec3(0.0));
-    if (ambient > 0.0) {
+    if (AMBIENT) {
         ObjectData od = objects[object];
         uint m = (od.meshFirstVertex + (v - od.objectFirstVertex)) * 3u;
         vec3 n = normalize(mat3(od.normalWorldFromObject) * vec3(normals[m], normals[m + 1u], normals[m + 2u]));
@@ -75,12 +96,12 @@ void main() {
         vec3 u = vec3(0.0);
         PRT_UNROLL for (int i = 0; i < UB * UB; ++i) {
             float zonal = i == 0 ? 1.0 : i < 4 ? 2.0 / 3.0 : 0.25;
-            u += lighting[base + uint(i)].rgb * (zonal * y.v[i]);
+            u += light(base + uint(i)) * (zonal * y.v[i]);
         }
         c += ambient * max(u, vec3(0.0));
     }
     c *= albedo;
-    if (visualize != 0u) {
+    if (VISUALIZE) {
         uint flags = groupFlags[vertexGroup[v]] & visualize;
         float level = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.05);
         if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * max(2.5 * level, 0.25), 0.75);

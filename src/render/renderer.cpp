@@ -231,9 +231,11 @@ const vk::Binding kRadianceBindings[] = {
     {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, as fp16 pairs
     {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per vertex, its group (update chunk)
     {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per group, DISPLAY_FLAG_* bits
+    {6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, texels
+    {7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
 };
 struct RadiancePush {
-    uint32_t vertexCount, mode, visualize;
+    uint32_t vertexCount, visualize;
     float ambient;
 };
 
@@ -362,6 +364,17 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, b->probe->sampler.handle())
         .update(ctx_);
     if (transfer_.buffer && b->lighting && b->radiance) {
+        // Texel views over at most maxTexelBufferElements texels: whole buffers where they fit (radianceTexels_),
+        // else a valid view the shader does not read.
+        const VkDeviceSize maxTexels = ctx_.properties().limits.maxTexelBufferElements;
+        const VkDeviceSize transferTexel = transfer_.halfPrecision ? 8 : 16;
+        b->transferView = vk::createBufferView(
+            ctx_, transfer_.buffer->handle(),
+            transfer_.halfPrecision ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT, 0,
+            std::min(transfer_.buffer->size() / transferTexel, maxTexels) * transferTexel);
+        b->lightingView = vk::createBufferView(ctx_, b->lighting->handle(), VK_FORMAT_R32G32B32A32_SFLOAT, 0,
+                                               std::min(b->lighting->size() / 16, maxTexels) * 16);
+        radianceTexels_ = transfer_.buffer->size() / transferTexel <= maxTexels && b->lighting->size() / 16 <= maxTexels;
         b->radianceSet = vk::allocateDescriptorSet(ctx_, b->pool.handle(), radianceSetLayout_.handle());
         vk::DescriptorWriter(b->radianceSet)
             .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
@@ -370,6 +383,8 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             .buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
             .buffer(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groups_.handle())
             .buffer(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groupFlags_.handle())
+            .texelBuffer(6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->transferView.handle())
+            .texelBuffer(7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->lightingView.handle())
             .update(ctx_);
     }
     if (bindings_) retire_(std::move(bindings_));
@@ -380,7 +395,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
     prtShade_.reset();
     prtTextured_.reset();
-    radiancePipeline_.reset();
+    for (vk::Pipeline& p : radiancePipelines_) p.reset();
     if (!transfer.buffer) {
         rebind(bindings_->probe, bindings_->lighting, nullptr);
         return;
@@ -388,8 +403,6 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
     PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
     prtShade_ = createPrtPipeline(false); // the textured one when the textured mode is first drawn
-    const uint32_t spec[] = {uint32_t(transfer.bands), transfer.halfPrecision ? 1u : 0u};
-    radiancePipeline_ = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
     auto radiance = std::make_shared<vk::Buffer>(ctx_, std::max<VkDeviceSize>(vertices, 1) * sizeof(glm::vec4),
                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
@@ -421,6 +434,7 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
     if (!bindings_->lighting || bindings_->lighting->size() < bytes) {
         auto lighting = std::make_shared<vk::Buffer>(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                                     VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
                                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                      vk::MemoryKind::DeviceLocal, "object lighting");
         rebind(bindings_->probe, std::move(lighting), bindings_->radiance);
@@ -471,12 +485,23 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
                "the transfer covers the scene's vertices");
     // earlier frames' vertex fetches read the radiance -> this pass overwrites it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, 0, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radiancePipeline_.handle());
-    VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
     const uint32_t count = scene.vertexCount();
     const bool visualize = displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
-    RadiancePush push{count, uint32_t(displayMode_), visualize ? displayFlags_ : 0u, ambient_};
+    const bool ambient = ambient_ > 0.0f;
+    // one pipeline per display mode (albedo, grey, textured) and on/off of the ambient fill and the highlights
+    const uint32_t mode = displayMode_ == DisplayMode::Transfer ? 1u : displayMode_ == DisplayMode::Textured ? 2u : 0u;
+    vk::Pipeline& pipeline =
+        radiancePipelines_[(radianceTexels_ ? 12 : 0) + mode * 4 + (ambient ? 2 : 0) + (visualize ? 1 : 0)];
+    if (!pipeline) {
+        const uint32_t spec[] = {uint32_t(transfer_.bands), transfer_.halfPrecision ? 1u : 0u,
+                                 uint32_t(displayMode_), ambient ? 1u : 0u, visualize ? 1u : 0u,
+                                 radianceTexels_ ? 1u : 0u};
+        pipeline = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
+    VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
+    RadiancePush push{count, visualize ? displayFlags_ : 0u, ambient_};
     vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
     vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
     // the pass writes the radiance -> this frame's vertex fetches read it

@@ -100,7 +100,8 @@ private:
 };
 
 // Where the shading pass finds precomputed transfer: a buffer of per-vertex records (the bake's shown
-// transfer, transfer::coefficientStride(bands) coefficients each, fp32 or fp16), in the bake's vertex order.
+// transfer, transfer::coefficientStride(bands) coefficients each, fp32 or fp16), in the bake's vertex order,
+// made with VK_BUFFER_USAGE_STORAGE_BUFFER_BIT and VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT (read as RGBA texels).
 struct TransferView {
     const vk::Buffer* buffer = nullptr; // null: unshadowed irradiance instead
     int bands = 0;
@@ -197,6 +198,7 @@ private:
         std::shared_ptr<ProbeTexture> probe;
         std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame
         std::shared_ptr<vk::Buffer> radiance; // per vertex (global numbering), vec4: this frame's shading
+        vk::BufferView transferView, lightingView; // texel views of the transfer and the lighting
     };
     void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                 std::shared_ptr<vk::Buffer> radiance);
@@ -220,7 +222,9 @@ private:
     uint32_t curve_ = TONEMAP_CLAMP;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_, materialSetLayout_;
     vk::PipelineLayout layout_, radianceLayout_;
-    vk::Pipeline shade_, background_, prtShade_, prtTextured_, radiancePipeline_;
+    vk::Pipeline shade_, background_, prtShade_, prtTextured_;
+    vk::Pipeline radiancePipelines_[24]; // made when first used: recordRadiance's variants
+    bool radianceTexels_ = true;         // its reads go through the texel views (they cover the buffers)
     float ambient_ = 0.0f;
     TransferView transfer_;
     sh::Window window_ = sh::Window::None;
