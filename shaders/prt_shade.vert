@@ -8,11 +8,11 @@ layout(location = 0) in vec3 inPosition; // object space
 layout(location = 1) in vec4 inRadiance; // linear, from the per-vertex radiance buffer
 
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
-layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly buffer Objects { ObjectData objects[]; };
+layout(push_constant) uniform Push { DrawPush draw; };
 
 layout(location = 0) out vec3 outRadiance;
 
 void main() {
     outRadiance = inRadiance.rgb;
-    gl_Position = frame.clipFromWorld * (objects[gl_InstanceIndex].worldFromObject * vec4(inPosition, 1.0));
+    gl_Position = frame.clipFromWorld * (draw.worldFromObject * vec4(inPosition, 1.0));
 }

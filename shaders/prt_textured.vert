@@ -9,7 +9,7 @@ layout(location = 1) in vec4 inRadiance; // linear, from the per-vertex radiance
 layout(location = 2) in vec2 inUv;       // glTF TEXCOORD: (0, 0) = the image's top-left texel
 
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
-layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly buffer Objects { ObjectData objects[]; };
+layout(push_constant) uniform Push { DrawPush draw; };
 
 layout(location = 0) out vec3 outRadiance;
 layout(location = 1) out vec2 outUv;
@@ -17,5 +17,5 @@ layout(location = 1) out vec2 outUv;
 void main() {
     outRadiance = inRadiance.rgb;
     outUv = inUv;
-    gl_Position = frame.clipFromWorld * (objects[gl_InstanceIndex].worldFromObject * vec4(inPosition, 1.0));
+    gl_Position = frame.clipFromWorld * (draw.worldFromObject * vec4(inPosition, 1.0));
 }

@@ -10,12 +10,13 @@ layout(location = 1) in vec3 inNormal;   // object space
 
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly buffer Objects { ObjectData objects[]; };
+layout(push_constant) uniform Push { DrawPush draw; };
 
 layout(location = 0) out vec3 outRadiance;
 
 void main() {
     ObjectData object = objects[gl_InstanceIndex];
-    vec4 world = object.worldFromObject * vec4(inPosition, 1.0);
+    vec4 world = draw.worldFromObject * vec4(inPosition, 1.0);
     vec3 n = normalize(mat3(object.normalWorldFromObject) * inNormal);
     ShBasis y = shEvaluate(n, 3);
     vec3 e = vec3(0.0);

@@ -54,6 +54,13 @@ struct ObjectData {
     uint pad0, pad1;
 };
 
+// The graphics pipelines' push constants (vertex stage), set per draw: the drawn object's transform, read once a
+// draw instead of from the object table once a vertex (a gathered storage-buffer load on lavapipe, whose vertex
+// stage runs on one thread).
+struct DrawPush {
+    mat4 worldFromObject;
+};
+
 PRT_NAMESPACE_END
 
 #ifdef __cplusplus
@@ -61,5 +68,6 @@ PRT_NAMESPACE_END
 static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS + 16);
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
+static_assert(sizeof(vkprt::gpu::DrawPush) == 64);
 #endif
 #endif

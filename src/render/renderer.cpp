@@ -171,7 +171,8 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
-        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture});
+        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
+                          scene.objects[i].worldFromObject});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -195,8 +196,10 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
 
 void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene) {
     PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
-    for (uint32_t i = 0; i < scene.objects.size(); ++i)
+    for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         worldFromFrame_[i] = transfer::frameRotation(scene.objects[i].worldFromObject);
+        draws_[i].worldFromObject = scene.objects[i].worldFromObject;
+    }
     std::vector<gpu::ObjectData> objects = objectData(scene, draws_);
     VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
     vk::UploadArena::Slice staged = uploads.stage(objects.data(), bytes);
@@ -272,7 +275,7 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     materialSetLayout_ = createMaterialSetLayout(ctx);
     // SHADE_SET_FRAME, SHADE_SET_SCENE, SHADE_SET_MATERIAL
     VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle(), materialSetLayout_.handle()};
-    layout_ = vk::createPipelineLayout(ctx, sets);
+    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush), VK_SHADER_STAGE_VERTEX_BIT);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
     radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
@@ -637,6 +640,8 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), SHADE_SET_MATERIAL, 1,
                                     &boundMaterial, 0, nullptr);
         }
+        const gpu::DrawPush push{d.worldFromObject};
+        vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
     if (view.background && !cachedBackground) {

@@ -76,6 +76,7 @@ public:
         uint32_t objectFirstVertex; // global vertex numbering of the bake (transfer::Inputs)
         uint32_t object;            // becomes gl_InstanceIndex
         int texture;                // Scene::textures index of its base colour, or -1
+        glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
