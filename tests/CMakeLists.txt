@@ -20,7 +20,7 @@ add_executable(vkprt_cpu_tests
   cpu/cli_parse_test.cpp
   cpu/bvh_test.cpp
   cpu/bake_test.cpp
-  cpu/json_test.cpp cpu/deform_test.cpp cpu/script_test.cpp
+  cpu/json_test.cpp cpu/deform_test.cpp cpu/script_test.cpp cpu/scene_test.cpp
   cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp
   cpu/update_planner_test.cpp cpu/change_set_test.cpp
   cpu/reference_tracer_test.cpp)

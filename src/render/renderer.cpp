@@ -148,10 +148,11 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     std::vector<glm::vec3> positions, normals;
     std::vector<glm::vec2> uvs;
     std::vector<uint32_t> indices;
-    struct Range { uint32_t firstIndex, indexCount, firstVertex; };
+    struct Range { uint32_t firstIndex, indexCount, firstVertex; bool closed; };
     std::vector<Range> ranges;
     for (const Mesh& m : scene.meshes) {
-        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size())});
+        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size()),
+                          isOutwardClosedSurface(m)});
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
@@ -172,7 +173,7 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
         draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
-                          scene.objects[i].worldFromObject});
+                          scene.objects[i].worldFromObject, r.closed});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -293,6 +294,7 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     shade.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
                             {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
     shade.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+    shade.dynamicCulling = true;
     shade_ = vk::createGraphicsPipeline(ctx, shade);
 
     vk::GraphicsPipelineDesc background;
@@ -428,6 +430,7 @@ vk::Pipeline ScenePass::createPrtPipeline(bool textured) {
         prt.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
     }
     prt.specialization = {uint32_t(transfer_.bands), output_};
+    prt.dynamicCulling = true;
     return vk::createGraphicsPipeline(ctx_, prt);
 }
 
@@ -642,6 +645,11 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
         }
         const gpu::DrawPush push{d.worldFromObject};
         vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
+        // A closed solid's back faces: hidden behind its front faces, and what lavapipe would set up and
+        // rasterise for nothing. A mirroring transform turns counter-clockwise triangles clockwise on screen.
+        vkCmdSetCullMode(cmd, d.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
+        vkCmdSetFrontFace(cmd, glm::determinant(glm::mat3(d.worldFromObject)) < 0.0f ? VK_FRONT_FACE_CLOCKWISE
+                                                                                      : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
     if (view.background && !cachedBackground) {

@@ -77,6 +77,7 @@ public:
         uint32_t object;            // becomes gl_InstanceIndex
         int texture;                // Scene::textures index of its base colour, or -1
         glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
+        bool cullBackFaces;         // its mesh is isOutwardClosedSurface: back faces are never seen from outside
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }

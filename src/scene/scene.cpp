@@ -1,6 +1,9 @@
 // src/scene/scene.cpp: bounds, normals and lookups on the plain scene data.
 #include "scene/scene.h"
 
+#include <array>
+#include <map>
+
 namespace vkprt {
 
 Bounds Bounds::transformed(const glm::mat4& m) const {
@@ -11,6 +14,31 @@ Bounds Bounds::transformed(const glm::mat4& m) const {
         out.extend(glm::vec3(m * glm::vec4(corner, 1.0f)));
     }
     return out;
+}
+
+bool isOutwardClosedSurface(const Mesh& mesh) {
+    if (mesh.indices.empty()) return false;
+    // Weld by exact position: glTF splits vertices at hard edges and seams, at the same coordinates.
+    auto key = [](const glm::vec3& p) { return std::array<float, 3>{p.x, p.y, p.z}; };
+    std::map<std::array<float, 3>, uint32_t> ids;
+    std::vector<uint32_t> welded(mesh.positions.size());
+    for (size_t i = 0; i < mesh.positions.size(); ++i)
+        welded[i] = ids.emplace(key(mesh.positions[i]), uint32_t(ids.size())).first->second;
+    // Each directed edge once, and its reverse once: the count of (a, b) must equal that of (b, a), and be 1.
+    std::map<std::pair<uint32_t, uint32_t>, int> edges;
+    double volume6 = 0.0; // six times the signed volume: the sum of det(a, b, c) over the triangles
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t v[3] = {welded[mesh.indices[t]], welded[mesh.indices[t + 1]], welded[mesh.indices[t + 2]]};
+        if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0]) return false; // a degenerate triangle: not a clean solid
+        for (int k = 0; k < 3; ++k)
+            if (++edges[{v[k], v[(k + 1) % 3]}] > 1) return false;
+        const glm::dvec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
+            c(mesh.positions[mesh.indices[t + 2]]);
+        volume6 += glm::dot(a, glm::cross(b, c));
+    }
+    for (const auto& [edge, count] : edges)
+        if (!edges.count({edge.second, edge.first})) return false;
+    return volume6 > 0.0;
 }
 
 void computeNormals(Mesh& mesh) {

@@ -83,6 +83,11 @@ struct Scene {
 
 // Recomputes `mesh.normals` as area-weighted averages of the adjacent triangles' normals. A vertex no
 // triangle uses gets +y.
+// True when the mesh is the outward-facing boundary of a solid: with vertices welded by exact position, every edge
+// bounds exactly two triangles that run along it in opposite directions (closed, consistently wound), and the
+// enclosed signed volume is positive (counter-clockwise seen from outside). Seen from outside, its back faces are
+// then always behind its front faces, so culling them leaves every pixel as it was.
+bool isOutwardClosedSurface(const Mesh& mesh);
 void computeNormals(Mesh& mesh);
 void computeBounds(Mesh& mesh);
 

@@ -109,6 +109,7 @@ struct GraphicsPipelineDesc {
     bool depthWrite = true;
     VkCompareOp depthCompare = VK_COMPARE_OP_LESS;
     VkCullModeFlags cullMode = VK_CULL_MODE_NONE;
+    bool dynamicCulling = false; // cull mode and front face set per draw (vkCmdSetCullMode, vkCmdSetFrontFace)
     std::vector<VkVertexInputBindingDescription> vertexBindings;
     std::vector<VkVertexInputAttributeDescription> vertexAttributes;
     std::vector<uint32_t> specialization;
