@@ -6,6 +6,7 @@
 #include "shared/shade_output.h"
 
 layout(constant_id = 1) const int OUTPUT = SHADE_OUTPUT_HDR;
+layout(constant_id = 2) const uint CURVE = TONEMAP_CLAMP; // the tone curve (TONEMAP_*) of display output
 
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_PROBE) uniform sampler2D probe;
@@ -20,5 +21,5 @@ void main() {
                                                        : angularUvFromDirection(normalize(inRay));
     // Explicit LOD: the lat-long seam would otherwise make the derivatives (and the mip choice) jump.
     outColor = shadeOutput(textureLod(probe, uv, 0.0).rgb * frame.backgroundScale, OUTPUT, frame.exposureScale,
-                           frame.toneCurve);
+                           CURVE);
 }

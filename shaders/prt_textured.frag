@@ -5,6 +5,7 @@
 #include "shared/shade_output.h"
 
 layout(constant_id = 1) const int OUTPUT = SHADE_OUTPUT_HDR;
+layout(constant_id = 2) const uint CURVE = TONEMAP_CLAMP; // the tone curve (TONEMAP_*) of display output
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
 layout(set = SHADE_SET_MATERIAL, binding = MATERIAL_BINDING_BASE_COLOR) uniform sampler2D baseColor;
 layout(location = 0) in vec3 inRadiance;
@@ -12,5 +13,5 @@ layout(location = 1) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
 
 void main() {
-    outColor = shadeOutput(inRadiance * texture(baseColor, inUv).rgb, OUTPUT, frame.exposureScale, frame.toneCurve);
+    outColor = shadeOutput(inRadiance * texture(baseColor, inUv).rgb, OUTPUT, frame.exposureScale, CURVE);
 }

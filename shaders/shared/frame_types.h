@@ -39,7 +39,8 @@ struct FrameUniforms {
     uint probeLayout;                        // PROBE_LAYOUT_LATLONG or PROBE_LAYOUT_ANGULAR
     float backgroundScale;                   // multiplies the probe seen as background (0 hides it)
     float exposureScale;                     // display output (SHADE_OUTPUT_DISPLAY*): radiance x 2^EV ...
-    uint toneCurve;                          // ... then this TONEMAP_* curve (shared/tonemap_types.h)
+    uint toneCurve;                          // ... then this TONEMAP_* curve (shared/tonemap_types.h), which
+                                             // the fragment shaders take as specialization constant 2
 };
 
 struct ObjectData {

@@ -284,33 +284,6 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     groups_ = vk::uploadBuffer(ctx, zero, sizeof(zero), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "vertex groups");
     groupFlags_ = vk::Buffer(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                              vk::MemoryKind::DeviceLocal, "group flags");
-    vk::GraphicsPipelineDesc shade;
-    shade.vertexShader = "sh_shade.vert";
-    shade.fragmentShader = "sh_shade.frag";
-    shade.layout = layout_.handle();
-    shade.colorFormats = {colorFormat_};
-    shade.depthFormat = kDepthFormat;
-    shade.specialization = {0u, output_};
-    shade.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-                            {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
-    shade.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
-    shade.dynamicCulling = true;
-    shade_ = vk::createGraphicsPipeline(ctx, shade);
-
-    vk::GraphicsPipelineDesc background;
-    background.vertexShader = "background.vert";
-    background.fragmentShader = "background.frag";
-    background.layout = layout_.handle();
-    background.colorFormats = {colorFormat_};
-    background.depthFormat = kDepthFormat;
-    background.specialization = {0u, output_};
-    // Drawn last, at the far plane, where no object is: the depth test rejects the covered pixels before
-    // their fragments run (a lat-long lookup and a tone map each).
-    background.depthTest = true;
-    background.depthCompare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    background.depthWrite = false;
-    background_ = vk::createGraphicsPipeline(ctx, background);
-
     frameBuffer_ = vk::Buffer(ctx, sizeof(gpu::FrameUniforms),
                               VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                               vk::MemoryKind::DeviceLocal, "frame uniforms");
@@ -398,16 +371,15 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
 
 void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
-    prtShade_.reset();
-    prtTextured_.reset();
-    for (vk::Pipeline& p : radiancePipelines_) p.reset();
+    retirePipeline(pipelines_[size_t(Draw::Prt)]);
+    retirePipeline(pipelines_[size_t(Draw::PrtTextured)]);
+    for (vk::Pipeline& p : radiancePipelines_) retirePipeline(p);
     if (!transfer.buffer) {
         rebind(bindings_->probe, bindings_->lighting, nullptr);
         return;
     }
     PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
     PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
-    prtShade_ = createPrtPipeline(false); // the textured one when the textured mode is first drawn
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
     auto radiance = std::make_shared<vk::Buffer>(ctx_, std::max<VkDeviceSize>(vertices, 1) * sizeof(glm::vec4),
                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
@@ -415,23 +387,62 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     rebind(bindings_->probe, bindings_->lighting, std::move(radiance));
 }
 
-vk::Pipeline ScenePass::createPrtPipeline(bool textured) {
-    vk::GraphicsPipelineDesc prt;
-    prt.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
-    prt.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
-    prt.layout = layout_.handle();
-    prt.colorFormats = {colorFormat_};
-    prt.depthFormat = kDepthFormat;
-    prt.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-                          {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
-    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
-    if (textured) {
-        prt.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
-        prt.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+void ScenePass::retirePipeline(vk::Pipeline& pipeline) {
+    if (pipeline) retire_(std::make_shared<vk::Pipeline>(std::move(pipeline)));
+}
+
+const vk::Pipeline& ScenePass::pipeline(Draw kind) {
+    // The tone curve is a specialization constant (lavapipe would evaluate every curve per fragment otherwise):
+    // a new curve makes new pipelines. HDR output has none.
+    const uint32_t curve = output_ == SHADE_OUTPUT_HDR ? TONEMAP_CLAMP : curve_;
+    if (curve != pipelineCurve_) {
+        for (vk::Pipeline& p : pipelines_) retirePipeline(p);
+        pipelineCurve_ = curve;
     }
-    prt.specialization = {uint32_t(transfer_.bands), output_};
-    prt.dynamicCulling = true;
-    return vk::createGraphicsPipeline(ctx_, prt);
+    vk::Pipeline& p = pipelines_[size_t(kind)];
+    if (p) return p;
+    vk::GraphicsPipelineDesc d;
+    d.layout = layout_.handle();
+    d.colorFormats = {colorFormat_};
+    d.depthFormat = kDepthFormat;
+    d.dynamicCulling = kind != Draw::Background;
+    switch (kind) {
+    case Draw::Unshadowed:
+        d.vertexShader = "sh_shade.vert";
+        d.fragmentShader = "sh_shade.frag";
+        d.specialization = {0u, output_, curve};
+        d.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                            {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
+        d.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+        break;
+    case Draw::Background:
+        d.vertexShader = "background.vert";
+        d.fragmentShader = "background.frag";
+        d.specialization = {0u, output_, curve};
+        // Drawn last, at the far plane, where no object is: the depth test rejects the covered pixels before
+        // their fragments run (a lat-long lookup and a tone map each).
+        d.depthTest = true;
+        d.depthCompare = VK_COMPARE_OP_LESS_OR_EQUAL;
+        d.depthWrite = false;
+        break;
+    case Draw::Prt:
+    case Draw::PrtTextured: {
+        const bool textured = kind == Draw::PrtTextured;
+        d.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
+        d.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
+        d.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                            {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
+        d.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
+        if (textured) {
+            d.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
+            d.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+        }
+        d.specialization = {uint32_t(transfer_.bands), output_, curve};
+        break;
+    }
+    }
+    p = vk::createGraphicsPipeline(ctx_, d);
+    return p;
 }
 
 void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
@@ -624,9 +635,8 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     const bool textured = prt && displayMode_ == DisplayMode::Textured;
-    if (textured && !prtTextured_) prtTextured_ = createPrtPipeline(true);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                      textured ? prtTextured_.handle() : prt ? prtShade_.handle() : shade_.handle());
+                      pipeline(textured ? Draw::PrtTextured : prt ? Draw::Prt : Draw::Unshadowed).handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
     VkDescriptorSet boundMaterial = VK_NULL_HANDLE;
     for (const GpuScene::Draw& d : scene.draws()) {
@@ -653,7 +663,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
     if (view.background && !cachedBackground) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(Draw::Background).handle());
         vkCmdDraw(cmd, 3, 1, 0, 0);
     }
     vkCmdEndRendering(cmd);
@@ -686,7 +696,7 @@ void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUnifo
                         VK_ATTACHMENT_LOAD_OP_DONT_CARE); // the triangle covers every pixel
     VkDescriptorSet sets[] = {bindings_->set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 1, sets, 0, nullptr);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(Draw::Background).handle());
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
     // the render writes the cache -> this and later frames copy from it

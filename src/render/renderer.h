@@ -215,7 +215,10 @@ private:
         bool operator==(const BackgroundKey&) const = default;
     };
     void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
-    vk::Pipeline createPrtPipeline(bool textured); // for the current transfer's band count
+    // The graphics pipelines, made when first used for the current transfer's bands, output and tone curve.
+    enum class Draw { Unshadowed, Background, Prt, PrtTextured };
+    const vk::Pipeline& pipeline(Draw kind);
+    void retirePipeline(vk::Pipeline& pipeline); // to retire_, leaving `pipeline` empty
 
     vk::Context& ctx_;
     VkFormat colorFormat_;
@@ -224,7 +227,8 @@ private:
     uint32_t curve_ = TONEMAP_CLAMP;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_, materialSetLayout_;
     vk::PipelineLayout layout_, radianceLayout_;
-    vk::Pipeline shade_, background_, prtShade_, prtTextured_;
+    vk::Pipeline pipelines_[4];          // by Draw
+    uint32_t pipelineCurve_ = TONEMAP_CLAMP; // the tone curve pipelines_ were made for
     vk::Pipeline radiancePipelines_[24]; // made when first used: recordRadiance's variants
     bool radianceTexels_ = true;         // its reads go through the texel views (they cover the buffers)
     float ambient_ = 0.0f;
