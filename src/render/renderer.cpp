@@ -480,9 +480,11 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
         VkBufferCopy flagCopy{flags.offset, 0, groupFlagValues_.size() * 4};
         vkCmdCopyBuffer(cmd, flags.buffer, groupFlags_.handle(), 1, &flagCopy);
     }
-    // the copies write the lighting (and the group flags) -> this frame's radiance pass reads them
+    // the copies write the lighting (and the group flags) -> this frame's radiance pass reads them (the lighting
+    // through its texel view)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
 void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount) {

@@ -415,10 +415,11 @@ void TransferPass::recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<cons
                       VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
                       VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
     vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), uint32_t(copies.size()), copies.data());
-    // the copies write -> this frame's shading (the radiance pass, or vertex fetches) reads
+    // the copies write -> this frame's shading (the radiance pass, through a texel view or a storage buffer) reads
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                      VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+                      VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_READ_BIT |
+                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
 transfer::Result TransferPass::bake(uint32_t batchVertices) {
@@ -451,7 +452,7 @@ transfer::Result TransferPass::bake(uint32_t batchVertices) {
                               VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT |
                                   VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
                               VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT |
-                                  VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+                                  VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
         });
         double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         transfer::Result r = readBack();
