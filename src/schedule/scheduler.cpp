@@ -25,6 +25,15 @@ VkCommandBuffer allocate(vk::Context& ctx, VkCommandPool pool) {
     return cmd;
 }
 
+// A timestamp after everything recorded before it, taken at once. lavapipe flushes its rendering at such a
+// timestamp but takes the time when its rasteriser reaches it, at the next flush: the empty dependency after it
+// (which nothing else reads as anything) is that flush, so the time is not that of the commands that follow.
+void writeTimestampNow(VkCommandBuffer cmd, VkQueryPool pool, uint32_t query) {
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool, query);
+    VkDependencyInfo flush{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    vkCmdPipelineBarrier2(cmd, &flush);
+}
+
 void begin(VkCommandBuffer cmd) {
     VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -92,10 +101,8 @@ void Scheduler::beginFrame() {
     vkCmdResetQueryPool(s.compute, s.queries, 0, 2);
     vkCmdResetQueryPool(s.graphics, s.queries, 2, 2 + kMaxPassMarks);
     s.marks.clear();
-    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits)
-        vkCmdWriteTimestamp2(s.compute, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 0);
-    if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits)
-        vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 2);
+    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits) writeTimestampNow(s.compute, s.queries, 0);
+    if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits) writeTimestampNow(s.graphics, s.queries, 2);
     s.frame = frame_;
     s.used = true;
     open_ = true;
@@ -105,9 +112,7 @@ void Scheduler::endPass(FramePass pass) {
     PRT_ASSERT(open_, "endPass outside a frame");
     Slot& s = slots_[frame_ % kMaxFramesInFlight];
     if (!ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits || s.marks.size() >= kMaxPassMarks) return;
-    // After all earlier commands: lavapipe flushes its rendering here and takes the time when its rasteriser
-    // reaches the mark, so the pass's vertex and fragment work both count before it.
-    vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, s.queries, 4 + uint32_t(s.marks.size()));
+    writeTimestampNow(s.graphics, s.queries, 4 + uint32_t(s.marks.size()));
     s.marks.push_back(pass);
 }
 
