@@ -71,6 +71,11 @@ void Scheduler::waitAll() {
         wait(s.computeTicket);
         wait(s.graphicsTicket);
     }
+    // the submitted frames' times, oldest first, now rather than when their slots come round again
+    for (uint64_t k = 0; k < kMaxFramesInFlight; ++k) {
+        Slot& s = slots_[(frame_ + 1 + k) % kMaxFramesInFlight];
+        if (s.timesPending && !(open_ && s.frame == frame_)) readTimes(s);
+    }
     collect();
 }
 
@@ -90,7 +95,7 @@ void Scheduler::beginFrame() {
         // The frame loop's one blocking wait: the slot's frame from kMaxFramesInFlight frames ago.
         wait(s.graphicsTicket);
         wait(s.computeTicket);
-        readTimes(s);
+        if (s.timesPending) readTimes(s);
     }
     collect();
     s.uploads->reset();
@@ -105,6 +110,7 @@ void Scheduler::beginFrame() {
     if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits) writeTimestampNow(s.graphics, s.queries, 2);
     s.frame = frame_;
     s.used = true;
+    s.timesPending = true;
     open_ = true;
 }
 
@@ -161,6 +167,7 @@ bool Scheduler::readQueries(const Slot& s, uint32_t first, uint32_t count, uint6
 }
 
 void Scheduler::readTimes(Slot& s) {
+    s.timesPending = false;
     FrameTimes t;
     t.frame = s.frame;
     uint64_t ticks[4 + kMaxPassMarks] = {};

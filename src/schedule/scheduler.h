@@ -86,7 +86,7 @@ public:
 
     bool passed(GpuTicket ticket) const { return ticket.value == 0 || ctx_.passed(ticket); }
     void wait(GpuTicket ticket) { if (ticket.value) ctx_.wait(ticket); }
-    void waitAll(); // every submitted ticket (for captures and shutdown, never in the frame loop)
+    void waitAll(); // every submitted ticket, and their frames' times (captures and shutdown, never in the frame loop)
 
     // Keeps `anything` (a replaced buffer, a BVH's bindings) alive until every command recorded so far has
     // finished: those of the open frame, or with no frame open, those submitted.
@@ -105,6 +105,7 @@ private:
         GpuTicket computeTicket, graphicsTicket;
         uint64_t frame = 0;
         bool used = false, computeRecorded = false;
+        bool timesPending = false; // its frame's timestamps are still to be read
     };
     void collect();
     void readTimes(Slot& slot);

@@ -649,6 +649,17 @@ int runViewer(const ViewerOptions& options) {
             ImGui::Text("%.1f fps, frame %.2f ms, GPU %.2f ms (render %.2f, update %.2f)", dt > 0 ? 1.0 / dt : 0.0,
                         last ? last->frameMs : 0.0, last ? last->graphicsMs + last->computeMs : 0.0,
                         last ? last->graphicsMs : 0.0, last ? last->computeMs : 0.0);
+            if (last && last->passMask) { // the render's passes (FramePass), device ms
+                std::string passes;
+                for (uint32_t p = 0; p < kFramePassCount; ++p)
+                    if (last->passMask & (1u << p)) {
+                        char ms[48];
+                        std::snprintf(ms, sizeof ms, "%s%s %.2f", passes.empty() ? "" : ", ", framePassName(FramePass(p)),
+                                      last->passMs[p]);
+                        passes += ms;
+                    }
+                ImGui::Text("passes (ms): %s", passes.c_str());
+            }
             if (deferPresent) ImGui::Text("presenting on the host: %.2f ms a frame kept from the update", session->hostReserveMs());
             if (!ms.empty()) ImGui::PlotLines("##frames", ms.data(), int(ms.size()), 0, "frame time (ms)", 0.0f, 50.0f, ImVec2(300, 40));
             const auto& u = session->currentUpdate();
@@ -834,8 +845,10 @@ int runViewer(const ViewerOptions& options) {
         const VkImage target = swapchain.image(index);
         out.record = [&](VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout) {
             recordPresentCopy(cmd, color, layout, target, extent, hud != nullptr);
+            session->endPass(FramePass::Present);
             if (hud) hud->record(cmd, index);
             if (shotBuffer) recordWindowCopy(cmd, target, extent, *shotBuffer);
+            if (hud || shotBuffer) session->endPass(FramePass::Hud);
         };
         VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
         wait.semaphore = acquired[slot];

@@ -5,8 +5,9 @@
 # documented keys whose update settles in the frames its work takes and whose final transfer equals a fresh
 # bake; its captures change where the move changes the picture (the floor where the cube stood brightens,
 # where it went darkens, the cube's pixels move) and nowhere else beyond a small tolerance; a second run
-# writes the same captures byte for byte and the same frames; --verify says plainly, and fails, when the
-# update has not settled; and tools/plot-bench plots the real report.
+# writes the same captures byte for byte and the same frames; every frame's per-pass device times are there and
+# fit in its graphics time; --verify says plainly, and fails, when the update has not settled; and
+# tools/plot-bench plots the real report.
 set -u
 vkprt=$1
 src=$2
@@ -91,10 +92,29 @@ assert r["settled"] and r["remaining_samples"] == 0 and r["settle_frames"] == 0,
 for s in ("idle_ms", "update_ms"):
     assert r[s]["count"] > 0 and 0 < r[s]["median"] <= r[s]["p95"], r[s]
 assert r["final_max_diff"] is not None and r["final_max_diff"] <= 1e-4, r["final_max_diff"]
+# Per-pass device times (lavapipe has timestamps): each frame names its passes, every time is non-negative, and
+# they add up to no more than the frame's graphics time (they are intervals inside it); every frame has the
+# radiance, background and scene passes, those that show an update's estimates the show pass, the two capture
+# frames the capture pass; the summaries name the same passes.
+timed = [f for f in r["frames"] if f["graphics_ms"] > 0]
+assert len(timed) >= len(r["frames"]) - 2, "frames without device times"  # the last two are not read back
+for f in timed:
+    p = f["passes"]
+    assert {"radiance", "background", "scene"} <= set(p), f
+    assert set(p) <= {"show", "radiance", "background", "scene", "capture"}, f
+    assert all(ms >= 0 for ms in p.values()), f
+    assert sum(p.values()) <= f["graphics_ms"] * (1 + 1e-6) + 1e-6, (sum(p.values()), f["graphics_ms"])
+assert any("show" in f["passes"] for f in timed if f["updating"]), "no frame timed showing the update"
+assert sum("capture" in f["passes"] for f in r["frames"]) == 2, [f["frame"] for f in r["frames"] if "capture" in f["passes"]]
+for s in ("idle_pass_ms", "update_pass_ms"):
+    assert {"radiance", "background", "scene"} <= set(r[s]) and all(v >= 0 for v in r[s].values()), r[s]
+assert r["idle_graphics_ms"]["count"] == r["idle_ms"]["count"] and r["idle_graphics_ms"]["median"] > 0, r["idle_graphics_ms"]
 print("bench_test: the update: %d vertices, %d samples, %d frames (%d to %d from the work)"
       % (u["vertices"], u["samples"], u["frames"], least, most))
 PY
 for f in before after; do [[ -s "$tmp/shots/$f.png" ]] || fail "bench did not capture $f.png"; done
+grep -q "^device time, idle:  graphics .* ms: .*radiance .*scene " "$tmp/out" ||
+  fail "bench printed no per-pass idle device times: $(cat "$tmp/out")"
 
 python3 - "$tmp/shots/before.png" "$tmp/shots/after.png" <<'PY' || fail "the captures do not change where the move should"
 import math, sys

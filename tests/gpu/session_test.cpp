@@ -472,3 +472,69 @@ TEST_F(GpuTest, SessionUpdateBudgetIsWhatTheFrameLeavesOrTheMinimumShare) {
         EXPECT_LE(budget.ms, kMinUpdateShare * std::max(targetMs, longest) + 1e-9);
     }
 }
+
+// Per-pass device times: with timestamps, every finished frame (the last ones too, once finish() has waited for
+// them) has its radiance, background and scene passes, the show pass while an update's estimates are copied in,
+// the capture pass when it writes a PNG, all non-negative and adding up to no more than the frame's graphics
+// time. On a queue without timestamps (timestampValidBits 0, here pretended) the same session runs, writes no
+// timestamp, and reports no times at all, with no validation message either way.
+TEST_F(GpuTest, SessionTimesEachPassOrNoneWithoutTimestamps) {
+    vk::Queue& queue = context().graphicsQueue();
+    const uint32_t bits = queue.timestampValidBits;
+    if (bits == 0) PRT_CANNOT_RUN("the graphics queue has no timestamps");
+    struct Restore {
+        vk::Queue& queue;
+        uint32_t bits;
+        ~Restore() { queue.timestampValidBits = bits; }
+    } restore{queue, bits};
+    const std::string capture = testing::TempDir() + "/vkprt_pass_times.png";
+    for (bool timestamps : {true, false}) {
+        SCOPED_TRACE(timestamps ? "timestamps" : "no timestamps");
+        queue.timestampValidBits = timestamps ? bits : 0;
+        SessionOptions o = smallSession();
+        o.background = true;
+        std::vector<FrameRecord> frames;
+        {
+            Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), o);
+            const uint32_t cube = objectNamed(s.scene(), "Cube");
+            double t = 0.0;
+            for (int i = 0; i < 3; ++i) s.frame(t += 1.0 / 60.0);
+            s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0, 0)) * s.scene().objects[cube].worldFromObject);
+            runUntilSettled(s, t);
+            s.requestCapture(capture);
+            s.frame(t += 1.0 / 60.0);
+            s.finish();
+            frames = s.takeFrames();
+        }
+        ASSERT_GT(frames.size(), 8u);
+        size_t showing = 0, captured = 0;
+        for (const FrameRecord& f : frames) {
+            SCOPED_TRACE("frame " + std::to_string(f.frame));
+            if (!timestamps) {
+                EXPECT_EQ(f.passMask, 0u);
+                EXPECT_EQ(f.graphicsMs, 0.0);
+                EXPECT_EQ(f.frameMs, 0.0);
+                continue;
+            }
+            const uint32_t always = (1u << uint32_t(FramePass::Radiance)) | (1u << uint32_t(FramePass::Background)) |
+                                    (1u << uint32_t(FramePass::Scene));
+            EXPECT_EQ(f.passMask & always, always);
+            EXPECT_EQ(f.passMask & ~(always | (1u << uint32_t(FramePass::Show)) | (1u << uint32_t(FramePass::Capture))), 0u);
+            double sum = 0.0;
+            for (uint32_t p = 0; p < kFramePassCount; ++p) {
+                EXPECT_GE(f.passMs[p], 0.0) << framePassName(FramePass(p));
+                if (!(f.passMask & (1u << p))) EXPECT_EQ(f.passMs[p], 0.0) << framePassName(FramePass(p));
+                sum += f.passMs[p];
+            }
+            EXPECT_GT(f.graphicsMs, 0.0);
+            EXPECT_LE(sum, f.graphicsMs * (1.0 + 1e-9) + 1e-9);
+            showing += (f.passMask >> uint32_t(FramePass::Show)) & 1u;
+            captured += (f.passMask >> uint32_t(FramePass::Capture)) & 1u;
+        }
+        if (timestamps) {
+            EXPECT_GT(showing, 0u) << "the update's estimates were shown in some frame";
+            EXPECT_EQ(captured, 1u);
+        }
+    }
+    std::remove(capture.c_str());
+}
