@@ -152,6 +152,9 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     report.scene = scene.path;
     report.script = script.name;
     report.device = ctx.deviceInfo().name;
+    report.objects = uint32_t(scene.objects.size());
+    report.vertices = uint32_t(scene.vertexCount());
+    report.triangles = uint32_t(scene.triangleCount());
     report.options = options;
     const Bounds bounds = scene.worldBounds();
     Session session(ctx, std::move(scene), probe, options.session);
@@ -240,7 +243,8 @@ std::string reportJson(const BenchReport& r) {
     const SessionOptions& so = r.options.session;
     std::ostringstream o;
     o << "{\"scene\": " << json::quote(r.scene) << ", \"script\": " << json::quote(r.script)
-      << ", \"device\": " << json::quote(r.device) << ",\n \"width\": " << so.width << ", \"height\": " << so.height
+      << ", \"device\": " << json::quote(r.device) << ", \"objects\": " << r.objects
+      << ", \"vertices\": " << r.vertices << ", \"triangles\": " << r.triangles << ",\n \"width\": " << so.width << ", \"height\": " << so.height
       << ", \"samples\": " << so.settings.samples << ", \"bands\": " << so.settings.bands
       << ", \"seed\": " << so.settings.seed << ", \"target_hz\": " << num(so.targetHz)
       << ", \"frame_cap_hz\": " << num(r.options.frameCapHz) << ", \"fixed_step\": " << num(r.options.fixedStep)

@@ -44,6 +44,7 @@ struct PassSummary {
 
 struct BenchReport {
     std::string scene, script, device;
+    uint32_t objects = 0, vertices = 0, triangles = 0; // of the scene as loaded (triangles: drawn ones)
     BenchOptions options;
     std::vector<FrameRecord> frames;
     std::vector<UpdateRecord> updates;
@@ -93,7 +94,7 @@ private:
 void summarizeFrames(BenchReport& report, uint32_t warmupFrames);
 
 // The report as JSON:
-// {"scene", "script", "device", "width", "height", "samples", "bands", "seed", "target_hz", "frame_cap_hz",
+// {"scene", "script", "device", "objects", "vertices", "triangles", "width", "height", "samples", "bands", "seed", "target_hz", "frame_cap_hz",
 //  "fixed_step", "samples_per_frame" (0: the timed budget),
 //  "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
 //  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done", "passes": {NAME: ms
