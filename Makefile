@@ -45,6 +45,7 @@ bench: build
 	@$(BUILD)/tools/bench_bvh
 	@python3 tools/bench_bake.py
 	@python3 tools/bench_update.py
+	@python3 tools/bench_frame.py
 
 clean:
 	@rm -rf $(BUILD) out
