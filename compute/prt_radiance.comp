@@ -14,29 +14,29 @@ layout(local_size_x = 64) in;
 // lavapipe runs both sides of every branch, taken or not.
 layout(constant_id = 0) const int BANDS = 5;
 layout(constant_id = 1) const bool HALF_TRANSFER = false;
-layout(constant_id = 2) const bool AMBIENT = false;   // the ambient fill is on (push: its weight)
-layout(constant_id = 3) const bool VISUALIZE = false; // highlights are on (push: which DISPLAY_FLAG_*)
-// The per-vertex reads and the write through texel views (lavapipe fetches and stores texels without the per-lane
-// loop and bounds checks of its storage-buffer accesses), or, where the buffers exceed the device's
-// maxTexelBufferElements, through the storage buffers.
-layout(constant_id = 4) const bool TEXELS = true;
+layout(constant_id = 2) const uint MODE = 0; // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone
+                                             // (grey), 3 textured (baseColorFactor here, the texture in
+                                             // prt_textured.frag)
+layout(constant_id = 3) const bool AMBIENT = false;   // the ambient fill is on (push: its weight)
+layout(constant_id = 4) const bool VISUALIZE = false; // highlights are on (push: which DISPLAY_FLAG_*)
+// The transfer and the lighting through texel views (bindings 6, 7: lavapipe fetches texels without the per-lane
+// loop and bounds checks of its storage-buffer loads), or, where they exceed the device's maxTexelBufferElements,
+// from the storage buffers (bindings 0, 3, 1).
+layout(constant_id = 5) const bool TEXELS = true;
 const int COEFFS = BANDS * BANDS;
 const int STRIDE = (COEFFS + 3) / 4 * 4;
-const int LIGHT_STRIDE = COEFFS + 1; // per object: the lighting's coefficients, then the albedo (rgb) of the mode
 
 layout(set = 0, binding = 0, std430) readonly buffer Transfer { float transfer[]; };      // [v * STRIDE + i]
 layout(set = 0, binding = 3, std430) readonly buffer TransferHalf { uint transferHalf[]; }; // the same, fp16 pairs
-layout(set = 0, binding = 1, std430) readonly buffer Lighting { vec4 lighting[]; }; // [object * LIGHT_STRIDE + i]
-layout(set = 0, binding = 2, std430) writeonly buffer Radiance { vec4 radiance[]; }; // [v]
+layout(set = 0, binding = 1, std430) readonly buffer Lighting { vec4 lighting[]; };       // [object * COEFFS + i]
+layout(set = 0, binding = 2, std430) writeonly buffer Radiance { vec4 radiance[]; };      // [v]
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_OBJECTS, std430) readonly buffer Objects { ObjectData objects[]; };
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) readonly buffer VertexObjects {
     uint vertexObjects[];
 };
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_NORMALS, std430) readonly buffer Normals { float normals[]; };
-layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECT_TEXELS) uniform usamplerBuffer vertexObjectTexels;
 layout(set = 0, binding = 6) uniform samplerBuffer transferTexels; // RGBA32F or RGBA16F: [v * STRIDE / 4 + k]
-layout(set = 0, binding = 7) uniform samplerBuffer lightingTexels; // RGBA32F: [object * LIGHT_STRIDE + i]
-layout(set = 0, binding = 8, rgba32f) uniform writeonly imageBuffer radianceTexels; // [v]
+layout(set = 0, binding = 7) uniform samplerBuffer lightingTexels; // RGBA32F: [object * COEFFS + i]
 layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
 layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
 layout(push_constant) uniform Push {
@@ -72,8 +72,8 @@ float coefficient(uint v, int i) {
 void main() {
     uint v = gl_GlobalInvocationID.x;
     if (v >= vertexCount) return;
-    uint object = TEXELS ? texelFetch(vertexObjectTexels, int(v)).x : vertexObjects[v];
-    uint base = object * uint(LIGHT_STRIDE);
+    uint object = vertexObjects[v];
+    uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);
     if (TEXELS) {
         PRT_UNROLL for (int k = 0; k < STRIDE / 4; ++k) {
@@ -84,6 +84,7 @@ void main() {
     } else {
         PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += light(base + uint(i)) * coefficient(v, i);
     }
+    vec3 albedo = MODE == 1u ? vec3(1.0) : MODE == 3u ? objects[object].baseColorFactor.rgb : objects[object].baseColor.rgb;
     vec3 c = max(r, vec3(0.0));
     if (AMBIENT) {
         ObjectData od = objects[object];
@@ -99,13 +100,12 @@ void main() {
         }
         c += ambient * max(u, vec3(0.0));
     }
-    c *= light(base + uint(COEFFS)); // the albedo
+    c *= albedo;
     if (VISUALIZE) {
         uint flags = groupFlags[vertexGroup[v]] & visualize;
         float level = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.05);
         if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * max(2.5 * level, 0.25), 0.75);
         else if ((flags & DISPLAY_FLAG_AFFECTED) != 0u) c = mix(c, vec3(1.0, 0.7, 0.1) * max(1.5 * level, 0.15), 0.35);
     }
-    if (TEXELS) imageStore(radianceTexels, int(v), vec4(c, 1.0));
-    else radiance[v] = vec4(c, 1.0);
+    radiance[v] = vec4(c, 1.0);
 }

@@ -27,7 +27,6 @@
 #define DISPLAY_FLAG_AFFECTED 2u // its object is part of the running update: tinted amber
 #define SCENE_BINDING_VERTEX_OBJECTS 1 // per global (transfer) vertex, its object: compute/prt_radiance.comp
 #define SCENE_BINDING_NORMALS 2        // per mesh vertex, its object-space normal (3 floats): the ambient term
-#define SCENE_BINDING_VERTEX_OBJECT_TEXELS 3 // SCENE_BINDING_VERTEX_OBJECTS as R32_UINT texels
 
 PRT_NAMESPACE_BEGIN
 

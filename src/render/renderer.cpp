@@ -37,7 +37,6 @@ const vk::Binding kSceneBindings[] = {
     {SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
-    {SCENE_BINDING_VERTEX_OBJECT_TEXELS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
 };
 const vk::Binding kMaterialBindings[] = {
     {MATERIAL_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
@@ -174,7 +173,7 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
         draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
-                          scene.objects[i].worldFromObject, r.closed, {}, {}});
+                          scene.objects[i].worldFromObject, r.closed});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -182,19 +181,10 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     }
     vertexCount_ = objectFirstVertex;
     std::vector<gpu::ObjectData> objects = objectData(scene, draws_);
-    for (size_t i = 0; i < draws_.size(); ++i) {
-        draws_[i].baseColor = objects[i].baseColor;
-        draws_[i].baseColorFactor = objects[i].baseColorFactor;
-    }
     objects_ = vk::uploadBuffer(ctx, std::span<const gpu::ObjectData>(objects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                 "objects");
-    vertexObjects_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(vertexObjects),
-                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
+    vertexObjects_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(vertexObjects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                       "vertex objects");
-    // at most maxTexelBufferElements texels; where that is too few, the radiance pass reads the storage buffer
-    vertexObjectView_ = vk::createBufferView(
-        ctx, vertexObjects_.handle(), VK_FORMAT_R32_UINT, 0,
-        std::min<VkDeviceSize>(vertexObjects.size(), ctx.properties().limits.maxTexelBufferElements) * 4);
     setLayout_ = createSceneSetLayout(ctx);
     pool_ = vk::createDescriptorPool(ctx, kSceneBindings, 1);
     set_ = vk::allocateDescriptorSet(ctx, pool_.handle(), setLayout_.handle());
@@ -202,8 +192,6 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
         .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
         .buffer(SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, vertexObjects_.handle())
         .buffer(SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, normals_.handle())
-        .texelBuffer(SCENE_BINDING_VERTEX_OBJECT_TEXELS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                     vertexObjectView_.handle())
         .update(ctx);
 }
 
@@ -214,10 +202,6 @@ void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads
         draws_[i].worldFromObject = scene.objects[i].worldFromObject;
     }
     std::vector<gpu::ObjectData> objects = objectData(scene, draws_);
-    for (size_t i = 0; i < draws_.size(); ++i) {
-        draws_[i].baseColor = objects[i].baseColor;
-        draws_[i].baseColorFactor = objects[i].baseColorFactor;
-    }
     VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
     vk::UploadArena::Slice staged = uploads.stage(objects.data(), bytes);
     // earlier frames' vertex shaders read the table -> the copy overwrites it
@@ -253,7 +237,6 @@ const vk::Binding kRadianceBindings[] = {
     {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per group, DISPLAY_FLAG_* bits
     {6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, texels
     {7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
-    {8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // radiance out, texels
 };
 struct RadiancePush {
     uint32_t vertexCount, visualize;
@@ -369,11 +352,7 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             std::min(transfer_.buffer->size() / transferTexel, maxTexels) * transferTexel);
         b->lightingView = vk::createBufferView(ctx_, b->lighting->handle(), VK_FORMAT_R32G32B32A32_SFLOAT, 0,
                                                std::min(b->lighting->size() / 16, maxTexels) * 16);
-        b->radianceView = vk::createBufferView(ctx_, b->radiance->handle(), VK_FORMAT_R32G32B32A32_SFLOAT, 0,
-                                               std::min(b->radiance->size() / 16, maxTexels) * 16);
-        // (the vertex objects have as many texels as the radiance)
-        radianceTexels_ = transfer_.buffer->size() / transferTexel <= maxTexels && b->lighting->size() / 16 <= maxTexels &&
-                          b->radiance->size() / 16 <= maxTexels;
+        radianceTexels_ = transfer_.buffer->size() / transferTexel <= maxTexels && b->lighting->size() / 16 <= maxTexels;
         b->radianceSet = vk::allocateDescriptorSet(ctx_, b->pool.handle(), radianceSetLayout_.handle());
         vk::DescriptorWriter(b->radianceSet)
             .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
@@ -384,7 +363,6 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             .buffer(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groupFlags_.handle())
             .texelBuffer(6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->transferView.handle())
             .texelBuffer(7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->lightingView.handle())
-            .texelBuffer(8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->radianceView.handle())
             .update(ctx_);
     }
     if (bindings_) retire_(std::move(bindings_));
@@ -404,8 +382,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
     auto radiance = std::make_shared<vk::Buffer>(ctx_, std::max<VkDeviceSize>(vertices, 1) * sizeof(glm::vec4),
-                                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
-                                                     VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                                  vk::MemoryKind::DeviceLocal, "vertex radiance");
     rebind(bindings_->probe, bindings_->lighting, std::move(radiance));
 }
@@ -471,7 +448,7 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
 void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
     const int n = transfer_.bands * transfer_.bands;
     const size_t objects = scene.worldFromFrame().size();
-    VkDeviceSize bytes = VkDeviceSize(objects) * (n + 1) * 16; // per object n coefficients, then the albedo
+    VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
     if (!bindings_->lighting || bindings_->lighting->size() < bytes) {
         auto lighting = std::make_shared<vk::Buffer>(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                                      VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
@@ -493,15 +470,7 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
             for (int i = shownBands_ * shownBands_; i < n; ++i) rotated[o * n + i] = glm::vec3(0.0f);
     vk::UploadArena::Slice staged = uploads.allocate(bytes);
     glm::vec4* out = static_cast<glm::vec4*>(staged.mapped);
-    for (size_t o = 0; o < objects; ++o) {
-        for (int i = 0; i < n; ++i) out[o * (n + 1) + i] = glm::vec4(rotated[o * n + i], 0.0f);
-        // what the shading multiplies by (DisplayMode): the object's one colour, none, or the factor the texture
-        // multiplies in prt_textured.frag
-        const GpuScene::Draw& d = scene.draws()[o];
-        out[o * (n + 1) + n] = displayMode_ == DisplayMode::Transfer   ? glm::vec4(1.0f)
-                               : displayMode_ == DisplayMode::Textured ? d.baseColorFactor
-                                                                       : d.baseColor;
-    }
+    for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);
     // earlier frames' radiance passes read the lighting -> the copy overwrites it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT, 0);
     VkBufferCopy copy{staged.offset, 0, bytes};
@@ -538,11 +507,14 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     const uint32_t count = scene.vertexCount();
     const bool visualize = displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
     const bool ambient = ambient_ > 0.0f;
-    // one pipeline per on/off of the ambient fill, of the highlights and of the texel views
-    vk::Pipeline& pipeline = radiancePipelines_[(radianceTexels_ ? 4 : 0) + (ambient ? 2 : 0) + (visualize ? 1 : 0)];
+    // one pipeline per display mode (albedo, grey, textured) and on/off of the ambient fill and the highlights
+    const uint32_t mode = displayMode_ == DisplayMode::Transfer ? 1u : displayMode_ == DisplayMode::Textured ? 2u : 0u;
+    vk::Pipeline& pipeline =
+        radiancePipelines_[(radianceTexels_ ? 12 : 0) + mode * 4 + (ambient ? 2 : 0) + (visualize ? 1 : 0)];
     if (!pipeline) {
-        const uint32_t spec[] = {uint32_t(transfer_.bands), transfer_.halfPrecision ? 1u : 0u, ambient ? 1u : 0u,
-                                 visualize ? 1u : 0u, radianceTexels_ ? 1u : 0u};
+        const uint32_t spec[] = {uint32_t(transfer_.bands), transfer_.halfPrecision ? 1u : 0u,
+                                 uint32_t(displayMode_), ambient ? 1u : 0u, visualize ? 1u : 0u,
+                                 radianceTexels_ ? 1u : 0u};
         pipeline = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
     }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());

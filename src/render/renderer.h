@@ -78,7 +78,6 @@ public:
         int texture;                // Scene::textures index of its base colour, or -1
         glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
         bool cullBackFaces;         // its mesh is isOutwardClosedSurface: back faces are never seen from outside
-        glm::vec4 baseColor, baseColorFactor; // as in the object table
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
@@ -94,7 +93,6 @@ private:
     vk::Buffer positions_, normals_, indices_, objects_, uvs_;
     std::shared_ptr<const GpuMaterials> materials_;
     vk::Buffer vertexObjects_; // SCENE_BINDING_VERTEX_OBJECTS
-    vk::BufferView vertexObjectView_; // SCENE_BINDING_VERTEX_OBJECT_TEXELS
     uint32_t vertexCount_ = 0;
     vk::DescriptorSetLayout setLayout_;
     vk::DescriptorPool pool_;
@@ -200,10 +198,9 @@ private:
         VkDescriptorSet set = VK_NULL_HANDLE;          // SHADE_SET_FRAME
         VkDescriptorSet radianceSet = VK_NULL_HANDLE;  // prt_radiance.comp's set 0 (with transfer and lighting)
         std::shared_ptr<ProbeTexture> probe;
-        std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame, then
-                                              // the albedo the display mode multiplies by
+        std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame
         std::shared_ptr<vk::Buffer> radiance; // per vertex (global numbering), vec4: this frame's shading
-        vk::BufferView transferView, lightingView, radianceView; // texel views of those buffers
+        vk::BufferView transferView, lightingView; // texel views of the transfer and the lighting
     };
     void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                 std::shared_ptr<vk::Buffer> radiance);
@@ -232,7 +229,7 @@ private:
     vk::PipelineLayout layout_, radianceLayout_;
     vk::Pipeline pipelines_[4];          // by Draw
     uint32_t pipelineCurve_ = TONEMAP_CLAMP; // the tone curve pipelines_ were made for
-    vk::Pipeline radiancePipelines_[8]; // made when first used: recordRadiance's variants
+    vk::Pipeline radiancePipelines_[24]; // made when first used: recordRadiance's variants
     bool radianceTexels_ = true;         // its reads go through the texel views (they cover the buffers)
     float ambient_ = 0.0f;
     TransferView transfer_;
