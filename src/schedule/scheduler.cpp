@@ -111,6 +111,7 @@ void Scheduler::beginFrame() {
     s.frame = frame_;
     s.used = true;
     s.timesPending = true;
+    s.computeUsed = false;
     open_ = true;
 }
 
@@ -122,7 +123,12 @@ void Scheduler::endPass(FramePass pass) {
     s.marks.push_back(pass);
 }
 
-VkCommandBuffer Scheduler::computeCommands() const { return slots_[frame_ % kMaxFramesInFlight].compute; }
+VkCommandBuffer Scheduler::computeCommands() {
+    PRT_ASSERT(open_, "computeCommands outside a frame");
+    Slot& s = slots_[frame_ % kMaxFramesInFlight];
+    s.computeUsed = true;
+    return s.compute;
+}
 VkCommandBuffer Scheduler::graphicsCommands() const { return slots_[frame_ % kMaxFramesInFlight].graphics; }
 vk::UploadArena& Scheduler::uploads() { return *slots_[frame_ % kMaxFramesInFlight].uploads; }
 
@@ -141,8 +147,12 @@ Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWait
     VK_CHECK(vkEndCommandBuffer(s.graphics));
     Submitted out;
     out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits, presentWaits, presentSignals);
-    out.compute = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
-    s.computeTicket = lastCompute_ = out.compute;
+    s.computeSubmitted = s.computeUsed;
+    if (s.computeUsed) lastCompute_ = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
+    // Without compute commands the frame's compute ticket is the last one submitted: what was retired in it may
+    // still be in use by those (on another queue they are not ordered with this frame's graphics).
+    out.compute = lastCompute_;
+    s.computeTicket = out.compute;
     s.graphicsTicket = lastGraphics_ = out.graphics;
     for (std::shared_ptr<void>& r : retiredThisFrame_) retired_.push_back({std::move(r), out.graphics, out.compute});
     retiredThisFrame_.clear();
@@ -172,7 +182,7 @@ void Scheduler::readTimes(Slot& s) {
     t.frame = s.frame;
     uint64_t ticks[4 + kMaxPassMarks] = {};
     const uint32_t compute = ctx_.computeQueueIndex(), graphics = vk::Context::kGraphicsQueue;
-    if (ctx_.queue(compute).timestampValidBits && readQueries(s, 0, 2, ticks))
+    if (s.computeSubmitted && ctx_.queue(compute).timestampValidBits && readQueries(s, 0, 2, ticks))
         t.computeMs = ticksToMs(ticks[0], ticks[1], compute);
     const uint32_t marks = uint32_t(s.marks.size());
     if (ctx_.queue(graphics).timestampValidBits && readQueries(s, 2, 2 + marks, ticks + 2)) {

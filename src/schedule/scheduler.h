@@ -38,7 +38,7 @@ public:
     // Device times of one frame, known once it has finished (timestamps); 0 where the queue has none.
     struct FrameTimes {
         uint64_t frame = 0;      // frame index
-        double computeMs = 0.0;  // the frame's compute submission
+        double computeMs = 0.0;  // the frame's compute submission (0 without one)
         double graphicsMs = 0.0; // the frame's graphics submission (transfer copies and rendering)
         double graphicsEndMs = 0.0; // when the graphics submission ended, on the device's clock (ms): the
                                     // difference between two frames' values is the interval between them
@@ -53,7 +53,9 @@ public:
     // the frame loop), collects its timestamps (see takeFinishedTimes), frees retired resources whose tickets
     // passed, and opens the slot's two command buffers.
     void beginFrame();
-    VkCommandBuffer computeCommands() const;  // record batches and their uploads here
+    // Record batches and their uploads here. The compute submission goes only in frames that asked for these
+    // commands: on lavapipe an empty submission costs as much as a small pass.
+    VkCommandBuffer computeCommands();
     VkCommandBuffer graphicsCommands() const; // record transfer copies and the frame here
     vk::UploadArena& uploads();               // staging for this frame's copies (both command buffers)
     uint32_t slot() const { return uint32_t(frame_ % kMaxFramesInFlight); } // of the frame begun last
@@ -63,13 +65,13 @@ public:
     static constexpr uint32_t kMaxPassMarks = 16;
 
     // Submits the graphics commands, which wait (on the GPU) for `graphicsWaits` only (the tickets of the
-    // batches whose results the frame shows), then the compute commands, which wait for `computeWaits` only
-    // (the frames that read what the batches overwrite). The compute commands go even when empty, so that
-    // their timestamps exist. On one queue the graphics of a frame thus run before its batches: the frame is
-    // done as early as it can be, and the batches fill the time until the next one.
+    // batches whose results the frame shows), then the compute commands if the frame asked for them, which wait
+    // for `computeWaits` only (the frames that read what the batches overwrite). On one queue the graphics of a
+    // frame thus run before its batches: the frame is done as early as it can be, and the batches fill the time
+    // until the next one.
     struct Submitted {
         GpuTicket graphics;
-        GpuTicket compute;
+        GpuTicket compute; // of this frame's compute commands; without any, of the last ones submitted before
     };
     // `presentWaits`, `presentSignals`: binary semaphores of the graphics submission (swapchain acquire and
     // present), besides the tickets.
@@ -104,7 +106,9 @@ private:
         std::vector<FramePass> marks;          // the pass each mark (query 4 + i) ended
         GpuTicket computeTicket, graphicsTicket;
         uint64_t frame = 0;
-        bool used = false, computeRecorded = false;
+        bool used = false;
+        bool computeUsed = false;      // the open frame asked for its compute commands
+        bool computeSubmitted = false; // its frame's compute commands were submitted (their timestamps exist)
         bool timesPending = false; // its frame's timestamps are still to be read
     };
     void collect();

@@ -168,8 +168,9 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
     }
 }
 
-void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
+void Session::applyEdits(VkCommandBuffer graphics) {
     if (moved_.empty() && deformed_.empty()) return;
+    VkCommandBuffer compute = scheduler_->computeCommands();
     vk::UploadArena& uploads = scheduler_->uploads();
     const float pad = transfer::contactBand(inputs_);
     std::vector<uint32_t> edited = moved_;
@@ -404,8 +405,8 @@ void Session::frame(double t, const FrameOutput* output) {
     }
     lastFrameStart_ = startMs;
 
-    VkCommandBuffer graphics = scheduler_->graphicsCommands(), compute = scheduler_->computeCommands();
-    applyEdits(compute, graphics);
+    VkCommandBuffer graphics = scheduler_->graphicsCommands();
+    applyEdits(graphics);
     if (update_ && update_->startFrame == record.frame) update_->start = t;
 
     // Graphics: the previous frame's estimates into the shown transfer, then the frame.
@@ -471,7 +472,7 @@ void Session::frame(double t, const FrameOutput* output) {
     // Compute: visibility rows that start over, this frame's jobs, their statistics.
     std::sort(clearRows_.begin(), clearRows_.end());
     clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
-    transfer_->recordClearVisibility(compute, clearRows_);
+    if (!clearRows_.empty()) transfer_->recordClearVisibility(scheduler_->computeCommands(), clearRows_);
     clearRows_.clear();
     slot.jobs = planJobs(record.frame, slot.chunks);
     slot.generations.clear();
@@ -480,6 +481,7 @@ void Session::frame(double t, const FrameOutput* output) {
     slot.completedObjects.clear();
     slot.collected = false;
     if (!slot.jobs.empty()) {
+        VkCommandBuffer compute = scheduler_->computeCommands();
         transfer_->recordJobs(compute, slotIndex, slot.jobs);
         transfer_->recordStatistics(compute, slotIndex);
         // objects whose every chunk is now complete, with one of them completed by this frame

@@ -13,11 +13,11 @@
 //     GPU, for that frame's compute ticket), then the frame: the probe as background, every object shaded by
 //     sum L_i T_i with the lighting rotated into its frame, tone mapped into an sRGB RGBA8 image (what a
 //     window would present).
-//  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a
-//     budget: by default the target frame time minus the measured render time minus a margin, in device time by
-//     the fitted cost per sample; or a fixed count of samples, SessionOptions::samplesPerFrame), then the
-//     statistics readback. They wait for the graphics ticket of the previous frame, which read the output slot
-//     they write.
+//  4. Compute commands (submitted only in frames that have some): the uploads for the edits, then this frame's
+//     jobs (UpdatePlanner::plan under a budget: by default the target frame time minus the measured render time
+//     minus a margin, in device time by the fitted cost per sample; or a fixed count of samples,
+//     SessionOptions::samplesPerFrame), then the statistics readback. They wait for the graphics ticket of the
+//     previous frame, which read the output slot they write.
 //  Edits never stall the loop: the old shading stays on screen until each chunk's new estimate is copied in.
 //  Probe switches wait for the probe's own upload only.
 // Conventions: session time t in seconds, as the caller gives it; frame times in milliseconds; the ray-origin
@@ -235,7 +235,7 @@ private:
         vk::Buffer captureBuffer;
         bool collected = true;              // its statistics and capture have been taken
     };
-    void applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics);
+    void applyEdits(VkCommandBuffer graphics); // and the compute commands, when there are edits
     void createTargets(uint32_t width, uint32_t height);
     void applyTransferSettings(const transfer::Settings& settings, double t);
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
