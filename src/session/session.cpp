@@ -13,7 +13,6 @@ namespace vkprt {
 namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-constexpr VkFormat kDisplayFormat = VK_FORMAT_R8G8B8A8_SRGB;
 double nowMs() { return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count(); }
 
 std::vector<std::pair<uint32_t, uint32_t>> objectRanges(const transfer::Inputs& inputs) {
@@ -31,9 +30,11 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     : ctx_(ctx), options_(options), scene_(std::move(scene)), bvh_(bvh::buildBvh(scene_)),
       inputs_(transfer::prepareInputs(scene_, options.settings)), scheduler_(std::make_unique<Scheduler>(ctx)),
       transfer_(std::make_unique<TransferPass>(ctx, bvh_, inputs_, options.settings)),
-      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx, kDisplayFormat),
+      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx, options.colorFormat),
       planner_(makeChunks(objectRanges(inputs_)), plannerSettings(options, transfer_->samplesPerDispatch())),
       known_(uint32_t(scene_.objects.size()), std::vector<uint32_t>(scene_.objects.size() * inputs_.visibilityWords)) {
+    PRT_ASSERT(options.colorFormat == VK_FORMAT_R8G8B8A8_SRGB || options.colorFormat == VK_FORMAT_B8G8R8A8_SRGB,
+               "a session's frame is 8-bit sRGB");
     for (const Object& o : scene_.objects) restMeshes_.push_back(scene_.meshes[o.mesh]);
     deformations_.assign(scene_.objects.size(), Deformation{DeformKind::Bend, 0.0f, 1.0f});
     rebuilding_.assign(scene_.objects.size(), 0);
@@ -107,7 +108,7 @@ void Session::createTargets(uint32_t width, uint32_t height) {
     if (color_) scheduler_->retire(std::move(color_)); // recorded frames may still draw into them
     if (depth_) scheduler_->retire(std::move(depth_));
     color_ = std::make_shared<vk::Image>(
-        ctx_, vk::ImageDesc{width, height, kDisplayFormat,
+        ctx_, vk::ImageDesc{width, height, options_.colorFormat,
                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
                                 VK_IMAGE_USAGE_TRANSFER_DST_BIT}, // TRANSFER_DST: the cached background
         "session color");
@@ -300,8 +301,11 @@ void Session::collectFinished(uint32_t slotIndex) {
         const uint8_t* bytes = static_cast<const uint8_t*>(slot.captureBuffer.mapped());
         auto pixels = std::make_shared<std::vector<uint8_t>>(bytes, bytes + size_t(slot.captureWidth) *
                                                                                 slot.captureHeight * 4);
+        const bool bgra = options_.colorFormat == VK_FORMAT_B8G8R8A8_SRGB;
         captureWrites_.push_back(std::async(std::launch::async, [path = slot.capture, w = slot.captureWidth,
-                                                                 h = slot.captureHeight, pixels] {
+                                                                 h = slot.captureHeight, pixels, bgra] {
+            if (bgra)
+                for (size_t i = 0; i < pixels->size(); i += 4) std::swap((*pixels)[i], (*pixels)[i + 2]);
             return writePng(path, w, h, pixels->data());
         }));
         slot.capture.clear();

@@ -53,6 +53,9 @@ enum class RetraceRule { Incremental, NoSelfBits, Full };
 struct SessionOptions {
     transfer::Settings settings{400, 5, 1, false}; // the thesis's 400 samples per vertex
     uint32_t width = 1280, height = 720;
+    // The frame's format: VK_FORMAT_R8G8B8A8_SRGB or VK_FORMAT_B8G8R8A8_SRGB (captures are RGBA PNGs either way).
+    // A viewer takes its swapchain's, so that presenting a frame is a copy, not a converting blit.
+    VkFormat colorFormat = VK_FORMAT_R8G8B8A8_SRGB;
     double targetHz = 60.0;   // the frame rate the update's budget keeps
     double marginMs = 1.0;    // of every frame, kept free of update work
     uint32_t coarseSamples = 64;
@@ -258,7 +261,7 @@ private:
     std::unique_ptr<TransferPass> transfer_;
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
-    std::shared_ptr<vk::Image> color_, depth_; // the frame (kDisplayFormat: sRGB RGBA8) and its depth
+    std::shared_ptr<vk::Image> color_, depth_; // the frame (SessionOptions::colorFormat) and its depth
     ViewSettings view_;
     UpdatePlanner planner_;
     KnownVisibility known_;

@@ -141,10 +141,10 @@ bool Hud::wantsKeyboard() const { return ImGui::GetIO().WantCaptureKeyboard; }
 void Hud::record(VkCommandBuffer cmd, uint32_t index) {
     ImGui::Render();
     PRT_ASSERT(index < framebuffers_.size(), "swapchain image index out of range");
-    // the copy wrote the image -> the overlay blends over it
+    // the copy (or blit) wrote the image -> the overlay blends over it
     vk::imageBarrier(cmd, images_[index], VK_IMAGE_ASPECT_COLOR_BIT,
                      {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                      VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                       VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};

@@ -166,7 +166,7 @@ void recordWindowCopy(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, con
     // the overlay's (or the blit's) writes -> the copy reads them
     vk::imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
                      {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,
+                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
                       VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT});
     VkBufferImageCopy region{};
@@ -181,30 +181,42 @@ void recordWindowCopy(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, con
                       VK_ACCESS_2_HOST_READ_BIT);
 }
 
-// One swapchain image made from the session's frame: colour (in `layout`) -> blit -> present layout (or left
-// in TRANSFER_DST_OPTIMAL for the overlay).
+// One swapchain image made from the session's frame: colour (in `layout`) -> a copy (same format and size: the
+// session renders in the swapchain's format) or a blit -> present layout (or left in TRANSFER_DST_OPTIMAL for the
+// overlay).
 void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout, VkImage target,
-                       VkExtent2D extent, bool leaveForOverlay) {
-    // the frame's colour writes (or the capture copy) -> the blit reads them
+                       VkFormat targetFormat, VkExtent2D extent, bool leaveForOverlay) {
+    const bool copy = color.desc().format == targetFormat && color.desc().width == extent.width &&
+                      color.desc().height == extent.height;
+    const VkPipelineStageFlags2 stage = copy ? VK_PIPELINE_STAGE_2_COPY_BIT : VK_PIPELINE_STAGE_2_BLIT_BIT;
+    // the frame's colour writes (or the capture copy) -> the copy or blit reads them
     vk::imageBarrier(cmd, color, {layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                   VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT,
-                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
-                                  VK_ACCESS_2_TRANSFER_READ_BIT});
-    // the acquire (the semaphore waited for at the blit stage) -> the blit overwrites the image
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, stage, VK_ACCESS_2_TRANSFER_READ_BIT});
+    // the acquire (the semaphore waited for at the transfer stages) -> the copy or blit overwrites the image
     vk::imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT,
-                     {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_BLIT_BIT, 0,
-                      VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT});
-    VkImageBlit blit{};
-    blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    blit.srcOffsets[1] = {int32_t(color.desc().width), int32_t(color.desc().height), 1};
-    blit.dstOffsets[1] = {int32_t(extent.width), int32_t(extent.height), 1};
-    vkCmdBlitImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                   1, &blit, VK_FILTER_NEAREST);
+                     {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      0, stage, VK_ACCESS_2_TRANSFER_WRITE_BIT});
+    if (copy) { // on lavapipe a plain copy, where the blit converts every pixel to float and back
+        VkImageCopy region{};
+        region.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.extent = {extent.width, extent.height, 1};
+        vkCmdCopyImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    } else {
+        VkImageBlit blit{};
+        blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        blit.srcOffsets[1] = {int32_t(color.desc().width), int32_t(color.desc().height), 1};
+        blit.dstOffsets[1] = {int32_t(extent.width), int32_t(extent.height), 1};
+        vkCmdBlitImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+    }
     if (leaveForOverlay) return; // the HUD takes it from TRANSFER_DST_OPTIMAL to PRESENT_SRC_KHR
-    // the blit writes -> presentation (ordered by the rendered semaphore)
+    // the copy or blit writes -> presentation (ordered by the rendered semaphore)
     vk::imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT,
-                     {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                     {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, stage,
                       VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE, 0});
 }
 } // namespace
@@ -258,6 +270,8 @@ int runViewer(const ViewerOptions& options) {
     }
 
     SessionOptions so = options.session;
+    if (swapchain.format() == VK_FORMAT_B8G8R8A8_SRGB || swapchain.format() == VK_FORMAT_R8G8B8A8_SRGB)
+        so.colorFormat = swapchain.format(); // presenting is then a copy
     so.width = std::max(swapchain.extent().width, 1u);
     so.height = std::max(swapchain.extent().height, 1u);
     const Bounds bounds = scene->worldBounds();
@@ -844,7 +858,7 @@ int runViewer(const ViewerOptions& options) {
                                                       "window screenshot");
         const VkImage target = swapchain.image(index);
         out.record = [&](VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout) {
-            recordPresentCopy(cmd, color, layout, target, extent, hud != nullptr);
+            recordPresentCopy(cmd, color, layout, target, swapchain.format(), extent, hud != nullptr);
             session->endPass(FramePass::Present);
             if (hud) hud->record(cmd, index);
             if (shotBuffer) recordWindowCopy(cmd, target, extent, *shotBuffer);
@@ -852,7 +866,7 @@ int runViewer(const ViewerOptions& options) {
         };
         VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
         wait.semaphore = acquired[slot];
-        wait.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+        wait.stageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT; // the copy or blit into the image
         VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
         signal.semaphore = swapchain.rendered(index);
         signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
