@@ -27,7 +27,8 @@ VkCommandBuffer allocate(vk::Context& ctx, VkCommandPool pool) {
 
 // A timestamp after everything recorded before it, taken at once. lavapipe flushes its rendering at such a
 // timestamp but takes the time when its rasteriser reaches it, at the next flush: the empty dependency after it
-// (which nothing else reads as anything) is that flush, so the time is not that of the commands that follow.
+// (which nothing else reads as anything) is that flush, so the time is not that of the commands that follow. For
+// a submission's start; a pass mark needs none (endPass).
 void writeTimestampNow(VkCommandBuffer cmd, VkQueryPool pool, uint32_t query) {
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool, query);
     VkDependencyInfo flush{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
@@ -119,7 +120,10 @@ void Scheduler::endPass(FramePass pass) {
     PRT_ASSERT(open_, "endPass outside a frame");
     Slot& s = slots_[frame_ % kMaxFramesInFlight];
     if (!ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits || s.marks.size() >= kMaxPassMarks) return;
-    writeTimestampNow(s.graphics, s.queries, 4 + uint32_t(s.marks.size()));
+    // After all earlier commands. lavapipe takes the time when its rasteriser reaches the mark, at the next
+    // flush: each pass begins with a barrier (or the submission ends), which is that flush, and flushing here as
+    // well cost a frame 0.2-0.4 ms (each flush waits for the rasteriser threads to come round).
+    vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, s.queries, 4 + uint32_t(s.marks.size()));
     s.marks.push_back(pass);
 }
 
