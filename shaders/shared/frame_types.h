@@ -39,7 +39,8 @@ struct FrameUniforms {
     uint probeLayout;                        // PROBE_LAYOUT_LATLONG or PROBE_LAYOUT_ANGULAR
     float backgroundScale;                   // multiplies the probe seen as background (0 hides it)
     float exposureScale;                     // display output (SHADE_OUTPUT_DISPLAY*): radiance x 2^EV ...
-    uint toneCurve;                          // ... then this TONEMAP_* curve (shared/tonemap_types.h)
+    uint toneCurve;                          // ... then this TONEMAP_* curve (shared/tonemap_types.h), which
+                                             // the fragment shaders take as specialization constant 2
 };
 
 struct ObjectData {
@@ -54,6 +55,13 @@ struct ObjectData {
     uint pad0, pad1;
 };
 
+// The graphics pipelines' push constants (vertex stage), set per draw: the drawn object's transform, read once a
+// draw instead of from the object table once a vertex (a gathered storage-buffer load on lavapipe, whose vertex
+// stage runs on one thread).
+struct DrawPush {
+    mat4 worldFromObject;
+};
+
 PRT_NAMESPACE_END
 
 #ifdef __cplusplus
@@ -61,5 +69,6 @@ PRT_NAMESPACE_END
 static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS + 16);
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
+static_assert(sizeof(vkprt::gpu::DrawPush) == 64);
 #endif
 #endif

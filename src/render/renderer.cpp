@@ -148,10 +148,11 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     std::vector<glm::vec3> positions, normals;
     std::vector<glm::vec2> uvs;
     std::vector<uint32_t> indices;
-    struct Range { uint32_t firstIndex, indexCount, firstVertex; };
+    struct Range { uint32_t firstIndex, indexCount, firstVertex; bool closed; };
     std::vector<Range> ranges;
     for (const Mesh& m : scene.meshes) {
-        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size())});
+        ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size()),
+                          isOutwardClosedSurface(m)});
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
@@ -171,7 +172,8 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
-        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture});
+        draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
+                          scene.objects[i].worldFromObject, r.closed});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -195,8 +197,10 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
 
 void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene) {
     PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
-    for (uint32_t i = 0; i < scene.objects.size(); ++i)
+    for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         worldFromFrame_[i] = transfer::frameRotation(scene.objects[i].worldFromObject);
+        draws_[i].worldFromObject = scene.objects[i].worldFromObject;
+    }
     std::vector<gpu::ObjectData> objects = objectData(scene, draws_);
     VkDeviceSize bytes = objects.size() * sizeof(gpu::ObjectData);
     vk::UploadArena::Slice staged = uploads.stage(objects.data(), bytes);
@@ -231,9 +235,11 @@ const vk::Binding kRadianceBindings[] = {
     {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, as fp16 pairs
     {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per vertex, its group (update chunk)
     {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per group, DISPLAY_FLAG_* bits
+    {6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, texels
+    {7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
 };
 struct RadiancePush {
-    uint32_t vertexCount, mode, visualize;
+    uint32_t vertexCount, visualize;
     float ambient;
 };
 
@@ -270,7 +276,7 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     materialSetLayout_ = createMaterialSetLayout(ctx);
     // SHADE_SET_FRAME, SHADE_SET_SCENE, SHADE_SET_MATERIAL
     VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle(), materialSetLayout_.handle()};
-    layout_ = vk::createPipelineLayout(ctx, sets);
+    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush), VK_SHADER_STAGE_VERTEX_BIT);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
     radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
@@ -278,32 +284,6 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     groups_ = vk::uploadBuffer(ctx, zero, sizeof(zero), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "vertex groups");
     groupFlags_ = vk::Buffer(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                              vk::MemoryKind::DeviceLocal, "group flags");
-    vk::GraphicsPipelineDesc shade;
-    shade.vertexShader = "sh_shade.vert";
-    shade.fragmentShader = "sh_shade.frag";
-    shade.layout = layout_.handle();
-    shade.colorFormats = {colorFormat_};
-    shade.depthFormat = kDepthFormat;
-    shade.specialization = {0u, output_};
-    shade.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-                            {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
-    shade.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
-    shade_ = vk::createGraphicsPipeline(ctx, shade);
-
-    vk::GraphicsPipelineDesc background;
-    background.vertexShader = "background.vert";
-    background.fragmentShader = "background.frag";
-    background.layout = layout_.handle();
-    background.colorFormats = {colorFormat_};
-    background.depthFormat = kDepthFormat;
-    background.specialization = {0u, output_};
-    // Drawn last, at the far plane, where no object is: the depth test rejects the covered pixels before
-    // their fragments run (a lat-long lookup and a tone map each).
-    background.depthTest = true;
-    background.depthCompare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    background.depthWrite = false;
-    background_ = vk::createGraphicsPipeline(ctx, background);
-
     frameBuffer_ = vk::Buffer(ctx, sizeof(gpu::FrameUniforms),
                               VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                               vk::MemoryKind::DeviceLocal, "frame uniforms");
@@ -362,6 +342,17 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, b->probe->sampler.handle())
         .update(ctx_);
     if (transfer_.buffer && b->lighting && b->radiance) {
+        // Texel views over at most maxTexelBufferElements texels: whole buffers where they fit (radianceTexels_),
+        // else a valid view the shader does not read.
+        const VkDeviceSize maxTexels = ctx_.properties().limits.maxTexelBufferElements;
+        const VkDeviceSize transferTexel = transfer_.halfPrecision ? 8 : 16;
+        b->transferView = vk::createBufferView(
+            ctx_, transfer_.buffer->handle(),
+            transfer_.halfPrecision ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT, 0,
+            std::min(transfer_.buffer->size() / transferTexel, maxTexels) * transferTexel);
+        b->lightingView = vk::createBufferView(ctx_, b->lighting->handle(), VK_FORMAT_R32G32B32A32_SFLOAT, 0,
+                                               std::min(b->lighting->size() / 16, maxTexels) * 16);
+        radianceTexels_ = transfer_.buffer->size() / transferTexel <= maxTexels && b->lighting->size() / 16 <= maxTexels;
         b->radianceSet = vk::allocateDescriptorSet(ctx_, b->pool.handle(), radianceSetLayout_.handle());
         vk::DescriptorWriter(b->radianceSet)
             .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
@@ -370,6 +361,8 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             .buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
             .buffer(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groups_.handle())
             .buffer(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groupFlags_.handle())
+            .texelBuffer(6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->transferView.handle())
+            .texelBuffer(7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->lightingView.handle())
             .update(ctx_);
     }
     if (bindings_) retire_(std::move(bindings_));
@@ -378,18 +371,15 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
 
 void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
-    prtShade_.reset();
-    prtTextured_.reset();
-    radiancePipeline_.reset();
+    retirePipeline(pipelines_[size_t(Draw::Prt)]);
+    retirePipeline(pipelines_[size_t(Draw::PrtTextured)]);
+    for (vk::Pipeline& p : radiancePipelines_) retirePipeline(p);
     if (!transfer.buffer) {
         rebind(bindings_->probe, bindings_->lighting, nullptr);
         return;
     }
     PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
     PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
-    prtShade_ = createPrtPipeline(false); // the textured one when the textured mode is first drawn
-    const uint32_t spec[] = {uint32_t(transfer.bands), transfer.halfPrecision ? 1u : 0u};
-    radiancePipeline_ = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
     auto radiance = std::make_shared<vk::Buffer>(ctx_, std::max<VkDeviceSize>(vertices, 1) * sizeof(glm::vec4),
                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
@@ -397,22 +387,62 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     rebind(bindings_->probe, bindings_->lighting, std::move(radiance));
 }
 
-vk::Pipeline ScenePass::createPrtPipeline(bool textured) {
-    vk::GraphicsPipelineDesc prt;
-    prt.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
-    prt.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
-    prt.layout = layout_.handle();
-    prt.colorFormats = {colorFormat_};
-    prt.depthFormat = kDepthFormat;
-    prt.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-                          {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
-    prt.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
-    if (textured) {
-        prt.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
-        prt.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+void ScenePass::retirePipeline(vk::Pipeline& pipeline) {
+    if (pipeline) retire_(std::make_shared<vk::Pipeline>(std::move(pipeline)));
+}
+
+const vk::Pipeline& ScenePass::pipeline(Draw kind) {
+    // The tone curve is a specialization constant (lavapipe would evaluate every curve per fragment otherwise):
+    // a new curve makes new pipelines. HDR output has none.
+    const uint32_t curve = output_ == SHADE_OUTPUT_HDR ? TONEMAP_CLAMP : curve_;
+    if (curve != pipelineCurve_) {
+        for (vk::Pipeline& p : pipelines_) retirePipeline(p);
+        pipelineCurve_ = curve;
     }
-    prt.specialization = {uint32_t(transfer_.bands), output_};
-    return vk::createGraphicsPipeline(ctx_, prt);
+    vk::Pipeline& p = pipelines_[size_t(kind)];
+    if (p) return p;
+    vk::GraphicsPipelineDesc d;
+    d.layout = layout_.handle();
+    d.colorFormats = {colorFormat_};
+    d.depthFormat = kDepthFormat;
+    d.dynamicCulling = kind != Draw::Background;
+    switch (kind) {
+    case Draw::Unshadowed:
+        d.vertexShader = "sh_shade.vert";
+        d.fragmentShader = "sh_shade.frag";
+        d.specialization = {0u, output_, curve};
+        d.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                            {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX}};
+        d.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+        break;
+    case Draw::Background:
+        d.vertexShader = "background.vert";
+        d.fragmentShader = "background.frag";
+        d.specialization = {0u, output_, curve};
+        // Drawn last, at the far plane, where no object is: the depth test rejects the covered pixels before
+        // their fragments run (a lat-long lookup and a tone map each).
+        d.depthTest = true;
+        d.depthCompare = VK_COMPARE_OP_LESS_OR_EQUAL;
+        d.depthWrite = false;
+        break;
+    case Draw::Prt:
+    case Draw::PrtTextured: {
+        const bool textured = kind == Draw::PrtTextured;
+        d.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
+        d.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
+        d.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+                            {1, sizeof(glm::vec4), VK_VERTEX_INPUT_RATE_VERTEX}};
+        d.vertexAttributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0}};
+        if (textured) {
+            d.vertexBindings.push_back({2, sizeof(glm::vec2), VK_VERTEX_INPUT_RATE_VERTEX});
+            d.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+        }
+        d.specialization = {uint32_t(transfer_.bands), output_, curve};
+        break;
+    }
+    }
+    p = vk::createGraphicsPipeline(ctx_, d);
+    return p;
 }
 
 void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
@@ -421,6 +451,7 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
     if (!bindings_->lighting || bindings_->lighting->size() < bytes) {
         auto lighting = std::make_shared<vk::Buffer>(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                                     VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
                                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                      vk::MemoryKind::DeviceLocal, "object lighting");
         rebind(bindings_->probe, std::move(lighting), bindings_->radiance);
@@ -449,9 +480,11 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
         VkBufferCopy flagCopy{flags.offset, 0, groupFlagValues_.size() * 4};
         vkCmdCopyBuffer(cmd, flags.buffer, groupFlags_.handle(), 1, &flagCopy);
     }
-    // the copies write the lighting (and the group flags) -> this frame's radiance pass reads them
+    // the copies write the lighting (and the group flags) -> this frame's radiance pass reads them (the lighting
+    // through its texel view)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
 void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount) {
@@ -471,12 +504,23 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
                "the transfer covers the scene's vertices");
     // earlier frames' vertex fetches read the radiance -> this pass overwrites it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, 0, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radiancePipeline_.handle());
-    VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
     const uint32_t count = scene.vertexCount();
     const bool visualize = displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
-    RadiancePush push{count, uint32_t(displayMode_), visualize ? displayFlags_ : 0u, ambient_};
+    const bool ambient = ambient_ > 0.0f;
+    // one pipeline per display mode (albedo, grey, textured) and on/off of the ambient fill and the highlights
+    const uint32_t mode = displayMode_ == DisplayMode::Transfer ? 1u : displayMode_ == DisplayMode::Textured ? 2u : 0u;
+    vk::Pipeline& pipeline =
+        radiancePipelines_[(radianceTexels_ ? 12 : 0) + mode * 4 + (ambient ? 2 : 0) + (visualize ? 1 : 0)];
+    if (!pipeline) {
+        const uint32_t spec[] = {uint32_t(transfer_.bands), transfer_.halfPrecision ? 1u : 0u,
+                                 uint32_t(displayMode_), ambient ? 1u : 0u, visualize ? 1u : 0u,
+                                 radianceTexels_ ? 1u : 0u};
+        pipeline = vk::createComputePipeline(ctx_, "prt_radiance.comp", radianceLayout_.handle(), spec);
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
+    VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
+    RadiancePush push{count, visualize ? displayFlags_ : 0u, ambient_};
     vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
     vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
     // the pass writes the radiance -> this frame's vertex fetches read it
@@ -526,11 +570,13 @@ void depthForClear(VkCommandBuffer cmd, const vk::Image& depth) {
 } // namespace
 
 void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
-                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth) {
+                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
+                       const PassMarker& endPass) {
     const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
     if (prt) {
         recordLighting(cmd, uploads, scene);
         recordRadiance(cmd, scene);
+        if (endPass) endPass(FramePass::Radiance);
     }
     float aspect = float(view.width) / float(view.height);
     gpu::FrameUniforms frame{};
@@ -576,6 +622,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                       VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                       VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT});
+        if (endPass) endPass(FramePass::Background);
     } else {
         // earlier reads of the colour image (copies, tone map) -> this frame overwrites it
         vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
@@ -590,9 +637,8 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     const bool textured = prt && displayMode_ == DisplayMode::Textured;
-    if (textured && !prtTextured_) prtTextured_ = createPrtPipeline(true);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                      textured ? prtTextured_.handle() : prt ? prtShade_.handle() : shade_.handle());
+                      pipeline(textured ? Draw::PrtTextured : prt ? Draw::Prt : Draw::Unshadowed).handle());
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
     VkDescriptorSet boundMaterial = VK_NULL_HANDLE;
     for (const GpuScene::Draw& d : scene.draws()) {
@@ -609,13 +655,21 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), SHADE_SET_MATERIAL, 1,
                                     &boundMaterial, 0, nullptr);
         }
+        const gpu::DrawPush push{d.worldFromObject};
+        vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
+        // A closed solid's back faces: hidden behind its front faces, and what lavapipe would set up and
+        // rasterise for nothing. A mirroring transform turns counter-clockwise triangles clockwise on screen.
+        vkCmdSetCullMode(cmd, d.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
+        vkCmdSetFrontFace(cmd, glm::determinant(glm::mat3(d.worldFromObject)) < 0.0f ? VK_FRONT_FACE_CLOCKWISE
+                                                                                      : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
     if (view.background && !cachedBackground) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(Draw::Background).handle());
         vkCmdDraw(cmd, 3, 1, 0, 0);
     }
     vkCmdEndRendering(cmd);
+    if (endPass) endPass(FramePass::Scene);
 }
 
 void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUniforms& frame, const vk::Image& color,
@@ -644,7 +698,7 @@ void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUnifo
                         VK_ATTACHMENT_LOAD_OP_DONT_CARE); // the triangle covers every pixel
     VkDescriptorSet sets[] = {bindings_->set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 1, sets, 0, nullptr);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, background_.handle());
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(Draw::Background).handle());
     vkCmdDraw(cmd, 3, 1, 0, 0);
     vkCmdEndRendering(cmd);
     // the render writes the cache -> this and later frames copy from it

@@ -15,6 +15,7 @@
 #include "math/sh.h"
 #include "math/sh_projection.h"
 #include "render/camera.h"
+#include "render/frame_pass.h"
 #include "render/image_io.h"
 #include "scene/probe.h"
 #include "scene/scene.h"
@@ -75,6 +76,8 @@ public:
         uint32_t objectFirstVertex; // global vertex numbering of the bake (transfer::Inputs)
         uint32_t object;            // becomes gl_InstanceIndex
         int texture;                // Scene::textures index of its base colour, or -1
+        glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
+        bool cullBackFaces;         // its mesh is isOutwardClosedSurface: back faces are never seen from outside
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
@@ -99,7 +102,8 @@ private:
 };
 
 // Where the shading pass finds precomputed transfer: a buffer of per-vertex records (the bake's shown
-// transfer, transfer::coefficientStride(bands) coefficients each, fp32 or fp16), in the bake's vertex order.
+// transfer, transfer::coefficientStride(bands) coefficients each, fp32 or fp16), in the bake's vertex order,
+// made with VK_BUFFER_USAGE_STORAGE_BUFFER_BIT and VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT (read as RGBA texels).
 struct TransferView {
     const vk::Buffer* buffer = nullptr; // null: unshadowed irradiance instead
     int bands = 0;
@@ -177,8 +181,10 @@ public:
     // writes. Every update is ordered after the frames recorded before. When `color` allows TRANSFER_DST the
     // background is rendered into a cached image only when what it shows changes (camera, lighting turn,
     // probe, exposure, curve, size) and copied in each frame (a frame loop; a one-off frame draws it).
+    // `endPass`, when given, ends FramePass::Radiance (in the transfer modes), Background (when the cached
+    // background is copied in) and Scene.
     void record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene, const ViewSettings& view,
-                const vk::Image& color, const vk::Image& depth);
+                const vk::Image& color, const vk::Image& depth, const PassMarker& endPass = {});
 
 private:
     struct ProbeTexture {
@@ -194,6 +200,7 @@ private:
         std::shared_ptr<ProbeTexture> probe;
         std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame
         std::shared_ptr<vk::Buffer> radiance; // per vertex (global numbering), vec4: this frame's shading
+        vk::BufferView transferView, lightingView; // texel views of the transfer and the lighting
     };
     void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                 std::shared_ptr<vk::Buffer> radiance);
@@ -208,7 +215,10 @@ private:
         bool operator==(const BackgroundKey&) const = default;
     };
     void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
-    vk::Pipeline createPrtPipeline(bool textured); // for the current transfer's band count
+    // The graphics pipelines, made when first used for the current transfer's bands, output and tone curve.
+    enum class Draw { Unshadowed, Background, Prt, PrtTextured };
+    const vk::Pipeline& pipeline(Draw kind);
+    void retirePipeline(vk::Pipeline& pipeline); // to retire_, leaving `pipeline` empty
 
     vk::Context& ctx_;
     VkFormat colorFormat_;
@@ -217,7 +227,10 @@ private:
     uint32_t curve_ = TONEMAP_CLAMP;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_, materialSetLayout_;
     vk::PipelineLayout layout_, radianceLayout_;
-    vk::Pipeline shade_, background_, prtShade_, prtTextured_, radiancePipeline_;
+    vk::Pipeline pipelines_[4];          // by Draw
+    uint32_t pipelineCurve_ = TONEMAP_CLAMP; // the tone curve pipelines_ were made for
+    vk::Pipeline radiancePipelines_[24]; // made when first used: recordRadiance's variants
+    bool radianceTexels_ = true;         // its reads go through the texel views (they cover the buffers)
     float ambient_ = 0.0f;
     TransferView transfer_;
     sh::Window window_ = sh::Window::None;

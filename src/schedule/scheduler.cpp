@@ -25,6 +25,16 @@ VkCommandBuffer allocate(vk::Context& ctx, VkCommandPool pool) {
     return cmd;
 }
 
+// A timestamp after everything recorded before it, taken at once. lavapipe flushes its rendering at such a
+// timestamp but takes the time when its rasteriser reaches it, at the next flush: the empty dependency after it
+// (which nothing else reads as anything) is that flush, so the time is not that of the commands that follow. For
+// a submission's start; a pass mark needs none (endPass).
+void writeTimestampNow(VkCommandBuffer cmd, VkQueryPool pool, uint32_t query) {
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool, query);
+    VkDependencyInfo flush{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    vkCmdPipelineBarrier2(cmd, &flush);
+}
+
 void begin(VkCommandBuffer cmd) {
     VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -41,7 +51,7 @@ Scheduler::Scheduler(vk::Context& ctx) : ctx_(ctx) {
         s.compute = allocate(ctx, s.computePool);
         VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
         q.queryType = VK_QUERY_TYPE_TIMESTAMP;
-        q.queryCount = 4;
+        q.queryCount = 4 + kMaxPassMarks;
         VK_CHECK(vkCreateQueryPool(ctx.device(), &q, nullptr, &s.queries));
     }
 }
@@ -62,6 +72,11 @@ void Scheduler::waitAll() {
         wait(s.computeTicket);
         wait(s.graphicsTicket);
     }
+    // the submitted frames' times, oldest first, now rather than when their slots come round again
+    for (uint64_t k = 0; k < kMaxFramesInFlight; ++k) {
+        Slot& s = slots_[(frame_ + 1 + k) % kMaxFramesInFlight];
+        if (s.timesPending && !(open_ && s.frame == frame_)) readTimes(s);
+    }
     collect();
 }
 
@@ -81,7 +96,7 @@ void Scheduler::beginFrame() {
         // The frame loop's one blocking wait: the slot's frame from kMaxFramesInFlight frames ago.
         wait(s.graphicsTicket);
         wait(s.computeTicket);
-        readTimes(s);
+        if (s.timesPending) readTimes(s);
     }
     collect();
     s.uploads->reset();
@@ -90,17 +105,34 @@ void Scheduler::beginFrame() {
     begin(s.compute);
     begin(s.graphics);
     vkCmdResetQueryPool(s.compute, s.queries, 0, 2);
-    vkCmdResetQueryPool(s.graphics, s.queries, 2, 2);
-    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits)
-        vkCmdWriteTimestamp2(s.compute, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 0);
-    if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits)
-        vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, s.queries, 2);
+    vkCmdResetQueryPool(s.graphics, s.queries, 2, 2 + kMaxPassMarks);
+    s.marks.clear();
+    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits) writeTimestampNow(s.compute, s.queries, 0);
+    if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits) writeTimestampNow(s.graphics, s.queries, 2);
     s.frame = frame_;
     s.used = true;
+    s.timesPending = true;
+    s.computeUsed = false;
     open_ = true;
 }
 
-VkCommandBuffer Scheduler::computeCommands() const { return slots_[frame_ % kMaxFramesInFlight].compute; }
+void Scheduler::endPass(FramePass pass) {
+    PRT_ASSERT(open_, "endPass outside a frame");
+    Slot& s = slots_[frame_ % kMaxFramesInFlight];
+    if (!ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits || s.marks.size() >= kMaxPassMarks) return;
+    // After all earlier commands. lavapipe takes the time when its rasteriser reaches the mark, at the next
+    // flush: each pass begins with a barrier (or the submission ends), which is that flush, and flushing here as
+    // well cost a frame 0.2-0.4 ms (each flush waits for the rasteriser threads to come round).
+    vkCmdWriteTimestamp2(s.graphics, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, s.queries, 4 + uint32_t(s.marks.size()));
+    s.marks.push_back(pass);
+}
+
+VkCommandBuffer Scheduler::computeCommands() {
+    PRT_ASSERT(open_, "computeCommands outside a frame");
+    Slot& s = slots_[frame_ % kMaxFramesInFlight];
+    s.computeUsed = true;
+    return s.compute;
+}
 VkCommandBuffer Scheduler::graphicsCommands() const { return slots_[frame_ % kMaxFramesInFlight].graphics; }
 vk::UploadArena& Scheduler::uploads() { return *slots_[frame_ % kMaxFramesInFlight].uploads; }
 
@@ -119,8 +151,12 @@ Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWait
     VK_CHECK(vkEndCommandBuffer(s.graphics));
     Submitted out;
     out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits, presentWaits, presentSignals);
-    out.compute = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
-    s.computeTicket = lastCompute_ = out.compute;
+    s.computeSubmitted = s.computeUsed;
+    if (s.computeUsed) lastCompute_ = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
+    // Without compute commands the frame's compute ticket is the last one submitted: what was retired in it may
+    // still be in use by those (on another queue they are not ordered with this frame's graphics).
+    out.compute = lastCompute_;
+    s.computeTicket = out.compute;
     s.graphicsTicket = lastGraphics_ = out.graphics;
     for (std::shared_ptr<void>& r : retiredThisFrame_) retired_.push_back({std::move(r), out.graphics, out.compute});
     retiredThisFrame_.clear();
@@ -134,20 +170,34 @@ double Scheduler::ticksToMs(uint64_t a, uint64_t b, uint32_t queue) const {
     return double((b - a) & mask) * ctx_.properties().limits.timestampPeriod * 1e-6;
 }
 
-void Scheduler::readTimes(Slot& s) {
-    uint64_t ticks[4] = {};
-    VkResult r = vkGetQueryPoolResults(ctx_.device(), s.queries, 0, 4, sizeof ticks, ticks, sizeof(uint64_t),
-                                       VK_QUERY_RESULT_64_BIT);
+bool Scheduler::readQueries(const Slot& s, uint32_t first, uint32_t count, uint64_t* ticks) const {
+    VkResult r = vkGetQueryPoolResults(ctx_.device(), s.queries, first, count, count * sizeof(uint64_t), ticks,
+                                       sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
     switch (r) {
-    case VK_SUCCESS: break;
-    case VK_NOT_READY: return; // queues without timestamps leave the queries unwritten
-    default: throw VulkanError(__FILE__, __LINE__, "vkGetQueryPoolResults(device, slot queries, 0, 4, ...)", r);
+    case VK_SUCCESS: return true;
+    case VK_NOT_READY: return false; // not written: the frame's submission has not finished (never after its wait)
+    default: throw VulkanError(__FILE__, __LINE__, "vkGetQueryPoolResults(device, slot queries, first, count, ...)", r);
     }
+}
+
+void Scheduler::readTimes(Slot& s) {
+    s.timesPending = false;
     FrameTimes t;
     t.frame = s.frame;
-    t.computeMs = ticksToMs(ticks[0], ticks[1], ctx_.computeQueueIndex());
-    t.graphicsMs = ticksToMs(ticks[2], ticks[3], vk::Context::kGraphicsQueue);
-    t.graphicsEndMs = ticksToMs(0, ticks[3], vk::Context::kGraphicsQueue);
+    uint64_t ticks[4 + kMaxPassMarks] = {};
+    const uint32_t compute = ctx_.computeQueueIndex(), graphics = vk::Context::kGraphicsQueue;
+    if (s.computeSubmitted && ctx_.queue(compute).timestampValidBits && readQueries(s, 0, 2, ticks))
+        t.computeMs = ticksToMs(ticks[0], ticks[1], compute);
+    const uint32_t marks = uint32_t(s.marks.size());
+    if (ctx_.queue(graphics).timestampValidBits && readQueries(s, 2, 2 + marks, ticks + 2)) {
+        t.graphicsMs = ticksToMs(ticks[2], ticks[3], graphics);
+        t.graphicsEndMs = ticksToMs(0, ticks[3], graphics);
+        for (uint32_t i = 0; i < marks; ++i) {
+            const uint32_t p = uint32_t(s.marks[i]);
+            t.passMs[p] += ticksToMs(i == 0 ? ticks[2] : ticks[4 + i - 1], ticks[4 + i], graphics);
+            t.passMask |= 1u << p;
+        }
+    }
     finished_.push_back(t);
 }
 

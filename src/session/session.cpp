@@ -13,7 +13,6 @@ namespace vkprt {
 namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-constexpr VkFormat kDisplayFormat = VK_FORMAT_R8G8B8A8_SRGB;
 double nowMs() { return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count(); }
 
 std::vector<std::pair<uint32_t, uint32_t>> objectRanges(const transfer::Inputs& inputs) {
@@ -31,9 +30,11 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     : ctx_(ctx), options_(options), scene_(std::move(scene)), bvh_(bvh::buildBvh(scene_)),
       inputs_(transfer::prepareInputs(scene_, options.settings)), scheduler_(std::make_unique<Scheduler>(ctx)),
       transfer_(std::make_unique<TransferPass>(ctx, bvh_, inputs_, options.settings)),
-      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx, kDisplayFormat),
+      gpuScene_(std::make_shared<GpuScene>(ctx, scene_)), pass_(ctx, options.colorFormat),
       planner_(makeChunks(objectRanges(inputs_)), plannerSettings(options, transfer_->samplesPerDispatch())),
       known_(uint32_t(scene_.objects.size()), std::vector<uint32_t>(scene_.objects.size() * inputs_.visibilityWords)) {
+    PRT_ASSERT(options.colorFormat == VK_FORMAT_R8G8B8A8_SRGB || options.colorFormat == VK_FORMAT_B8G8R8A8_SRGB,
+               "a session's frame is 8-bit sRGB");
     for (const Object& o : scene_.objects) restMeshes_.push_back(scene_.meshes[o.mesh]);
     deformations_.assign(scene_.objects.size(), Deformation{DeformKind::Bend, 0.0f, 1.0f});
     rebuilding_.assign(scene_.objects.size(), 0);
@@ -107,7 +108,7 @@ void Session::createTargets(uint32_t width, uint32_t height) {
     if (color_) scheduler_->retire(std::move(color_)); // recorded frames may still draw into them
     if (depth_) scheduler_->retire(std::move(depth_));
     color_ = std::make_shared<vk::Image>(
-        ctx_, vk::ImageDesc{width, height, kDisplayFormat,
+        ctx_, vk::ImageDesc{width, height, options_.colorFormat,
                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
                                 VK_IMAGE_USAGE_TRANSFER_DST_BIT}, // TRANSFER_DST: the cached background
         "session color");
@@ -168,8 +169,9 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
     }
 }
 
-void Session::applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics) {
+void Session::applyEdits(VkCommandBuffer graphics) {
     if (moved_.empty() && deformed_.empty()) return;
+    VkCommandBuffer compute = scheduler_->computeCommands();
     vk::UploadArena& uploads = scheduler_->uploads();
     const float pad = transfer::contactBand(inputs_);
     std::vector<uint32_t> edited = moved_;
@@ -299,8 +301,11 @@ void Session::collectFinished(uint32_t slotIndex) {
         const uint8_t* bytes = static_cast<const uint8_t*>(slot.captureBuffer.mapped());
         auto pixels = std::make_shared<std::vector<uint8_t>>(bytes, bytes + size_t(slot.captureWidth) *
                                                                                 slot.captureHeight * 4);
+        const bool bgra = options_.colorFormat == VK_FORMAT_B8G8R8A8_SRGB;
         captureWrites_.push_back(std::async(std::launch::async, [path = slot.capture, w = slot.captureWidth,
-                                                                 h = slot.captureHeight, pixels] {
+                                                                 h = slot.captureHeight, pixels, bgra] {
+            if (bgra)
+                for (size_t i = 0; i < pixels->size(); i += 4) std::swap((*pixels)[i], (*pixels)[i + 2]);
             return writePng(path, w, h, pixels->data());
         }));
         slot.capture.clear();
@@ -404,8 +409,8 @@ void Session::frame(double t, const FrameOutput* output) {
     }
     lastFrameStart_ = startMs;
 
-    VkCommandBuffer graphics = scheduler_->graphicsCommands(), compute = scheduler_->computeCommands();
-    applyEdits(compute, graphics);
+    VkCommandBuffer graphics = scheduler_->graphicsCommands();
+    applyEdits(graphics);
     if (update_ && update_->startFrame == record.frame) update_->start = t;
 
     // Graphics: the previous frame's estimates into the shown transfer, then the frame.
@@ -418,8 +423,10 @@ void Session::frame(double t, const FrameOutput* output) {
     for (const gpu::TransferJob& j : previous.jobs)
         if (j.sampleEnd >= showFrom) shownJobs.push_back(j);
     const bool showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
+    const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
     if (showing) {
         transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
+        endPass(FramePass::Show);
         graphicsWaits.push_back(previous.compute);
         if (update_ && !update_->firstVisibleFrame) {
             update_->firstVisibleFrame = record.frame;
@@ -438,7 +445,7 @@ void Session::frame(double t, const FrameOutput* output) {
             if (!flags[c] && objectBusy[planner_.chunk(c).object]) flags[c] = DISPLAY_FLAG_AFFECTED;
         pass_.setGroupFlags(std::move(flags));
     }
-    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_);
+    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
     VkImageLayout colorLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     if (captureRequest_) {
         const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
@@ -457,6 +464,7 @@ void Session::frame(double t, const FrameOutput* output) {
         // the copy writes -> the host reads, once the frame has finished
         vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+        endPass(FramePass::Capture);
         slot.capture = *captureRequest_;
         slot.captureWidth = view_.width;
         slot.captureHeight = view_.height;
@@ -468,7 +476,7 @@ void Session::frame(double t, const FrameOutput* output) {
     // Compute: visibility rows that start over, this frame's jobs, their statistics.
     std::sort(clearRows_.begin(), clearRows_.end());
     clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
-    transfer_->recordClearVisibility(compute, clearRows_);
+    if (!clearRows_.empty()) transfer_->recordClearVisibility(scheduler_->computeCommands(), clearRows_);
     clearRows_.clear();
     slot.jobs = planJobs(record.frame, slot.chunks);
     slot.generations.clear();
@@ -477,6 +485,7 @@ void Session::frame(double t, const FrameOutput* output) {
     slot.completedObjects.clear();
     slot.collected = false;
     if (!slot.jobs.empty()) {
+        VkCommandBuffer compute = scheduler_->computeCommands();
         transfer_->recordJobs(compute, slotIndex, slot.jobs);
         transfer_->recordStatistics(compute, slotIndex);
         // objects whose every chunk is now complete, with one of them completed by this frame
@@ -532,6 +541,8 @@ void Session::takeTimes() {
             r.graphicsMs = ft.graphicsMs;
             r.computeMs = ft.computeMs;
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
+            r.passMs = ft.passMs;
+            r.passMask = ft.passMask;
         }
         lastGraphicsEndMs_ = ft.graphicsEndMs;
         lastDeviceMs_ = ft.graphicsMs + ft.computeMs;

@@ -13,11 +13,11 @@
 //     GPU, for that frame's compute ticket), then the frame: the probe as background, every object shaded by
 //     sum L_i T_i with the lighting rotated into its frame, tone mapped into an sRGB RGBA8 image (what a
 //     window would present).
-//  4. Compute commands: the uploads for the edits, then this frame's jobs (UpdatePlanner::plan under a
-//     budget: by default the target frame time minus the measured render time minus a margin, in device time by
-//     the fitted cost per sample; or a fixed count of samples, SessionOptions::samplesPerFrame), then the
-//     statistics readback. They wait for the graphics ticket of the previous frame, which read the output slot
-//     they write.
+//  4. Compute commands (submitted only in frames that have some): the uploads for the edits, then this frame's
+//     jobs (UpdatePlanner::plan under a budget: by default the target frame time minus the measured render time
+//     minus a margin, in device time by the fitted cost per sample; or a fixed count of samples,
+//     SessionOptions::samplesPerFrame), then the statistics readback. They wait for the graphics ticket of the
+//     previous frame, which read the output slot they write.
 //  Edits never stall the loop: the old shading stays on screen until each chunk's new estimate is copied in.
 //  Probe switches wait for the probe's own upload only.
 // Conventions: session time t in seconds, as the caller gives it; frame times in milliseconds; the ray-origin
@@ -25,6 +25,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -52,6 +53,9 @@ enum class RetraceRule { Incremental, NoSelfBits, Full };
 struct SessionOptions {
     transfer::Settings settings{400, 5, 1, false}; // the thesis's 400 samples per vertex
     uint32_t width = 1280, height = 720;
+    // The frame's format: VK_FORMAT_R8G8B8A8_SRGB or VK_FORMAT_B8G8R8A8_SRGB (captures are RGBA PNGs either way).
+    // A viewer takes its swapchain's, so that presenting a frame is a copy, not a converting blit.
+    VkFormat colorFormat = VK_FORMAT_R8G8B8A8_SRGB;
     double targetHz = 60.0;   // the frame rate the update's budget keeps
     double marginMs = 1.0;    // of every frame, kept free of update work
     uint32_t coarseSamples = 64;
@@ -91,6 +95,10 @@ struct FrameRecord {
     uint64_t rays = 0;       // rays its jobs traced
     uint32_t queued = 0;     // vertices of the running update
     uint32_t done = 0;       // of them, those at the full sample count (after this frame's jobs)
+    // device: per FramePass, the time of that pass of the graphics submission (Scheduler::FrameTimes); bit p of
+    // passMask is set for each pass p the frame had and timed (none where the queue has no timestamps)
+    std::array<double, kFramePassCount> passMs{};
+    uint32_t passMask = 0;
 };
 
 // One update: from the edit that started it to the frame that showed its last estimate. Edits made while it
@@ -184,6 +192,8 @@ public:
         std::vector<VkSemaphoreSubmitInfo> waits, signals;
     };
     void frame(double t, const FrameOutput* output = nullptr);
+    // Ends a pass of the frame being recorded (FrameOutput::record's passes: Present, Hud), for its timestamp.
+    void endPass(FramePass pass) { scheduler_->endPass(pass); }
     // Waits for the frame two back, which the next frame() would wait for anyway: what it waited for (an
     // acquire semaphore of the same slot) can be reused once this returns. nextSlot(): that frame's slot.
     void waitForNextSlot() { scheduler_->waitForNextSlot(); }
@@ -228,7 +238,7 @@ private:
         vk::Buffer captureBuffer;
         bool collected = true;              // its statistics and capture have been taken
     };
-    void applyEdits(VkCommandBuffer compute, VkCommandBuffer graphics);
+    void applyEdits(VkCommandBuffer graphics); // and the compute commands, when there are edits
     void createTargets(uint32_t width, uint32_t height);
     void applyTransferSettings(const transfer::Settings& settings, double t);
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
@@ -251,7 +261,7 @@ private:
     std::unique_ptr<TransferPass> transfer_;
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
-    std::shared_ptr<vk::Image> color_, depth_; // the frame (kDisplayFormat: sRGB RGBA8) and its depth
+    std::shared_ptr<vk::Image> color_, depth_; // the frame (SessionOptions::colorFormat) and its depth
     ViewSettings view_;
     UpdatePlanner planner_;
     KnownVisibility known_;
