@@ -124,6 +124,34 @@ TEST_F(GpuTest, DeviceBakeEqualsTheCpuReferenceOnTheDefaultScene) {
         << "vertex " << worst / 25 << " coefficient " << worst % 25;
 }
 
+// The same with leaves as large as a stack entry holds (7 triangles, 7 instances: the five objects of the default
+// scene in two top-level leaves): the traversal's in-leaf steps (the rest of a leaf waiting while an instance is
+// entered, the next triangle of a leaf) agree with the CPU's, which tests whole leaves at once.
+TEST_F(GpuTest, DeviceBakeEqualsTheCpuReferenceWithTheLargestLeaves) {
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    bvh::BuildOptions options;
+    options.maxLeafTriangles = 7;
+    options.maxLeafInstances = 7;
+    options.traversalCost = 1000.0f; // a node costs more than any leaf: leaves grow to their limits
+    bvh::BvhScene bvh = bvh::buildBvh(*scene, options);
+    ASSERT_LE(bvh.stats.tlasLeafCount, 2u) << "the five objects in at most two top-level leaves";
+    transfer::Settings settings{64, 3, 5, false};
+    transfer::Inputs inputs = transfer::prepareInputs(*scene, settings);
+    TransferPass pass(context(), bvh, inputs, settings);
+    transfer::Result gpu = pass.bake(4096);
+    transfer::Result cpu = transfer::bakeCpu(inputs, bvh, settings);
+    EXPECT_EQ(gpu.raysTraced, cpu.raysTraced);
+    ASSERT_EQ(gpu.coefficients.size(), cpu.coefficients.size());
+    size_t worst = 0;
+    for (size_t i = 0; i < cpu.coefficients.size(); ++i)
+        if (std::abs(gpu.coefficients[i] - cpu.coefficients[i]) > std::abs(gpu.coefficients[worst] - cpu.coefficients[worst]))
+            worst = i;
+    EXPECT_NEAR(gpu.coefficients[worst], cpu.coefficients[worst], 1e-4f)
+        << "vertex " << worst / 9 << " coefficient " << worst % 9;
+    EXPECT_EQ(gpu.visibility, cpu.visibility); // the same visit order names the same blockers
+}
+
 // Jobs over successive sample ranges, mixed in one dispatch, give the full bake; fp16 output is the fp32 one
 // rounded.
 TEST_F(GpuTest, ProgressiveSampleRangesAndFp16MatchTheFullBake) {
