@@ -104,6 +104,21 @@ TEST_F(GpuTest, SquareOccluderBlocksTheAnalyticFraction) {
     EXPECT_FALSE(r.sees(0, 0));
 }
 
+namespace {
+// The same rays traced, and every coefficient equal to float rounding (the worst one named).
+void expectSameBake(const transfer::Result& gpu, const transfer::Result& cpu) {
+    EXPECT_EQ(gpu.raysTraced, cpu.raysTraced);
+    ASSERT_EQ(gpu.coefficients.size(), cpu.coefficients.size());
+    const int n = cpu.bands * cpu.bands;
+    size_t worst = 0;
+    for (size_t i = 0; i < cpu.coefficients.size(); ++i)
+        if (std::abs(gpu.coefficients[i] - cpu.coefficients[i]) > std::abs(gpu.coefficients[worst] - cpu.coefficients[worst]))
+            worst = i;
+    EXPECT_NEAR(gpu.coefficients[worst], cpu.coefficients[worst], 1e-4f)
+        << "vertex " << worst / n << " coefficient " << worst % n;
+}
+} // namespace
+
 // The device and the CPU reference trace the same rays through the same BVH with bit-identical triangle
 // tests: every coefficient of every vertex of the default scene agrees to float rounding.
 TEST_F(GpuTest, DeviceBakeEqualsTheCpuReferenceOnTheDefaultScene) {
@@ -114,14 +129,7 @@ TEST_F(GpuTest, DeviceBakeEqualsTheCpuReferenceOnTheDefaultScene) {
     transfer::Result gpu = bakeOnGpu(context(), *scene, settings, &inputs);
     bvh::BvhScene bvh = bvh::buildBvh(*scene);
     transfer::Result cpu = transfer::bakeCpu(inputs, bvh, settings);
-    ASSERT_EQ(gpu.coefficients.size(), cpu.coefficients.size());
-    EXPECT_EQ(gpu.raysTraced, cpu.raysTraced);
-    size_t worst = 0;
-    for (size_t i = 0; i < cpu.coefficients.size(); ++i)
-        if (std::abs(gpu.coefficients[i] - cpu.coefficients[i]) > std::abs(gpu.coefficients[worst] - cpu.coefficients[worst]))
-            worst = i;
-    EXPECT_NEAR(gpu.coefficients[worst], cpu.coefficients[worst], 1e-4f)
-        << "vertex " << worst / 25 << " coefficient " << worst % 25;
+    expectSameBake(gpu, cpu);
 }
 
 // The same with leaves as large as a stack entry holds (7 triangles, 7 instances: the five objects of the default
@@ -141,14 +149,7 @@ TEST_F(GpuTest, DeviceBakeEqualsTheCpuReferenceWithTheLargestLeaves) {
     TransferPass pass(context(), bvh, inputs, settings);
     transfer::Result gpu = pass.bake(4096);
     transfer::Result cpu = transfer::bakeCpu(inputs, bvh, settings);
-    EXPECT_EQ(gpu.raysTraced, cpu.raysTraced);
-    ASSERT_EQ(gpu.coefficients.size(), cpu.coefficients.size());
-    size_t worst = 0;
-    for (size_t i = 0; i < cpu.coefficients.size(); ++i)
-        if (std::abs(gpu.coefficients[i] - cpu.coefficients[i]) > std::abs(gpu.coefficients[worst] - cpu.coefficients[worst]))
-            worst = i;
-    EXPECT_NEAR(gpu.coefficients[worst], cpu.coefficients[worst], 1e-4f)
-        << "vertex " << worst / 9 << " coefficient " << worst % 9;
+    expectSameBake(gpu, cpu);
     EXPECT_EQ(gpu.visibility, cpu.visibility); // the same visit order names the same blockers
 }
 
