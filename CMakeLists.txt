@@ -54,7 +54,8 @@ prt_add_shaders(vkprt_shaders
   compute/sh_project_combine.comp
   compute/sh_project_texels.comp
   compute/sh_project_reduce.comp
-  compute/transfer_batch.comp)
+  compute/transfer_batch.comp
+  compute/converge_filter.comp)
 
 # ---- the engine ---------------------------------------------------------------------------------------
 add_library(vkprt_core STATIC
@@ -71,6 +72,7 @@ add_library(vkprt_core STATIC
   src/scene/gltf_load.cpp
   src/scene/probe.cpp
   src/scene/deform.cpp
+  src/scene/neighbours.cpp
   src/session/script.cpp
   src/session/update_planner.cpp
   src/session/change_set.cpp
@@ -84,6 +86,7 @@ add_library(vkprt_core STATIC
   src/render/camera.cpp
   src/render/renderer.cpp
   src/render/sh_project_pass.cpp
+  src/render/converge_filter.cpp
   src/transfer/transfer.cpp
   src/transfer/direction_set.cpp
   src/transfer/transfer_cpu.cpp

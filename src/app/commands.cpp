@@ -78,6 +78,14 @@ Result<ShadingArgs> parseShadingArgs(const cli::Args& args) {
     return out;
 }
 
+// --converge-filter on|off (bench, view): SessionOptions::convergeFilter.
+Result<bool> parseConvergeFilter(const cli::Args& args) {
+    const std::string v = args.get("--converge-filter", "on");
+    if (v == "on") return true;
+    if (v == "off") return false;
+    return Error{"--converge-filter: expected on or off, got \"" + v + "\""};
+}
+
 Result<uint32_t> parseToneCurve(const cli::Args& args) {
     std::string curve = args.get("--tonemap", "clamp");
     if (curve == "clamp") return TONEMAP_CLAMP;
@@ -364,6 +372,8 @@ const cli::Command kBenchSpec = {
         {"--fixed-step", "S", "advance session time by S seconds per frame instead of by the clock", "the clock"},
         {"--capture", "DIR", "write the script's captures into DIR", "captures skipped"},
         {"--verify", "", "compare the final transfer with a from-scratch bake of the final scene", ""},
+        {"--image-error", "", "play the script twice, the convergence filter on and off, and report each shown "
+                              "frame's RMSE against the converged image (\"image_error\")", ""},
         {"--probe", "FILE", "light probe, .exr or .hdr", kDefaultProbe},
         {"--samples", "N", "sample directions per vertex", "400"},
         {"--bands", "B", "SH bands of the transfer, 1 to 8", "5"},
@@ -382,6 +392,8 @@ const cli::Command kBenchSpec = {
         {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show", "diffuse"},
         {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill that lifts the shadows)", "0"},
         {"--show-update", "", "tint the vertices being recomputed and their objects", ""},
+        {"--converge-filter", "on|off", "while an update converges, show its coarse estimates averaged over mesh "
+                                        "neighbours (off: raw); the final image is the bake's either way", "on"},
     }};
 
 int runBench(const cli::Args& args) {
@@ -410,6 +422,7 @@ int runBench(const cli::Args& args) {
     options.fixedStep = args.has("--fixed-step") ? *step : 0.0;
     options.captureDir = args.get("--capture");
     options.verify = args.has("--verify");
+    options.imageError = args.has("--image-error");
     options.session.settings = transfer::Settings{uint32_t(*samples), int(*bands), uint32_t(*seed), false};
     options.session.coarseSamples = uint32_t(*coarse);
     options.session.targetHz = *target;
@@ -423,6 +436,9 @@ int runBench(const cli::Args& args) {
     options.session.display = shading->display;
     options.session.ambient = shading->ambient;
     options.session.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
+    Result<bool> filter = parseConvergeFilter(args);
+    if (!filter) return userError(filter.error());
+    options.session.convergeFilter = *filter;
     const std::string retrace = args.has("--retrace") ? args.get("--retrace") : "incremental";
     if (retrace == "incremental") options.session.retrace = RetraceRule::Incremental;
     else if (retrace == "no-self") options.session.retrace = RetraceRule::NoSelfBits;
@@ -488,6 +504,11 @@ int runBench(const cli::Args& args) {
         std::printf("settled %llu frame(s) after the script's end\n", (unsigned long long)r.settleFrames);
     if (!unsettled.empty()) std::printf("%s\n", unsettled.c_str());
     for (const std::string& c : r.captures) std::printf("wrote %s\n", c.c_str());
+    for (const ImageErrorRun& e : r.imageError)
+        std::printf("image error, convergence filter %s: mean RMSE %.5f over the first update's frames (%zu frames "
+                    "kept%s), converged image %s the first run's\n",
+                    e.filter ? "on " : "off", e.meanRmse, e.points.size(), e.truncated ? ", truncated" : "",
+                    e.finalDiff == 0.0 ? "equal to" : "DIFFERENT from");
     if (args.has("--report")) std::printf("report: %s\n", args.get("--report").c_str());
     int status = context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
     if (options.verify && !r.settled) { // nothing to compare: say so, and fail
@@ -536,6 +557,8 @@ const cli::Command kViewSpec = {
         {"--display", "diffuse|transfer|unshadowed|textured", "what the objects show (M cycles it)", "diffuse"},
         {"--ambient", "K", "add K x the unshadowed diffuse term (an ambient fill; G cycles it)", "0"},
         {"--show-update", "", "tint the vertices being recomputed and their objects (U toggles it)", ""},
+        {"--converge-filter", "on|off", "while an update converges, show its coarse estimates averaged over mesh "
+                                        "neighbours (off: raw); the final image is the bake's either way", "on"},
         {"--shown-bands", "N", "shade with the lighting's bands 0..N-1 only: what each SH order adds (O cycles it)",
          "all"},
         {"--no-hud", "", "hide the heads-up display", ""},
@@ -593,6 +616,9 @@ int runView(const cli::Args& args) {
     o.session.ambient = shading->ambient;
     o.shownBands = shading->shownBands;
     o.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
+    Result<bool> filter = parseConvergeFilter(args);
+    if (!filter) return userError(filter.error());
+    o.session.convergeFilter = *filter;
     o.hud = !args.has("--no-hud");
     o.showHelp = args.has("--help-window");
     o.hudCollapsed = args.has("--hud-folded");

@@ -11,6 +11,7 @@ namespace vkprt {
 
 enum class FramePass : uint32_t {
     Show,       // copies of the last finished update jobs' estimates into the shown transfer
+    Filter,     // the convergence filter over the shown chunks' neighbourhoods (render/converge_filter.h)
     Radiance,   // the lighting upload and compute/prt_radiance.comp (radiance per vertex)
     Background, // the probe behind the scene: its cached copy rendered when the view changed, copied in
     Scene,      // the depth clear and the objects' draws (tone-mapped by their fragment shaders)
@@ -18,11 +19,11 @@ enum class FramePass : uint32_t {
     Present,    // a window: the copy into the swapchain image
     Hud,        // a window: the overlay drawn over it (and a window screenshot's copy)
 };
-constexpr uint32_t kFramePassCount = 7;
+constexpr uint32_t kFramePassCount = 8;
 
 constexpr const char* framePassName(FramePass pass) {
-    constexpr const char* kNames[kFramePassCount] = {"show",    "radiance", "background", "scene",
-                                                     "capture", "present",  "hud"};
+    constexpr const char* kNames[kFramePassCount] = {"show",  "filter",  "radiance", "background",
+                                                     "scene", "capture", "present",  "hud"};
     return kNames[uint32_t(pass)];
 }
 

@@ -137,6 +137,98 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames) {
     report.updatePasses = summarizePasses(busyFrames);
 }
 
+namespace {
+// Plays `script` against `session` until it ends and its updates settle (or stall, or maxFrames), filling the
+// report's settle and stall fields and its captures. `images`: every frame from the first update's start on is
+// kept in memory (up to a bound), and one more frame after the end, the converged image.
+void playScript(Session& session, ScriptDriver& driver, const BenchOptions& options, BenchReport& report,
+                std::vector<Session::FrameImage>* images) {
+    constexpr size_t kMaxImageBytes = size_t(768) << 20;
+    size_t imageBytes = 0;
+    const Clock::time_point t0 = Clock::now();
+    const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
+    Clock::time_point next = t0;
+    double t = 0.0;
+    uint64_t remaining = session.planner().remainingSamples(), stalled = 0; // frames in a row without progress
+    bool keeping = false;
+    uint64_t frame = 0;
+    for (;; ++frame) {
+        if (options.maxFrames && frame >= options.maxFrames) break;
+        if (driver.finished(t) && frame > 0) {
+            if (!session.updating()) break;
+            if (stalled >= options.stallFrames) {
+                report.stalled = true;
+                break;
+            }
+            ++report.settleFrames;
+        }
+        if (period > 0.0) {
+            std::this_thread::sleep_until(next);
+            next = std::max(next + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
+                            Clock::now());
+        }
+        t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
+                                    : std::chrono::duration<double>(Clock::now() - t0).count();
+        for (std::string& path : driver.apply(session, t)) report.captures.push_back(std::move(path));
+        if (images) {
+            // from the frame after the first edit's (the first that can show the update) on
+            keeping = keeping || session.updating() || !session.updates().empty();
+            if (keeping && imageBytes < kMaxImageBytes) {
+                session.requestImage();
+                imageBytes += size_t(session.width()) * session.height() * 4;
+            }
+        }
+        session.frame(t);
+        // Progress: the samples still to plan changed (while any are left, every frame plans at least one job),
+        // or no update runs. An update ends with the frame after its last jobs, so a healthy one never stalls.
+        const uint64_t left = session.planner().remainingSamples();
+        stalled = left != remaining || !session.updating() ? 0 : stalled + 1;
+        remaining = left;
+    }
+    if (images) { // the converged image
+        t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
+                                    : std::chrono::duration<double>(Clock::now() - t0).count();
+        session.requestImage();
+        session.frame(t);
+    }
+    session.finish();
+    if (images) *images = session.takeImages();
+}
+
+ImageErrorRun imageErrorRun(const std::vector<Session::FrameImage>& images, const Session::FrameImage& reference,
+                            const std::vector<UpdateRecord>& updates, bool filter) {
+    ImageErrorRun run;
+    run.filter = filter;
+    double sum = 0.0;
+    size_t inUpdate = 0;
+    for (size_t i = 0; i < images.size(); ++i) {
+        const Session::FrameImage& im = images[i];
+        PRT_ASSERT(im.width == reference.width && im.height == reference.height, "frames of one size");
+        double squares = 0.0;
+        int largest = 0;
+        for (size_t p = 0; p < im.rgba.size(); p += 4)
+            for (size_t c = 0; c < 3; ++c) {
+                const int d = int(im.rgba[p + c]) - int(reference.rgba[p + c]);
+                squares += double(d) * d;
+                largest = std::max(largest, std::abs(d));
+            }
+        const double rmse = std::sqrt(squares / double(std::max<size_t>(im.rgba.size() / 4 * 3, 1))) / 255.0;
+        if (i + 1 == images.size()) { // its converged image
+            run.finalDiff = largest / 255.0;
+            break;
+        }
+        run.points.push_back({im.frame, im.t, rmse});
+        if (!updates.empty() && im.frame >= updates[0].startFrame && im.frame <= updates[0].endFrame) {
+            sum += rmse;
+            ++inUpdate;
+        }
+    }
+    run.meanRmse = inUpdate ? sum / double(inUpdate) : 0.0;
+    run.truncated = !images.empty() && images.back().frame > images.front().frame + images.size() - 1;
+    return run;
+}
+} // namespace
+
 Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
                              const BenchOptions& options) {
     if (Status s = checkObjects(script, scene); !s) return s.error();
@@ -157,39 +249,12 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     report.triangles = uint32_t(scene.triangleCount());
     report.options = options;
     const Bounds bounds = scene.worldBounds();
+    std::optional<Scene> second;
+    if (options.imageError) second = scene; // the run with the filter switched starts from the same scene
     Session session(ctx, std::move(scene), probe, options.session);
-    ScriptDriver driver(script, std::move(probes.value()), bounds, options.captureDir);
-    const Clock::time_point t0 = Clock::now();
-    const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
-    Clock::time_point next = t0;
-    double t = 0.0;
-    uint64_t remaining = session.planner().remainingSamples(), stalled = 0; // frames in a row without progress
-    for (uint64_t frame = 0;; ++frame) {
-        if (options.maxFrames && frame >= options.maxFrames) break;
-        if (driver.finished(t) && frame > 0) {
-            if (!session.updating()) break;
-            if (stalled >= options.stallFrames) {
-                report.stalled = true;
-                break;
-            }
-            ++report.settleFrames;
-        }
-        if (period > 0.0) {
-            std::this_thread::sleep_until(next);
-            next = std::max(next + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
-                            Clock::now());
-        }
-        t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
-                                    : std::chrono::duration<double>(Clock::now() - t0).count();
-        for (std::string& path : driver.apply(session, t)) report.captures.push_back(std::move(path));
-        session.frame(t);
-        // Progress: the samples still to plan changed (while any are left, every frame plans at least one job),
-        // or no update runs. An update ends with the frame after its last jobs, so a healthy one never stalls.
-        const uint64_t left = session.planner().remainingSamples();
-        stalled = left != remaining || !session.updating() ? 0 : stalled + 1;
-        remaining = left;
-    }
-    session.finish();
+    ScriptDriver driver(script, probes.value(), bounds, options.captureDir);
+    std::vector<Session::FrameImage> images;
+    playScript(session, driver, options, report, options.imageError ? &images : nullptr);
     if (session.captureError()) return *session.captureError();
     report.frames = session.takeFrames();
     report.updates = session.updates();
@@ -198,6 +263,23 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     if (session.updating()) {
         report.settled = false;
         report.remainingSamples = session.planner().remainingSamples();
+    }
+    if (options.imageError) {
+        // The converged image: the last one (a frame rendered after the run settled).
+        const Session::FrameImage reference = images.back();
+        ImageErrorRun first = imageErrorRun(images, reference, report.updates, options.session.convergeFilter);
+        report.imageError.push_back(std::move(first));
+        BenchOptions switched = options;
+        switched.session.convergeFilter = !options.session.convergeFilter;
+        switched.captureDir.clear();
+        Session other(ctx, std::move(*second), probe, switched.session);
+        ScriptDriver otherDriver(script, probes.value(), bounds, std::string());
+        BenchReport scratch;
+        std::vector<Session::FrameImage> otherImages;
+        playScript(other, otherDriver, switched, scratch, &otherImages);
+        other.finish();
+        report.imageError.push_back(
+            imageErrorRun(otherImages, reference, other.updates(), switched.session.convergeFilter));
     }
 
     summarizeFrames(report, options.warmupFrames);
@@ -279,7 +361,25 @@ std::string reportJson(const BenchReport& r) {
       << ", \"remaining_samples\": " << r.remainingSamples
       << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";
     for (size_t i = 0; i < r.captures.size(); ++i) o << (i ? ", " : "") << json::quote(r.captures[i]);
-    o << "], \"cost_model\": {\"fixed_ms\": " << num(r.cost.fixedMs) << ", \"ms_per_sample\": " << num(r.cost.msPerSample)
+    o << "],\n \"image_error\": ";
+    if (r.imageError.empty()) {
+        o << "null";
+    } else {
+        o << "{\"metric\": \"rmse of 8-bit sRGB values / 255 over the whole frame, against the settled frame\", "
+             "\"runs\": [";
+        for (size_t i = 0; i < r.imageError.size(); ++i) {
+            const ImageErrorRun& run = r.imageError[i];
+            o << (i ? ",\n  " : "\n  ") << "{\"filter\": " << (run.filter ? "true" : "false")
+              << ", \"mean_rmse\": " << num(run.meanRmse) << ", \"final_diff\": " << num(run.finalDiff)
+              << ", \"truncated\": " << (run.truncated ? "true" : "false") << ", \"points\": [";
+            for (size_t k = 0; k < run.points.size(); ++k)
+                o << (k ? ", " : "") << "{\"frame\": " << run.points[k].frame << ", \"t\": " << num(run.points[k].t)
+                  << ", \"rmse\": " << num(run.points[k].rmse) << "}";
+            o << "]}";
+        }
+        o << "]}";
+    }
+    o << ",\n \"cost_model\": {\"fixed_ms\": " << num(r.cost.fixedMs) << ", \"ms_per_sample\": " << num(r.cost.msPerSample)
       << ", \"ms_per_ray\": " << num(r.cost.msPerRay) << ", \"rays_per_sample\": " << num(r.raysPerSample) << "}}\n";
     return o.str();
 }

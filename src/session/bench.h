@@ -28,6 +28,12 @@ struct BenchOptions {
     // remaining samples as they were: progress, not time, bounds it.
     uint32_t stallFrames = 16;
     uint32_t warmupFrames = 5; // left out of the idle summary (pipeline warm-up)
+    // The error of what is shown while updates converge: the script is played twice, with the convergence
+    // filter as session.convergeFilter says and then with it switched, keeping every frame from the first
+    // update's start on; after each run settles one more frame is the converged image, and each kept frame's
+    // error is its RMSE against the first run's converged image (BenchReport::imageError). Reading frames back
+    // costs a little device time, so the first run's frame times are not those of a plain run.
+    bool imageError = false;
 };
 
 struct FrameSummary {
@@ -40,6 +46,19 @@ FrameSummary summarize(std::vector<double> values);
 struct PassSummary {
     std::array<double, kFramePassCount> medianMs{};
     uint32_t mask = 0;
+};
+
+// One run's curve of BenchOptions::imageError: RMSE over every pixel and RGB channel of 8-bit sRGB values / 255.
+struct ImageErrorRun {
+    bool filter = false;
+    struct Point {
+        uint64_t frame = 0;
+        double t = 0.0, rmse = 0.0;
+    };
+    std::vector<Point> points;
+    double meanRmse = 0.0;     // over the points in the first update (start to end)
+    double finalDiff = 0.0;    // largest channel difference of its converged image from the first run's (/255)
+    bool truncated = false;    // more frames than kept (a memory bound): the curve stops early
 };
 
 struct BenchReport {
@@ -58,6 +77,7 @@ struct BenchReport {
     bool stalled = false;              // it stopped because stallFrames frames made no progress (not --frames)
     std::optional<double> finalMaxDiff;
     std::vector<std::string> captures; // files written
+    std::vector<ImageErrorRun> imageError; // BenchOptions::imageError: the filtered run and the raw one, in run order
     CostModel::Costs cost;             // the session's final fit of its jobs' device cost
     double raysPerSample = 0.0;
 };
@@ -98,7 +118,7 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames);
 //  "fixed_step", "samples_per_frame" (0: the timed budget),
 //  "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
 //  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done", "passes": {NAME: ms
-//  for each FramePass the frame had, by framePassName: "show", "radiance", "background", "scene", "capture";
+//  for each FramePass the frame had, by framePassName: "show", "filter", "radiance", "background", "scene", "capture";
 //  device time from the end of the pass before it, so they add up to at most graphics_ms; {} where the queue has
 //  no timestamps}}],
 //  "updates": [{"start", "first_visible", "end" (session seconds), "start_frame", "first_visible_frame",
@@ -108,7 +128,9 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames);
 //  "mean", "max"}, "idle_pass_ms", "update_pass_ms": {NAME: the median of that pass's ms over the idle / updating
 //  frames that had it},
 //  "settled", "settle_frames", "remaining_samples", "final_max_diff" (null without --verify or unsettled),
-//  "captures", "cost_model": {"fixed_ms", "ms_per_sample", "ms_per_ray", "rays_per_sample"}}
+//  "captures", "image_error": null, or with BenchOptions::imageError {"metric", "runs": [{"filter", "mean_rmse",
+//  "final_diff", "truncated", "points": [{"frame", "t", "rmse"}]}]} (ImageErrorRun, the filtered and raw runs in
+//  run order), "cost_model": {"fixed_ms", "ms_per_sample", "ms_per_ray", "rays_per_sample"}}
 std::string reportJson(const BenchReport& report);
 
 } // namespace vkprt

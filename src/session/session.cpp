@@ -56,8 +56,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
 
     pass_.setRetire([this](std::shared_ptr<void> old) { scheduler_->retire(std::move(old)); });
     pass_.setProbe(probe);
-    pass_.setTransfer({&transfer_->shownTransfer(), options.settings.bands, options.settings.halfPrecision,
-                       transfer_->shownStrideBytes()});
+    createFilter();
     pass_.setLightingWindow(options.window, options.windowStrength);
     {
         std::vector<uint32_t> vertexChunk(inputs_.vertices.size(), 0);
@@ -120,6 +119,61 @@ void Session::createTargets(uint32_t width, uint32_t height) {
     view_.height = height;
 }
 
+void Session::createFilter(ConvergeFilter::Start start) {
+    const transfer::Settings& settings = options_.settings;
+    filter_.reset();
+    if (options_.convergeFilter && ConvergeFilter::supported(ctx_, uint32_t(inputs_.vertices.size()), settings)) {
+        std::vector<uint32_t> first;
+        for (const gpu::TransferObject& o : inputs_.objects) first.push_back(o.info.x);
+        filter_ = std::make_unique<ConvergeFilter>(ctx_, scene_, restMeshes_, first, settings, transfer_->shownTransfer(),
+                                                   start);
+        if (haloOffsets_.empty()) { // chunks and neighbourhoods stay as they are for the whole session
+            std::vector<uint32_t> vertexChunk(inputs_.vertices.size(), 0);
+            for (uint32_t c = 0; c < planner_.size(); ++c)
+                for (uint32_t k = 0; k < planner_.chunk(c).vertexCount; ++k)
+                    vertexChunk[planner_.chunk(c).firstVertex + k] = c;
+            const std::vector<uint32_t>& offsets = filter_->neighbourOffsets();
+            const std::vector<uint32_t>& indices = filter_->neighbourIndices();
+            haloOffsets_.push_back(0);
+            for (uint32_t c = 0; c < planner_.size(); ++c) {
+                std::vector<uint32_t> reach{c};
+                const Chunk& chunk = planner_.chunk(c);
+                for (uint32_t v = chunk.firstVertex; v < chunk.firstVertex + chunk.vertexCount; ++v)
+                    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) reach.push_back(vertexChunk[indices[e]]);
+                std::sort(reach.begin(), reach.end());
+                reach.erase(std::unique(reach.begin(), reach.end()), reach.end());
+                halo_.insert(halo_.end(), reach.begin(), reach.end());
+                haloOffsets_.push_back(uint32_t(halo_.size()));
+            }
+            filterMark_.assign(planner_.size(), 0);
+        }
+    } else if (options_.convergeFilter) {
+        log::warning("the convergence filter is off: the shown transfer exceeds this device's texel buffers");
+    }
+    pass_.setTransfer({filter_ ? &filter_->output() : &transfer_->shownTransfer(), settings.bands,
+                       settings.halfPrecision, transfer_->shownStrideBytes()});
+}
+
+std::vector<glm::uvec2> Session::filterRanges(std::span<const uint32_t> chunks) {
+    // Neighbourhoods are symmetric: the vertices whose neighbourhood holds a shown vertex are the neighbours
+    // of the shown vertices, in the chunks those reach.
+    std::vector<uint32_t> marked;
+    for (uint32_t c : chunks)
+        for (uint32_t k = haloOffsets_[c]; k < haloOffsets_[c + 1]; ++k)
+            if (!filterMark_[halo_[k]]) {
+                filterMark_[halo_[k]] = 1;
+                marked.push_back(halo_[k]);
+            }
+    std::sort(marked.begin(), marked.end());
+    std::vector<glm::uvec2> ranges;
+    ranges.reserve(marked.size());
+    for (uint32_t c : marked) {
+        filterMark_[c] = 0;
+        ranges.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
+    }
+    return ranges;
+}
+
 void Session::resize(uint32_t width, uint32_t height) {
     PRT_ASSERT(width > 0 && height > 0, "a frame has pixels");
     if (width == view_.width && height == view_.height) return;
@@ -150,6 +204,7 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
         if (options_.retrace == RetraceRule::Full || (own && options_.retrace == RetraceRule::NoSelfBits))
             mode = TRANSFER_TRACE_ALL;
         planner_.invalidate(c, mode, before, editBox);
+        restarted_.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
         ++perObject[planner_.chunk(c).object];
         if (!inUpdate_[c]) {
@@ -203,6 +258,7 @@ void Session::applyEdits(VkCommandBuffer graphics) {
                    before[k], after);
         if (update_) ++update_->edits;
     }
+    if (filter_ && !deformed_.empty()) filter_->recordUpdateWeights(graphics, scheduler_->uploads(), scene_, deformed_);
     moved_.clear();
     deformed_.clear();
 }
@@ -286,7 +342,10 @@ void Session::collectFinished(uint32_t slotIndex) {
             transfer_->halveSamplesPerDispatch();
             planner_.setMaxStep(transfer_->samplesPerDispatch());
             for (SlotState& s : slots_)
-                for (uint32_t c : s.chunks) planner_.invalidate(c, TRANSFER_TRACE_ALL);
+                for (uint32_t c : s.chunks) {
+                    planner_.invalidate(c, TRANSFER_TRACE_ALL);
+                    restarted_.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
+                }
         }
         known_.unite(stats.visibility);
         for (uint32_t o : slot.completedObjects)
@@ -294,6 +353,16 @@ void Session::collectFinished(uint32_t slotIndex) {
                 known_.replace(o, stats.visibility);
                 rebuilding_[o] = 0;
             }
+    }
+    if (slot.keepImage) {
+        slot.captureBuffer.invalidate();
+        const uint8_t* bytes = static_cast<const uint8_t*>(slot.captureBuffer.mapped());
+        FrameImage image{slot.frame, slot.t, slot.captureWidth, slot.captureHeight,
+                         std::vector<uint8_t>(bytes, bytes + size_t(slot.captureWidth) * slot.captureHeight * 4)};
+        if (options_.colorFormat == VK_FORMAT_B8G8R8A8_SRGB)
+            for (size_t i = 0; i < image.rgba.size(); i += 4) std::swap(image.rgba[i], image.rgba[i + 2]);
+        images_.push_back(std::move(image));
+        slot.keepImage = false;
     }
     if (!slot.capture.empty()) {
         // The PNG is encoded beside the frame loop (a 720p one takes a quarter of a second), from a copy.
@@ -356,9 +425,11 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
             vkCmdCopyBuffer(cmd, transfer_->shownTransfer().handle(), next->shownTransfer().handle(), 1, &all);
         });
     }
-    pass_.setTransfer({&next->shownTransfer(), settings.bands, settings.halfPrecision, next->shownStrideBytes()});
     scheduler_->retire(std::shared_ptr<TransferPass>(std::move(transfer_)));
     transfer_ = std::move(next);
+    if (filter_) scheduler_->retire(std::shared_ptr<ConvergeFilter>(std::move(filter_)));
+    restarted_.clear();
+    createFilter(sameLayout ? ConvergeFilter::Start::Restarting : ConvergeFilter::Start::Empty);
     planner_ = UpdatePlanner(makeChunks(objectRanges(inputs_)), plannerSettings(options_, transfer_->samplesPerDispatch()));
     // Everything is recomputed, every ray traced, every visibility row rebuilt: an update like any other.
     endingFrame_ = 0;
@@ -419,14 +490,27 @@ void Session::frame(double t, const FrameOutput* output) {
     // overfull frame gets (UpdatePlanner::kMinStepSamples) would otherwise show S + (N/k) D with k = 8, a
     // blotch; until then the old shading stays.
     std::vector<gpu::TransferJob> shownJobs;
+    std::vector<uint32_t> shownChunks;
     const uint32_t showFrom = std::min(options_.coarseSamples, options_.settings.samples);
-    for (const gpu::TransferJob& j : previous.jobs)
-        if (j.sampleEnd >= showFrom) shownJobs.push_back(j);
+    for (size_t i = 0; i < previous.jobs.size(); ++i)
+        if (previous.jobs[i].sampleEnd >= showFrom) {
+            shownJobs.push_back(previous.jobs[i]);
+            shownChunks.push_back(previous.chunks[i]);
+        }
     const bool showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
+    // this frame shows the running update's last estimates (the update ends with it)
+    const bool ending = update_ && showing && previous.frame == endingFrame_ && endingFrame_ != 0;
+    if (filter_) filter_->recordInvalidate(graphics, restarted_);
+    restarted_.clear();
     const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
     if (showing) {
         transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
         endPass(FramePass::Show);
+        if (filter_) {
+            filter_->recordShow(graphics, slotIndex, shownJobs, filterRanges(shownChunks));
+            if (ending) filter_->recordSettle(graphics);
+            endPass(FramePass::Filter);
+        }
         graphicsWaits.push_back(previous.compute);
         if (update_ && !update_->firstVisibleFrame) {
             update_->firstVisibleFrame = record.frame;
@@ -447,7 +531,7 @@ void Session::frame(double t, const FrameOutput* output) {
     }
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
     VkImageLayout colorLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    if (captureRequest_) {
+    if (captureRequest_ || imageRequest_) {
         const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
         if (slot.captureBuffer && slot.captureBuffer.size() != bytes) slot.captureBuffer = vk::Buffer{}; // resized:
                                                                      // its last frame has finished (beginFrame)
@@ -465,10 +549,13 @@ void Session::frame(double t, const FrameOutput* output) {
         vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
         endPass(FramePass::Capture);
-        slot.capture = *captureRequest_;
+        slot.capture = captureRequest_.value_or(std::string());
+        slot.keepImage = imageRequest_;
+        slot.t = t;
         slot.captureWidth = view_.width;
         slot.captureHeight = view_.height;
         captureRequest_.reset();
+        imageRequest_ = false;
     }
     // The caller's commands on the finished frame (a viewer: the copy to its swapchain image and an overlay).
     if (output && output->record) output->record(graphics, *color_, colorLayout);
@@ -522,7 +609,7 @@ void Session::frame(double t, const FrameOutput* output) {
     pending_.push_back(record);
 
     // The update ends with the frame that shows its last jobs (the next one, when this frame completed it).
-    if (update_ && showing && previous.frame == endingFrame_ && endingFrame_ != 0) {
+    if (ending) {
         update_->endFrame = record.frame;
         update_->end = t;
         updates_.push_back(*update_);
@@ -587,6 +674,11 @@ std::vector<FrameRecord> Session::takeFrames() {
 transfer::Result Session::readShown() {
     scheduler_->waitAll();
     return transfer_->readBack();
+}
+
+std::vector<float> Session::readDisplayed() {
+    scheduler_->waitAll();
+    return filter_ ? filter_->readOutput() : transfer_->readBack().coefficients;
 }
 
 transfer::Result Session::bakeReference() {

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "render/converge_filter.h"
 #include "render/renderer.h"
 #include "scene/deform.h"
 #include "schedule/scheduler.h"
@@ -77,6 +78,10 @@ struct SessionOptions {
     // N samples (or its one job, shrunk to whole 8-sample steps, when N is below a chunk's step), and more than
     // N minus the job that did not fit unless every incomplete chunk got its one job of the frame.
     uint64_t samplesPerFrame = 0;
+    // While an update converges, show its coarse estimates averaged over mesh neighbourhoods
+    // (render/converge_filter.h) instead of raw: a soft image that sharpens, not noise. Each vertex shows its own
+    // estimate once it has the full count, so the final image is the bake's either way.
+    bool convergeFilter = true;
 };
 
 // One frame, once the device has finished it.
@@ -182,6 +187,20 @@ public:
     const Camera& camera() const { return view_.camera; }
     // The frame that the next frame() renders is also written to `path` (PNG) once it has finished.
     void requestCapture(const std::string& path) { captureRequest_ = path; }
+    // The frame that the next frame() renders is also kept in memory (8-bit RGBA, row 0 at the top), for
+    // takeImages() once it has finished: what a benchmark compares with the converged image.
+    struct FrameImage {
+        uint64_t frame = 0;
+        double t = 0.0;
+        uint32_t width = 0, height = 0;
+        std::vector<uint8_t> rgba;
+    };
+    void requestImage() { imageRequest_ = true; }
+    std::vector<FrameImage> takeImages() {
+        std::vector<FrameImage> out;
+        out.swap(images_);
+        return out;
+    }
 
     // ---- frames ----
     // What a caller adds to a frame's graphics submission: commands recorded after the frame (given the colour
@@ -219,6 +238,11 @@ public:
     vk::Context& context() { return ctx_; }
     // Waits for every frame and reads back the shown transfer (and the visibility sets, ray count).
     transfer::Result readShown();
+    // Waits for every frame and reads back what the shading pass shows: the convergence filter's output, or the
+    // shown transfer when the filter is off ([v * bands^2 + i], as transfer::Result::coefficients).
+    std::vector<float> readDisplayed();
+    // The convergence filter (null when SessionOptions::convergeFilter is off or the device cannot run it).
+    const ConvergeFilter* convergeFilter() const { return filter_.get(); }
     // A from-scratch bake of the current configuration with the same settings, seed and epsilon: what the
     // progressive update must converge to.
     transfer::Result bakeReference();
@@ -234,6 +258,8 @@ private:
         uint64_t frame = 0;
         std::vector<uint32_t> completedObjects; // objects whose recompute the slot's jobs completed
         std::string capture;                // the PNG its frame writes once finished
+        bool keepImage = false;             // its frame goes into images_ once finished
+        double t = 0.0;                     // its frame's session time
         uint32_t captureWidth = 0, captureHeight = 0;
         vk::Buffer captureBuffer;
         bool collected = true;              // its statistics and capture have been taken
@@ -241,6 +267,11 @@ private:
     void applyEdits(VkCommandBuffer graphics); // and the compute commands, when there are edits
     void createTargets(uint32_t width, uint32_t height);
     void applyTransferSettings(const transfer::Settings& settings, double t);
+    // For transfer_, and the shading pass's transfer (filtered or not).
+    void createFilter(ConvergeFilter::Start start = ConvergeFilter::Start::Converged);
+    // The ranges the filter recomputes after `chunks` were shown: those chunks and the chunks their vertices'
+    // neighbourhoods reach.
+    std::vector<glm::uvec2> filterRanges(std::span<const uint32_t> chunks);
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                     const Bounds& after);
     void collectFinished(uint32_t slot);
@@ -259,6 +290,10 @@ private:
     transfer::Inputs inputs_;
     std::unique_ptr<Scheduler> scheduler_;
     std::unique_ptr<TransferPass> transfer_;
+    std::unique_ptr<ConvergeFilter> filter_;
+    std::vector<uint32_t> haloOffsets_, halo_; // per chunk, the chunks its neighbourhoods reach (CSR), itself too
+    std::vector<uint8_t> filterMark_;          // per chunk: scratch for filterRanges
+    std::vector<glm::uvec2> restarted_;        // vertex ranges of chunks invalidated since the last frame
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
     std::shared_ptr<vk::Image> color_, depth_; // the frame (SessionOptions::colorFormat) and its depth
@@ -272,6 +307,8 @@ private:
 
     std::vector<uint32_t> moved_, deformed_; // edits waiting for the next frame
     std::optional<std::string> captureRequest_;
+    bool imageRequest_ = false;
+    std::vector<FrameImage> images_;
     std::optional<transfer::Settings> pendingSettings_;
     std::optional<Error> captureError_;
     std::vector<std::future<Status>> captureWrites_; // PNGs being written (joinCaptures)

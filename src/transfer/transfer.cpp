@@ -3,7 +3,10 @@
 #include "transfer/transfer.h"
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
+
+#include <glm/gtc/packing.hpp>
 
 #include "core/check.h"
 #include "shared/sh_basis.h"
@@ -103,6 +106,24 @@ void updateInputs(const Scene& scene, const Settings& settings, const std::vecto
                    "an update keeps each object's vertex count");
         fillObject(scene, settings, i, in.objects[i].info.x, in.epsilon, in);
     }
+}
+
+std::vector<float> decodeRecords(const void* bytes, uint32_t vertexCount, int bands, bool halfPrecision) {
+    const uint32_t n = uint32_t(bands * bands), stride = coefficientStride(bands);
+    const uint8_t* in = static_cast<const uint8_t*>(bytes);
+    std::vector<float> out(size_t(vertexCount) * n);
+    for (uint32_t v = 0; v < vertexCount; ++v)
+        for (uint32_t i = 0; i < n; ++i) {
+            const size_t at = size_t(v) * stride + i;
+            if (halfPrecision) {
+                uint16_t h;
+                std::memcpy(&h, in + at * 2, 2);
+                out[size_t(v) * n + i] = glm::unpackHalf1x16(h);
+            } else {
+                std::memcpy(&out[size_t(v) * n + i], in + at * 4, 4);
+            }
+        }
+    return out;
 }
 
 } // namespace vkprt::transfer

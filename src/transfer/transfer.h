@@ -68,6 +68,9 @@ void updateInputs(const Scene& scene, const Settings& settings, const std::vecto
 inline float contactBand(const Inputs& inputs) { return 2.0f * inputs.epsilon; }
 
 constexpr uint32_t coefficientStride(int bands) { return (uint32_t(bands * bands) + 3u) / 4u * 4u; }
+// The device's per-vertex records (coefficientStride(bands) fp32 or fp16 values per vertex, the shown transfer's
+// layout) as Result::coefficients ([v * bands^2 + i]).
+std::vector<float> decodeRecords(const void* bytes, uint32_t vertexCount, int bands, bool halfPrecision);
 
 struct Result {
     int bands = 0;

@@ -498,19 +498,7 @@ transfer::Result TransferPass::readBack() const {
     r.bands = settings_.bands;
     r.samples = settings_.samples;
     r.vertexCount = vertexCount_;
-    const uint32_t n = uint32_t(r.bands * r.bands), stride = transfer::coefficientStride(r.bands);
-    r.coefficients.resize(size_t(vertexCount_) * n);
-    for (uint32_t v = 0; v < vertexCount_; ++v)
-        for (uint32_t i = 0; i < n; ++i) {
-            size_t at = size_t(v) * stride + i;
-            if (settings_.halfPrecision) {
-                uint16_t h;
-                std::memcpy(&h, bytes + at * 2, 2);
-                r.coefficients[size_t(v) * n + i] = glm::unpackHalf1x16(h);
-            } else {
-                std::memcpy(&r.coefficients[size_t(v) * n + i], bytes + at * 4, 4);
-            }
-        }
+    r.coefficients = transfer::decodeRecords(bytes, vertexCount_, r.bands, settings_.halfPrecision);
     r.visibilityWords = visibilityWords_;
     r.visibility.resize(size_t(objectCount_) * visibilityWords_);
     std::memcpy(r.visibility.data(), bytes + shownBytes, r.visibility.size() * 4);

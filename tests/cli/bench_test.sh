@@ -29,7 +29,8 @@ expect_error() { # STATUS NEEDLE ARGS...: exits with STATUS, exactly one line on
 
 "$vkprt" bench --help >"$tmp/help" || fail "vkprt bench --help failed"
 for o in --script --report --frames --frame-cap --fixed-step --capture --verify --probe --samples --bands --seed \
-         --coarse --target-hz --margin-ms --samples-per-frame --retrace --width --height --no-background --validate; do
+         --coarse --target-hz --margin-ms --samples-per-frame --retrace --width --height --no-background --validate \
+         --converge-filter --image-error; do
   grep -q -- "$o" "$tmp/help" || fail "vkprt bench --help does not describe $o"
 done
 
@@ -49,6 +50,7 @@ expect_error 2 "--frame-cap" bench "$scene" --script "$tmp/still.json" --frame-c
 expect_error 2 "--retrace" bench "$scene" --script "$tmp/still.json" --retrace some
 expect_error 2 "--samples-per-frame" bench "$scene" --script "$tmp/still.json" --samples-per-frame 0
 expect_error 2 "--display" bench "$scene" --script "$tmp/still.json" --display sepia
+expect_error 2 "--converge-filter" bench "$scene" --script "$tmp/still.json" --converge-filter maybe
 expect_error 2 "$tmp/missing.gltf" bench "$tmp/missing.gltf" --script "$tmp/still.json"
 
 # A real run, deterministic: the camera of viewer_test.sh, the cube moves 1.6 m along +x at t = 0.2; captures
@@ -94,14 +96,15 @@ for s in ("idle_ms", "update_ms"):
 assert r["final_max_diff"] is not None and r["final_max_diff"] <= 1e-4, r["final_max_diff"]
 # Per-pass device times (lavapipe has timestamps): each frame names its passes, every time is non-negative, and
 # they add up to no more than the frame's graphics time (they are intervals inside it); every frame has the
-# radiance, background and scene passes, those that show an update's estimates the show pass, the two capture
-# frames the capture pass; the summaries name the same passes.
+# radiance, background and scene passes, those that show an update's estimates the show pass and the convergence
+# filter's pass (on by default), the two capture frames the capture pass; the summaries name the same passes.
 timed = [f for f in r["frames"] if f["graphics_ms"] > 0]
 assert len(timed) >= len(r["frames"]) - 2, "frames without device times"  # the last two are not read back
 for f in timed:
     p = f["passes"]
     assert {"radiance", "background", "scene"} <= set(p), f
-    assert set(p) <= {"show", "radiance", "background", "scene", "capture"}, f
+    assert set(p) <= {"show", "filter", "radiance", "background", "scene", "capture"}, f
+    assert ("show" in p) == ("filter" in p), f
     assert all(ms >= 0 for ms in p.values()), f
     assert sum(p.values()) <= f["graphics_ms"] * (1 + 1e-6) + 1e-6, (sum(p.values()), f["graphics_ms"])
 assert any("show" in f["passes"] for f in timed if f["updating"]), "no frame timed showing the update"
@@ -202,6 +205,30 @@ PY
   fail "bench --verify with an unsettled update: $(cat "$tmp/err")"
 grep -q "within 1e-4\|ABOVE 1e-4" "$tmp/out" && fail "bench --verify compared an unsettled update"
 
+# --image-error: the run twice, the convergence filter on and then off, the same deterministic frames; each
+# curve falls to 0 (its converged image equals the first run's), and while the update converges the filtered
+# frames are nearer the converged one than the raw ones.
+"$vkprt" bench "$scene" --script "$tmp/move.json" "${real[@]}" --validate --image-error --report "$tmp/error.json" \
+  >"$tmp/out" 2>"$tmp/err" || fail "vkprt bench --image-error failed: $(cat "$tmp/err")"
+[[ $(grep -c "^image error, convergence filter" "$tmp/out") -eq 2 ]] || fail "bench --image-error summary: $(cat "$tmp/out")"
+python3 - "$tmp/error.json" <<'PY' || fail "the image-error report is wrong"
+import json, sys
+r = json.load(open(sys.argv[1]))
+e = r["image_error"]
+assert [run["filter"] for run in e["runs"]] == [True, False], e["runs"]
+u = r["updates"][0]
+for run in e["runs"]:
+    assert run["final_diff"] == 0 and not run["truncated"], run
+    pts = run["points"]
+    assert pts and all(p["rmse"] >= 0 for p in pts), run
+    assert pts[0]["frame"] <= u["start_frame"] + 1 and pts[-1]["frame"] >= u["end_frame"], (pts[0], pts[-1], u)
+    assert all(p["rmse"] == 0 for p in pts if p["frame"] > u["end_frame"]), "not settled at the update's end"
+    assert any(p["rmse"] > 0 for p in pts), "the update changed nothing on screen"
+f, raw = e["runs"]
+assert [p["frame"] for p in f["points"]] == [p["frame"] for p in raw["points"]], "the two runs' frames differ"
+assert f["mean_rmse"] < raw["mean_rmse"], (f["mean_rmse"], raw["mean_rmse"])
+print("bench_test: image error, mean RMSE filtered %.5f, raw %.5f" % (f["mean_rmse"], raw["mean_rmse"]))
+PY
 "$src/tools/plot-bench" "$tmp/report.json" --out "$tmp/plot" >"$tmp/out" 2>"$tmp/err" ||
   fail "plot-bench on a real report failed: $(cat "$tmp/err")"
 for kind in frames convergence; do [[ -s "$tmp/plot.$kind.png" ]] || fail "plot-bench wrote no $kind plot"; done

@@ -519,7 +519,9 @@ TEST_F(GpuTest, SessionTimesEachPassOrNoneWithoutTimestamps) {
             const uint32_t always = (1u << uint32_t(FramePass::Radiance)) | (1u << uint32_t(FramePass::Background)) |
                                     (1u << uint32_t(FramePass::Scene));
             EXPECT_EQ(f.passMask & always, always);
-            EXPECT_EQ(f.passMask & ~(always | (1u << uint32_t(FramePass::Show)) | (1u << uint32_t(FramePass::Capture))), 0u);
+            const uint32_t show = (1u << uint32_t(FramePass::Show)) | (1u << uint32_t(FramePass::Filter));
+            EXPECT_EQ(f.passMask & ~(always | show | (1u << uint32_t(FramePass::Capture))), 0u);
+            EXPECT_TRUE((f.passMask & show) == 0 || (f.passMask & show) == show) << "the filter follows every show";
             double sum = 0.0;
             for (uint32_t p = 0; p < kFramePassCount; ++p) {
                 EXPECT_GE(f.passMs[p], 0.0) << framePassName(FramePass(p));
