@@ -204,7 +204,7 @@ grep -q "within 1e-4\|ABOVE 1e-4" "$tmp/out" && fail "bench --verify compared an
 
 "$src/tools/plot-bench" "$tmp/report.json" --out "$tmp/plot" >"$tmp/out" 2>"$tmp/err" ||
   fail "plot-bench on a real report failed: $(cat "$tmp/err")"
-for kind in frames convergence; do [[ -s "$tmp/plot.$kind.png" ]] || fail "plot-bench wrote no $kind plot"; done
+for kind in frames convergence passes; do [[ -s "$tmp/plot.$kind.png" ]] || fail "plot-bench wrote no $kind plot"; done
 
 [[ $failures -eq 0 ]] && echo "bench_test: all passed"
 exit $((failures > 0))
