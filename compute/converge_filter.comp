@@ -19,11 +19,13 @@ layout(set = 0, binding = 1) uniform samplerBuffer base;   // B: the last conver
 layout(set = 0, binding = 2) uniform samplerBuffer change; // D = T - B, as of each vertex's last show
 layout(set = 0, binding = 3, std430) writeonly buffer Out { uint outWords[]; }; // F (FILTER) or D (CHANGE)
 layout(set = 0, binding = 4, std430) readonly buffer ShownBits { uint shownBits[]; }; // binding 0's bytes
-layout(set = 0, binding = 5, std430) readonly buffer Counts { uint counts[]; };      // [v]: samples shown
-layout(set = 0, binding = 6, std430) readonly buffer Offsets { uint offsets[]; };    // [v], [v + 1]: CSR
-layout(set = 0, binding = 7, std430) readonly buffer Neighbours { uint neighbours[]; };
-layout(set = 0, binding = 8, std430) readonly buffer Weights { float weights[]; };   // normalWeight per entry
-layout(set = 0, binding = 9, std430) readonly buffer Ranges { uvec2 ranges[]; };     // (first vertex, count)
+// The per-vertex and per-neighbour lists through texel views too: lavapipe fetches texels without the per-lane
+// loop and bounds check of its storage-buffer loads (this pass took 8x the radiance pass's time per vertex
+// with storage buffers).
+layout(set = 0, binding = 5) uniform usamplerBuffer counts;  // R32UI [v]: samples shown
+layout(set = 0, binding = 6) uniform usamplerBuffer offsets; // R32UI [v], [v + 1]: CSR
+layout(set = 0, binding = 7) uniform usamplerBuffer edges;   // RG32UI [e]: neighbour, normalWeight's float bits
+layout(set = 0, binding = 8, std430) readonly buffer Ranges { uvec2 ranges[]; };     // (first vertex, count)
 layout(push_constant) uniform Push {
     uint samples;   // the full count N
     uint rangeBase; // this dispatch's ranges are ranges[rangeBase + workgroup]
@@ -48,18 +50,21 @@ void main() {
             store(v, k, texelFetch(shown, int(v) * TEXELS + k) - texelFetch(base, int(v) * TEXELS + k));
         return;
     }
-    float own = float(counts[v]);
-    bool complete = counts[v] >= samples;
+    uint count = texelFetch(counts, int(v)).x;
+    float own = float(count);
+    bool complete = count >= samples;
     float fade = pow(1.0 - own / float(samples), 4.0);
     vec4 sum[TEXELS];
     PRT_UNROLL for (int k = 0; k < TEXELS; ++k) sum[k] = own * texelFetch(change, int(v) * TEXELS + k);
     float total = own;
     // A complete vertex reads no neighbour (on lavapipe, whose lanes run in lockstep, a range of complete
     // vertices then skips the loop).
-    uint end = complete ? offsets[v] : offsets[v + 1];
-    for (uint e = offsets[v]; e < end; ++e) {
-        uint u = neighbours[e];
-        float w = float(counts[u]) * weights[e] * fade;
+    uint first = texelFetch(offsets, int(v)).x;
+    uint end = complete ? first : texelFetch(offsets, int(v) + 1).x;
+    for (uint e = first; e < end; ++e) {
+        uvec2 edge = texelFetch(edges, int(e)).xy;
+        uint u = edge.x;
+        float w = float(texelFetch(counts, int(u)).x) * uintBitsToFloat(edge.y) * fade;
         PRT_UNROLL for (int k = 0; k < TEXELS; ++k) sum[k] += w * texelFetch(change, int(u) * TEXELS + k);
         total += w;
     }

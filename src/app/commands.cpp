@@ -506,9 +506,9 @@ int runBench(const cli::Args& args) {
     for (const std::string& c : r.captures) std::printf("wrote %s\n", c.c_str());
     for (const ImageErrorRun& e : r.imageError)
         std::printf("image error, convergence filter %s: mean RMSE %.5f over the first update's frames (%zu frames "
-                    "kept%s), converged image %s the first run's\n",
+                    "kept%s), its converged frame differs from the first run's by at most %.0f/255\n",
                     e.filter ? "on " : "off", e.meanRmse, e.points.size(), e.truncated ? ", truncated" : "",
-                    e.finalDiff == 0.0 ? "equal to" : "DIFFERENT from");
+                    e.finalDiff * 255.0);
     if (args.has("--report")) std::printf("report: %s\n", args.get("--report").c_str());
     int status = context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
     if (options.verify && !r.settled) { // nothing to compare: say so, and fail

@@ -31,6 +31,7 @@
 
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "scene/neighbours.h"
@@ -55,13 +56,13 @@ public:
     // Global vertex numbering as in transfer::Inputs: object o's vertices are objectFirst[o] + its mesh's
     // vertices. `rest`: each object's mesh as loaded (topology; welding by its positions), `current`: the
     // scene whose meshes give the normals. `shown`: the shown transfer (layout of transfer::Settings).
-    ConvergeFilter(vk::Context& ctx, const Scene& current, std::span<const Mesh> rest,
-                   std::span<const uint32_t> objectFirst, const transfer::Settings& settings, const vk::Buffer& shown,
-                   Start start = Start::Converged);
+    // Null, with the reason in *whyNot, where the device's texel buffers cannot hold the records or the lists
+    // (Session then shows raw estimates).
+    static std::unique_ptr<ConvergeFilter> create(vk::Context& ctx, const Scene& current, std::span<const Mesh> rest,
+                                                  std::span<const uint32_t> objectFirst,
+                                                  const transfer::Settings& settings, const vk::Buffer& shown,
+                                                  Start start = Start::Converged, std::string* whyNot = nullptr);
     ~ConvergeFilter();
-
-    // Whether the device can run it (the shown transfer fits in a texel view); Session shows raw estimates otherwise.
-    static bool supported(vk::Context& ctx, uint32_t vertexCount, const transfer::Settings& settings);
 
     // The vertices of `ranges` (first vertex, count) start over: their counts become 0.
     void recordInvalidate(VkCommandBuffer cmd, std::span<const glm::uvec2> ranges);
@@ -84,6 +85,13 @@ public:
     std::vector<uint32_t> readCounts() const;
 
 private:
+    struct NeighbourLists {
+        std::vector<uint32_t> offsets, indices; // global CSR
+        uint32_t ranges = 0;                    // kRangeVertices-ranges of the objects' vertices
+    };
+    static NeighbourLists buildLists(std::span<const Mesh> rest, std::span<const uint32_t> objectFirst);
+    ConvergeFilter(vk::Context& ctx, const Scene& current, NeighbourLists lists, std::span<const uint32_t> objectFirst,
+                   const transfer::Settings& settings, const vk::Buffer& shown, Start start);
     struct Device;
     vk::Context& ctx_;
     transfer::Settings settings_;
@@ -94,6 +102,7 @@ private:
     vk::Buffer filtered_;
 
     void computeWeights(const Scene& current, uint32_t object);
+    std::vector<glm::uvec2> edgeRecords(uint32_t first, uint32_t end) const; // (neighbour, weight bits)
 };
 
 } // namespace vkprt

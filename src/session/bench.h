@@ -32,7 +32,9 @@ struct BenchOptions {
     // filter as session.convergeFilter says and then with it switched, keeping every frame from the first
     // update's start on; after each run settles one more frame is the converged image, and each kept frame's
     // error is its RMSE against the first run's converged image (BenchReport::imageError). Reading frames back
-    // costs a little device time, so the first run's frame times are not those of a plain run.
+    // costs a little device time, so the first run's frame times are not those of a plain run. The two runs'
+    // frames are the same only in the deterministic budget with a fixed step; with the clock, a drag's steps
+    // (and so the last bits of the final transform) can differ, and its converged frames by a level or two.
     bool imageError = false;
 };
 

@@ -122,11 +122,14 @@ void Session::createTargets(uint32_t width, uint32_t height) {
 void Session::createFilter(ConvergeFilter::Start start) {
     const transfer::Settings& settings = options_.settings;
     filter_.reset();
-    if (options_.convergeFilter && ConvergeFilter::supported(ctx_, uint32_t(inputs_.vertices.size()), settings)) {
+    std::string whyNot;
+    if (options_.convergeFilter) {
         std::vector<uint32_t> first;
         for (const gpu::TransferObject& o : inputs_.objects) first.push_back(o.info.x);
-        filter_ = std::make_unique<ConvergeFilter>(ctx_, scene_, restMeshes_, first, settings, transfer_->shownTransfer(),
-                                                   start);
+        filter_ = ConvergeFilter::create(ctx_, scene_, restMeshes_, first, settings, transfer_->shownTransfer(), start,
+                                         &whyNot);
+    }
+    if (filter_) {
         if (haloOffsets_.empty()) { // chunks and neighbourhoods stay as they are for the whole session
             std::vector<uint32_t> vertexChunk(inputs_.vertices.size(), 0);
             for (uint32_t c = 0; c < planner_.size(); ++c)
@@ -148,7 +151,7 @@ void Session::createFilter(ConvergeFilter::Start start) {
             filterMark_.assign(planner_.size(), 0);
         }
     } else if (options_.convergeFilter) {
-        log::warning("the convergence filter is off: the shown transfer exceeds this device's texel buffers");
+        log::warning("the convergence filter is off: " + whyNot);
     }
     pass_.setTransfer({filter_ ? &filter_->output() : &transfer_->shownTransfer(), settings.bands,
                        settings.halfPrecision, transfer_->shownStrideBytes()});
@@ -500,7 +503,11 @@ void Session::frame(double t, const FrameOutput* output) {
     const bool showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
     // this frame shows the running update's last estimates (the update ends with it)
     const bool ending = update_ && showing && previous.frame == endingFrame_ && endingFrame_ != 0;
-    if (filter_) filter_->recordInvalidate(graphics, restarted_);
+    if (filter_ && !restarted_.empty()) { // a chunk invalidated twice (two edits in a frame) is filled once
+        std::sort(restarted_.begin(), restarted_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
+        restarted_.erase(std::unique(restarted_.begin(), restarted_.end()), restarted_.end());
+        filter_->recordInvalidate(graphics, restarted_);
+    }
     restarted_.clear();
     const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
     if (showing) {
