@@ -15,8 +15,11 @@ Usage: tools/bench_update.py [--vkprt build/vkprt] [--runs N] [--width W --heigh
                              [--device INDEX|NAME] [--quick] [--drag]
 --drag adds scenes/scripts/drag_cube.json (the cube dragged for 1 s) through vkprt bench and, when a display
 is there, through the real viewer with its HUD: the viewer's own report beside the bench's.
---plots PREFIX writes PREFIX.capped.{frames,convergence}.png and PREFIX.uncapped.* (tools/plot-bench) of the
-run whose update time is the median. The last line of stdout is one JSON object with every figure.
+--plots PREFIX writes PREFIX.capped.{frames,convergence,passes}.png and PREFIX.uncapped.* (tools/plot-bench) of the
+run whose update time is the median. --image-error adds, capped at 60 Hz, `vkprt bench --image-error` on the
+move (and with --drag on the drag): the error of each shown frame against the converged one with the
+convergence filter on and off, their means over the update and the ratio (and with --plots PREFIX.error.png,
+PREFIX.drag.error.png). The last line of stdout is one JSON object with every figure.
 """
 
 import argparse
@@ -90,6 +93,8 @@ def main():
     ap.add_argument("--plots", metavar="PREFIX")
     ap.add_argument("--device")
     ap.add_argument("--quick", action="store_true", help="one run per case")
+    ap.add_argument("--image-error", action="store_true",
+                    help="also the shown frames' error against the converged one, convergence filter on and off")
     ap.add_argument("--drag", action="store_true",
                     help="also scenes/scripts/drag_cube.json (a 1 s drag) through vkprt bench and, with a display, "
                          "through the real viewer (vkprt view, HUD on), both capped at 60 Hz")
@@ -121,9 +126,37 @@ def main():
                 subprocess.run([os.path.join(ROOT, "tools", "plot-bench"), c["median_report"], "--out",
                                 f"{args.plots}.{name}"], check=True, capture_output=True)
             del c["median_report"]
+        errors = []
+        if args.image_error:
+            for name, script in [("move", SCRIPT)] + ([("drag", DRAG)] if args.drag else []):
+                report = os.path.join(tmp, f"error.{name}.json")
+                cmd = [args.vkprt, "bench", SCENE, "--script", script, "--frame-cap", "60", "--width",
+                       str(args.width), "--height", str(args.height), "--image-error", "--report", report]
+                if args.device:
+                    cmd += ["--device", args.device]
+                try:
+                    subprocess.run(cmd, check=True, capture_output=True, text=True)
+                except subprocess.CalledProcessError as e:
+                    sys.exit(f"bench_update: {' '.join(e.cmd)} failed: {e.stderr.strip()}")
+                with open(report) as f:
+                    r = json.load(f)
+                runs = {run["filter"]: run for run in r["image_error"]["runs"]}
+                e = {"case": name, "filtered_mean_rmse": runs[True]["mean_rmse"],
+                     "raw_mean_rmse": runs[False]["mean_rmse"],
+                     "ratio": runs[True]["mean_rmse"] / runs[False]["mean_rmse"] if runs[False]["mean_rmse"] else None,
+                     "idle_median_ms": r["idle_ms"]["median"]}
+                errors.append(e)
+                print(f"image error ({name}, 60 Hz): mean RMSE over the update filtered {e['filtered_mean_rmse']:.5f}, "
+                      f"raw {e['raw_mean_rmse']:.5f} (ratio {e['ratio']:.3f})")
+                if args.plots:
+                    out = args.plots if name == "move" else f"{args.plots}.{name}"
+                    subprocess.run([os.path.join(ROOT, "tools", "plot-bench"), report, "--out", out], check=True,
+                                   capture_output=True)
+                    for kind in ("frames", "convergence", "passes"):  # those of the plain runs are the ones above
+                        os.remove(f"{out}.{kind}.png")
     print(f"{args.runs} run(s) per case at {args.width}x{args.height} on {results[0]['device']}; criteria at "
           f"60 Hz: ratios <= 1.05, update < 1.5 s, first change <= 3 frames")
-    print(json.dumps({"width": args.width, "height": args.height, "cases": results}))
+    print(json.dumps({"width": args.width, "height": args.height, "cases": results, "image_error": errors}))
 
 
 if __name__ == "__main__":

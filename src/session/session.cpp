@@ -316,7 +316,8 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
-            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays);
+            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays) +
+                   (filter_ ? filterMsPerVertex_ * planner_.chunk(chunk).vertexCount : 0.0);
         },
         frame, &chunks);
 }
@@ -513,6 +514,7 @@ void Session::frame(double t, const FrameOutput* output) {
     if (showing) {
         transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
         endPass(FramePass::Show);
+        for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
         if (filter_) {
             filter_->recordShow(graphics, slotIndex, shownJobs, filterRanges(shownChunks));
             if (ending) filter_->recordSettle(graphics);
@@ -637,6 +639,10 @@ void Session::takeTimes() {
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
             r.passMs = ft.passMs;
             r.passMask = ft.passMask;
+            if ((ft.passMask >> uint32_t(FramePass::Filter)) & 1u && r.shownVertices > 0) {
+                const double perVertex = ft.passMs[uint32_t(FramePass::Filter)] / r.shownVertices;
+                filterMsPerVertex_ = filterMsPerVertex_ > 0.0 ? 0.9 * filterMsPerVertex_ + 0.1 * perVertex : perVertex;
+            }
         }
         lastGraphicsEndMs_ = ft.graphicsEndMs;
         lastDeviceMs_ = ft.graphicsMs + ft.computeMs;

@@ -104,6 +104,7 @@ struct FrameRecord {
     // passMask is set for each pass p the frame had and timed (none where the queue has no timestamps)
     std::array<double, kFramePassCount> passMs{};
     uint32_t passMask = 0;
+    uint32_t shownVertices = 0; // vertices whose new estimates this frame showed (and filtered, with the filter)
 };
 
 // One update: from the edit that started it to the frame that showed its last estimate. Edits made while it
@@ -327,6 +328,10 @@ private:
     double hostReserveMs_ = 0.0;
     UpdateBudget updateBudget_;
     CostModel cost_;                        // of update jobs, from their measured device times
+    // The convergence filter's device time per vertex a frame shows (its pass over the shown chunks and their
+    // neighbours' chunks, per shown vertex), a running mean of the measured frames: the timed budget charges
+    // each job for the filtering its estimates cost when the next frame shows them.
+    double filterMsPerVertex_ = 0.0;
     double lastFrameStart_ = 0.0;
 };
 
