@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -92,18 +93,19 @@ double rms(const std::vector<double>& a, const std::vector<float>& b, const std:
 
 } // namespace
 
-TEST_F(GpuTest, ConvergeFilterShowsTheFormulaThenExactlyTheBake) {
+// `edit` edits the session (before its next frame); the checks are those of the file's comment.
+namespace {
+void checkFilterThroughAnUpdate(vk::Context& ctx, const std::function<void(Session&)>& edit, double minGain) {
     const SessionOptions opt = filterSession();
-    Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), opt);
+    Session s(ctx, loadDefault(), makeConstantProbe(glm::vec3(1.0f)), opt);
     ASSERT_NE(s.convergeFilter(), nullptr);
     const size_t n = size_t(opt.settings.bands) * opt.settings.bands;
     const std::vector<float> before = s.readShown().coefficients; // B: converged, before the edit
     ASSERT_EQ(s.readDisplayed(), before) << "the filter starts as the shown transfer";
 
-    const uint32_t cube = objectNamed(s.scene(), "Cube");
     double t = 0.0;
     s.frame(t);
-    s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0.6f, 0, 0.4f)) * s.scene().objects[cube].worldFromObject);
+    edit(s);
     // Frames until every chunk in the update has shown an estimate, and some are still short of the full count.
     int frames = 0;
     std::vector<uint32_t> counts;
@@ -146,7 +148,7 @@ TEST_F(GpuTest, ConvergeFilterShowsTheFormulaThenExactlyTheBake) {
     const double raw = rms(ref, shown, mask, n), smooth = rms(ref, displayed, mask, n);
     std::printf("converge filter: %zu of %zu vertices partial after %d frames; RMS error raw %.5f, filtered %.5f "
                 "(ratio %.3f)\n", partial, counts.size(), frames, raw, smooth, smooth / raw);
-    EXPECT_LT(smooth, 0.9 * raw) << "the filtered coarse estimates are nearer the converged transfer";
+    EXPECT_LT(smooth, minGain * raw) << "the filtered coarse estimates are nearer the converged transfer";
 
     // To the end: what is shown is the shown transfer, bit for bit, and the bake.
     while (s.updating()) s.frame(t += 1.0 / 60.0);
@@ -157,6 +159,26 @@ TEST_F(GpuTest, ConvergeFilterShowsTheFormulaThenExactlyTheBake) {
     for (size_t i = 0; i < last.size(); ++i) diff = std::max(diff, double(std::abs(last[i] - reference.coefficients[i])));
     EXPECT_LE(diff, 1e-4);
     for (uint32_t c : s.convergeFilter()->readCounts()) ASSERT_EQ(c, opt.settings.samples);
+}
+} // namespace
+
+TEST_F(GpuTest, ConvergeFilterShowsTheFormulaThenExactlyTheBake) {
+    checkFilterThroughAnUpdate(
+        context(),
+        [](Session& s) {
+            const uint32_t cube = objectNamed(s.scene(), "Cube");
+            s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0.6f, 0, 0.4f)) *
+                                     s.scene().objects[cube].worldFromObject);
+        },
+        0.9);
+}
+
+// A deformation changes the floor's normals: the filter's normal weights follow them (the formula uses the
+// deformed mesh's), and its transfer changes everywhere on it (every ray retraced).
+TEST_F(GpuTest, ConvergeFilterFollowsADeformation) {
+    checkFilterThroughAnUpdate(
+        context(), [](Session& s) { s.setDeformation(objectNamed(s.scene(), "Floor"), {DeformKind::Wave, 0.08f, 2.0f}); },
+        0.95);
 }
 
 TEST_F(GpuTest, ConvergeFilterOffShowsTheRawEstimates) {
