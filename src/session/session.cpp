@@ -309,7 +309,12 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
     // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length when
     // they run longer), so that an update advances even when rendering (and a window's presenting) already
     // fill the frame: frames then run that much longer, no more
-    const double fits = budgetMs(), minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_));
+    double fits = budgetMs();
+    const double minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_));
+    // Until a frame of this update has been measured, its jobs' costs rest on guesses (the bake's cost per ray,
+    // each trace mode's rays per sample from earlier updates or a prior); the first frame of an update planned
+    // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
+    if (update_ && lastMeasuredFrame_ < update_->startFrame) fits *= 0.5;
     updateBudget_ = {std::max(fits, minimum), fits < minimum, 0};
     return planner_.plan(
         updateBudget_.ms - c.fixedMs,
@@ -659,7 +664,10 @@ void Session::retireRecords(uint64_t lastFinished) {
     while (!pending_.empty() && pending_.front().frame <= lastFinished) {
         FrameRecord r = pending_.front();
         pending_.pop_front();
-        if (r.samples > 0 && r.computeMs > 0.0) cost_.observe(r.samples, r.rays, r.computeMs);
+        if (r.samples > 0 && r.computeMs > 0.0) {
+            cost_.observe(r.samples, r.rays, r.computeMs);
+            lastMeasuredFrame_ = std::max(lastMeasuredFrame_, r.frame);
+        }
         if (update_ && update_->startFrame <= r.frame) update_->rays += r.rays;
         else if (!updates_.empty() && updates_.back().startFrame <= r.frame && r.frame <= updates_.back().endFrame)
             updates_.back().rays += r.rays;

@@ -332,6 +332,7 @@ private:
     // neighbours' chunks, per shown vertex), a running mean of the measured frames: the timed budget charges
     // each job for the filtering its estimates cost when the next frame shows them.
     double filterMsPerVertex_ = 0.0;
+    uint64_t lastMeasuredFrame_ = 0; // the newest frame whose jobs' device time the cost model has seen
     double lastFrameStart_ = 0.0;
 };
 
