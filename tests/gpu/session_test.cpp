@@ -455,8 +455,9 @@ TEST_F(GpuTest, SessionUpdateBudgetIsWhatTheFrameLeavesOrTheMinimumShare) {
         runUntilSettled(s, t);
         EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
         if (!full) {
-            EXPECT_LE(budget.ms, targetMs - o.marginMs) << "never more than the frame has";
-            EXPECT_GT(budget.ms, 0.5 * targetMs) << "a 64x48 frame leaves most of 10 s";
+            // the update's first frame, whose jobs' costs are guesses until a frame of it is measured: half
+            EXPECT_LE(budget.ms, 0.5 * (targetMs - o.marginMs)) << "never more than half of what the frame has";
+            EXPECT_GT(budget.ms, 0.25 * targetMs) << "a 64x48 frame leaves most of 10 s, and half of that";
             continue;
         }
         // 5% of the larger of the target and the frames' median length: between 5% of the shortest and of the
