@@ -70,7 +70,8 @@ struct SessionOptions {
     uint32_t displayFlags = 0; // DISPLAY_FLAG_*
     float ambient = 0.0f;      // ScenePass::setAmbient
     // The update's budget per frame. 0 (the default): timed, sized from GPU timestamps to what the target frame
-    // time leaves (at least kMinUpdateShare of it), so an update's frame count depends on the machine's speed.
+    // time leaves (at least kMinUpdateShare of it; half of it until a frame of the update has been measured), so
+    // an update's frame count depends on the machine's speed.
     // N > 0: deterministic, every frame's jobs are planned against N vertex samples (UpdatePlanner::plan's
     // sample budget; targetHz, marginMs, the host reserve and the measured times are then ignored), so what
     // each frame plans depends only on the edits and the frame count: an update takes the same frames and
