@@ -19,9 +19,12 @@ layout(constant_id = 1) const bool HALF_OUTPUT = false;
 const int COEFFS = BANDS * BANDS;
 const int STRIDE = (COEFFS + 3) / 4 * 4; // coefficients per vertex in the shown-transfer buffer
 
-layout(set = 0, binding = 0) uniform samplerBuffer bvh; // nodes of both levels, instances, triangles (bvh_types.h)
-layout(set = 0, binding = 4, std430) readonly buffer Directions { vec4 directions[]; }; // plain loads: cheaper than
-                                                                                        // texel fetches per sample
+// Storage texel buffers read with imageLoad: lavapipe inlines their loads, while a uniform texel buffer's
+// texelFetch is a call, around which every live vector is spilled and reloaded (in the traversal loop: four
+// calls a pass). Measured against texelFetch (BVH) and a storage buffer (directions): see the README.
+layout(set = 0, binding = 0, rgba32f) uniform readonly restrict imageBuffer bvh; // nodes of both levels, instances,
+                                                                                // triangles (bvh_types.h)
+layout(set = 0, binding = 4, rgba32f) uniform readonly restrict imageBuffer directionSet; // the base directions b_j
 layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
 layout(set = 0, binding = 6, std430) readonly buffer Objects { TransferObject objects[]; };
 // [vertex * 2 COEFFS + i]: the running sums; + COEFFS: the change since sample 0 (update modes)
@@ -39,7 +42,7 @@ layout(push_constant) uniform Push { TransferParams params; };
 
 const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
 
-// Any hit in the whole scene; `hitObject` names the object whose triangle stopped the ray.
+// The traversal (in main: any hit in the whole scene, `hit` naming the object whose triangle stopped the ray).
 // One loop walks both levels. lavapipe (gallivm) runs every branch of the loop body for every lane, taken or
 // not, and pays for every assignment in every branch, so each pass is one straight run: it fetches
 // BVH_FETCH_TEXELS texels from one address, does each kind's step on them (test one triangle, enter one
@@ -55,61 +58,41 @@ const float kInf = 1.0 / 0.0; // +inf (glslang folds it)
 const uint NONE = 0xFFFFFFFFu;
 const uint LEAF_BIT = 0x80000000u;
 
+// rayBoxEntry (ray_intersect.h) with tMax = +inf, its min and max as selects: GLSL's min and max follow NaN
+// rules that cost lavapipe three instructions each, and no NaN arises here (invD is finite and non-zero, box
+// coordinates finite or the absent box's infinities), so the result is the same bit for bit.
+float fmin2(float a, float b) { return a < b ? a : b; }
+float fmax2(float a, float b) { return a > b ? a : b; }
+float boxEntry(vec3 o, vec3 invD, vec3 bMin, vec3 bMax, float tMin) {
+    vec3 t0 = (bMin - o) * invD;
+    vec3 t1 = (bMax - o) * invD;
+    float enter = fmax2(fmax2(fmin2(t0.x, t1.x), fmin2(t0.y, t1.y)), fmax2(fmin2(t0.z, t1.z), tMin));
+    float leave = fmin2(fmin2(fmax2(t0.x, t1.x), fmax2(t0.y, t1.y)), fmax2(t0.z, t1.z));
+    return enter <= leave ? enter : kInf;
+}
+
+// rayHitsTriangle (ray_intersect.h) as one expression: the same precise arithmetic and the same comparisons
+// (negated where it returns early, so that NaN takes the same way), so the same answer bit for bit.
+bool hitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact) {
+    precise vec3 p = vec3(d.y * e2.z - d.z * e2.y, d.z * e2.x - d.x * e2.z, d.x * e2.y - d.y * e2.x);
+    precise float det = e1.x * p.x + e1.y * p.y + e1.z * p.z;
+    precise float sign = det < 0.0 ? -1.0 : 1.0;
+    precise float absDet = det * sign;
+    precise vec3 s = o - v0;
+    precise float u = (s.x * p.x + s.y * p.y + s.z * p.z) * sign;
+    precise vec3 q = vec3(s.y * e1.z - s.z * e1.y, s.z * e1.x - s.x * e1.z, s.x * e1.y - s.y * e1.x);
+    precise float v = (d.x * q.x + d.y * q.y + d.z * q.z) * sign;
+    precise float t = (e2.x * q.x + e2.y * q.y + e2.z * q.z) * sign;
+    precise float band = tContact * absDet;
+    return !(det == 0.0) && !(u < 0.0 || u > absDet) && !(v < 0.0 || u + v > absDet) && t < kInf * absDet &&
+           (t > band || (det > 0.0 && t >= -band));
+}
+
+vec3 baseDirection(uint j) { return imageLoad(directionSet, int(j)).xyz; }
+
 uint childEntry(vec4 lo, vec4 hi) {
     uint ref = floatBitsToUint(lo.w), count = floatBitsToUint(hi.w);
     return count == 0u ? ref : LEAF_BIT | (count << 28) | ref;
-}
-
-bool occluded(vec3 oWorld, vec3 dWorld, uint selfObject, out uint hitObject) {
-    hitObject = 0u;
-    vec3 invDWorld = safeInverse(dWorld);
-    vec3 oLocal = oWorld, dLocal = dWorld, invDLocal = invDWorld; // the ray in the current instance's space
-    uint stack[2 * BVH_MAX_STACK + 1]; // both levels (+1: every pass writes the slot above the top); a fixed
-                                       // size: lavapipe handles arrays sized by specialization constants far
-                                       // more slowly (measured 2x)
-    int sp = 0, blasBase = -1; // blasBase >= 0 while inside an instance
-    uint cur = params.tlasRoot; // in hand: an inner node, or a leaf entry (the primitives not yet tested)
-    while (true) {
-        bool inBlas = blasBase >= 0, leaf = (cur & LEAF_BIT) != 0u;
-        uint first = cur & 0x0FFFFFFFu, count = (cur >> 28) & 7u;
-        uint at = !leaf ? cur * BVH_NODE_TEXELS
-                : inBlas ? params.triangleTexel + first * BVH_TRIANGLE_TEXELS
-                         : params.instanceTexel + first * BVH_INSTANCE_TEXELS;
-        vec4 t0 = texelFetch(bvh, int(at)), t1 = texelFetch(bvh, int(at + 1u));
-        vec4 t2 = texelFetch(bvh, int(at + 2u)), t3 = texelFetch(bvh, int(at + 3u));
-        vec3 o = inBlas ? oLocal : oWorld, d = inBlas ? dLocal : dWorld, invD = inBlas ? invDLocal : invDWorld;
-        // A triangle.
-        if (leaf && inBlas && rayHitsTriangle(o, d, t0.xyz, t1.xyz, t2.xyz, params.contact, kInf)) return true;
-        uint rest = count > 1u ? LEAF_BIT | ((count - 1u) << 28) | (first + 1u) : NONE;
-        // An instance: the ray goes into its object space, the rest of its leaf waits.
-        uvec4 info = floatBitsToUint(t3);
-        bool enter = leaf && !inBlas && !(info.y == selfObject && (info.w & BVH_INSTANCE_CONVEX) != 0u);
-        if (enter) {
-            oLocal = transformPoint3x4(t0, t1, t2, oWorld);
-            dLocal = transformVector3x4(t0, t1, t2, dWorld);
-            invDLocal = safeInverse(dLocal);
-            hitObject = info.y;
-        }
-        // A node: both children's boxes, the nearer hit one next, the other on the stack.
-        float tA = rayBoxEntry(o, invD, t0.xyz, t1.xyz, -params.contact, kInf);
-        float tB = rayBoxEntry(o, invD, t2.xyz, t3.xyz, -params.contact, kInf);
-        bool aFirst = tA <= tB;
-        uint near = childEntry(aFirst ? t0 : t2, aFirst ? t1 : t3), far = childEntry(aFirst ? t2 : t0, aFirst ? t3 : t1);
-        bool both = tA < kInf && tB < kInf;
-        // What goes on the stack (a node's farther hit child, or the rest of the leaf of an instance entered) and
-        // what is next. Every variable is written once per pass: lavapipe pays for each assignment in every branch.
-        stack[sp] = leaf ? rest : far;
-        sp += leaf ? (enter && rest != NONE ? 1 : 0) : (both ? 1 : 0);
-        blasBase = enter ? sp : blasBase;
-        uint next = leaf ? (enter ? info.x : rest) : (min(tA, tB) < kInf ? near : NONE);
-        // Nothing in hand: the next stack entry, leaving the instance first when its bottom level is done.
-        bool pop = next == NONE;
-        blasBase = pop && sp == blasBase ? -1 : blasBase;
-        if (pop && sp == 0) return false;
-        uint popped = stack[max(sp - 1, 0)];
-        sp = pop ? sp - 1 : sp;
-        cur = pop ? popped : next;
-    }
 }
 
 // The cone of directions from the vertex's origin that can enter the box [lo, hi] (with rayBoxEntry's
@@ -153,12 +136,7 @@ void main() {
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) acc[i] = 0.0;
     uint traced = 0u, lastHit = 0xFFFFFFFFu;
     const uint bitBase = v * 2u * params.bitWords;
-    uint word = 0xFFFFFFFFu, blockedBits = 0u, selfBits = 0u; // the bit words of the samples in hand
 #define SH_ADD_WEIGHTED(i, value) acc[i] += c * (value);
-    // Each pass of the outer loop traces one ray per lane. On the way to its next ray a lane handles, on its
-    // own, the samples that need none: directions below its horizon (samples, not rays) and, in the update
-    // modes, those whose answer the bits keep. So lanes do not sit masked off while others trace, and a
-    // subgroup pays for a traversal only when every lane has one to do.
     const bool delta = job.mode != TRANSFER_TRACE_ALL; // sums of every sample kept, changes added
     // TRANSFER_TRACE_BOX: a cone per box around the directions from the origin that can reach it, turned
     // into the sample directions' own frame, so that the many samples outside both cones cost one fetch
@@ -169,63 +147,133 @@ void main() {
         coneOld = sampleCone(tv, to, job.oldMin.xyz, job.oldMax.xyz, cosOld);
         coneNew = sampleCone(tv, to, job.newMin.xyz, job.newMax.xyz, cosNew);
     }
-    uint j = job.firstSample;
-    while (true) {
-        vec3 s = vec3(0.0), d = vec3(0.0);
-        float c = 0.0;
-        uint bit = 0u;
-        bool found = false;
-        for (; j < job.sampleEnd; ++j) {
-            vec3 b = directions[j].xyz;
-            if (dot(b, coneOld) < cosOld && dot(b, coneNew) < cosNew) continue; // reaches neither box
-            s = rotateByQuaternion(tv.rotation, b);
-            c = preciseDot(tv.normal.xyz, s);
-            if (c <= 0.0) continue;
-            if (j / 32u != word) {
-                if (word != 0xFFFFFFFFu) {
-                    bits[bitBase + word] = blockedBits;
-                    bits[bitBase + params.bitWords + word] = selfBits;
-                }
-                word = j / 32u;
-                blockedBits = bits[bitBase + word];
-                selfBits = bits[bitBase + params.bitWords + word];
-            }
-            bit = 1u << (j % 32u);
-            d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+    const uint tlasRoot = params.tlasRoot, instanceTexel = params.instanceTexel; // read once, not every pass
+    const uint triangleTexel = params.triangleTexel;
+    const float contact = params.contact;
+    const vec3 oWorld = tv.origin.xyz;
+    uint stack[2 * BVH_MAX_STACK + 1]; // both levels (+1: every pass writes the slot above the top); a fixed
+                                       // size: lavapipe handles arrays sized by specialization constants far
+                                       // more slowly (measured 2x)
+    vec3 dWorld = vec3(0.0), invDWorld = vec3(0.0);
+    vec3 oLocal = vec3(0.0), dLocal = vec3(0.0), invDLocal = vec3(0.0); // the ray in the current instance's space
+    int sp = 0, blasBase = -1; // blasBase >= 0 while inside an instance
+    uint cur = 0u;             // in hand: an inner node, or a leaf entry (the primitives not yet tested)
+    uint hit = 0u;             // the object whose triangle stopped the ray
+    // The samples go in words of 32, those of one bit word: first which of them need a ray (a short pass per
+    // sample: the horizon, the update modes' tests), then those rays, one per lane at a time, then the SH terms
+    // the answers add (or, in the update modes, remove), in sample order, so the sums are the CPU reference's.
+    // The SH evaluation and the search for the next sample to trace thus leave the pass that starts each ray:
+    // lavapipe runs both for every lane, whatever it does, so each ray's start cost a sample search and an SH
+    // evaluation for the whole subgroup. Measured against the per-ray loop, with the inlined loads above and
+    // the helpers' selects: 0.75x the CPU time per ray on the default scene, 0.77x on the chess set.
+    // (Lanes taking their next ray as soon as theirs ends, a subgroup ballot deciding when enough lanes wait,
+    // keep the lanes busier, 86% of the lane passes against 68%, but lavapipe's ballot is a loop over the lanes
+    // in every pass and each refill costs about a pass: 0.9x the time per ray on the chess set, 1.3x on the
+    // default scene's short rays.)
+    for (uint word = job.firstSample / 32u; word * 32u < job.sampleEnd; ++word) {
+        uint lo = max(job.firstSample, word * 32u), hi = min(job.sampleEnd, word * 32u + 32u);
+        uint blockedBits = bits[bitBase + word], selfBits = bits[bitBase + params.bitWords + word];
+        const uint oldBlocked = blockedBits;
+        // The word's samples to trace. On the way, directions below the horizon (samples, not rays) and, in the
+        // update modes, those whose answer the bits keep.
+        uint todo = 0u;
+        for (uint j = lo; j < hi; ++j) {
+            vec3 b = baseDirection(j);
+            vec3 s = rotateByQuaternion(tv.rotation, b);
+            float c = preciseDot(tv.normal.xyz, s);
+            vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            uint bit = 1u << (j % 32u);
             bool wasBlocked = (blockedBits & bit) != 0u;
-            found = job.mode == TRANSFER_TRACE_ALL ||
-                    (job.mode == TRANSFER_TRACE_UNLESS_SELF && (selfBits & bit) == 0u) ||
-                    (job.mode == TRANSFER_TRACE_BOX &&
-                     rayBoxEntry(tv.origin.xyz, safeInverse(d), wasBlocked ? job.oldMin.xyz : job.newMin.xyz,
-                                 wasBlocked ? job.oldMax.xyz : job.newMax.xyz, -params.contact, kInf) < kInf);
-            if (found) break;
-            if (!wasBlocked && !delta) {
-                SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
+            bool found = !(dot(b, coneOld) < cosOld && dot(b, coneNew) < cosNew) && c > 0.0 && // reaches a box
+                         (job.mode == TRANSFER_TRACE_ALL ||
+                          (job.mode == TRANSFER_TRACE_UNLESS_SELF && (selfBits & bit) == 0u) ||
+                          (job.mode == TRANSFER_TRACE_BOX &&
+                           rayBoxEntry(oWorld, safeInverse(d), wasBlocked ? job.oldMin.xyz : job.newMin.xyz,
+                                       wasBlocked ? job.oldMax.xyz : job.newMax.xyz, -contact, kInf) < kInf));
+            todo |= found ? bit : 0u;
+        }
+        const uint tracedBits = todo;
+        // Their rays, in sample order: each pass of this loop starts one ray per lane (the previous one's answer
+        // recorded first), the loop inside walks it to its end.
+        bool answered = false, blocked = false;
+        uint bit = 0u;
+        while (true) {
+            if (answered) {
+                blockedBits = blocked ? blockedBits | bit : blockedBits & ~bit;
+                selfBits = blocked && hit == object ? selfBits | bit : selfBits & ~bit;
+                if (blocked && hit != lastHit) { // consecutive hits are mostly the same object: one atomic for the run
+                    atomicOr(visibility[object * params.visibilityWords + hit / 32u], 1u << (hit % 32u));
+                    lastHit = hit;
+                }
+            }
+            if (todo == 0u) break;
+            uint k = uint(findLSB(todo));
+            todo &= todo - 1u;
+            bit = 1u << k;
+            vec3 s = rotateByQuaternion(tv.rotation, baseDirection(word * 32u + k));
+            dWorld = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            invDWorld = safeInverse(dWorld);
+            sp = 0;
+            blasBase = -1;
+            cur = tlasRoot;
+            hit = 0u;
+            answered = true;
+            ++traced;
+            while (true) {
+                bool inBlas = blasBase >= 0, leaf = (cur & LEAF_BIT) != 0u;
+                uint first = cur & 0x0FFFFFFFu, count = (cur >> 28) & 7u;
+                uint at = !leaf ? cur * BVH_NODE_TEXELS
+                        : inBlas ? triangleTexel + first * BVH_TRIANGLE_TEXELS
+                                 : instanceTexel + first * BVH_INSTANCE_TEXELS;
+                vec4 t0 = imageLoad(bvh, int(at)), t1 = imageLoad(bvh, int(at + 1u));
+                vec4 t2 = imageLoad(bvh, int(at + 2u)), t3 = imageLoad(bvh, int(at + 3u));
+                vec3 o = inBlas ? oLocal : oWorld, d = inBlas ? dLocal : dWorld, invD = inBlas ? invDLocal : invDWorld;
+                // A triangle.
+                bool hitTriangle = leaf && inBlas && hitsTriangle(o, d, t0.xyz, t1.xyz, t2.xyz, contact);
+                uint rest = count > 1u ? LEAF_BIT | ((count - 1u) << 28) | (first + 1u) : NONE;
+                // An instance: the ray goes into its object space, the rest of its leaf waits.
+                uvec4 info = floatBitsToUint(t3);
+                bool enter = leaf && !inBlas && !(info.y == object && (info.w & BVH_INSTANCE_CONVEX) != 0u);
+                if (enter) {
+                    oLocal = transformPoint3x4(t0, t1, t2, oWorld);
+                    dLocal = transformVector3x4(t0, t1, t2, dWorld);
+                    invDLocal = safeInverse(dLocal);
+                    hit = info.y;
+                }
+                // A node: both children's boxes, the nearer hit one next, the other on the stack.
+                float tA = boxEntry(o, invD, t0.xyz, t1.xyz, -contact);
+                float tB = boxEntry(o, invD, t2.xyz, t3.xyz, -contact);
+                bool aFirst = tA <= tB;
+                uint near = childEntry(aFirst ? t0 : t2, aFirst ? t1 : t3), far = childEntry(aFirst ? t2 : t0, aFirst ? t3 : t1);
+                bool both = tA < kInf && tB < kInf;
+                // What goes on the stack (a node's farther hit child, or the rest of the leaf of an instance
+                // entered) and what is next. Every variable is written once per pass: lavapipe pays for each
+                // assignment in every branch.
+                stack[sp] = leaf ? rest : far;
+                sp += leaf ? (enter && rest != NONE ? 1 : 0) : (both ? 1 : 0);
+                blasBase = enter ? sp : blasBase;
+                uint next = leaf ? (enter ? info.x : rest) : (min(tA, tB) < kInf ? near : NONE);
+                // Nothing in hand: the next stack entry, leaving the instance first when its bottom level is done.
+                bool pop = next == NONE;
+                blasBase = pop && sp == blasBase ? -1 : blasBase;
+                uint popped = stack[max(sp - 1, 0)];
+                bool done = hitTriangle || (pop && sp == 0);
+                sp = pop ? sp - 1 : sp;
+                cur = pop ? popped : next;
+                blocked = hitTriangle;
+                if (done) break;
             }
         }
-        if (!found) break;
-        ++j;
-        ++traced;
-        uint hit;
-        bool blocked = occluded(tv.origin.xyz, d, object, hit);
-        bool wasBlockedTraced = (blockedBits & bit) != 0u;
-        blockedBits = blocked ? blockedBits | bit : blockedBits & ~bit;
-        selfBits = blocked && hit == object ? selfBits | bit : selfBits & ~bit;
-        if (blocked) {
-            if (hit != lastHit) { // consecutive hits are mostly the same object: one atomic for the run
-                atomicOr(visibility[object * params.visibilityWords + hit / 32u], 1u << (hit % 32u));
-                lastHit = hit;
-            }
+        // The SH terms that come (or, in the update modes, go) with the word's answers, in sample order.
+        uint terms = delta ? tracedBits & (oldBlocked ^ blockedBits) : tracedBits & ~blockedBits;
+        while (terms != 0u) {
+            uint k = uint(findLSB(terms));
+            terms &= terms - 1u;
+            vec3 s = rotateByQuaternion(tv.rotation, baseDirection(word * 32u + k));
+            float c = preciseDot(tv.normal.xyz, s);
+            c = (blockedBits & (1u << k)) != 0u ? -c : c;
+            SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
         }
-        if (delta) {
-            if (blocked == wasBlockedTraced) continue; // the same answer: no change to the sums
-            c = blocked ? -c : c;                      // the term goes, or comes
-        } else if (blocked) {
-            continue;
-        }
-        SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
-    }
-    if (word != 0xFFFFFFFFu) {
         bits[bitBase + word] = blockedBits;
         bits[bitBase + params.bitWords + word] = selfBits;
     }

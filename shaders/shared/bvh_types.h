@@ -1,6 +1,7 @@
 // shaders/shared/bvh_types.h: the flattened two-level BVH that compute/transfer_batch.comp traverses and that
-// src/bvh/ builds and traverses on the CPU. Every record is a run of RGBA32F texels (uniform texel buffers
-// are faster than storage buffers on lavapipe); integers travel as float bit patterns (floatBitsToUint).
+// src/bvh/ builds and traverses on the CPU. Every record is a run of RGBA32F texels (a storage texel buffer:
+// lavapipe inlines its loads, while storage buffers load lane by lane and a uniform texel buffer's fetch is a
+// call); integers travel as float bit patterns (floatBitsToUint).
 //  - Nodes are binary and store both children's boxes ("child boxes in the parent"): one node visit tests
 //    two boxes. A child with triangleCount (or instanceCount) 0 is an inner node at index `ref`; otherwise it
 //    is a leaf of `count` consecutive triangles (or TLAS instances) starting at `ref`. An absent child has an

@@ -22,8 +22,10 @@ std::vector<vk::Binding> bindings() {
     std::vector<vk::Binding> b;
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         if (i == kUnused1 || i == kUnused2 || i == kUnused3) continue;
-        VkDescriptorType type = i < kDirections ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
-                                                 : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        // The BVH and the directions as storage texel buffers: lavapipe inlines their loads (imageLoad), a
+        // uniform texel buffer's texelFetch is a call (see compute/transfer_batch.comp).
+        VkDescriptorType type = i <= kDirections ? VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
+                                                  : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         b.push_back({i, type, VK_SHADER_STAGE_COMPUTE_BIT});
     }
     return b;
@@ -37,7 +39,7 @@ struct TexelArray {
                 std::span<const uint32_t> families) {
         view.reset();
         buffer = vk::uploadBuffer(ctx, bytes, std::max<size_t>(sizeBytes, 16),
-                                  VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                  VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                       VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                   name,
                                   families);
@@ -226,10 +228,10 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
     std::vector<vk::Binding> layout = bindings();
     b->pool = vk::createDescriptorPool(ctx_, layout, 1);
     b->set = vk::allocateDescriptorSet(ctx_, b->pool.handle(), d_->setLayout.handle());
-    const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, storage = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, storage = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     vk::DescriptorWriter(b->set)
         .texelBuffer(kBvh, texel, b->bvh.view.handle())
-        .buffer(kDirections, storage, d_->directions.buffer.handle())
+        .texelBuffer(kDirections, texel, d_->directions.view.handle())
         .buffer(kVertices, storage, d_->vertices.handle())
         .buffer(kObjects, storage, d_->objects.handle())
         .buffer(kSums, storage, d_->sums.handle())
