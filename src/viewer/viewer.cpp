@@ -443,6 +443,10 @@ int runViewer(const ViewerOptions& options) {
         // A release ends the drag after this frame's motion: a move and the release polled together still move.
         const bool leftReleased = std::find(ev.buttonsReleased.begin(), ev.buttonsReleased.end(),
                                             GLFW_MOUSE_BUTTON_LEFT) != ev.buttonsReleased.end();
+        // The cursor's motion in a poll that also saw a button go down does not orbit, pan, zoom or turn
+        // anything: part of it (all, for a click at a new place: the move there, then the press) came before the
+        // press, and a click whose release came a poll later turned the camera by the jump to where it clicked.
+        const glm::dvec2 motion = ev.buttonsPressed.empty() ? ev.cursorDelta : glm::dvec2(0.0);
         const bool left = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT);
         const bool middle = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE);
         const bool right = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT);
@@ -468,25 +472,25 @@ int runViewer(const ViewerOptions& options) {
                 drag.reset();
             }
         } else if (left && win.modifierDown(GLFW_MOD_CONTROL) && sun.on) {
-            if (ev.cursorDelta != glm::dvec2(0.0)) {
-                sun.azimuth -= float(ev.cursorDelta.x) * 0.01f;
-                sun.elevation = std::clamp(sun.elevation - float(ev.cursorDelta.y) * 0.01f, -1.5f, 1.5f);
+            if (motion != glm::dvec2(0.0)) {
+                sun.azimuth -= float(motion.x) * 0.01f;
+                sun.elevation = std::clamp(sun.elevation - float(motion.y) * 0.01f, -1.5f, 1.5f);
                 sunChanged = true;
             }
         } else if (left && win.modifierDown(GLFW_MOD_CONTROL)) {
-            float angle = float(ev.cursorDelta.x) * 0.01f;
+            float angle = float(motion.x) * 0.01f;
             if (angle != 0.0f)
                 session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), angle, glm::vec3(0, 1, 0))) *
                                              session->lightingRotation());
         } else if ((left && win.modifierDown(GLFW_MOD_SHIFT)) || middle) {
-            CameraControl::pan(cam, ev.cursorDelta, float(std::max(size.y, 1u)));
-            camMoved = ev.cursorDelta != glm::dvec2(0.0);
+            CameraControl::pan(cam, motion, float(std::max(size.y, 1u)));
+            camMoved = motion != glm::dvec2(0.0);
         } else if (left && !drag) {
-            CameraControl::orbit(cam, ev.cursorDelta);
-            camMoved = ev.cursorDelta != glm::dvec2(0.0);
+            CameraControl::orbit(cam, motion);
+            camMoved = motion != glm::dvec2(0.0);
         } else if (right) {
-            CameraControl::zoom(cam, -ev.cursorDelta.y * 0.02);
-            camMoved = ev.cursorDelta.y != 0.0;
+            CameraControl::zoom(cam, -motion.y * 0.02);
+            camMoved = motion.y != 0.0;
         }
         if (ev.scroll != 0.0) {
             CameraControl::zoom(cam, ev.scroll);

@@ -201,7 +201,9 @@ ended=
 # the camera event is applied and shown once the capture after it is written
 if find_window "$tmp/drag.err" && wait_for "$tmp/drag.out" 0 "^capture 1 written: .*/before\.png$"; then
   from=$(lines "$tmp/drag.out")
-  xdotool mousemove --window "$wid" "$cx" "$cy" click 1 # select
+  # select: the release 0.4 s after the press, in a later poll than it (a click's motion to where it clicks
+  # must not turn the camera while the button is down, or the next press misses the cube)
+  xdotool mousemove --window "$wid" "$cx" "$cy" mousedown 1 sleep 0.4 mouseup 1
   if wait_for "$tmp/drag.out" "$from" "^(selected|selection cleared)"; then
     [[ $got == "selected Cube" ]] || fail "the click did not select the cube: $got"
     from=$(lines "$tmp/drag.out")
