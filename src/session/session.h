@@ -1,7 +1,7 @@
 // src/session/session.h: a live PRT scene: edits (move, rotate, scale, deform objects; turn or swap the
 // lighting; move the camera), each frame rendered offscreen, and the progressive background update of the
-// transfer the edits invalidate (the shading cache). `vkprt bench` drives it from a script; the viewer will
-// drive it from a window.
+// transfer the edits invalidate (the shading cache). `vkprt bench` drives it from a script, the viewer from a
+// window.
 //
 // Each frame (frame()):
 //  1. Scheduler::beginFrame waits for the frame two back (the loop's one blocking wait) and hands over its
@@ -10,7 +10,9 @@
 //     moved objects' ray origins; deformations rebuild the mesh, its bottom level and the drawn geometry. The
 //     chunks they affect (change_set.h) go back into the planner's queue with a priority.
 //  3. Graphics commands: copies of the previous frame's job estimates into the shown transfer (waiting, on the
-//     GPU, for that frame's compute ticket), then the frame: the probe as background, every object shaded by
+//     GPU, for that frame's compute ticket), the convergence filter over them and their neighbours (what the
+//     frame shows while an update converges: render/converge_filter.h; SessionOptions::convergeFilter), then the
+//     frame: the probe as background, every object shaded by
 //     sum L_i T_i with the lighting rotated into its frame, tone mapped into an sRGB RGBA8 image (what a
 //     window would present).
 //  4. Compute commands (submitted only in frames that have some): the uploads for the edits, then this frame's
