@@ -409,9 +409,11 @@ TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
     double shownMax = 0.0;
     for (float c : mid.coefficients) shownMax = std::max(shownMax, double(std::abs(c)));
     EXPECT_GT(shownMax, 0.1) << "the old transfer stays on screen meanwhile";
+    EXPECT_EQ(s.readDisplayed(), mid.coefficients) << "and is what the convergence filter shows";
     runUntilSettled(s, t);
     EXPECT_EQ(s.transferSettings().samples, 192u);
     EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+    EXPECT_EQ(s.readDisplayed(), s.readShown().coefficients) << "settled: the filter shows the transfer itself";
     ASSERT_EQ(s.updates().size(), 1u);
     EXPECT_EQ(s.updates()[0].vertices, uint32_t(vertices));
     EXPECT_EQ(s.updates()[0].samples, vertices * 192);
@@ -423,6 +425,7 @@ TEST_F(GpuTest, SessionChangesTheSampleCountAndBands) {
     transfer::Result after = s.readShown();
     EXPECT_EQ(after.bands, 4);
     EXPECT_LE(maxDiff(after, s.bakeReference()), 1e-4);
+    EXPECT_EQ(s.readDisplayed(), after.coefficients) << "a new layout: the filter made anew shows the transfer too";
     ASSERT_EQ(s.updates().size(), 2u);
     EXPECT_EQ(s.updates()[1].samples, vertices * 192);
     expectFramesFromWork(s, s.updates()[1]);
