@@ -30,7 +30,7 @@ VkFormat texelFormat(const transfer::Settings& s) {
 VkDeviceSize recordBytes(const transfer::Settings& s) {
     return VkDeviceSize(transfer::coefficientStride(s.bands)) * (s.halfPrecision ? 2 : 4);
 }
-// A buffer of at least 4 bytes (an empty list is still a valid binding).
+// A buffer of at least 16 bytes (an empty list is still a valid binding and texel view).
 template <class T>
 vk::Buffer listBuffer(vk::Context& ctx, const std::vector<T>& data, const char* name, VkBufferUsageFlags extra = 0) {
     const VkDeviceSize bytes = std::max<VkDeviceSize>(data.size() * sizeof(T), 16); // a texel view's worth

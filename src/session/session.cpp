@@ -10,6 +10,9 @@
 
 namespace vkprt {
 
+static_assert(ConvergeFilter::kSlots == Scheduler::kMaxFramesInFlight, "one filter range list per frame slot");
+static_assert(ConvergeFilter::kRangeVertices == TRANSFER_THREADS, "filter ranges are the planner's chunks");
+
 namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
