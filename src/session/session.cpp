@@ -24,6 +24,14 @@ std::vector<std::pair<uint32_t, uint32_t>> objectRanges(const transfer::Inputs& 
     return r;
 }
 
+// Per global vertex, its planner chunk.
+std::vector<uint32_t> vertexChunks(const UpdatePlanner& planner, size_t vertexCount) {
+    std::vector<uint32_t> chunkOf(vertexCount, 0);
+    for (uint32_t c = 0; c < planner.size(); ++c)
+        for (uint32_t k = 0; k < planner.chunk(c).vertexCount; ++k) chunkOf[planner.chunk(c).firstVertex + k] = c;
+    return chunkOf;
+}
+
 UpdatePlanner::Settings plannerSettings(const SessionOptions& o, uint32_t maxStep) {
     return {o.settings.samples, std::min(o.coarseSamples, o.settings.samples), maxStep};
 }
@@ -61,12 +69,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     pass_.setProbe(probe);
     createFilter();
     pass_.setLightingWindow(options.window, options.windowStrength);
-    {
-        std::vector<uint32_t> vertexChunk(inputs_.vertices.size(), 0);
-        for (uint32_t c = 0; c < planner_.size(); ++c)
-            for (uint32_t k = 0; k < planner_.chunk(c).vertexCount; ++k) vertexChunk[planner_.chunk(c).firstVertex + k] = c;
-        pass_.setVertexGroups(vertexChunk, uint32_t(planner_.size()));
-    }
+    pass_.setVertexGroups(vertexChunks(planner_, inputs_.vertices.size()), uint32_t(planner_.size()));
     pass_.setDisplayMode(options.display);
     pass_.setAmbient(options.ambient);
     pass_.setDisplayFlags(options.displayFlags);
@@ -134,10 +137,7 @@ void Session::createFilter(ConvergeFilter::Start start) {
     }
     if (filter_) {
         if (haloOffsets_.empty()) { // chunks and neighbourhoods stay as they are for the whole session
-            std::vector<uint32_t> vertexChunk(inputs_.vertices.size(), 0);
-            for (uint32_t c = 0; c < planner_.size(); ++c)
-                for (uint32_t k = 0; k < planner_.chunk(c).vertexCount; ++k)
-                    vertexChunk[planner_.chunk(c).firstVertex + k] = c;
+            const std::vector<uint32_t> vertexChunk = vertexChunks(planner_, inputs_.vertices.size());
             const std::vector<uint32_t>& offsets = filter_->neighbourOffsets();
             const std::vector<uint32_t>& indices = filter_->neighbourIndices();
             haloOffsets_.push_back(0);

@@ -5,6 +5,7 @@
 // nearer the converged one than the raw estimates are. Updates are planned against a fixed sample count per
 // frame, so every frame's work is the same on any machine.
 #include "gpu_fixture.h"
+#include "scene_helpers.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,10 +18,11 @@
 
 using namespace vkprt;
 using vkprt::test::GpuTest;
+using vkprt::test::kDefaultScene;
+using vkprt::test::loadDefault;
+using vkprt::test::objectNamed;
 
 namespace {
-
-const std::string kDefaultScene = std::string(PRT_SOURCE_DIR) + "/scenes/sphere_cube.gltf";
 
 SessionOptions filterSession() {
     SessionOptions o;
@@ -31,18 +33,6 @@ SessionOptions filterSession() {
     o.background = false;
     o.samplesPerFrame = 65536;
     return o;
-}
-
-Scene loadDefault() {
-    Result<Scene> s = loadScene(kDefaultScene);
-    if (!s) throw std::runtime_error(s.error().message);
-    return std::move(s.value());
-}
-
-uint32_t objectNamed(const Scene& scene, const std::string& name) {
-    for (uint32_t i = 0; i < scene.objects.size(); ++i)
-        if (scene.objects[i].name == name) return i;
-    throw std::runtime_error("no object " + name);
 }
 
 // The header's formula, written out again in double precision: F_v from T (shown), B (converged before the

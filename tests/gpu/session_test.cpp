@@ -7,6 +7,7 @@
 // work done, frames and samples, which are the same on any machine under any load; only the budget test runs
 // the timed budget, and asserts on its relations to the frame, not on how long anything took.
 #include "gpu_fixture.h"
+#include "scene_helpers.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,10 +23,11 @@
 
 using namespace vkprt;
 using vkprt::test::GpuTest;
+using vkprt::test::kDefaultScene;
+using vkprt::test::loadDefault;
+using vkprt::test::objectNamed;
 
 namespace {
-
-const std::string kDefaultScene = std::string(PRT_SOURCE_DIR) + "/scenes/sphere_cube.gltf";
 
 constexpr uint64_t kSamplesPerFrame = 32768; // 8 chunks of 64 vertices at 64 samples
 
@@ -38,18 +40,6 @@ SessionOptions smallSession() {
     o.background = false;
     o.samplesPerFrame = kSamplesPerFrame;
     return o;
-}
-
-Scene loadDefault() {
-    Result<Scene> s = loadScene(kDefaultScene);
-    if (!s) throw std::runtime_error(s.error().message);
-    return std::move(s.value());
-}
-
-uint32_t objectNamed(const Scene& scene, const std::string& name) {
-    for (uint32_t i = 0; i < scene.objects.size(); ++i)
-        if (scene.objects[i].name == name) return i;
-    throw std::runtime_error("no object " + name);
 }
 
 // Frames at a fixed 60 Hz step until the update that the edits started has finished. Bounded by progress, in
