@@ -107,7 +107,7 @@ target_include_directories(vkprt_core PUBLIC src shaders)
 target_compile_definitions(vkprt_core PUBLIC
   PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
-target_compile_options(vkprt_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+target_compile_options(vkprt_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers -Werror=return-type)
 target_compile_options(vkprt_core PUBLIC -ffp-contract=off) # no FMA fusion: C++ matches GLSL `precise` (shared/ray_intersect.h)
 target_link_libraries(vkprt_core PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR
   Threads::Threads glfw PkgConfig::IMGUI)
@@ -115,7 +115,7 @@ add_dependencies(vkprt_core vkprt_shaders)
 
 add_executable(vkprt src/app/main.cpp)
 target_link_libraries(vkprt PRIVATE vkprt_core)
-target_compile_options(vkprt PRIVATE -Wall -Wextra)
+target_compile_options(vkprt PRIVATE -Wall -Wextra -Werror=return-type)
 
 # ---- tests --------------------------------------------------------------------------------------------
 include(CTest)

@@ -19,9 +19,10 @@ layout(constant_id = 2) const uint MODE = 0; // ScenePass::DisplayMode: 0 albedo
                                              // prt_textured.frag)
 layout(constant_id = 3) const bool AMBIENT = false;   // the ambient fill is on (push: its weight)
 layout(constant_id = 4) const bool VISUALIZE = false; // highlights are on (push: which DISPLAY_FLAG_*)
-// The transfer and the lighting through texel views (bindings 6, 7: lavapipe fetches texels without the per-lane
-// loop and bounds checks of its storage-buffer loads), or, where they exceed the device's maxTexelBufferElements,
-// from the storage buffers (bindings 0, 3, 1).
+// The transfer and the lighting through storage texel views read with imageLoad (bindings 6 or 8, and 7), which
+// lavapipe inlines, while its storage-buffer loads loop over the lanes with bounds checks and a uniform texel
+// view's texelFetch is an out-of-line call (measured: 0.9x the pass's time of texelFetch); or, where they exceed
+// the device's maxTexelBufferElements, from the storage buffers (bindings 0, 3, 1).
 layout(constant_id = 5) const bool TEXELS = true;
 const int COEFFS = BANDS * BANDS;
 const int STRIDE = (COEFFS + 3) / 4 * 4;
@@ -35,8 +36,9 @@ layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) re
     uint vertexObjects[];
 };
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_NORMALS, std430) readonly buffer Normals { float normals[]; };
-layout(set = 0, binding = 6) uniform samplerBuffer transferTexels; // RGBA32F or RGBA16F: [v * STRIDE / 4 + k]
-layout(set = 0, binding = 7) uniform samplerBuffer lightingTexels; // RGBA32F: [object * COEFFS + i]
+layout(set = 0, binding = 6, rgba32f) uniform readonly restrict imageBuffer transferTexels; // [v * STRIDE / 4 + k]
+layout(set = 0, binding = 8, rgba16f) uniform readonly restrict imageBuffer transferHalfTexels; // HALF_TRANSFER
+layout(set = 0, binding = 7, rgba32f) uniform readonly restrict imageBuffer lightingTexels; // [object * COEFFS + i]
 layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
 layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
 layout(push_constant) uniform Push {
@@ -59,7 +61,7 @@ mat3 frameRotation(mat4 m) {
     return mat3(x, y, z);
 }
 
-vec3 light(uint index) { return TEXELS ? texelFetch(lightingTexels, int(index)).rgb : lighting[index].rgb; }
+vec3 light(uint index) { return TEXELS ? imageLoad(lightingTexels, int(index)).rgb : lighting[index].rgb; }
 
 float coefficient(uint v, int i) {
     if (HALF_TRANSFER) {
@@ -77,7 +79,8 @@ void main() {
     vec3 r = vec3(0.0);
     if (TEXELS) {
         PRT_UNROLL for (int k = 0; k < STRIDE / 4; ++k) {
-            vec4 t = texelFetch(transferTexels, int(v) * (STRIDE / 4) + k);
+            const int at = int(v) * (STRIDE / 4) + k;
+            vec4 t = HALF_TRANSFER ? imageLoad(transferHalfTexels, at) : imageLoad(transferTexels, at);
             PRT_UNROLL for (int j = 0; j < 4; ++j)
                 if (4 * k + j < COEFFS) r += light(base + uint(4 * k + j)) * t[j];
         }

@@ -5,7 +5,9 @@ an empty script, uncapped, on the default scene (scenes/sphere_cube.gltf) and th
 time (device time between the ends of successive frames' graphics work, the report's idle_ms), the median graphics
 time and its split into passes (the report's idle_pass_ms: radiance, background, scene), with the scene's
 pixels, objects and triangles; then a least-squares fit per scene of frame time against pixels (the fixed cost
-and the cost per megapixel).
+and the cost per megapixel). An idle frame reuses the last frame's per-vertex radiance (ScenePass::record), so
+each scene also runs at 640x360 with the lighting turning all the time ("turning"): every frame then computes
+it, and the radiance column shows what that pass costs.
 
 Each case runs --runs times (default 3), the cases interleaved so that a slow spell of the machine spreads over all
 of them; a case's figures are the medians over its runs. The transfer is baked at --samples 64 (a frame reads the
@@ -33,10 +35,11 @@ SIZES = [(160, 90), (640, 360), (1280, 720)]
 PASSES = ("radiance", "background", "scene")
 
 
-def bench(args, scene, width, height, tmp):
-    script = os.path.join(tmp, "empty.json")
-    with open(script, "w") as f:
-        f.write('{"duration": 1000.0, "events": []}')  # frames run until --frames stops them: no edit, no update
+def bench(args, scene, width, height, tmp, turning=False):
+    script = os.path.join(tmp, "turning.json" if turning else "empty.json")
+    with open(script, "w") as f:  # frames run until --frames stops them: no edit, no update
+        f.write('{"duration": 1000.0, "events": [%s]}'
+                % ('{"t": 0.0, "lighting_rotate": [0, 1, 0, 36000], "over": 1000.0}' if turning else ""))
     report = os.path.join(tmp, "report.json")
     cmd = [args.vkprt, "bench", scene, "--script", script, "--frames", str(args.frames), "--frame-cap", "0",
            "--samples", "64", "--width", str(width), "--height", str(height), "--report", report]
@@ -69,7 +72,8 @@ def main():
     args = ap.parse_args()
     if args.quick:
         args.runs, args.frames = 1, 80
-    cases = [(name, path, w, h) for name, path in SCENES for w, h in SIZES]
+    cases = [(name, path, w, h, False) for name, path in SCENES for w, h in SIZES]
+    cases += [(name, path, 640, 360, True) for name, path in SCENES]
     runs = {c[:1] + c[2:]: [] for c in cases}
     yardstick = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -78,8 +82,8 @@ def main():
 
         measure_yardstick()
         for _ in range(args.runs):
-            for name, path, w, h in cases:
-                runs[(name, w, h)].append(bench(args, path, w, h, tmp))
+            for name, path, w, h, turning in cases:
+                runs[(name, w, h, turning)].append(bench(args, path, w, h, tmp, turning))
         measure_yardstick()
 
     first = next(iter(runs.values()))[0]
@@ -87,25 +91,26 @@ def main():
     print(f"bench_frame on {device}: idle frames, uncapped, medians of {args.runs} run(s) of {args.frames} frames")
     print(f"yardstick: the default scene's 160x90 frame, {yardstick[0]:.2f} ms at the start of this run, "
           f"{yardstick[1]:.2f} ms at its end")
-    print(f"{'scene':8} {'size':>9} {'pixels':>8} {'objects':>7} {'triangles':>9} {'frame ms':>9} {'graphics':>9} "
+    print(f"{'scene':15} {'size':>9} {'pixels':>8} {'objects':>7} {'triangles':>9} {'frame ms':>9} {'graphics':>9} "
           + " ".join(f"{p:>10}" for p in PASSES) + f" {'vs yardstick':>12}")
     figures = []
     ystick = statistics.median(yardstick)
-    for (name, w, h), rs in runs.items():
+    for (name, w, h, turning), rs in runs.items():
         med = lambda get: statistics.median(get(r) for r in rs)
-        row = {"scene": name, "width": w, "height": h, "pixels": w * h, "objects": rs[0]["objects"],
+        row = {"scene": name, "turning": turning, "width": w, "height": h, "pixels": w * h, "objects": rs[0]["objects"],
                "vertices": rs[0]["vertices"], "triangles": rs[0]["triangles"],
                "frame_ms": med(lambda r: r["idle_ms"]["median"]),
                "graphics_ms": med(lambda r: r["idle_graphics_ms"]["median"]),
                "passes_ms": {p: med(lambda r: r["idle_pass_ms"].get(p, 0.0)) for p in PASSES}}
         figures.append(row)
-        print(f"{name:8} {w:>4}x{h:<4} {w * h:>8} {row['objects']:>7} {row['triangles']:>9} {row['frame_ms']:>9.2f} "
+        label = name + (" turning" if turning else "")
+        print(f"{label:15} {w:>4}x{h:<4} {w * h:>8} {row['objects']:>7} {row['triangles']:>9} {row['frame_ms']:>9.2f} "
               f"{row['graphics_ms']:>9.2f} " + " ".join(f"{row['passes_ms'][p]:>10.2f}" for p in PASSES)
               + f" {row['frame_ms'] / ystick:>11.2f}x")
     print("what the frame grows with (least squares over the sizes, frame ms = fixed + per megapixel x pixels):")
     fits = {}
     for name, _ in SCENES:
-        rows = [f for f in figures if f["scene"] == name]
+        rows = [f for f in figures if f["scene"] == name and not f["turning"]]
         a, b = fit([f["pixels"] * 1e-6 for f in rows], [f["frame_ms"] for f in rows])
         sa, sb = fit([f["pixels"] * 1e-6 for f in rows], [f["passes_ms"]["scene"] for f in rows])
         fits[name] = {"fixed_ms": a, "ms_per_megapixel": b, "scene_pass_fixed_ms": sa,

@@ -479,8 +479,11 @@ int runBench(const cli::Args& args) {
         std::string passes;
         for (uint32_t p = 0; p < kFramePassCount; ++p)
             if (r.idlePasses.mask & (1u << p)) {
-                char ms[32];
+                char ms[64];
                 std::snprintf(ms, sizeof ms, " %.2f", r.idlePasses.medianMs[p]);
+                if (r.idlePasses.frames[p] < r.idlePasses.of) // a pass that runs only when needed: how often it did
+                    std::snprintf(ms, sizeof ms, " %.2f in %zu of %zu frames", r.idlePasses.medianMs[p],
+                                  r.idlePasses.frames[p], r.idlePasses.of);
                 passes += std::string(passes.empty() ? "" : ", ") + framePassName(FramePass(p)) + ms;
             }
         std::printf("device time, idle:  graphics %.2f ms: %s (medians, ms)\n", r.idleGraphics.median, passes.c_str());

@@ -116,6 +116,7 @@ ConvergeFilter::ConvergeFilter(vk::Context& ctx, const Scene& current, Neighbour
     d_->offsetsView = vk::createBufferView(ctx, d_->offsets.handle(), VK_FORMAT_R32_UINT);
     d_->edgesView = vk::createBufferView(ctx, d_->edges.handle(), VK_FORMAT_R32G32_UINT);
     const VkBufferUsageFlags records = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                                       VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
                                        VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     filtered_ = vk::Buffer(ctx, shown.size(), records, vk::MemoryKind::DeviceLocal, "filtered transfer");
     d_->base = vk::Buffer(ctx, shown.size(), records, vk::MemoryKind::DeviceLocal, "filter base");

@@ -1,6 +1,7 @@
 // src/render/renderer.cpp: GpuScene uploads, the scene pass (background + SH-shaded objects), the tone map.
 #include "render/renderer.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -142,8 +143,13 @@ GpuMaterials::GpuMaterials(vk::Context& ctx, const Scene& scene) {
     }
 }
 
+namespace {
+std::atomic<uint64_t> sceneRevisions{0}; // GpuScene::revision's counter, over all GpuScenes
+} // namespace
+
 GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const GpuMaterials> materials)
-    : ctx_(ctx), materials_(materials ? std::move(materials) : std::make_shared<const GpuMaterials>(ctx, scene)) {
+    : ctx_(ctx), revision_(++sceneRevisions),
+      materials_(materials ? std::move(materials) : std::make_shared<const GpuMaterials>(ctx, scene)) {
     PRT_ASSERT(materials_->textureCount() == scene.textures.size(), "the materials were made for this scene");
     std::vector<glm::vec3> positions, normals;
     std::vector<glm::vec2> uvs;
@@ -197,6 +203,7 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
 
 void GpuScene::recordUpdateObjects(VkCommandBuffer cmd, vk::UploadArena& uploads, const Scene& scene) {
     PRT_ASSERT(scene.objects.size() == draws_.size(), "updateObjects keeps the object count");
+    revision_ = ++sceneRevisions;
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         worldFromFrame_[i] = transfer::frameRotation(scene.objects[i].worldFromObject);
         draws_[i].worldFromObject = scene.objects[i].worldFromObject;
@@ -235,8 +242,9 @@ const vk::Binding kRadianceBindings[] = {
     {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, as fp16 pairs
     {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per vertex, its group (update chunk)
     {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per group, DISPLAY_FLAG_* bits
-    {6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, texels
-    {7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
+    {6, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, RGBA32F texels
+    {7, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
+    {8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, RGBA16F texels
 };
 struct RadiancePush {
     uint32_t vertexCount, visualize;
@@ -315,6 +323,7 @@ void ScenePass::setProbe(const Probe& probe) {
                                                                   : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     texture->sampler = vk::Sampler(ctx_, VK_FILTER_LINEAR, u, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE);
     probeLayout_ = probe.layout;
+    ++probesSet_;
     radiance_ = sh::projectProbe(probe, sh::kMaxBands);
     rebind(std::move(texture), bindings_ ? bindings_->lighting : nullptr, bindings_ ? bindings_->radiance : nullptr);
 }
@@ -328,6 +337,7 @@ void ScenePass::setProbe(const Probe& probe, const sh::ShRgb& radiance) {
 void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                        std::shared_ptr<vk::Buffer> radiance) {
     auto b = std::make_shared<Bindings>();
+    b->id = ++bindingsMade_;
     b->probe = std::move(probe);
     b->lighting = std::move(lighting);
     b->radiance = std::move(radiance);
@@ -342,17 +352,23 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, b->probe->sampler.handle())
         .update(ctx_);
     if (transfer_.buffer && b->lighting && b->radiance) {
-        // Texel views over at most maxTexelBufferElements texels: whole buffers where they fit (radianceTexels_),
-        // else a valid view the shader does not read.
+        // Storage texel views over at most maxTexelBufferElements texels: whole buffers where they fit
+        // (radianceTexels_), else valid views the shader does not read. Both formats of the transfer are bound
+        // (views of one buffer); the pipeline reads the one of its precision.
         const VkDeviceSize maxTexels = ctx_.properties().limits.maxTexelBufferElements;
         const VkDeviceSize transferTexel = transfer_.halfPrecision ? 8 : 16;
-        b->transferView = vk::createBufferView(
-            ctx_, transfer_.buffer->handle(),
-            transfer_.halfPrecision ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT, 0,
-            std::min(transfer_.buffer->size() / transferTexel, maxTexels) * transferTexel);
-        b->lightingView = vk::createBufferView(ctx_, b->lighting->handle(), VK_FORMAT_R32G32B32A32_SFLOAT, 0,
-                                               std::min(b->lighting->size() / 16, maxTexels) * 16);
-        radianceTexels_ = transfer_.buffer->size() / transferTexel <= maxTexels && b->lighting->size() / 16 <= maxTexels;
+        auto view = [&](const vk::Buffer& buffer, VkFormat format, VkDeviceSize texel) {
+            const VkDeviceSize texels = std::max<VkDeviceSize>(std::min(buffer.size() / texel, maxTexels), 1);
+            return vk::createBufferView(ctx_, buffer.handle(), format, 0, texels * texel);
+        };
+        b->transferView = view(*transfer_.buffer, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
+        b->transferHalfView = view(*transfer_.buffer, VK_FORMAT_R16G16B16A16_SFLOAT, 8);
+        b->lightingView = view(*b->lighting, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
+        VkFormatProperties halfProps{};
+        vkGetPhysicalDeviceFormatProperties(ctx_.physicalDevice(), VK_FORMAT_R16G16B16A16_SFLOAT, &halfProps);
+        const bool halfTexels = (halfProps.bufferFeatures & VK_FORMAT_FEATURE_STORAGE_TEXEL_BUFFER_BIT) != 0;
+        radianceTexels_ = transfer_.buffer->size() / transferTexel <= maxTexels &&
+                          b->lighting->size() / 16 <= maxTexels && (!transfer_.halfPrecision || halfTexels);
         b->radianceSet = vk::allocateDescriptorSet(ctx_, b->pool.handle(), radianceSetLayout_.handle());
         vk::DescriptorWriter(b->radianceSet)
             .buffer(0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
@@ -361,8 +377,9 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             .buffer(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, transfer_.buffer->handle())
             .buffer(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groups_.handle())
             .buffer(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, groupFlags_.handle())
-            .texelBuffer(6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->transferView.handle())
-            .texelBuffer(7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, b->lightingView.handle())
+            .texelBuffer(6, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->transferView.handle())
+            .texelBuffer(7, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->lightingView.handle())
+            .texelBuffer(8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->transferHalfView.handle())
             .update(ctx_);
     }
     if (bindings_) retire_(std::move(bindings_));
@@ -445,13 +462,13 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
     return p;
 }
 
-void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
+bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
     const int n = transfer_.bands * transfer_.bands;
     const size_t objects = scene.worldFromFrame().size();
     VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
     if (!bindings_->lighting || bindings_->lighting->size() < bytes) {
         auto lighting = std::make_shared<vk::Buffer>(ctx_, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
-                                                     VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                                                     VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
                                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                      vk::MemoryKind::DeviceLocal, "object lighting");
         rebind(bindings_->probe, std::move(lighting), bindings_->radiance);
@@ -468,6 +485,12 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     if (shownBands_ > 0 && shownBands_ < transfer_.bands) // the SH order in use, shown: higher bands left out
         for (size_t o = 0; o < objects; ++o)
             for (int i = shownBands_ * shownBands_; i < n; ++i) rotated[o * n + i] = glm::vec3(0.0f);
+    const RadianceKey key{bindings_->id, scene.revision(), transferRevision_, radiancePipelineIndex(),
+                          scene.vertexCount(), radianceHighlights() ? displayFlags_ : 0u, ambient_};
+    if (key == radianceKey_ && rotated == radianceLighting_ && groupFlagValues_ == radianceGroupFlags_) return false;
+    radianceKey_ = key;
+    radianceLighting_ = rotated;
+    radianceGroupFlags_ = groupFlagValues_;
     vk::UploadArena::Slice staged = uploads.allocate(bytes);
     glm::vec4* out = static_cast<glm::vec4*>(staged.mapped);
     for (size_t i = 0; i < rotated.size(); ++i) out[i] = glm::vec4(rotated[i], 0.0f);
@@ -481,10 +504,10 @@ void ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
         vkCmdCopyBuffer(cmd, flags.buffer, groupFlags_.handle(), 1, &flagCopy);
     }
     // the copies write the lighting (and the group flags) -> this frame's radiance pass reads them (the lighting
-    // through its texel view)
+    // through its storage texel view)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+    return true;
 }
 
 void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount) {
@@ -498,6 +521,17 @@ void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t 
     rebind(bindings_->probe, bindings_->lighting, bindings_->radiance);
 }
 
+bool ScenePass::radianceHighlights() const {
+    return displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
+}
+
+// One pipeline per display mode (albedo, grey, textured), on/off of the ambient fill and of the highlights, and
+// texel views or storage buffers.
+size_t ScenePass::radiancePipelineIndex() const {
+    const uint32_t mode = displayMode_ == DisplayMode::Transfer ? 1u : displayMode_ == DisplayMode::Textured ? 2u : 0u;
+    return (radianceTexels_ ? 12 : 0) + mode * 4 + (ambient_ > 0.0f ? 2 : 0) + (radianceHighlights() ? 1 : 0);
+}
+
 void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     PRT_ASSERT(bindings_->radianceSet != VK_NULL_HANDLE, "radiance set bound with the transfer");
     PRT_ASSERT(bindings_->radiance->size() >= VkDeviceSize(scene.vertexCount()) * sizeof(glm::vec4),
@@ -505,12 +539,9 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     // earlier frames' vertex fetches read the radiance -> this pass overwrites it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, 0, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0);
     const uint32_t count = scene.vertexCount();
-    const bool visualize = displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
-    const bool ambient = ambient_ > 0.0f;
-    // one pipeline per display mode (albedo, grey, textured) and on/off of the ambient fill and the highlights
-    const uint32_t mode = displayMode_ == DisplayMode::Transfer ? 1u : displayMode_ == DisplayMode::Textured ? 2u : 0u;
-    vk::Pipeline& pipeline =
-        radiancePipelines_[(radianceTexels_ ? 12 : 0) + mode * 4 + (ambient ? 2 : 0) + (visualize ? 1 : 0)];
+    const bool visualize = radianceHighlights(), ambient = ambient_ > 0.0f;
+    vk::Pipeline& pipeline = radiancePipelines_[radiancePipelineIndex()];
+    ++radiancePasses_;
     if (!pipeline) {
         const uint32_t spec[] = {uint32_t(transfer_.bands), transfer_.halfPrecision ? 1u : 0u,
                                  uint32_t(displayMode_), ambient ? 1u : 0u, visualize ? 1u : 0u,
@@ -573,8 +604,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                        const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
                        const PassMarker& endPass) {
     const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
-    if (prt) {
-        recordLighting(cmd, uploads, scene);
+    if (prt && recordLighting(cmd, uploads, scene)) {
         recordRadiance(cmd, scene);
         if (endPass) endPass(FramePass::Radiance);
     }
@@ -604,9 +634,17 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                       VK_ACCESS_2_UNIFORM_READ_BIT);
-    const bool cachedBackground = view.background && (color.desc().usage & VK_IMAGE_USAGE_TRANSFER_DST_BIT) != 0;
+    // The cache pays once the background holds still: a frame whose background differs from the last frame's
+    // (the camera or the lighting turning) draws it behind the objects, where they leave pixels uncovered,
+    // instead of rendering all of it into the cache and copying that (measured: 1.4 -> 0.0 ms of a 640x360
+    // frame of the default scene while the lighting turns); the next frame that shows the same renders the cache.
+    const BackgroundKey background{frame.worldFromClip, frame.probeFromWorld, probesSet_, frame.exposureScale,
+                                   frame.backgroundScale, frame.toneCurve, frame.probeLayout};
+    const bool cachedBackground = view.background && (color.desc().usage & VK_IMAGE_USAGE_TRANSFER_DST_BIT) != 0 &&
+                                  background == lastBackground_;
+    if (view.background) lastBackground_ = background;
     if (cachedBackground) {
-        recordBackgroundCache(cmd, frame, color, depth);
+        recordBackgroundCache(cmd, background, color, depth);
         // earlier reads of the colour image (copies, tone map) -> the copy of the background overwrites it
         vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                                       VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
@@ -672,7 +710,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     if (endPass) endPass(FramePass::Scene);
 }
 
-void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUniforms& frame, const vk::Image& color,
+void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const BackgroundKey& key, const vk::Image& color,
                                       const vk::Image& depth) {
     const vk::ImageDesc& c = color.desc();
     if (!backgroundCache_ || backgroundCache_->desc().width != c.width || backgroundCache_->desc().height != c.height ||
@@ -684,8 +722,6 @@ void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUnifo
             "background cache");
         backgroundKey_ = BackgroundKey{};
     }
-    BackgroundKey key{frame.worldFromClip, frame.probeFromWorld, bindings_->probe.get(), frame.exposureScale,
-                      frame.backgroundScale, frame.toneCurve, frame.probeLayout};
     if (key == backgroundKey_) return;
     backgroundKey_ = key;
     // earlier frames' copies read the cache -> this render overwrites it

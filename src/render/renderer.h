@@ -87,9 +87,13 @@ public:
     const vk::Buffer& indices() const { return indices_; }
     const vk::Buffer& objects() const { return objects_; }
     uint32_t vertexCount() const { return vertexCount_; } // in the bake's global numbering
+    // Names what the GPU copy holds: a new value from one counter for all GpuScenes at construction and at
+    // each update of the objects, so that equal revisions mean equal contents.
+    uint64_t revision() const { return revision_; }
 
 private:
     vk::Context& ctx_;
+    uint64_t revision_ = 0;
     vk::Buffer positions_, normals_, indices_, objects_, uvs_;
     std::shared_ptr<const GpuMaterials> materials_;
     vk::Buffer vertexObjects_; // SCENE_BINDING_VERTEX_OBJECTS
@@ -103,7 +107,8 @@ private:
 
 // Where the shading pass finds precomputed transfer: a buffer of per-vertex records (the bake's shown
 // transfer, transfer::coefficientStride(bands) coefficients each, fp32 or fp16), in the bake's vertex order,
-// made with VK_BUFFER_USAGE_STORAGE_BUFFER_BIT and VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT (read as RGBA texels).
+// made with VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT (the radiance pass reads
+// it as RGBA texels) and VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT (the convergence filter's reads).
 struct TransferView {
     const vk::Buffer* buffer = nullptr; // null: unshadowed irradiance instead
     int bands = 0;
@@ -179,12 +184,22 @@ public:
     // Records: uniforms and lighting updates (staged in `uploads`), then (color: UNDEFINED ->
     // COLOR_ATTACHMENT) background and objects, leaving `color` in COLOR_ATTACHMENT_OPTIMAL after the colour
     // writes. Every update is ordered after the frames recorded before. When `color` allows TRANSFER_DST the
-    // background is rendered into a cached image only when what it shows changes (camera, lighting turn,
-    // probe, exposure, curve, size) and copied in each frame (a frame loop; a one-off frame draws it).
+    // background is rendered into a cached image when what it shows (camera, lighting turn, probe, exposure,
+    // curve, size) is what the last frame showed, and copied in while it stays so (a frame loop); a frame whose
+    // background changed, and a one-off frame, draw it behind the objects instead.
     // `endPass`, when given, ends FramePass::Radiance (in the transfer modes), Background (when the cached
     // background is copied in) and Scene.
+    // The radiance pass runs only in the frames where what it computes may differ from the last frame's: a
+    // change of the lighting (its turn, the objects' rotations, the bands shown, the window), of the transfer
+    // (setTransfer, or transferWritten), of the scene's objects (GpuScene::revision), of the display mode,
+    // ambient fill or highlights, or of the bindings. An idle frame then only draws (see the README: on
+    // lavapipe that pass was a tenth of the idle frame).
     void record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene, const ViewSettings& view,
                 const vk::Image& color, const vk::Image& depth, const PassMarker& endPass = {});
+    // The commands recorded since the last record() write into the transfer buffer (TransferView::buffer):
+    // the next record() computes the radiance again. Whoever writes it outside setTransfer must say so.
+    void transferWritten() { ++transferRevision_; }
+    uint64_t radiancePasses() const { return radiancePasses_; } // recorded so far (tests)
 
 private:
     struct ProbeTexture {
@@ -195,26 +210,39 @@ private:
     // buffer or the transfer changes, the old ones retired.
     struct Bindings {
         vk::DescriptorPool pool;
+        uint64_t id = 0;                               // ScenePass::bindingsMade_ when made
         VkDescriptorSet set = VK_NULL_HANDLE;          // SHADE_SET_FRAME
         VkDescriptorSet radianceSet = VK_NULL_HANDLE;  // prt_radiance.comp's set 0 (with transfer and lighting)
         std::shared_ptr<ProbeTexture> probe;
         std::shared_ptr<vk::Buffer> lighting; // per object, bands^2 vec4: the lighting in the object's frame
         std::shared_ptr<vk::Buffer> radiance; // per vertex (global numbering), vec4: this frame's shading
-        vk::BufferView transferView, lightingView; // texel views of the transfer and the lighting
+        vk::BufferView transferView, transferHalfView, lightingView; // storage texel views (RGBA32F, RGBA16F)
     };
     void rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::Buffer> lighting,
                 std::shared_ptr<vk::Buffer> radiance);
-    void recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
-    void recordBackgroundCache(VkCommandBuffer cmd, const gpu::FrameUniforms& frame, const vk::Image& color,
-                               const vk::Image& depth);
+    // Uploads the lighting in each object's frame (and the group flags) and returns true, or returns false and
+    // records nothing when the radiance the last recorded pass computed is still current (RadianceKey).
+    bool recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
     struct BackgroundKey {
         glm::mat4 worldFromClip{0.0f}, probeFromWorld{0.0f};
-        const void* probe = nullptr;
+        uint64_t probe = 0; // probesSet_ when its probe was set (0: none)
         float exposureScale = 0.0f, backgroundScale = 0.0f;
         uint32_t toneCurve = 0, probeLayout = 0;
         bool operator==(const BackgroundKey&) const = default;
     };
+    void recordBackgroundCache(VkCommandBuffer cmd, const BackgroundKey& key, const vk::Image& color,
+                               const vk::Image& depth);
     void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
+    bool radianceHighlights() const;
+    size_t radiancePipelineIndex() const;
+    // What the radiance buffer was last computed from (besides the lighting and the group flags, kept apart).
+    struct RadianceKey {
+        uint64_t bindings = 0, scene = 0, transfer = 0;
+        size_t pipeline = 0;
+        uint32_t vertexCount = 0, visualize = 0;
+        float ambient = 0.0f;
+        bool operator==(const RadianceKey&) const = default;
+    };
     // The graphics pipelines, made when first used for the current transfer's bands, output and tone curve.
     enum class Draw { Unshadowed, Background, Prt, PrtTextured };
     const vk::Pipeline& pipeline(Draw kind);
@@ -243,7 +271,13 @@ private:
     uint32_t groupCount_ = 0, displayFlags_ = 0;
     int shownBands_ = 0;
     std::vector<uint32_t> groupFlagValues_;
-    BackgroundKey backgroundKey_;
+    BackgroundKey backgroundKey_;  // what the background cache holds
+    BackgroundKey lastBackground_; // what the last frame with a background showed
+    uint64_t probesSet_ = 0;
+    uint64_t bindingsMade_ = 0, transferRevision_ = 0, radiancePasses_ = 0;
+    RadianceKey radianceKey_;                  // what the radiance buffer holds (bindings 0: nothing yet)
+    std::vector<glm::vec3> radianceLighting_;  // ... with the lighting it was computed with
+    std::vector<uint32_t> radianceGroupFlags_; // ... and the group flags
     vk::Buffer frameBuffer_;
     ProbeLayout probeLayout_ = ProbeLayout::LatLong;
     sh::ShRgb radiance_{8};

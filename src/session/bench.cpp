@@ -100,12 +100,14 @@ std::vector<std::string> ScriptDriver::apply(Session& session, double t) {
 namespace {
 PassSummary summarizePasses(const std::vector<const FrameRecord*>& frames) {
     PassSummary s;
+    for (const FrameRecord* f : frames) s.of += f->passMask != 0; // timed
     for (uint32_t p = 0; p < kFramePassCount; ++p) {
         std::vector<double> ms;
         for (const FrameRecord* f : frames)
             if (f->passMask & (1u << p)) ms.push_back(f->passMs[p]);
         if (ms.empty()) continue;
         s.medianMs[p] = summarize(ms).median;
+        s.frames[p] = ms.size();
         s.mask |= 1u << p;
     }
     return s;
@@ -319,6 +321,17 @@ std::string passesJson(const std::array<double, kFramePassCount>& ms, uint32_t m
     }
     return out + "}";
 }
+
+// {"radiance": frames, ...}: how many of the summarized frames ran each pass of `s`
+std::string passFramesJson(const PassSummary& s) {
+    std::string out = "{";
+    for (uint32_t p = 0; p < kFramePassCount; ++p) {
+        if (!(s.mask & (1u << p))) continue;
+        if (out.size() > 1) out += ", ";
+        out += json::quote(framePassName(FramePass(p))) + ": " + std::to_string(s.frames[p]);
+    }
+    return out + (out.size() > 1 ? ", " : "") + "\"of\": " + std::to_string(s.of) + "}";
+}
 } // namespace
 
 std::string reportJson(const BenchReport& r) {
@@ -357,6 +370,8 @@ std::string reportJson(const BenchReport& r) {
       << ",\n \"idle_graphics_ms\": " << summaryJson(r.idleGraphics)
       << ",\n \"idle_pass_ms\": " << passesJson(r.idlePasses.medianMs, r.idlePasses.mask)
       << ",\n \"update_pass_ms\": " << passesJson(r.updatePasses.medianMs, r.updatePasses.mask)
+      << ",\n \"idle_pass_frames\": " << passFramesJson(r.idlePasses)
+      << ",\n \"update_pass_frames\": " << passFramesJson(r.updatePasses)
       << ",\n \"settled\": " << (r.settled ? "true" : "false") << ", \"settle_frames\": " << r.settleFrames
       << ", \"remaining_samples\": " << r.remainingSamples
       << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";

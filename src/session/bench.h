@@ -45,9 +45,13 @@ struct FrameSummary {
 FrameSummary summarize(std::vector<double> values);
 
 // Per FramePass, the median of its device time over the frames that had it (bit p of mask: some frame had pass p).
+// Per pass, the median of its device time over the frames that ran it, and how many of the frames did (the
+// radiance pass runs only when what it computes changed: see ScenePass::record).
 struct PassSummary {
     std::array<double, kFramePassCount> medianMs{};
-    uint32_t mask = 0;
+    std::array<size_t, kFramePassCount> frames{};
+    size_t of = 0;     // frames summarized
+    uint32_t mask = 0; // the passes that ran at least once
 };
 
 // One run's curve of BenchOptions::imageError: RMSE over every pixel and RGB channel of 8-bit sRGB values / 255.

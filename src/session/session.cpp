@@ -528,6 +528,7 @@ void Session::frame(double t, const FrameOutput* output) {
             if (ending) filter_->recordSettle(graphics);
             endPass(FramePass::Filter);
         }
+        pass_.transferWritten(); // what the scene pass shades with changed: its radiance pass runs
         graphicsWaits.push_back(previous.compute);
         if (update_ && !update_->firstVisibleFrame) {
             update_->firstVisibleFrame = record.frame;

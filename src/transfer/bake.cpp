@@ -60,7 +60,9 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
 vk::Buffer uploadShownTransfer(vk::Context& ctx, const Result& result, bool halfPrecision) {
     const uint32_t n = uint32_t(result.bands * result.bands), stride = coefficientStride(result.bands);
     const size_t bytes = size_t(result.vertexCount) * stride * (halfPrecision ? 2 : 4);
-    return vk::uploadBuffer(ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
+    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                                     VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // renderer.h's TransferView
+    return vk::uploadBuffer(ctx, bytes, usage,
                             "shown transfer", [&](void* mapped) {
                                 std::memset(mapped, 0, bytes);
                                 for (uint32_t v = 0; v < result.vertexCount; ++v)

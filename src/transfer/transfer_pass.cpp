@@ -122,6 +122,7 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
                              vk::MemoryKind::DeviceLocal, "transfer outputs", families);
     shown_ = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * shownStrideBytes(),
                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                            VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
                             VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                         vk::MemoryKind::DeviceLocal, "shown transfer", families);
     const VkDeviceSize visibilityBytes = std::max<VkDeviceSize>(VkDeviceSize(objectCount_) * visibilityWords_ * 4, 4);

@@ -95,28 +95,39 @@ for s in ("idle_ms", "update_ms"):
     assert r[s]["count"] > 0 and 0 < r[s]["median"] <= r[s]["p95"], r[s]
 assert r["final_max_diff"] is not None and r["final_max_diff"] <= 1e-4, r["final_max_diff"]
 # Per-pass device times (lavapipe has timestamps): each frame names its passes, every time is non-negative, and
-# they add up to no more than the frame's graphics time (they are intervals inside it); every frame has the
-# radiance, background and scene passes, those that show an update's estimates the show pass and the convergence
-# filter's pass (on by default), the two capture frames the capture pass; the summaries name the same passes.
+# they add up to no more than the frame's graphics time (they are intervals inside it); every frame has the scene
+# pass, and the background pass (its cached image copied in) from the third on (the camera is set at t = 0 and
+# holds still: the first frames draw the background with the objects), those that show an update's estimates the show pass and the convergence filter's
+# pass (on by default) and the radiance pass, the two capture frames the capture pass. The radiance pass runs in
+# the first frame and in those where what it computes changed, never in the frames before the move (t < 0.2:
+# only the camera is set); the summaries name the same passes and how many frames ran each.
 timed = [f for f in r["frames"] if f["graphics_ms"] > 0]
 assert len(timed) >= len(r["frames"]) - 2, "frames without device times"  # the last two are not read back
 for f in timed:
     p = f["passes"]
-    assert {"radiance", "background", "scene"} <= set(p), f
+    assert "scene" in p and ("background" in p or f["frame"] <= 2), f
     assert set(p) <= {"show", "filter", "radiance", "background", "scene", "capture"}, f
     assert ("show" in p) == ("filter" in p), f
+    assert "radiance" in p if f["frame"] == 1 or "show" in p else f["t"] >= 0.2 - 1e-6 or "radiance" not in p, f
     assert all(ms >= 0 for ms in p.values()), f
     assert sum(p.values()) <= f["graphics_ms"] * (1 + 1e-6) + 1e-6, (sum(p.values()), f["graphics_ms"])
 assert any("show" in f["passes"] for f in timed if f["updating"]), "no frame timed showing the update"
 assert sum("capture" in f["passes"] for f in r["frames"]) == 2, [f["frame"] for f in r["frames"] if "capture" in f["passes"]]
 for s in ("idle_pass_ms", "update_pass_ms"):
-    assert {"radiance", "background", "scene"} <= set(r[s]) and all(v >= 0 for v in r[s].values()), r[s]
+    assert {"background", "scene"} <= set(r[s]) and all(v >= 0 for v in r[s].values()), r[s]
+assert "radiance" in r["update_pass_ms"], r["update_pass_ms"]
+for s, frames in (("idle_pass_frames", [f for f in r["frames"] if not f["updating"]]),
+                  ("update_pass_frames", [f for f in r["frames"] if f["updating"]])):
+    n = r[s]
+    assert set(n) == set(r[s.replace("frames", "ms")]) | {"of"} and 0 < n["of"] <= len(frames), (n, len(frames))
+    assert n["scene"] == n["of"] and n.get("radiance", 0) >= n.get("show", 0), n
+assert r["idle_pass_frames"].get("radiance", 0) <= 3, r["idle_pass_frames"]  # idle frames reuse the radiance
 assert r["idle_graphics_ms"]["count"] == r["idle_ms"]["count"] and r["idle_graphics_ms"]["median"] > 0, r["idle_graphics_ms"]
 print("bench_test: the update: %d vertices, %d samples, %d frames (%d to %d from the work)"
       % (u["vertices"], u["samples"], u["frames"], least, most))
 PY
 for f in before after; do [[ -s "$tmp/shots/$f.png" ]] || fail "bench did not capture $f.png"; done
-grep -q "^device time, idle:  graphics .* ms: .*radiance .*scene " "$tmp/out" ||
+grep -q "^device time, idle:  graphics .* ms: .*background .*scene " "$tmp/out" ||
   fail "bench printed no per-pass idle device times: $(cat "$tmp/out")"
 
 python3 - "$tmp/shots/before.png" "$tmp/shots/after.png" <<'PY' || fail "the captures do not change where the move should"

@@ -327,6 +327,15 @@ TEST_F(GpuTest, CachedBackgroundEqualsDrawnAndFollowsTheView) {
     std::vector<uint8_t> turned = frame(drawn, a);
     EXPECT_NE(turned, moved);
     EXPECT_EQ(frame(cached, b), turned) << "the lighting turned: the cache follows";
+    // A frame whose background differs from the last frame's draws it behind the objects even where it could
+    // copy it; the next one renders the cache and copies it: the same pixels each way.
+    pass.setLightingRotation(glm::mat3(0, 0, -1, 0, 1, 0, 1, 0, 0)); // 90 degrees about +y
+    std::vector<uint8_t> again = frame(cached, b);
+    EXPECT_NE(again, turned);
+    EXPECT_EQ(frame(drawn, a), again);
+    pass.setLightingRotation(glm::mat3(1.0f));
+    EXPECT_EQ(frame(cached, b), frame(drawn, a)) << "drawn behind the objects";
+    EXPECT_EQ(frame(cached, b), frame(drawn, a)) << "cached";
 }
 
 // The display modes: transfer alone is grey (the cube's albedo gone, its shading kept: diffuse / albedo);
@@ -510,4 +519,71 @@ TEST_F(GpuTest, AmbientAddsTheUnshadowedTerm) {
         }
     EXPECT_GT(largest, 0.5);
     EXPECT_LT(worst, 4e-3 * largest) << "ambient = 0.5 x unshadowed";
+}
+
+// The radiance pass runs only when what it reads changed (ScenePass::record): a frame like the last one reuses
+// its radiance, and after each change the pixels equal those of a pass made afresh, which computes it whatever
+// came before. A write into the transfer that nobody reports (transferWritten) is not seen: the contract.
+TEST_F(GpuTest, RadianceIsComputedAgainOnlyWhenWhatItReadsChanges) {
+    vk::Context& ctx = context();
+    BakedDefault d = bakeDefault(ctx, 64, 96, 54);
+    ToneMapPass toneMap(ctx);
+    struct Settings {
+        glm::mat3 lightingRotation{1.0f};
+        ScenePass::DisplayMode mode = ScenePass::DisplayMode::Diffuse;
+        float ambient = 0.0f;
+    } settings;
+    auto configure = [&](ScenePass& p) {
+        p.setLightingRotation(settings.lightingRotation);
+        p.setDisplayMode(settings.mode);
+        p.setAmbient(settings.ambient);
+    };
+    ScenePass& pass = *d.pass;
+    pass.setProbe(linearSky());
+    auto render = [&](ScenePass& p) {
+        return renderOffscreen(ctx, *d.gpuScene, p, toneMap, d.view, 0.0f, TONEMAP_CLAMP).hdr.rgba;
+    };
+    auto fresh = [&] {
+        ScenePass p(ctx);
+        p.setProbe(linearSky());
+        p.setTransfer({&d.baked.pass->shownTransfer(), 3, false, d.baked.pass->shownStrideBytes()});
+        configure(p);
+        std::vector<float> pixels = render(p);
+        EXPECT_EQ(p.radiancePasses(), 1u);
+        return pixels;
+    };
+    uint64_t passes = 0;
+    auto expectFrame = [&](const char* what, bool computed) {
+        SCOPED_TRACE(what);
+        configure(pass);
+        std::vector<float> pixels = render(pass);
+        passes += computed ? 1 : 0;
+        EXPECT_EQ(pass.radiancePasses(), passes) << (computed ? "computed again" : "reused");
+        EXPECT_EQ(pixels, fresh());
+        return pixels;
+    };
+    const std::vector<float> first = expectFrame("the first frame", true);
+    EXPECT_EQ(expectFrame("the same frame again", false), first);
+    d.view.camera.eye += glm::vec3(0.5f, 0.2f, -0.3f);
+    EXPECT_NE(expectFrame("the camera moved", false), first);
+    settings.lightingRotation = glm::mat3(1, 0, 0, 0, 0, 1, 0, -1, 0); // 90 degrees about +x
+    const std::vector<float> turned = expectFrame("the lighting turned", true);
+    settings.mode = ScenePass::DisplayMode::Transfer;
+    expectFrame("another display mode", true);
+    settings.ambient = 0.5f;
+    expectFrame("the ambient fill", true);
+    const uint32_t cube = uint32_t(d.scene.findObject("Cube") - d.scene.objects.data());
+    d.scene.objects[cube].worldFromObject =
+        glm::rotate(glm::mat4(1.0f), 0.5f, glm::vec3(0, 1, 0)) * d.scene.objects[cube].worldFromObject;
+    d.gpuScene->updateObjects(d.scene);
+    const std::vector<float> turnedCube = expectFrame("the cube turned", true);
+    // Zero transfer: the objects go black (the background stays).
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        vkCmdFillBuffer(cmd, d.baked.pass->shownTransfer().handle(), 0, VK_WHOLE_SIZE, 0);
+    });
+    configure(pass);
+    EXPECT_EQ(render(pass), turnedCube) << "an unreported write: the radiance kept";
+    EXPECT_EQ(pass.radiancePasses(), passes);
+    pass.transferWritten();
+    EXPECT_NE(expectFrame("the write reported", true), turnedCube);
 }

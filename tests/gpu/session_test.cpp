@@ -510,12 +510,20 @@ TEST_F(GpuTest, SessionTimesEachPassOrNoneWithoutTimestamps) {
                 EXPECT_EQ(f.frameMs, 0.0);
                 continue;
             }
-            const uint32_t always = (1u << uint32_t(FramePass::Radiance)) | (1u << uint32_t(FramePass::Background)) |
+            // The background is copied in from its cache from the second frame on (the view holds still); the
+            // first frame draws it with the objects.
+            const uint32_t always = (f.frame > 1 ? 1u << uint32_t(FramePass::Background) : 0u) |
                                     (1u << uint32_t(FramePass::Scene));
             EXPECT_EQ(f.passMask & always, always);
             const uint32_t show = (1u << uint32_t(FramePass::Show)) | (1u << uint32_t(FramePass::Filter));
-            EXPECT_EQ(f.passMask & ~(always | show | (1u << uint32_t(FramePass::Capture))), 0u);
+            const uint32_t radiance = 1u << uint32_t(FramePass::Radiance);
+            EXPECT_EQ(f.passMask & ~(always | radiance | show | (1u << uint32_t(FramePass::Capture))), 0u);
+            if (f.frame == 1) EXPECT_FALSE(f.passMask & (1u << uint32_t(FramePass::Background)));
             EXPECT_TRUE((f.passMask & show) == 0 || (f.passMask & show) == show) << "the filter follows every show";
+            // The radiance pass: in the first frame, in each frame that shows new transfer, and not in the frames
+            // before the move, where nothing changed.
+            if (f.frame == 1 || (f.passMask & show)) EXPECT_TRUE(f.passMask & radiance);
+            if (f.frame == 2 || f.frame == 3) EXPECT_FALSE(f.passMask & radiance);
             double sum = 0.0;
             for (uint32_t p = 0; p < kFramePassCount; ++p) {
                 EXPECT_GE(f.passMs[p], 0.0) << framePassName(FramePass(p));
