@@ -14,9 +14,12 @@ of them; a case's figures are the medians over its runs. The transfer is baked a
 same 5 bands whatever the sample count, so the frame does not depend on it; the bake is the slow part of a run).
 The machine's speed drifts (a loaded or slow day runs everything up to 2x slower), so the yardstick beside the
 figures is the default scene's 160x90 frame measured in the same run, at its start and at its end: compare
-figures from different runs as ratios to it, never as they are.
+figures from different runs as ratios to it, never as they are. Where build/tools/bench_embree exists (the test
+build with Debian's libembree-dev), Embree's traced rays/s on the default scene at the run's start and end are
+printed too: a yardstick that no change to vkprt moves (14-21 M rays/s on a quiet day of the 2-core CI machine).
 
-Usage: tools/bench_frame.py [--vkprt build/vkprt] [--runs N] [--frames N] [--device INDEX|NAME] [--quick]
+Usage: tools/bench_frame.py [--vkprt build/vkprt] [--embree build/tools/bench_embree] [--runs N] [--frames N]
+                            [--device INDEX|NAME] [--quick]
 --quick: one run of each case, 80 frames. The last line of stdout is one JSON object with every figure.
 """
 
@@ -68,6 +71,7 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--frames", type=int, default=150)
     ap.add_argument("--device")
+    ap.add_argument("--embree", default=os.path.join(ROOT, "build", "tools", "bench_embree"))
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     if args.quick:
@@ -75,10 +79,14 @@ def main():
     cases = [(name, path, w, h, False) for name, path in SCENES for w, h in SIZES]
     cases += [(name, path, 640, 360, True) for name, path in SCENES]
     runs = {c[:1] + c[2:]: [] for c in cases}
-    yardstick = []
+    yardstick, embree = [], []
     with tempfile.TemporaryDirectory() as tmp:
         def measure_yardstick():
             yardstick.append(bench(args, SCENES[0][1], *SIZES[0], tmp)["idle_ms"]["median"])
+            if os.access(args.embree, os.X_OK):
+                out = subprocess.run([args.embree, SCENES[0][1], "--samples", "400", "--runs", "3"], check=True,
+                                     capture_output=True, text=True).stdout
+                embree.append(json.loads(out.strip().splitlines()[-1])["traced_rays_per_s"])
 
         measure_yardstick()
         for _ in range(args.runs):
@@ -90,7 +98,8 @@ def main():
     device = first["device"]
     print(f"bench_frame on {device}: idle frames, uncapped, medians of {args.runs} run(s) of {args.frames} frames")
     print(f"yardstick: the default scene's 160x90 frame, {yardstick[0]:.2f} ms at the start of this run, "
-          f"{yardstick[1]:.2f} ms at its end")
+          f"{yardstick[1]:.2f} ms at its end"
+          + (f"; Embree (2 threads) {embree[0] / 1e6:.1f} and {embree[1] / 1e6:.1f} M rays/s" if embree else ""))
     print(f"{'scene':15} {'size':>9} {'pixels':>8} {'objects':>7} {'triangles':>9} {'frame ms':>9} {'graphics':>9} "
           + " ".join(f"{p:>10}" for p in PASSES) + f" {'vs yardstick':>12}")
     figures = []
@@ -127,6 +136,7 @@ def main():
                   f"thousand triangles, {1e3 * (c['ms_per_megapixel'] - d['ms_per_megapixel']) / dt:.3f} ms per "
                   f"megapixel per thousand triangles")
     print(json.dumps({"device": device, "runs": args.runs, "frames": args.frames, "yardstick_ms": yardstick,
+                      "embree_rays_per_s": embree,
                       "figures": figures, "fits": fits}))
 
 
