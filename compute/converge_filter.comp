@@ -4,7 +4,7 @@
 // vertex, one workgroup per range of up to 64 consecutive global vertices. Two phases (a specialization
 // constant): CHANGE writes D_v = T_v - B_v for the vertices just shown; FILTER writes the shown value F_v.
 #extension GL_GOOGLE_include_directive : require
-#include "shared/prelude.h"
+#include "shared/converge_filter_types.h"
 
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int BANDS = 5;
@@ -26,10 +26,7 @@ layout(set = 0, binding = 5) uniform usamplerBuffer counts;  // R32UI [v]: sampl
 layout(set = 0, binding = 6) uniform usamplerBuffer offsets; // R32UI [v], [v + 1]: CSR
 layout(set = 0, binding = 7) uniform usamplerBuffer edges;   // RG32UI [e]: neighbour, normalWeight's float bits
 layout(set = 0, binding = 8, std430) readonly buffer Ranges { uvec2 ranges[]; };     // (first vertex, count)
-layout(push_constant) uniform Push {
-    uint samples;   // the full count N
-    uint rangeBase; // this dispatch's ranges are ranges[rangeBase + workgroup]
-};
+layout(push_constant) uniform Push { FilterPush push; };
 
 void store(uint v, int k, vec4 f) {
     uint at = (v * uint(TEXELS) + uint(k)) * WORDS;
@@ -42,7 +39,7 @@ void store(uint v, int k, vec4 f) {
 }
 
 void main() {
-    uvec2 range = ranges[rangeBase + gl_WorkGroupID.x];
+    uvec2 range = ranges[push.rangeBase + gl_WorkGroupID.x];
     if (gl_LocalInvocationID.x >= range.y) return;
     uint v = range.x + gl_LocalInvocationID.x;
     if (!FILTER) {
@@ -52,8 +49,8 @@ void main() {
     }
     uint count = texelFetch(counts, int(v)).x;
     float own = float(count);
-    bool complete = count >= samples;
-    float fade = pow(1.0 - own / float(samples), 4.0);
+    bool complete = count >= push.samples;
+    float fade = pow(1.0 - own / float(push.samples), 4.0);
     vec4 sum[TEXELS];
     PRT_UNROLL for (int k = 0; k < TEXELS; ++k) sum[k] = own * texelFetch(change, int(v) * TEXELS + k);
     float total = own;

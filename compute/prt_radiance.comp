@@ -14,9 +14,9 @@ layout(local_size_x = 64) in;
 // lavapipe runs both sides of every branch, taken or not.
 layout(constant_id = 0) const int BANDS = 5;
 layout(constant_id = 1) const bool HALF_TRANSFER = false;
-layout(constant_id = 2) const uint MODE = 0; // ScenePass::DisplayMode: 0 albedo x transfer, 1 transfer alone
-                                             // (grey), 3 textured (baseColorFactor here, the texture in
-                                             // prt_textured.frag)
+layout(constant_id = 2) const uint MODE = DISPLAY_MODE_DIFFUSE; // DISPLAY_MODE_* but UNSHADOWED (textured:
+                                                                // baseColorFactor here, the texture in
+                                                                // prt_textured.frag)
 layout(constant_id = 3) const bool AMBIENT = false;   // the ambient fill is on (push: its weight)
 layout(constant_id = 4) const bool VISUALIZE = false; // highlights are on (push: which DISPLAY_FLAG_*)
 // The transfer and the lighting through storage texel views read with imageLoad (bindings 6 or 8, and 7), which
@@ -41,11 +41,7 @@ layout(set = 0, binding = 8, rgba16f) uniform readonly restrict imageBuffer tran
 layout(set = 0, binding = 7, rgba32f) uniform readonly restrict imageBuffer lightingTexels; // [object * COEFFS + i]
 layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
 layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
-layout(push_constant) uniform Push {
-    uint vertexCount;
-    uint visualize; // DISPLAY_FLAG_* to show (VISUALIZE)
-    float ambient;  // weight of the unshadowed term (AMBIENT)
-};
+layout(push_constant) uniform Push { RadiancePush push; };
 
 // The rotation from an object's frame to world: transfer::frameRotation (src/transfer/transfer.cpp), the
 // same Gram-Schmidt steps.
@@ -73,7 +69,7 @@ float coefficient(uint v, int i) {
 
 void main() {
     uint v = gl_GlobalInvocationID.x;
-    if (v >= vertexCount) return;
+    if (v >= push.vertexCount) return;
     uint object = vertexObjects[v];
     uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);
@@ -87,7 +83,9 @@ void main() {
     } else {
         PRT_UNROLL for (int i = 0; i < COEFFS; ++i) r += light(base + uint(i)) * coefficient(v, i);
     }
-    vec3 albedo = MODE == 1u ? vec3(1.0) : MODE == 3u ? objects[object].baseColorFactor.rgb : objects[object].baseColor.rgb;
+    vec3 albedo = MODE == DISPLAY_MODE_TRANSFER   ? vec3(1.0)
+                : MODE == DISPLAY_MODE_TEXTURED ? objects[object].baseColorFactor.rgb
+                                                : objects[object].baseColor.rgb;
     vec3 c = max(r, vec3(0.0));
     if (AMBIENT) {
         ObjectData od = objects[object];
@@ -101,11 +99,11 @@ void main() {
             float zonal = i == 0 ? 1.0 : i < 4 ? 2.0 / 3.0 : 0.25;
             u += light(base + uint(i)) * (zonal * y.v[i]);
         }
-        c += ambient * max(u, vec3(0.0));
+        c += push.ambient * max(u, vec3(0.0));
     }
     c *= albedo;
     if (VISUALIZE) {
-        uint flags = groupFlags[vertexGroup[v]] & visualize;
+        uint flags = groupFlags[vertexGroup[v]] & push.visualize;
         float level = max(dot(c, vec3(0.2126, 0.7152, 0.0722)), 0.05);
         if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * max(2.5 * level, 0.25), 0.75);
         else if ((flags & DISPLAY_FLAG_AFFECTED) != 0u) c = mix(c, vec3(1.0, 0.7, 0.1) * max(1.5 * level, 0.15), 0.35);

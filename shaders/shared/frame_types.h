@@ -28,6 +28,13 @@
 #define SCENE_BINDING_VERTEX_OBJECTS 1 // per global (transfer) vertex, its object: compute/prt_radiance.comp
 #define SCENE_BINDING_NORMALS 2        // per mesh vertex, its object-space normal (3 floats): the ambient term
 
+// What the objects show (ScenePass::DisplayMode, whose values these are; compute/prt_radiance.comp's MODE).
+#define DISPLAY_MODE_DIFFUSE 0u    // albedo x sum L_i T_i
+#define DISPLAY_MODE_TRANSFER 1u   // sum L_i T_i alone (grey)
+#define DISPLAY_MODE_UNSHADOWED 2u // albedo x the 3-band irradiance, no transfer
+#define DISPLAY_MODE_TEXTURED 3u   // sum L_i T_i x baseColorFactor x the base-colour texture
+#define DISPLAY_MODE_COUNT 4u
+
 PRT_NAMESPACE_BEGIN
 
 struct FrameUniforms {
@@ -45,7 +52,8 @@ struct FrameUniforms {
 
 struct ObjectData {
     mat4 worldFromObject;
-    mat4 normalWorldFromObject;              // inverse transpose of worldFromObject (mat4 keeps std430 simple)
+    mat4 normalWorldFromObject;              // normalWorldFromObject(worldFromObject) (src/scene/scene.h) in
+                                             // its upper 3x3 (mat4 keeps std430 simple)
     vec4 baseColor;                          // linear RGBA, the object's one diffuse colour: glTF's
                                              // baseColorFactor x its texture's mean (Texture::meanLinear)
     vec4 baseColorFactor;                    // linear RGBA, glTF's baseColorFactor: the textured display mode
@@ -62,6 +70,13 @@ struct DrawPush {
     mat4 worldFromObject;
 };
 
+// compute/prt_radiance.comp's push constants.
+struct RadiancePush {
+    uint vertexCount;
+    uint visualize; // DISPLAY_FLAG_* to show (its VISUALIZE pipelines)
+    float ambient;  // weight of the unshadowed term (its AMBIENT pipelines)
+};
+
 PRT_NAMESPACE_END
 
 #ifdef __cplusplus
@@ -70,5 +85,6 @@ static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
 static_assert(sizeof(vkprt::gpu::DrawPush) == 64);
+static_assert(sizeof(vkprt::gpu::RadiancePush) == 12);
 #endif
 #endif

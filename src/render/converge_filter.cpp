@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "core/check.h"
+#include "shared/converge_filter_types.h"
 
 namespace vkprt {
 
@@ -19,9 +20,6 @@ const vk::Binding kBindings[] = {
     {6, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // offsets
     {7, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // edges
     {8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},       // ranges
-};
-struct Push {
-    uint32_t samples, rangeBase;
 };
 
 VkFormat texelFormat(const transfer::Settings& s) {
@@ -133,7 +131,7 @@ ConvergeFilter::ConvergeFilter(vk::Context& ctx, const Scene& current, Neighbour
 
     d_->setLayout = vk::createDescriptorSetLayout(ctx, kBindings);
     VkDescriptorSetLayout sets[] = {d_->setLayout.handle()};
-    d_->layout = vk::createPipelineLayout(ctx, sets, sizeof(Push), VK_SHADER_STAGE_COMPUTE_BIT);
+    d_->layout = vk::createPipelineLayout(ctx, sets, sizeof(gpu::FilterPush), VK_SHADER_STAGE_COMPUTE_BIT);
     const uint32_t filterSpec[] = {uint32_t(settings.bands), settings.halfPrecision ? 1u : 0u, 1u};
     const uint32_t changeSpec[] = {uint32_t(settings.bands), settings.halfPrecision ? 1u : 0u, 0u};
     d_->filterPipeline = vk::createComputePipeline(ctx, "converge_filter.comp", d_->layout.handle(), filterSpec);
@@ -178,7 +176,7 @@ ConvergeFilter::ConvergeFilter(vk::Context& ctx, const Scene& current, Neighbour
         // that showed an update; here it is part of the set-up.
         std::memset(d_->ranges[0].mapped(), 0, sizeof(glm::uvec2));
         d_->ranges[0].flush();
-        const Push push{settings.samples, 0};
+        const gpu::FilterPush push{settings.samples, 0};
         for (int phase = 0; phase < 2; ++phase) {
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE,
                               phase ? d_->filterPipeline.handle() : d_->changePipeline.handle());
@@ -289,7 +287,7 @@ void ConvergeFilter::recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<co
     // the fills write -> the dispatches read (the change phase does not, but binds the counts)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-    Push push{settings_.samples, 0};
+    gpu::FilterPush push{settings_.samples, 0};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->changePipeline.handle());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1, &d_->changeSets[slot], 0,
                             nullptr);

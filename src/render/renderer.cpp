@@ -24,7 +24,7 @@ std::vector<gpu::ObjectData> objectData(const Scene& scene, const std::vector<Gp
         const Object& o = scene.objects[i];
         gpu::ObjectData d{};
         d.worldFromObject = o.worldFromObject;
-        d.normalWorldFromObject = glm::transpose(glm::inverse(o.worldFromObject));
+        d.normalWorldFromObject = glm::mat4(normalWorldFromObject(o.worldFromObject));
         d.baseColorFactor = o.baseColor;
         d.baseColor = o.baseColor;
         if (draws[i].texture >= 0) d.baseColor *= glm::vec4(scene.textures[size_t(draws[i].texture)].meanLinear, 1.0f);
@@ -246,10 +246,6 @@ const vk::Binding kRadianceBindings[] = {
     {7, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
     {8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, RGBA16F texels
 };
-struct RadiancePush {
-    uint32_t vertexCount, visualize;
-    float ambient;
-};
 
 // RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
 VkFormat probeFormat(vk::Context& ctx) {
@@ -287,7 +283,7 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush), VK_SHADER_STAGE_VERTEX_BIT);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
-    radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
+    radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(gpu::RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
     const uint32_t zero[4] = {0, 0, 0, 0};
     groups_ = vk::uploadBuffer(ctx, zero, sizeof(zero), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "vertex groups");
     groupFlags_ = vk::Buffer(ctx, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -521,6 +517,16 @@ void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t 
     rebind(bindings_->probe, bindings_->lighting, bindings_->radiance);
 }
 
+const char* ScenePass::displayModeLabel(DisplayMode mode) {
+    switch (mode) {
+    case DisplayMode::Diffuse: return "albedo x transfer";
+    case DisplayMode::Transfer: return "transfer alone (grey)";
+    case DisplayMode::Unshadowed: return "unshadowed";
+    case DisplayMode::Textured: return "transfer x texture";
+    }
+    return "?";
+}
+
 bool ScenePass::radianceHighlights() const {
     return displayFlags_ != 0 && groupCount_ > 0 && !groupFlagValues_.empty();
 }
@@ -551,7 +557,7 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
     VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
-    RadiancePush push{count, visualize ? displayFlags_ : 0u, ambient_};
+    gpu::RadiancePush push{count, visualize ? displayFlags_ : 0u, ambient_};
     vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
     vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
     // the pass writes the radiance -> this frame's vertex fetches read it
@@ -801,20 +807,15 @@ RenderedFrame renderOffscreen(vk::Context& ctx, const GpuScene& scene, ScenePass
     vk::UploadArena uploads(ctx, 1 << 16, "frame uploads");
     ctx.runOnce([&](VkCommandBuffer cmd) {
         pass.record(cmd, uploads, scene, view, color, depth);
-        // colour writes -> the copy to the HDR readback reads them
-        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
-                                      VK_ACCESS_2_TRANSFER_READ_BIT});
-        vk::copyImageToBuffer(cmd, color, hdrOut);
-        // the copy reads the image -> the tone map samples it in its new layout
-        vk::imageBarrier(cmd, color, {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                                      VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                                      VK_ACCESS_2_SHADER_SAMPLED_READ_BIT});
+        // colour writes -> the HDR readback -> the tone map samples the image
+        vk::recordColorReadback(cmd, color, hdrOut,
+                                {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                 VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT},
+                                {VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                 VK_ACCESS_2_SHADER_SAMPLED_READ_BIT});
         toneMap.record(cmd, color, ldrOut, exposure, curve);
-        // the copy and the tone map write the readback buffers -> the host reads them after the wait
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                          VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+        // the tone map writes the LDR readback -> the host reads it after the wait
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
     });
     hdrOut.invalidate();

@@ -158,7 +158,14 @@ public:
     // object (ObjectData::baseColor); Transfer, sum L_i T_i alone (grey: the shadows only); Unshadowed, albedo x
     // the probe's 3-band irradiance (no transfer); Textured, sum L_i T_i x baseColorFactor x the base-colour
     // texture, per fragment (objects without a texture look as in Diffuse).
-    enum class DisplayMode : uint32_t { Diffuse = 0, Transfer = 1, Unshadowed = 2, Textured = 3 };
+    enum class DisplayMode : uint32_t {
+        Diffuse = DISPLAY_MODE_DIFFUSE,
+        Transfer = DISPLAY_MODE_TRANSFER,
+        Unshadowed = DISPLAY_MODE_UNSHADOWED,
+        Textured = DISPLAY_MODE_TEXTURED
+    };
+    static constexpr uint32_t kDisplayModes = DISPLAY_MODE_COUNT;
+    static const char* displayModeLabel(DisplayMode mode); // as the viewer's panel names it
     void setDisplayMode(DisplayMode mode) { displayMode_ = mode; }
     DisplayMode displayMode() const { return displayMode_; }
     // Highlighting by vertex group (a Session: its update chunks): each vertex's group, once, then per frame

@@ -59,6 +59,10 @@ void computeNormals(Mesh& mesh) {
     mesh.normalsComputed = true;
 }
 
+glm::mat3 normalWorldFromObject(const glm::mat4& worldFromObject) {
+    return glm::transpose(glm::inverse(glm::mat3(worldFromObject)));
+}
+
 void computeBounds(Mesh& mesh) {
     mesh.bounds = Bounds{};
     for (const glm::vec3& p : mesh.positions) mesh.bounds.extend(p);

@@ -89,6 +89,10 @@ struct Scene {
 // then always behind its front faces, so culling them leaves every pixel as it was.
 bool isOutwardClosedSurface(const Mesh& mesh);
 void computeNormals(Mesh& mesh);
+// Takes an object's normals to world space: the inverse transpose of worldFromObject's linear part (a normal
+// stays perpendicular to its surface under non-uniform scale), not normalized. The one definition: the bake's
+// inputs, the world-space export and the GPU object table (ObjectData::normalWorldFromObject) all use it.
+glm::mat3 normalWorldFromObject(const glm::mat4& worldFromObject);
 void computeBounds(Mesh& mesh);
 
 // Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): the default scene's node tree,

@@ -556,16 +556,13 @@ void Session::frame(double t, const FrameOutput* output) {
         if (!slot.captureBuffer)
             slot.captureBuffer = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
                                             "capture readback");
-        // the colour writes -> the copy reads the image
-        vk::imageBarrier(graphics, *color_, {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                            VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
-                                            VK_ACCESS_2_TRANSFER_READ_BIT});
-        vk::copyImageToBuffer(graphics, *color_, slot.captureBuffer);
+        // the colour writes -> the copy (the image left in TRANSFER_SRC_OPTIMAL) -> the host, once the frame has
+        // finished
+        vk::recordColorReadback(graphics, *color_, slot.captureBuffer,
+                                {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                 VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT},
+                                {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0});
         colorLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-        // the copy writes -> the host reads, once the frame has finished
-        vk::memoryBarrier(graphics, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
         endPass(FramePass::Capture);
         slot.capture = captureRequest_.value_or(std::string());
         slot.keepImage = imageRequest_;

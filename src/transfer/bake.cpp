@@ -85,7 +85,7 @@ Status exportNpy(const std::string& prefix, const Scene& scene, const Result& re
         const Mesh& mesh = scene.meshes[o.mesh];
         // T_world(w) = T_frame(R^-1 w): the rotation rule of sh_rotation.h with R = worldFromFrame.
         sh::ShRotation toWorld = sh::ShRotation::fromMatrix(frameRotation(o.worldFromObject), result.bands);
-        glm::mat3 normalWorld = glm::transpose(glm::inverse(glm::mat3(o.worldFromObject)));
+        glm::mat3 normalWorld = normalWorldFromObject(o.worldFromObject);
         for (size_t k = 0; k < mesh.positions.size(); ++k, ++v) {
             toWorld.apply(result.vertex(v), &transferWorld[size_t(v) * n]);
             glm::vec3 p = glm::vec3(o.worldFromObject * glm::vec4(mesh.positions[k], 1.0f));

@@ -59,7 +59,7 @@ void fillObject(const Scene& scene, const Settings& settings, uint32_t objectInd
     const Object& o = scene.objects[objectIndex];
     const Mesh& mesh = scene.meshes[o.mesh];
     glm::mat3 worldFromFrame = frameRotation(o.worldFromObject);
-    glm::mat3 normalWorld = glm::transpose(glm::inverse(glm::mat3(o.worldFromObject)));
+    glm::mat3 normalWorld = normalWorldFromObject(o.worldFromObject);
     gpu::TransferObject& record = inputs.objects[objectIndex];
     glm::mat3 rows = glm::transpose(worldFromFrame);
     record.worldFromFrame0 = glm::vec4(rows[0], 0.0f);

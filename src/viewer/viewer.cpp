@@ -161,24 +161,14 @@ void applyState(Session& s, uint32_t object, const ObjectState& state) {
         s.setDeformation(object, state.deformation);
 }
 
-// The presented image (in PRESENT_SRC_KHR) into `buffer`, tightly packed, and back.
+// The presented image (in PRESENT_SRC_KHR) into `buffer`, tightly packed, and back: the overlay's (or the
+// blit's) writes -> the copy -> presentation.
 void recordWindowCopy(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, const vk::Buffer& buffer) {
-    // the overlay's (or the blit's) writes -> the copy reads them
-    vk::imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
-                     {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT});
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {extent.width, extent.height, 1};
-    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer.handle(), 1, &region);
-    // the copy read it -> presentation; the copy wrote the buffer -> the host reads it after the wait
-    vk::imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
-                     {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_COPY_BIT,
-                      0, VK_PIPELINE_STAGE_2_NONE, 0});
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
-                      VK_ACCESS_2_HOST_READ_BIT);
+    vk::recordColorReadback(cmd, image, extent, buffer,
+                            {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                             VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                             VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT},
+                            {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_NONE, 0});
 }
 
 // One swapchain image made from the session's frame: colour (in `layout`) -> a copy (same format and size: the
@@ -533,7 +523,8 @@ int runViewer(const ViewerOptions& options) {
                 break;
             case GLFW_KEY_R: spinLighting = !spinLighting; break;
             case GLFW_KEY_M:
-                session->setDisplayMode(ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % 4));
+                session->setDisplayMode(
+                    ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % ScenePass::kDisplayModes));
                 break;
             case GLFW_KEY_G: {
                 const float a = session->ambient();
@@ -728,8 +719,11 @@ int runViewer(const ViewerOptions& options) {
             const char* curves[] = {"clamp", "Reinhard", "ACES"};
             if (ImGui::Combo("tone curve", &curve, curves, 3)) session->setToneMap(session->exposure(), uint32_t(curve));
             int display = int(session->displayMode());
-            const char* displays[] = {"albedo x transfer", "transfer alone (grey)", "unshadowed", "transfer x texture"};
-            if (ImGui::Combo("display", &display, displays, 4)) session->setDisplayMode(ScenePass::DisplayMode(display));
+            const char* displays[ScenePass::kDisplayModes];
+            for (uint32_t m = 0; m < ScenePass::kDisplayModes; ++m)
+                displays[m] = ScenePass::displayModeLabel(ScenePass::DisplayMode(m));
+            if (ImGui::Combo("display", &display, displays, int(ScenePass::kDisplayModes)))
+                session->setDisplayMode(ScenePass::DisplayMode(display));
             float ambient = session->ambient();
             if (ImGui::SliderFloat("ambient fill", &ambient, 0.0f, 2.0f)) session->setAmbient(std::max(ambient, 0.0f));
             {

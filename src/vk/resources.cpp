@@ -309,6 +309,29 @@ void uploadImage(Context& ctx, const Image& image, const void* texels, VkDeviceS
     });
 }
 
+void recordColorReadback(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, const Buffer& buffer,
+                         const Access& written, const Access& after) {
+    imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
+                 {written.layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, written.stages, written.access,
+                  VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT});
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {extent.width, extent.height, 1};
+    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer.handle(), 1, &region);
+    if (after.layout != VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)
+        imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT,
+                     {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, after.layout, VK_PIPELINE_STAGE_2_COPY_BIT, 0, after.stages,
+                      after.access});
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+                  VK_ACCESS_2_HOST_READ_BIT);
+}
+
+void recordColorReadback(VkCommandBuffer cmd, const Image& image, const Buffer& buffer, const Access& written,
+                         const Access& after) {
+    PRT_ASSERT(image.desc().aspect == VK_IMAGE_ASPECT_COLOR_BIT, "a colour image");
+    recordColorReadback(cmd, image.handle(), {image.desc().width, image.desc().height}, buffer, written, after);
+}
+
 void copyImageToBuffer(VkCommandBuffer cmd, const Image& image, const Buffer& buffer) {
     VkBufferImageCopy region{};
     region.imageSubresource = {image.desc().aspect, 0, 0, 1};

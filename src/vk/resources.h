@@ -166,4 +166,18 @@ void uploadImage(Context& ctx, const Image& image, const void* texels, VkDeviceS
 // Records a copy of mip 0 of `image` (in TRANSFER_SRC_OPTIMAL) into `buffer`, tightly packed.
 void copyImageToBuffer(VkCommandBuffer cmd, const Image& image, const Buffer& buffer);
 
+// The colour readback, recorded: the writes named by `written` (its layout, stages and accesses) -> a copy of
+// mip 0 of the colour image into `buffer`, tightly packed (the image in TRANSFER_SRC_OPTIMAL meanwhile) -> the
+// image in `after.layout` for what `after` names next (left in TRANSFER_SRC_OPTIMAL when that is its layout)
+// -> the host reads `buffer` once the submission has finished. Files, captures and window screenshots use it.
+struct Access {
+    VkImageLayout layout;
+    VkPipelineStageFlags2 stages;
+    VkAccessFlags2 access;
+};
+void recordColorReadback(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, const Buffer& buffer,
+                         const Access& written, const Access& after);
+void recordColorReadback(VkCommandBuffer cmd, const Image& image, const Buffer& buffer, const Access& written,
+                         const Access& after);
+
 } // namespace vkprt::vk

@@ -8,6 +8,7 @@
 #include "math/sh.h"
 #include "shared/frame_types.h"
 #include "shared/tonemap_types.h"
+#include "shared/converge_filter_types.h"
 #include "vk/pipeline.h"
 #include "vk/resources.h"
 
@@ -56,7 +57,13 @@ TEST_F(GpuTest, SharedStructsHaveTheSameLayoutInGlsl) {
     vk::Context& ctx = context();
     auto frame = numbered<gpu::FrameUniforms>(1000);
     gpu::ObjectData objects[2] = {numbered<gpu::ObjectData>(5000), numbered<gpu::ObjectData>(6000)};
-    auto tone = numbered<gpu::ToneMapParams>(9000);
+    struct Push {
+        gpu::ToneMapParams tone;
+        gpu::RadiancePush radiance;
+        gpu::FilterPush filter;
+    };
+    static_assert(sizeof(Push) == sizeof(gpu::ToneMapParams) + sizeof(gpu::RadiancePush) + sizeof(gpu::FilterPush));
+    auto tone = numbered<Push>(9000);
     vk::Buffer frameBuf(ctx, sizeof(frame), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryKind::Upload);
     vk::Buffer objectBuf(ctx, sizeof(objects), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Upload);
     std::memcpy(frameBuf.mapped(), &frame, sizeof(frame));

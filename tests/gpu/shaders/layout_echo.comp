@@ -4,12 +4,18 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared/frame_types.h"
 #include "shared/tonemap_types.h"
+#include "shared/converge_filter_types.h"
 
 layout(local_size_x = 1) in;
 layout(set = 0, binding = 0, std140) uniform Frame { FrameUniforms frame; };
 layout(set = 0, binding = 1, std430) readonly buffer Objects { ObjectData objects[]; };
 layout(set = 0, binding = 2, std430) writeonly buffer Out { uint words[]; };
-layout(push_constant) uniform Push { ToneMapParams tone; };
+// Every push block shared with C++ that holds only 32-bit scalars, one after the other (std430: no padding).
+layout(push_constant) uniform Push {
+    ToneMapParams tone;
+    RadiancePush radiance;
+    FilterPush filterPush;
+};
 
 uint n = 0;
 void putF(float f) { words[n++] = floatBitsToUint(f); }
@@ -40,4 +46,9 @@ void main() {
     putU(tone.height);
     putF(tone.scale);
     putU(tone.curve);
+    putU(radiance.vertexCount);
+    putU(radiance.visualize);
+    putF(radiance.ambient);
+    putU(filterPush.samples);
+    putU(filterPush.rangeBase);
 }
