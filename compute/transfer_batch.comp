@@ -179,9 +179,9 @@ void main() {
         uint todo = 0u;
         for (uint j = lo; j < hi; ++j) {
             vec3 b = baseDirection(j);
-            vec3 s = rotateByQuaternion(tv.rotation, b);
-            float c = preciseDot(tv.normal.xyz, s);
-            vec3 d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            TransferSample ts = transferSample(tv, to, b);
+            float c = ts.c;
+            vec3 d = ts.d;
             uint bit = 1u << (j % 32u);
             bool wasBlocked = (blockedBits & bit) != 0u;
             bool found = !(dot(b, coneOld) < cosOld && dot(b, coneNew) < cosNew) && c > 0.0 && // reaches a box
@@ -210,8 +210,7 @@ void main() {
             uint k = uint(findLSB(todo));
             todo &= todo - 1u;
             bit = 1u << k;
-            vec3 s = rotateByQuaternion(tv.rotation, baseDirection(word * 32u + k));
-            dWorld = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            dWorld = transferSample(tv, to, baseDirection(word * 32u + k)).d;
             invDWorld = safeInverse(dWorld);
             sp = 0;
             blasBase = -1;
@@ -269,9 +268,9 @@ void main() {
         while (terms != 0u) {
             uint k = uint(findLSB(terms));
             terms &= terms - 1u;
-            vec3 s = rotateByQuaternion(tv.rotation, baseDirection(word * 32u + k));
-            float c = preciseDot(tv.normal.xyz, s);
-            c = (blockedBits & (1u << k)) != 0u ? -c : c;
+            TransferSample ts = transferSample(tv, to, baseDirection(word * 32u + k));
+            vec3 s = ts.s;
+            float c = (blockedBits & (1u << k)) != 0u ? -ts.c : ts.c;
             SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
         }
         bits[bitBase + word] = blockedBits;
@@ -280,7 +279,7 @@ void main() {
     uint sumBase = v * 2u * uint(COEFFS);
     bool firstBatch = job.firstSample == 0u;
     if (delta) {
-        float scale = 4.0 / float(params.samples);
+        float scale = transferWeight(params.samples);
         float extrapolate = float(params.samples) / float(job.sampleEnd) - 1.0; // S + (N/k) D = (S + D) + (N/k - 1) D
         PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
             float total = sums[sumBase + uint(i)] + acc[i];
@@ -290,7 +289,7 @@ void main() {
             acc[i] = job.sampleEnd >= params.samples ? total * scale : (total + extrapolate * change) * scale;
         }
     } else {
-        float scale = 4.0 / float(job.sampleEnd);
+        float scale = transferWeight(job.sampleEnd);
         PRT_UNROLL for (int i = 0; i < COEFFS; ++i) {
             float total = firstBatch ? acc[i] : sums[sumBase + uint(i)] + acc[i];
             sums[sumBase + uint(i)] = total;

@@ -121,6 +121,27 @@ PRT_FN float preciseDot(vec3 a, vec3 b) {
     return r;
 }
 
+// Sample j of a vertex's estimator, from the base direction b_j: the direction s = Q_v b_j in the object's frame,
+// c = N.s (above the horizon, c > 0, the sample adds c Y_i(s) when its ray escapes; below it adds nothing and is
+// not traced) and the ray's direction d in world space. The one definition: the CPU reference
+// (src/transfer/transfer_cpu.cpp) and compute/transfer_batch.comp both take their samples from it.
+struct TransferSample {
+    vec3 s;
+    float c;
+    vec3 d;
+};
+PRT_FN TransferSample transferSample(TransferVertex tv, TransferObject to, vec3 b) {
+    TransferSample r;
+    r.s = rotateByQuaternion(tv.rotation, b);
+    r.c = preciseDot(vec3(tv.normal), r.s);
+    r.d = rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, r.s);
+    return r;
+}
+
+// The weight of each sample in the estimate after k of them: T_i = (4/k) sum of c Y_i(s) over the escaping rays
+// above the horizon (the uniform sphere density 1/(4 pi), times the transfer integral's 1/pi).
+PRT_FN float transferWeight(uint k) { return 4.0f / float(k); }
+
 PRT_NAMESPACE_END
 
 #ifdef __cplusplus

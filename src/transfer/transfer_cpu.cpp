@@ -30,13 +30,11 @@ struct Worker {
         uint64_t traced = 0;
         uint32_t lastHit = ~0u;
         for (uint32_t j = 0; j < settings.samples; ++j) {
-            glm::vec3 s = gpu::rotateByQuaternion(tv.rotation, glm::vec3(in.directions[j]));
-            float c = gpu::preciseDot(glm::vec3(tv.normal), s);
-            if (!(c > 0.0f)) continue;
-            glm::vec3 d = gpu::rotateByRows(to.worldFromFrame0, to.worldFromFrame1, to.worldFromFrame2, s);
+            const gpu::TransferSample sample = gpu::transferSample(tv, to, glm::vec3(in.directions[j]));
+            if (!(sample.c > 0.0f)) continue;
             ++traced;
             uint32_t hit = 0;
-            if (bvh::occluded(bvh, glm::vec3(tv.origin), d, contactBand(in), std::numeric_limits<float>::infinity(), &hit,
+            if (bvh::occluded(bvh, glm::vec3(tv.origin), sample.d, contactBand(in), std::numeric_limits<float>::infinity(), &hit,
                               object)) {
                 if (hit != lastHit) {
                     visibility[size_t(object) * in.visibilityWords + hit / 32].fetch_or(1u << (hit % 32));
@@ -44,10 +42,10 @@ struct Worker {
                 }
                 continue;
             }
-            gpu::ShBasis y = gpu::shEvaluate(s, settings.bands);
-            for (int i = 0; i < n; ++i) sum[i] += c * y.v[i];
+            gpu::ShBasis y = gpu::shEvaluate(sample.s, settings.bands);
+            for (int i = 0; i < n; ++i) sum[i] += sample.c * y.v[i];
         }
-        float scale = 4.0f / float(settings.samples);
+        const float scale = gpu::transferWeight(settings.samples);
         for (int i = 0; i < n; ++i) out.coefficients[size_t(v) * n + i] = sum[i] * scale;
         rays.fetch_add(traced, std::memory_order_relaxed);
     }
