@@ -1,5 +1,6 @@
 # vkprt: precomputed radiance transfer for dynamic scenes on Vulkan.
 # Targets: vkprt_core (the engine, a static library), vkprt (the CLI), vkprt_cpu_tests and vkprt_gpu_tests.
+# `cmake --install` puts bin/vkprt and share/vkprt/{spirv,scenes} under the prefix (see "install" below).
 cmake_minimum_required(VERSION 3.25)
 project(vkprt LANGUAGES CXX VERSION 0.1.0)
 
@@ -38,6 +39,7 @@ function(prt_add_shaders target)
     list(APPEND outputs ${spv})
   endforeach()
   add_custom_target(${target} ALL DEPENDS ${outputs})
+  set(${target}_SPIRV ${outputs} PARENT_SCOPE)
 endfunction()
 
 prt_add_shaders(vkprt_shaders
@@ -62,6 +64,7 @@ add_library(vkprt_core STATIC
   src/core/check.cpp
   src/core/log.cpp
   src/core/file_io.cpp
+  src/core/paths.cpp
   src/core/npy.cpp
   src/core/json.cpp
   src/transfer/cache.cpp
@@ -116,6 +119,23 @@ add_dependencies(vkprt_core vkprt_shaders)
 add_executable(vkprt src/app/main.cpp)
 target_link_libraries(vkprt PRIVATE vkprt_core)
 target_compile_options(vkprt PRIVATE -Wall -Wextra -Werror=return-type)
+
+# ---- install: <prefix>/bin/vkprt, <prefix>/share/vkprt/spirv (the product's SPIR-V, not the tests'),
+# <prefix>/share/vkprt/scenes (the bundled scenes, probes and scripts with their licences; not renders/).
+# A binary outside the build tree finds them from its own folder (src/core/paths.h), so the prefix can move.
+include(GNUInstallDirs)
+set(PRT_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/vkprt)
+foreach(dir CMAKE_INSTALL_BINDIR PRT_INSTALL_DATADIR)
+  if(IS_ABSOLUTE "${${dir}}")
+    message(FATAL_ERROR "${dir} is ${${dir}}: it must be relative to the prefix, which vkprt finds at run time")
+  endif()
+endforeach()
+file(RELATIVE_PATH PRT_DATA_FROM_BIN /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${PRT_INSTALL_DATADIR})
+set_property(SOURCE src/core/paths.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  PRT_BINARY_DIR="${PROJECT_BINARY_DIR}" PRT_DATA_FROM_BIN="${PRT_DATA_FROM_BIN}")
+install(TARGETS vkprt RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${vkprt_shaders_SPIRV} DESTINATION ${PRT_INSTALL_DATADIR}/spirv)
+install(DIRECTORY scenes/ DESTINATION ${PRT_INSTALL_DATADIR}/scenes PATTERN renders EXCLUDE)
 
 # ---- tests --------------------------------------------------------------------------------------------
 include(CTest)

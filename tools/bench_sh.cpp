@@ -58,7 +58,7 @@ std::vector<glm::mat3> randomRotations(size_t count) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string device, probePath = app::resolveDataPath(app::kDefaultProbe);
+    std::string device, probePath;
     int runs = 11;
     for (int i = 1; i + 1 < argc; i += 2) {
         std::string a = argv[i];
@@ -66,6 +66,11 @@ int main(int argc, char** argv) {
         else if (a == "--probe") probePath = argv[i + 1];
         else if (a == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
         else { std::fprintf(stderr, "bench_sh: unknown option %s\n", a.c_str()); return 2; }
+    }
+    if (probePath.empty()) {
+        Result<std::string> bundled = app::resolveDataPath(app::kDefaultProbe);
+        if (!bundled) { std::fprintf(stderr, "bench_sh: %s\n", bundled.error().message.c_str()); return 2; }
+        probePath = *bundled;
     }
     Result<Probe> loaded = loadProbe(probePath);
     if (!loaded) { std::fprintf(stderr, "bench_sh: %s\n", loaded.error().message.c_str()); return 2; }

@@ -12,6 +12,7 @@
 #include "core/check.h"
 #include "core/file_io.h"
 #include "core/log.h"
+#include "core/paths.h"
 #include "math/sh_projection.h"
 #include "render/renderer.h"
 #include "render/sh_project_pass.h"
@@ -39,7 +40,8 @@ Result<std::unique_ptr<vk::Context>> openContext(const cli::Args& args) {
 }
 
 Result<Probe> loadProbeArg(const cli::Args& args) {
-    std::string path = args.has("--probe") ? args.get("--probe") : resolveDataPath(kDefaultProbe);
+    Result<std::string> path = args.has("--probe") ? args.get("--probe") : resolveDataPath(kDefaultProbe);
+    if (!path) return path.error();
     std::string layout = args.get("--probe-layout", "auto");
     ProbeLayoutRequest request = ProbeLayoutRequest::Auto;
     if (layout != "auto") {
@@ -47,7 +49,7 @@ Result<Probe> loadProbeArg(const cli::Args& args) {
         if (!parsed) return parsed.error();
         request = *parsed == ProbeLayout::Angular ? ProbeLayoutRequest::Angular : ProbeLayoutRequest::LatLong;
     }
-    return loadProbe(path, request);
+    return loadProbe(*path, request);
 }
 
 Result<ScenePass::DisplayMode> parseDisplayMode(const std::string& word) {
@@ -656,11 +658,15 @@ int runDemo(const cli::Args& args) {
     if (!width) return userError(width.error());
     if (!height) return userError(height.error());
     if (!perFrame) return userError(perFrame.error());
-    Result<Scene> scene = loadScene(resolveDataPath(kDefaultScene));
+    Result<std::string> scenePath = resolveDataPath(kDefaultScene);
+    if (!scenePath) return userError(scenePath.error());
+    Result<Scene> scene = loadScene(*scenePath);
     if (!scene) return userError(scene.error());
     printWarnings(*scene);
 
-    std::vector<std::string> probes = {resolveDataPath(kDefaultProbe)};
+    Result<std::string> defaultProbe = resolveDataPath(kDefaultProbe);
+    if (!defaultProbe) return userError(defaultProbe.error());
+    std::vector<std::string> probes = {*defaultProbe};
     std::filesystem::path probeDir = std::filesystem::path(probes[0]).parent_path();
     std::vector<std::string> others;
     std::error_code ec;
@@ -709,7 +715,9 @@ int runDemo(const cli::Args& args) {
         }
     }
     // The progressive update: the scripted cube move, paced at 60 Hz, its captures and frame-time report.
-    Result<Script> script = loadScript(resolveDataPath("scenes/scripts/move_cube.json"));
+    Result<std::string> scriptPath = resolveDataPath("scenes/scripts/move_cube.json");
+    if (!scriptPath) return userError(scriptPath.error());
+    Result<Script> script = loadScript(*scriptPath);
     if (!script) return userError(script.error());
     Result<Probe> probe = loadProbe(probes[0]);
     if (!probe) return userError(probe.error());
@@ -847,11 +855,10 @@ const std::vector<CommandEntry>& commands() {
     return all;
 }
 
-std::string resolveDataPath(const std::string& relative) {
+Result<std::string> resolveDataPath(const std::string& relative) {
     std::error_code ec;
     if (std::filesystem::exists(relative, ec)) return relative;
-    std::filesystem::path built = std::filesystem::path(PRT_SOURCE_DIR) / relative;
-    return std::filesystem::exists(built, ec) ? built.string() : relative;
+    return paths::dataFile(relative);
 }
 
 std::string mainHelp() {

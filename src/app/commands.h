@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "app/cli.h"
+#include "core/error.h"
 
 namespace vkprt::app {
 
@@ -26,9 +27,10 @@ int runCli(std::span<const std::string> args);
 
 std::string mainHelp();
 
-// A bundled data file (the default scene or probe): `relative` as given if it exists, else under the
-// source tree vkprt was built from.
-std::string resolveDataPath(const std::string& relative);
+// A bundled data file (the default scene or probe): `relative` as given if it exists, else under the data
+// root (paths::dataFile: the source tree, or <prefix>/share/vkprt for an installed vkprt); an Error naming
+// the full path when it is not there either.
+Result<std::string> resolveDataPath(const std::string& relative);
 
 inline const char* kDefaultScene = "scenes/sphere_cube.gltf";
 inline const char* kDefaultProbe = "scenes/probes/immenstadter_horn_1k.hdr";

@@ -98,8 +98,9 @@ std::optional<FileIdentity> fileIdentity(const std::string& path) {
 std::vector<std::string> bundledProbes() {
     std::vector<std::string> out;
     std::error_code ec;
-    std::filesystem::path dir = resolveDataPath("scenes/probes");
-    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    Result<std::string> dir = resolveDataPath("scenes/probes");
+    if (!dir) return out; // nothing to cycle through; the default probe's load names a missing data folder
+    for (const auto& e : std::filesystem::directory_iterator(*dir, ec)) {
         std::string ext = e.path().extension().string();
         if (ext == ".hdr" || ext == ".exr") out.push_back(e.path().string());
     }
@@ -233,7 +234,9 @@ int runViewer(const ViewerOptions& options) {
         if (Status c = checkObjects(*s, *scene); !c) return userError(c.error().message);
         script = std::move(s.value());
     }
-    const std::string probePath = options.probe.empty() ? resolveDataPath(kDefaultProbe) : options.probe;
+    Result<std::string> resolvedProbe = options.probe.empty() ? resolveDataPath(kDefaultProbe) : options.probe;
+    if (!resolvedProbe) return userError(resolvedProbe.error().message);
+    const std::string probePath = *resolvedProbe;
     Result<Probe> probe = loadProbe(probePath);
     if (!probe) return userError(probe.error().message);
     std::map<std::string, Probe> scriptProbes;

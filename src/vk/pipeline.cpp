@@ -1,23 +1,24 @@
 // src/vk/pipeline.cpp: SPIR-V loading, descriptor plumbing and pipeline creation.
 #include "vk/pipeline.h"
 
-#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 
 #include "core/check.h"
+#include "core/paths.h"
 
 namespace vkprt::vk {
 
 std::string spirvDir() {
-    if (const char* dir = std::getenv("VKPRT_SPIRV_DIR"); dir && *dir) return dir;
-    return PRT_SPIRV_DIR;
+    Result<std::string> dir = paths::spirvDir();
+    if (!dir) throw std::runtime_error(dir.error().message);
+    return *dir;
 }
 
 std::vector<uint32_t> loadSpirv(const std::string& name) {
     std::string path = spirvDir() + "/" + name + ".spv";
     std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) throw std::runtime_error(path + ": compiled shader not found (rebuild vkprt, or set VKPRT_SPIRV_DIR)");
+    if (!in) throw std::runtime_error(path + ": compiled shader not found (" + paths::spirvOrigin() + ")");
     auto size = static_cast<size_t>(in.tellg());
     if (size == 0 || size % 4 != 0) throw std::runtime_error(path + ": not a SPIR-V file (size " + std::to_string(size) + ")");
     std::vector<uint32_t> words(size / 4);

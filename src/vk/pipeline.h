@@ -1,6 +1,7 @@
 // src/vk/pipeline.h: SPIR-V loading by name, and owners for shader modules, descriptor set layouts and pools,
 // pipeline layouts and pipelines; builders for dynamic-rendering graphics pipelines and compute pipelines.
-// SPIR-V is found in PRT_SPIRV_DIR (the build's spirv/ folder) unless VKPRT_SPIRV_DIR names another.
+// SPIR-V is found where core/paths.h says: the build's spirv/ folder, <prefix>/share/vkprt/spirv for an installed
+// vkprt, or the folder VKPRT_SPIRV_DIR names.
 #pragma once
 
 #include <cstdint>
@@ -14,9 +15,10 @@
 
 namespace vkprt::vk {
 
+// paths::spirvDir(); throws std::runtime_error when the executable's path cannot be read.
 std::string spirvDir();
 // Reads <spirvDir>/<name>.spv ("sh_shade.vert"); throws std::runtime_error naming the file when it is missing,
-// which means a broken build, not a user mistake.
+// which means a broken build or install, not a user mistake.
 std::vector<uint32_t> loadSpirv(const std::string& name);
 
 // A move-only owner of one handle destroyed with vkDestroyX(device, handle, nullptr).
