@@ -1,5 +1,5 @@
 # Tests: cpu/ needs no Vulkan; gpu/ runs on a Vulkan device (lavapipe in CI) with validation on;
-# cli/ runs the vkprt binary and checks exit codes and messages.
+# cli/ runs the vkprt binary and checks exit codes and messages (install: the installed one, run from elsewhere).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -54,6 +54,9 @@ set_tests_properties(bench PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(viewer PROPERTIES LABELS cli TIMEOUT 600)
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh ${CMAKE_COMMAND}
+  $<TARGET_FILE:vkprt> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME plot_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_bench_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_bench PROPERTIES LABELS cli TIMEOUT 120)
 
