@@ -1,5 +1,5 @@
 # vkprt: precomputed radiance transfer for dynamic scenes on Vulkan.
-# Targets: vkprt_core (the engine, a static library), vkprt (the CLI), vkprt_cpu_tests and vkprt_gpu_tests.
+# Targets: prt_<folder> (one static library per folder of src/), vkprt_core (all of them), vkprt (the CLI), vkprt_cpu_tests and vkprt_gpu_tests.
 # `cmake --install` puts bin/vkprt and share/vkprt/{spirv,scenes} under the prefix (see "install" below).
 cmake_minimum_required(VERSION 3.25)
 project(vkprt LANGUAGES CXX VERSION 0.1.0)
@@ -59,62 +59,114 @@ prt_add_shaders(vkprt_shaders
   compute/transfer_batch.comp
   compute/converge_filter.comp)
 
-# ---- the engine ---------------------------------------------------------------------------------------
-add_library(vkprt_core STATIC
+# ---- the engine: one static library per folder of src/, linked in the layers' order -----------------------
+# A folder's code may include only its own headers, shaders/shared/ and the folders listed as its layers below
+# (with theirs): cmake/check_layers.cmake checks every #include before anything compiles, so an include that
+# runs back up fails the build, and each library links only what lies below it.
+set(PRT_LAYERS core image vk math scene bvh schedule transfer render session viewer app)
+set(PRT_LAYER_core )
+set(PRT_LAYER_image core)
+set(PRT_LAYER_vk core)
+set(PRT_LAYER_math core)
+set(PRT_LAYER_scene core image math)
+set(PRT_LAYER_bvh core scene)
+set(PRT_LAYER_schedule core vk)
+set(PRT_LAYER_transfer core math scene bvh vk)
+set(PRT_LAYER_render core image vk math scene schedule transfer)
+set(PRT_LAYER_session core image vk math scene bvh schedule transfer render)
+set(PRT_LAYER_viewer core image vk math scene bvh schedule transfer render session)
+set(PRT_LAYER_app core image vk math scene bvh schedule transfer render session viewer)
+set(PRT_LAYER_ARGS)
+foreach(layer ${PRT_LAYERS})
+  list(JOIN PRT_LAYER_${layer} "," below)
+  list(APPEND PRT_LAYER_ARGS "-DPRT_LAYER_${layer}=${below}")
+endforeach()
+file(GLOB_RECURSE PRT_LAYER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.h ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/layers.stamp
+  COMMAND ${CMAKE_COMMAND} "-DPRT_LAYERS=${PRT_LAYERS}" ${PRT_LAYER_ARGS} -DPRT_SRC=${PROJECT_SOURCE_DIR}/src
+          -DPRT_STAMP=${PROJECT_BINARY_DIR}/layers.stamp -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  DEPENDS ${PRT_LAYER_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking that every #include in src/ stays within its layers" VERBATIM)
+add_custom_target(vkprt_layers DEPENDS ${PROJECT_BINARY_DIR}/layers.stamp)
+
+add_library(prt_core STATIC
   src/core/check.cpp
   src/core/log.cpp
   src/core/file_io.cpp
   src/core/paths.cpp
   src/core/npy.cpp
-  src/core/json.cpp
-  src/transfer/cache.cpp
+  src/core/json.cpp)
+add_library(prt_image STATIC
+  src/image/image_io.cpp)
+add_library(prt_vk STATIC
+  src/vk/context.cpp
+  src/vk/resources.cpp
+  src/vk/pipeline.cpp)
+add_library(prt_math STATIC
   src/math/sh.cpp
   src/math/sh_projection.cpp
-  src/math/sh_rotation.cpp
+  src/math/sh_rotation.cpp)
+add_library(prt_scene STATIC
+  src/scene/probe_projection.cpp
   src/scene/scene.cpp
   src/scene/gltf_load.cpp
   src/scene/probe.cpp
   src/scene/deform.cpp
-  src/scene/neighbours.cpp
-  src/session/script.cpp
-  src/session/update_planner.cpp
-  src/session/change_set.cpp
-  src/session/session.cpp
-  src/session/bench.cpp
+  src/scene/neighbours.cpp)
+add_library(prt_bvh STATIC
   src/bvh/blas_build.cpp
   src/bvh/tlas_build.cpp
   src/bvh/traverse_cpu.cpp
-  src/bvh/convexity.cpp
-  src/render/image_io.cpp
-  src/render/camera.cpp
-  src/render/renderer.cpp
-  src/render/sh_project_pass.cpp
-  src/render/converge_filter.cpp
+  src/bvh/convexity.cpp)
+add_library(prt_schedule STATIC
+  src/schedule/scheduler.cpp)
+add_library(prt_transfer STATIC
+  src/transfer/cache.cpp
   src/transfer/transfer.cpp
   src/transfer/direction_set.cpp
   src/transfer/transfer_cpu.cpp
   src/transfer/transfer_pass.cpp
-  src/transfer/bake.cpp
-  src/schedule/scheduler.cpp
-  src/vk/context.cpp
-  src/vk/resources.cpp
-  src/vk/pipeline.cpp
-  src/app/cli.cpp
-  src/app/commands.cpp
+  src/transfer/bake.cpp)
+add_library(prt_render STATIC
+  src/render/camera.cpp
+  src/render/renderer.cpp
+  src/render/sh_project_pass.cpp
+  src/render/converge_filter.cpp)
+add_library(prt_session STATIC
+  src/session/script.cpp
+  src/session/update_planner.cpp
+  src/session/change_set.cpp
+  src/session/session.cpp
+  src/session/bench.cpp)
+add_library(prt_viewer STATIC
   src/viewer/window.cpp
   src/viewer/swapchain.cpp
   src/viewer/interaction.cpp
   src/viewer/hud.cpp
   src/viewer/viewer.cpp)
-target_include_directories(vkprt_core PUBLIC src shaders)
-target_compile_definitions(vkprt_core PUBLIC
-  PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
-target_compile_options(vkprt_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers -Werror=return-type)
-target_compile_options(vkprt_core PUBLIC -ffp-contract=off) # no FMA fusion: C++ matches GLSL `precise` (shared/ray_intersect.h)
-target_link_libraries(vkprt_core PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR
-  Threads::Threads glfw PkgConfig::IMGUI)
-add_dependencies(vkprt_core vkprt_shaders)
+add_library(prt_app STATIC
+  src/app/cli.cpp
+  src/app/commands.cpp)
+foreach(layer ${PRT_LAYERS})
+  target_include_directories(prt_${layer} PUBLIC src shaders)
+  target_compile_definitions(prt_${layer} PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
+  target_compile_options(prt_${layer} PRIVATE -Wall -Wextra -Wno-missing-field-initializers -Werror=return-type)
+  target_compile_options(prt_${layer} PUBLIC -ffp-contract=off) # no FMA fusion: C++ matches GLSL `precise`
+                                                                # (shared/ray_intersect.h)
+  foreach(below ${PRT_LAYER_${layer}})
+    target_link_libraries(prt_${layer} PUBLIC prt_${below})
+  endforeach()
+  add_dependencies(prt_${layer} vkprt_layers vkprt_shaders)
+endforeach()
+target_compile_definitions(prt_core PUBLIC PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(prt_core PUBLIC glm::glm Threads::Threads)
+target_link_libraries(prt_image PUBLIC OpenEXR::OpenEXR)
+target_link_libraries(prt_vk PUBLIC Vulkan::Vulkan)
+target_link_libraries(prt_scene PUBLIC TinyGLTF::TinyGLTF)
+target_link_libraries(prt_viewer PUBLIC glfw PkgConfig::IMGUI)
+# The whole engine, for the CLI, the tests and the tools.
+add_library(vkprt_core INTERFACE)
+target_link_libraries(vkprt_core INTERFACE prt_app)
 
 add_executable(vkprt src/app/main.cpp)
 target_link_libraries(vkprt PRIVATE vkprt_core)

@@ -15,7 +15,9 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "app/commands.h"
+#include "core/paths.h"
 #include "math/sh_projection.h"
+#include "scene/probe_projection.h"
 #include "math/sh_rotation.h"
 #include "render/sh_project_pass.h"
 
@@ -68,7 +70,7 @@ int main(int argc, char** argv) {
         else { std::fprintf(stderr, "bench_sh: unknown option %s\n", a.c_str()); return 2; }
     }
     if (probePath.empty()) {
-        Result<std::string> bundled = app::resolveDataPath(app::kDefaultProbe);
+        Result<std::string> bundled = paths::resolveDataPath(paths::kDefaultProbe);
         if (!bundled) { std::fprintf(stderr, "bench_sh: %s\n", bundled.error().message.c_str()); return 2; }
         probePath = *bundled;
     }

@@ -14,6 +14,7 @@
 #include "core/log.h"
 #include "core/paths.h"
 #include "math/sh_projection.h"
+#include "scene/probe_projection.h"
 #include "render/renderer.h"
 #include "render/sh_project_pass.h"
 #include "session/bench.h"
@@ -21,6 +22,9 @@
 #include "vk/context.h"
 
 namespace vkprt::app {
+using paths::kDefaultProbe;
+using paths::kDefaultScene;
+using paths::resolveDataPath;
 namespace {
 
 int userError(const Error& e) {
@@ -853,12 +857,6 @@ const std::vector<CommandEntry>& commands() {
         {kDevicesSpec, runDevices},
     };
     return all;
-}
-
-Result<std::string> resolveDataPath(const std::string& relative) {
-    std::error_code ec;
-    if (std::filesystem::exists(relative, ec)) return relative;
-    return paths::dataFile(relative);
 }
 
 std::string mainHelp() {

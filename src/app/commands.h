@@ -1,5 +1,5 @@
 // src/app/commands.h: the CLI's commands, each a thin front over the engine. main() only dispatches.
-// Exit status: 0 success, 2 a problem the user can fix (arguments, files), 1 anything else (device failure).
+// Exit statuses: src/core/exit_status.h.
 #pragma once
 
 #include <span>
@@ -8,12 +8,9 @@
 
 #include "app/cli.h"
 #include "core/error.h"
+#include "core/exit_status.h"
 
 namespace vkprt::app {
-
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
 
 struct CommandEntry {
     cli::Command spec;
@@ -26,13 +23,5 @@ const std::vector<CommandEntry>& commands();
 int runCli(std::span<const std::string> args);
 
 std::string mainHelp();
-
-// A bundled data file (the default scene or probe): `relative` as given if it exists, else under the data
-// root (paths::dataFile: the source tree, or <prefix>/share/vkprt for an installed vkprt); an Error naming
-// the full path when it is not there either.
-Result<std::string> resolveDataPath(const std::string& relative);
-
-inline const char* kDefaultScene = "scenes/sphere_cube.gltf";
-inline const char* kDefaultProbe = "scenes/probes/immenstadter_horn_1k.hdr";
 
 } // namespace vkprt::app

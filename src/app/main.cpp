@@ -16,5 +16,5 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vkprt: error: %s\n", e.what());
     }
-    return vkprt::app::kExitFailure;
+    return vkprt::kExitFailure;
 }

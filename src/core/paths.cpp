@@ -78,4 +78,10 @@ Result<std::string> dataFile(const std::string& relative) {
     return path.string();
 }
 
+Result<std::string> resolveDataPath(const std::string& relative) {
+    std::error_code ec;
+    if (fs::exists(relative, ec)) return relative;
+    return dataFile(relative);
+}
+
 } // namespace vkprt::paths

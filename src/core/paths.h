@@ -31,4 +31,11 @@ std::string dataOrigin();
 // <dataRoot>/<relative>, or an Error naming the full path that is missing and where it was looked for.
 Result<std::string> dataFile(const std::string& relative);
 
+// A bundled data file (the default scene or probe): `relative` as given if it exists (from the working
+// folder), else dataFile(relative).
+Result<std::string> resolveDataPath(const std::string& relative);
+
+inline const char* kDefaultScene = "scenes/sphere_cube.gltf";
+inline const char* kDefaultProbe = "scenes/probes/immenstadter_horn_1k.hdr";
+
 } // namespace vkprt::paths

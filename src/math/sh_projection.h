@@ -1,5 +1,6 @@
-// src/math/sh_projection.h: exact SH projection of light probes on the CPU, and the tables the GPU
-// projection (src/render/sh_project_pass.cpp) uses, so that both compute the same sums.
+// src/math/sh_projection.h: the tables of the exact SH projection of light probes, which the CPU projection
+// (src/scene/probe_projection.h) and the GPU's (src/render/sh_project_pass.cpp) both use, so that both compute
+// the same sums.
 // Each texel is taken as a constant over its true solid angle, and the basis is integrated over it:
 //  - lat-long: separably, in the probe frame whose polar axis is the scene's +y (see sceneFromProbeFrame):
 //    azimuthal integrals are exact (differences of sines), polar ones Gauss-Legendre of high order; the
@@ -12,10 +13,6 @@
 #include <glm/glm.hpp>
 
 #include "math/sh.h"
-
-namespace vkprt {
-struct Probe;
-}
 
 namespace vkprt::sh {
 
@@ -35,8 +32,5 @@ LatLongTables makeLatLongTables(uint32_t width, uint32_t height, int bands);
 // Probe-frame coefficients from the per-row azimuthal sums F[row][term] (RGB), then the rotation to scene SH.
 ShRgb combineLatLongRows(const LatLongTables& tables, const std::vector<glm::vec3>& rowTerms);
 ShRgb probeFrameToScene(const ShRgb& probeFrame);
-
-// The CPU projection (either layout); what the tests hold the GPU projection to.
-ShRgb projectProbe(const Probe& probe, int bands);
 
 } // namespace vkprt::sh

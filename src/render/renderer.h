@@ -14,9 +14,10 @@
 
 #include "math/sh.h"
 #include "math/sh_projection.h"
+#include "scene/probe_projection.h"
 #include "render/camera.h"
-#include "render/frame_pass.h"
-#include "render/image_io.h"
+#include "schedule/frame_pass.h"
+#include "image/image_io.h"
 #include "scene/probe.h"
 #include "scene/scene.h"
 #include "shared/frame_types.h"

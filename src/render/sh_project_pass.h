@@ -1,5 +1,5 @@
 // src/render/sh_project_pass.h: SH projection of a light probe by compute shaders (compute/sh_project_*.comp),
-// the same exact sums as the CPU's sh::projectProbe (src/math/sh_projection.h): separable for lat-long
+// the same exact sums as the CPU's sh::projectProbe (src/scene/probe_projection.h): separable for lat-long
 // probes (two dispatches), texel by texel for angular maps (two dispatches). The viewer re-projects with it
 // whenever the user loads another probe.
 #pragma once

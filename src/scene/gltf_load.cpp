@@ -16,7 +16,7 @@
 #include <tiny_gltf.h>
 
 #include "core/file_io.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "scene/scene.h"
 #include "shared/tonemap_types.h"
 

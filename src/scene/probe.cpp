@@ -11,7 +11,7 @@
 #include "core/check.h"
 #include "core/file_io.h"
 #include "core/log.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "shared/probe_mapping.h"
 #include "shared/probe_quadrature.h"
 

@@ -5,7 +5,7 @@
 //  - kMaxFramesInFlight frame slots, each with a graphics command buffer, a compute command buffer (on the
 //    compute queue when the device has a separate one, else on the graphics queue, as on lavapipe) and
 //    timestamp queries, read back without waiting when the slot comes round again: the two submissions' times
-//    and, in the graphics one, each pass the recording code ends with endPass (render/frame_pass.h). A queue
+//    and, in the graphics one, each pass the recording code ends with endPass (schedule/frame_pass.h). A queue
 //    whose timestampValidBits is 0 writes none, and its times read 0.
 //  - retire() keeps a resource alive until a ticket has passed; nothing else delays destruction.
 //  - Not thread-safe: use it from the thread that owns the Context.
@@ -18,7 +18,7 @@
 #include <span>
 #include <vector>
 
-#include "render/frame_pass.h"
+#include "schedule/frame_pass.h"
 #include "vk/context.h"
 #include "vk/resources.h"
 

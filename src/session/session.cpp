@@ -6,7 +6,7 @@
 
 #include "core/check.h"
 #include "core/log.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 namespace vkprt {
 

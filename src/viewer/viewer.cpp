@@ -16,11 +16,12 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "app/commands.h"
 #include "core/check.h"
+#include "core/exit_status.h"
 #include "core/file_io.h"
-#include "render/image_io.h"
 #include "core/log.h"
+#include "core/paths.h"
+#include "image/image_io.h"
 #include "math/sh.h"
 #include "session/bench.h"
 #include <imgui.h>
@@ -34,11 +35,8 @@ namespace vkprt {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-using app::kDefaultProbe;
-using app::kExitFailure;
-using app::kExitOk;
-using app::kExitUsage;
-using app::resolveDataPath;
+using paths::kDefaultProbe;
+using paths::resolveDataPath;
 
 const char* kHelp =
     "vkprt view controls:\n"

@@ -21,7 +21,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 namespace vkprt {
 namespace {

@@ -23,9 +23,10 @@
 #include <OpenEXR/ImfTiledOutputFile.h>
 
 #include "core/file_io.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "math/sh.h"
 #include "math/sh_projection.h"
+#include "scene/probe_projection.h"
 #include "scene/probe.h"
 #include "shared/probe_mapping.h"
 

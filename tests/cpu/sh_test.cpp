@@ -8,6 +8,7 @@
 
 #include "math/sh.h"
 #include "math/sh_projection.h"
+#include "scene/probe_projection.h"
 #include "math/sh_rotation.h"
 #include "reference_data.h"
 

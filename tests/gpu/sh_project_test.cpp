@@ -5,6 +5,7 @@
 #include <random>
 
 #include "render/sh_project_pass.h"
+#include "scene/probe_projection.h"
 
 using namespace vkprt;
 using vkprt::test::GpuTest;

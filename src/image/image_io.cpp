@@ -1,6 +1,6 @@
-// src/render/image_io.cpp: PNG and Radiance HDR through stb_image(_write), EXR through OpenEXR's general
+// src/image/image_io.cpp: PNG and Radiance HDR through stb_image(_write), EXR through OpenEXR's general
 // InputFile/OutputFile. This is the one file that compiles the stb implementations.
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,4 +1,4 @@
-// src/render/image_io.h: reading and writing image files (PNG and Radiance HDR through stb, EXR through
+// src/image/image_io.h: reading and writing image files (PNG and Radiance HDR through stb, EXR through
 // OpenEXR). Every writer goes through writeFileAtomically, so a failed write never leaves a partial file.
 // Images are stored top row first; pixel values are passed through unchanged (no gamma, no clamping).
 #pragma once

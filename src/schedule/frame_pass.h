@@ -1,4 +1,4 @@
-// src/render/frame_pass.h: the passes of a frame's graphics submission, as its per-pass GPU timestamps name
+// src/schedule/frame_pass.h: the passes of a frame's graphics submission, as its per-pass GPU timestamps name
 // them (Scheduler::endPass, the bench report's "passes", the viewer's HUD). Recording code ends each pass with a
 // PassMarker call; a pass's time runs from the end of the pass before it (or the submission's start) to its own
 // end, so the small uploads and barriers recorded ahead of a pass count as part of it.
