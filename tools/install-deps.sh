@@ -13,7 +13,9 @@ packages=(
   libimgui-dev                              # the viewer's heads-up display (Dear ImGui with GLFW/Vulkan backends)
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
   libgtest-dev                              # tests
-  python3-numpy                             # tests: numpy reads the .npy export (NpyTest)
+  python3-numpy                             # tests: numpy reads the .npy export (NpyTest) and, with Pillow, images
+  python3-pil                               # tests: the CLI tests read PNGs with Pillow (tests/cli/image_check.py)
+  python3-matplotlib                        # tools/plot-bench draws its plots with matplotlib (make run, plot_bench)
   libembree-dev                             # tests: Embree, the independent reference tracer (never linked into vkprt)
   xvfb xdotool                              # a virtual X display and synthetic input for the viewer's test
 )
