@@ -11,7 +11,7 @@
 set -u
 vkprt=$1
 src=$2
-export PYTHONPATH="$src/tests/cli${PYTHONPATH:+:$PYTHONPATH}" # image_check.py
+source "$src/tests/cli/python.sh" # $python, with numpy and Pillow; image_check.py on its path
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export XDG_CACHE_HOME=$tmp/xdg-cache
@@ -65,7 +65,7 @@ real=(--samples 64 --bands 3 --width 480 --height 320 --frame-cap 0 --fixed-step
 "$vkprt" bench "$scene" --script "$tmp/move.json" "${real[@]}" --validate --verify --report "$tmp/report.json" \
   --capture "$tmp/shots" >"$tmp/out" 2>"$tmp/err" || fail "vkprt bench failed: $(cat "$tmp/err")"
 grep -q "within 1e-4" "$tmp/out" || fail "bench --verify did not report the final difference: $(cat "$tmp/out")"
-python3 - "$tmp/report.json" <<'PY' || fail "the report does not hold what the README documents"
+"$python" - "$tmp/report.json" <<'PY' || fail "the report does not hold what the README documents"
 import json, sys
 r = json.load(open(sys.argv[1]))
 for k in ("frames", "updates", "idle_ms", "update_ms", "final_max_diff", "target_hz", "device", "settled",
@@ -130,14 +130,14 @@ for f in before after; do [[ -s "$tmp/shots/$f.png" ]] || fail "bench did not ca
 grep -q "^device time, idle:  graphics .* ms: .*background .*scene " "$tmp/out" ||
   fail "bench printed no per-pass idle device times: $(cat "$tmp/out")"
 
-python3 - "$tmp/shots/before.png" "$tmp/shots/after.png" <<'PY' || fail "the captures do not change where the move should"
+"$python" - "$tmp/shots/before.png" "$tmp/shots/after.png" <<'PY' || fail "the captures do not change where the move should"
 import math, sys
 
-from image_check import project as camera_project, read_png as decode
+from image_check import project as camera_project, read_rgb
 
-def read_png(path):  # (w, h, rows of RGB tuples)
-    img = decode(path)
-    return img.w, img.h, [[img.rgb(x, y) for x in range(img.w)] for y in range(img.h)]
+def read_png(path):  # (w, h, rows of [r, g, b] lists)
+    img = read_rgb(path)
+    return img.shape[1], img.shape[0], img.tolist()
 
 def project(p, eye=(2.0, 3.2, 5.5), target=(-1.6, 0.2, -0.8), fov=45, w=480, h=320):  # as viewer_test.sh
     return camera_project(p, eye, target, fov, w, h)
@@ -199,7 +199,7 @@ PY
 for f in before after; do
   cmp -s "$tmp/shots/$f.png" "$tmp/shots2/$f.png" || fail "a second run's $f.png differs from the first's"
 done
-python3 - "$tmp/report.json" "$tmp/report2.json" <<'PY' || fail "a second run's frames differ from the first's"
+"$python" - "$tmp/report.json" "$tmp/report2.json" <<'PY' || fail "a second run's frames differ from the first's"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 work = lambda r: [(f["frame"], f["jobs"], f["samples"], f["rays"], f["queued"], f["done"]) for f in r["frames"]]
@@ -222,7 +222,7 @@ grep -q "within 1e-4\|ABOVE 1e-4" "$tmp/out" && fail "bench --verify compared an
 "$vkprt" bench "$scene" --script "$tmp/move.json" "${real[@]}" --validate --image-error --report "$tmp/error.json" \
   >"$tmp/out" 2>"$tmp/err" || fail "vkprt bench --image-error failed: $(cat "$tmp/err")"
 [[ $(grep -c "^image error, convergence filter" "$tmp/out") -eq 2 ]] || fail "bench --image-error summary: $(cat "$tmp/out")"
-python3 - "$tmp/error.json" <<'PY' || fail "the image-error report is wrong"
+"$python" - "$tmp/error.json" <<'PY' || fail "the image-error report is wrong"
 import json, sys
 r = json.load(open(sys.argv[1]))
 e = r["image_error"]

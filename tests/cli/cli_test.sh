@@ -7,6 +7,7 @@ src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export XDG_CACHE_HOME=$tmp/xdg-cache # renders bake into a cache; keep it out of the user's home
+source "$src/tests/cli/python.sh"    # $python, with numpy and Pillow; image_check.py on its path
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
@@ -67,12 +68,14 @@ done
 "$vkprt" render "$scene" --validate --samples 64 --width 96 --height 54 --out "$tmp/a.png" >"$tmp/out" 2>"$tmp/err" ||
   fail "render to PNG failed: $(cat "$tmp/err")"
 [[ -s "$tmp/err" ]] && fail "render printed on stderr: $(cat "$tmp/err")"
-python3 - "$tmp/a.png" <<'PY' || fail "the PNG is not a 96x54 image"
-import struct, sys
-d = open(sys.argv[1], 'rb').read()
-assert d[:8] == b'\x89PNG\r\n\x1a\n'
-w, h = struct.unpack('>II', d[16:24])
-assert (w, h) == (96, 54), (w, h)
+"$python" - "$tmp/a.png" <<'PY' || fail "the PNG is not a 96x54 image of the scene"
+import sys
+import numpy as np
+from image_check import read_rgb
+img = read_rgb(sys.argv[1])
+assert img.shape == (54, 96, 3), img.shape
+colours = len(np.unique(img.reshape(-1, 3), axis=0))
+assert colours > 50, "only %d colours: not a render of the scene" % colours
 PY
 ls "$tmp"/xdg-cache/vkprt/sphere_cube.b5.s64.seed1.prtcache >/dev/null 2>&1 || fail "render did not cache its bake"
 "$vkprt" render "$scene" --validate --samples 64 --width 32 --height 32 --out "$tmp/a.exr" >/dev/null 2>"$tmp/err" ||
@@ -86,7 +89,7 @@ ls -a "$tmp" | grep -q '\.tmp' && fail "a temporary file was left behind"
 "$vkprt" sh "$src/scenes/probes/rooitou_park_1k.hdr" --bands 5 --cpu >"$tmp/sh_cpu" || fail "sh --cpu failed"
 "$vkprt" sh "$src/scenes/probes/rooitou_park_1k.hdr" --bands 5 --window hanning --window-strength 1 >"$tmp/sh_win" ||
   fail "sh --window failed"
-python3 - "$tmp/sh_gpu" "$tmp/sh_cpu" "$tmp/sh_win" <<'PY' || fail "vkprt sh output is wrong"
+"$python" - "$tmp/sh_gpu" "$tmp/sh_cpu" "$tmp/sh_win" <<'PY' || fail "vkprt sh output is wrong"
 import json, sys
 gpu, cpu, win = (json.loads(open(p).read().strip().splitlines()[-1]) for p in sys.argv[1:])
 assert gpu["bands"] == 5 and len(gpu["coefficients"]) == 25, gpu["bands"]
@@ -102,7 +105,7 @@ PY
 "$vkprt" bake "$scene" --validate --samples 64 --bands 4 --json --export-npy "$tmp/npy/scene" --cache "$tmp/cache" \
   >"$tmp/bake1" 2>"$tmp/err" || fail "bake failed: $(cat "$tmp/err")"
 "$vkprt" bake "$scene" --samples 64 --bands 4 --json --cache "$tmp/cache" >"$tmp/bake2" 2>"$tmp/err2" || fail "cached bake failed"
-python3 - "$tmp/bake1" "$tmp/bake2" "$tmp/npy/scene" <<'PY' || fail "bake output is wrong"
+"$python" - "$tmp/bake1" "$tmp/bake2" "$tmp/npy/scene" <<'PY' || fail "bake output is wrong"
 import json, struct, sys
 first, second = (json.loads(open(p).read().strip().splitlines()[-1]) for p in sys.argv[1:3])
 for key in ("vertices", "samples_per_vertex", "rays_traced", "bvh_build_s", "bake_s", "traced_rays_per_s",

@@ -1,52 +1,20 @@
-"""tests/cli/image_check.py: what the CLI tests read their captures with (Python's standard library only).
+"""tests/cli/image_check.py: what the CLI tests read their images with: Pillow and numpy (Debian's python3-pil and
+python3-numpy; tests/cli/python.sh picks a python3 that imports them).
 
-read_png(path): an 8-bit RGB or RGBA, non-interlaced PNG (what vkprt writes), decoded with every filter type.
+read_rgb(path): the image as a numpy array of shape (h, w, 3), uint8, rows top to bottom (alpha dropped).
 project(p, eye, target, fov, w, h): a world point's pixel position (x, y, floats), as src/render/camera.cpp
 computes it: glm::lookAt with +y up, a perspective of `fov` degrees vertically, Vulkan's y down.
 """
 import math
-import struct
-import zlib
+
+import numpy as np
+from PIL import Image
 
 
-class Png:
-    def __init__(self, w, h, bpp, rows):
-        self.w, self.h, self.bpp, self.rows = w, h, bpp, rows
-
-    def rgb(self, x, y):
-        return tuple(self.rows[y][x * self.bpp:x * self.bpp + 3])
-
-
-def read_png(path):
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG: " + path
-    pos, idat, w, h, bpp = 8, b"", 0, 0, 0
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
-            assert depth == 8 and ctype in (2, 6) and interlace == 0, "unexpected PNG format"
-            bpp = 3 if ctype == 2 else 4
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, rows, prev, stride = zlib.decompress(idat), [], bytearray(w * bpp), w * bpp
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1: line[i] = (line[i] + a) & 255
-            elif f == 2: line[i] = (line[i] + b) & 255
-            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(line)
-        prev = line
-    return Png(w, h, bpp, rows)
+def read_rgb(path):
+    with Image.open(path) as img:
+        assert img.format == "PNG", "%s is %s, not a PNG" % (path, img.format)
+        return np.asarray(img.convert("RGB"))
 
 
 def project(p, eye, target, fov, w, h):

@@ -12,7 +12,7 @@
 set -u
 vkprt=$1
 src=$2
-export PYTHONPATH="$src/tests/cli${PYTHONPATH:+:$PYTHONPATH}" # image_check.py
+source "$src/tests/cli/python.sh" # $python, with numpy and Pillow; image_check.py on its path
 tmp=$(mktemp -d)
 xvfb_pid=
 viewer=
@@ -130,31 +130,21 @@ stop
 [[ -n $after && -s $after ]] || fail "no screenshot after the update: $(cat "$tmp/run.out")"
 [[ -s "$tmp/report.json" ]] || fail "no report"
 
-[[ -n $after ]] && python3 - "$tmp/shots/before.png" "$after" "$tmp/report.json" <<'PY' || fail "the shadow did not move as it should"
+[[ -n $after ]] && "$python" - "$tmp/shots/before.png" "$after" "$tmp/report.json" <<'PY' || fail "the shadow did not move as it should"
 import json, math, sys
 
-from image_check import project, read_png as decode
-
-def read_png(path):  # (w, h, bytes per pixel, rows)
-    img = decode(path)
-    return img.w, img.h, img.bpp, img.rows
+from image_check import project, read_rgb
 
 def patch(img, px, py, r=2):  # mean luminance (sRGB values) of a (2r+1)^2 patch
-    w, h, bpp, rows = img
-    vals = []
-    for y in range(int(py) - r, int(py) + r + 1):
-        for x in range(int(px) - r, int(px) + r + 1):
-            assert 0 <= x < w and 0 <= y < h, "point outside the image"
-            q = rows[y][x * bpp:x * bpp + 3]
-            vals.append(0.2126 * q[0] + 0.7152 * q[1] + 0.0722 * q[2])
-    return sum(vals) / len(vals)
+    x, y = int(px), int(py)
+    assert r <= x < img.shape[1] - r and r <= y < img.shape[0] - r, "point outside the image"
+    return float((img[y - r:y + r + 1, x - r:x + r + 1].astype(float) @ [0.2126, 0.7152, 0.0722]).mean())
 
 def colour(img, px, py):
-    w, h, bpp, rows = img
-    return list(rows[int(py)][int(px) * bpp:int(px) * bpp + 3])
+    return [int(v) for v in img[int(py), int(px)]]
 
-before, after = read_png(sys.argv[1]), read_png(sys.argv[2])
-w, h = before[0], before[1]
+before, after = read_rgb(sys.argv[1]), read_rgb(sys.argv[2])
+h, w = before.shape[:2]
 eye, target, fov = [2.0, 3.2, 5.5], [-1.6, 0.2, -0.8], 45
 old, new = [-2.7, 0.0, -1.2], [-1.1, 0.0, -1.2]  # the cube's footprint centre, before and after (half size 0.4)
 front = lambda c: [c[0], 0.0, c[2] + 0.47]        # the floor just in front of the cube (toward the camera)
@@ -182,7 +172,7 @@ cat >"$tmp/idle.json" <<'JSON'
  "events": [{"t": 0.0, "camera": {"eye": [2.0, 3.2, 5.5], "target": [-1.6, 0.2, -0.8], "fov": 45}}],
  "captures": [{"t": 0.5, "file": "before.png"}]}
 JSON
-read -r cx cy dx dy < <(python3 - <<'PY'
+read -r cx cy dx dy < <("$python" - <<'PY'
 from image_check import project as camera_project
 def project(p, eye=(2.0, 3.2, 5.5), target=(-1.6, 0.2, -0.8), fov=45, w=480, h=320):
     x, y = camera_project(p, eye, target, fov, w, h)
@@ -224,7 +214,7 @@ fi
 stop
 [[ -s "$tmp/drag.err" ]] && fail "vkprt view (interaction) printed on stderr: $(head -5 "$tmp/drag.err")"
 # the drag ends where the cursor went: 1.2 m along +x at the cube's height
-[[ -n $ended ]] && python3 - "$ended" <<'PY' || fail "the drag did not end where the cursor went: $ended"
+[[ -n $ended ]] && "$python" - "$ended" <<'PY' || fail "the drag did not end where the cursor went: $ended"
 import re, sys
 m = re.fullmatch(r"drag ended: Cube at \((\S+), (\S+), (\S+)\)", sys.argv[1])
 x, y, z = map(float, m.groups())
@@ -233,12 +223,12 @@ PY
 grep -q "^wrote .*vkprt-screenshot-1.png" "$tmp/drag.out" ||
   fail "the interaction run did not list its screenshot: $(cat "$tmp/drag.out" "$tmp/drag.err")"
 [[ -n $iafter && -s $iafter ]] || fail "no screenshot after the drag's update"
-[[ -n $iafter ]] && python3 - "$tmp/ishots/before.png" "$iafter" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
+[[ -n $iafter ]] && "$python" - "$tmp/ishots/before.png" "$iafter" "$tmp/ireport.json" "$cx" "$cy" "$dx" "$dy" <<'PY' ||
 import json, sys
-from image_check import read_png as decode
+from image_check import read_rgb
 def read_png(path):
-    img = decode(path)
-    return lambda x, y: list(img.rgb(x, y))
+    img = read_rgb(path)
+    return lambda x, y: [int(v) for v in img[y, x]]
 before, after = read_png(sys.argv[1]), read_png(sys.argv[2])
 cx, cy, dx, dy = map(int, sys.argv[4:8])
 blue = lambda c: c[2] > c[0] + 20 and c[2] > c[1]
