@@ -7,7 +7,7 @@
 # where it went darkens, the cube's pixels move) and nowhere else beyond a small tolerance; a second run
 # writes the same captures byte for byte and the same frames; every frame's per-pass device times are there and
 # fit in its graphics time; --verify says plainly, and fails, when the update has not settled; and
-# tools/plot-bench plots the real report.
+# tools/plot-bench plots the real report, its update shaded.
 set -u
 vkprt=$1
 src=$2
@@ -242,7 +242,11 @@ print("bench_test: image error, mean RMSE filtered %.5f, raw %.5f" % (f["mean_rm
 PY
 "$src/tools/plot-bench" "$tmp/report.json" --out "$tmp/plot" >"$tmp/out" 2>"$tmp/err" ||
   fail "plot-bench on a real report failed: $(cat "$tmp/err")"
-for kind in frames convergence passes; do [[ -s "$tmp/plot.$kind.png" ]] || fail "plot-bench wrote no $kind plot"; done
+for kind in frames convergence passes; do
+  [[ -s "$tmp/plot.$kind.png" ]] || { fail "plot-bench wrote no $kind plot"; continue; }
+  "$python" "$src/tests/cli/plot_check.py" "$tmp/plot.$kind.png" "$tmp/report.json" 1200 600 shading ||
+    fail "plot-bench's $kind plot of the real report does not shade the update alone"
+done
 
 [[ $failures -eq 0 ]] && echo "bench_test: all passed"
 exit $((failures > 0))

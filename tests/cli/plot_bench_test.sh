@@ -1,23 +1,27 @@
 #!/usr/bin/env bash
-# tests/cli/plot_bench_test.sh SOURCE_DIR: tools/plot-bench turns a synthetic `vkprt bench` report into real PNGs
-# of the requested size (signature, IHDR, CRCs, zlib data of the right length) with the update intervals shaded:
-# frames, convergence and passes always (the passes plot draws each pass in its colour, and still comes out on a
-# device without timestamps), error only for a report with "image_error" (its filtered and raw runs drawn). Bad
-# input, a malformed "passes" or "image_error" included, gives one line on stderr naming the file, exit status 2
-# and no output files.
+# tests/cli/plot_bench_test.sh SOURCE_DIR: tools/plot-bench turns a synthetic `vkprt bench` report into PNGs of
+# the requested size that show what the report holds, read by their pixels (tests/cli/plot_check.py): the update
+# intervals shaded and nothing else; each series in its colour where its data puts it, with its legend entry; the
+# dashed series (the frame budget, samples traced, the raw run's image error) with gaps along them, the solid ones
+# without. Frames, convergence and passes always (the passes plot still comes out, with a note, on a device
+# without timestamps), error only for a report with "image_error". Bad input, a malformed "passes" or
+# "image_error" included, gives one line on stderr naming the file, exit status 2 and no output files; a Python
+# without matplotlib, one line saying so and status 1.
 set -u
 src=$1
 tool=$src/tools/plot-bench
+source "$src/tests/cli/python.sh" # $python, with numpy and Pillow; image_check.py on its path
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
-# A synthetic report: 10 s at 60 Hz with one update over t in [3, 7], per-pass times (capture in two frames only,
-# background missing for a second) and the image error of a filtered and a raw run; the same without the update
+# A synthetic report: 10 s at 60 Hz with one update over t in [3, 7] (its 10,450 vertices' 400 samples traced by
+# t = 4), per-pass times (capture in two frames only, background missing for a second) and the image error of a
+# filtered and a raw run, a point each frame from t = 3; the same without the update
 # and without image_error (idle.json); the first with no per-pass times at all (untimed.json: "passes" {} or
 # missing, no idle_pass_ms).
-python3 - "$tmp" <<'PY' || { echo "FAIL: could not write the synthetic reports"; exit 1; }
+"$python" - "$tmp" <<'PY' || { echo "FAIL: could not write the synthetic reports"; exit 1; }
 import json, os, sys
 frames = []
 for i in range(600):
@@ -30,13 +34,15 @@ for i in range(600):
         del passes["background"]
     frames.append({"t": t, "wall": t, "frame_ms": 16.7 + (0.4 if upd else 0.0) + (i % 3) * 0.1, "cpu_ms": 2.1,
                    "gpu_ms": 12.0 if upd else 9.5, "updating": upd, "queued": 4000 if upd else 0,
-                   "done": int(4000 * (t - 3.0) / 4.0) if upd else 0, "passes": passes})
+                   "done": int(4000 * (t - 3.0) / 4.0) if upd else 0,
+                   "samples": 69667 if 3.0 <= t < 4.0 else 0, "passes": passes})
 error = {"metric": "rmse of 8-bit sRGB values / 255 over the whole frame, against the settled frame", "runs": [
-    {"filter": True, "points": [{"frame": 180 + 15 * k, "t": 3.0 + 0.25 * k, "rmse": 0.05 * max(0.0, 1 - k / 20)}
-                                for k in range(29)]},
-    {"filter": False, "points": [{"frame": 180 + 15 * k, "t": 3.0 + 0.25 * k,
-                                  "rmse": 0.08 * max(0.0, 1 - k / 24) + 0.002 * (k % 3)} for k in range(29)]}]}
+    {"filter": True, "points": [{"frame": 180 + k, "t": 3.0 + k / 60, "rmse": 0.05 * max(0.0, 1 - k / 300)}
+                                for k in range(420)]},
+    {"filter": False, "points": [{"frame": 180 + k, "t": 3.0 + k / 60,
+                                  "rmse": 0.08 * max(0.0, 1 - k / 360)} for k in range(420)]}]}
 rep = {"scene": "scenes/sphere_cube.gltf", "device": "synthetic device", "frame_cap_hz": None, "target_hz": 60.0,
+       "samples": 400,
        "frames": frames, "updates": [{"start": 3.0, "first_visible": 3.05, "end": 7.0, "vertices": 10450,
                                       "rays": 2100000}],
        "idle_ms": {"median": 16.7, "p95": 17.0}, "update_ms": {"median": 16.8, "p95": 17.2},
@@ -55,77 +61,18 @@ json.dump(untimed, open(os.path.join(sys.argv[1], "untimed.json"), "w"))
 rep["updates"] = []
 del rep["image_error"]
 for f in rep["frames"]:
-    f.update(updating=False, queued=0, done=0)
+    f.update(updating=False, queued=0, done=0, samples=0)
     f["passes"]["show"] = 0.5
 json.dump(rep, open(os.path.join(sys.argv[1], "idle.json"), "w"))
 PY
 
-# check_png FILE W H [REFERENCE] [has=R,G,B ...] [lacks=R,G,B ...] [middle=R,G,B]: a valid W x H 8-bit RGB PNG;
-# with REFERENCE (the same plot of a report without updates), the middle of the plot (inside the update, t = 3..7
-# of 0..10) is mostly not background here and mostly background there; has=: at least 4 pixels of that colour
-# below the top quarter (the title and legend lie above it, so these are the data's lines); lacks=: none anywhere;
-# middle=: at least 4 in that middle region (where a note is written).
-check_png() {
-  python3 - "$@" <<'PY'
-import struct, sys, zlib
+# check PLOT REPORT W H CHECK...: tests/cli/plot_check.py (the plot's pixels against its report).
+check() { "$python" "$src/tests/cli/plot_check.py" "$@"; }
 
-def decode(path):
-    d = open(path, "rb").read()
-    assert d[:8] == b"\x89PNG\r\n\x1a\n", "no PNG signature"
-    pos, chunks = 8, []
-    while pos < len(d):
-        n, kind = struct.unpack(">I4s", d[pos:pos + 8])
-        body = d[pos + 8:pos + 8 + n]
-        assert struct.unpack(">I", d[pos + 8 + n:pos + 12 + n])[0] == zlib.crc32(kind + body), "bad CRC"
-        chunks.append((kind, body))
-        pos += 12 + n
-    assert chunks[0][0] == b"IHDR" and chunks[-1][0] == b"IEND", [k for k, _ in chunks]
-    w, h, depth, colour, _, _, interlace = struct.unpack(">IIBBBBB", chunks[0][1])
-    assert (depth, colour, interlace) == (8, 2, 0), (depth, colour, interlace)
-    raw = zlib.decompress(b"".join(b for k, b in chunks if k == b"IDAT"))
-    assert len(raw) == h * (1 + 3 * w), "IDAT holds %d bytes, expected %d" % (len(raw), h * (1 + 3 * w))
-    rows = [raw[y * (1 + 3 * w):(y + 1) * (1 + 3 * w)] for y in range(h)]
-    assert all(r[0] == 0 for r in rows), "a row uses a filter other than 0"
-    return w, h, [r[1:] for r in rows]
-
-def pixel(rows, x, y):
-    return tuple(rows[y][3 * x:3 * x + 3])
-
-def middle(w, h):
-    return [(x, y) for x in range(w // 2 - 5, w // 2 + 6) for y in range(int(h * 0.4), int(h * 0.6))]
-
-def off_background(rows, w, h):
-    bg = pixel(rows, 0, h - 1)  # the bottom-left corner lies outside the plot area
-    box = middle(w, h)
-    return sum(pixel(rows, x, y) != bg for x, y in box) / len(box)
-
-path, want = sys.argv[1], (int(sys.argv[2]), int(sys.argv[3]))
-refs = [a for a in sys.argv[4:] if "=" not in a]
-colours = [(a.split("=")[0], tuple(int(v) for v in a.split("=")[1].split(","))) for a in sys.argv[4:] if "=" in a]
-w, h, rows = decode(path)
-assert (w, h) == want, "%s is %dx%d, expected %dx%d" % ((path, w, h) + want)
-assert len(set(pixel(rows, x, y) for x in range(0, w, 7) for y in range(0, h, 7))) > 3, "the image is blank"
-if refs:
-    ref_w, ref_h, ref = decode(refs[0])
-    shaded, plain = off_background(rows, w, h), off_background(ref, ref_w, ref_h)
-    assert shaded > 0.8, "%s: only %.0f%% of the update region differs from the background" % (path, 100 * shaded)
-    assert plain < 0.3, "%s: %.0f%% of the same region differs without an update" % (refs[0], 100 * plain)
-for mode, c in colours:
-    if mode == "has":
-        n = sum(pixel(rows, x, y) == c for x in range(w) for y in range(h // 4, h))
-        assert n >= 4, "%s: %d pixels of colour %s in the plot, expected a line of it" % (path, n, c)
-    elif mode == "middle":
-        n = sum(pixel(rows, x, y) == c for x, y in middle(w, h))
-        assert n >= 4, "%s: %d pixels of colour %s in the middle of the plot, expected a note" % (path, n, c)
-    else:
-        n = sum(pixel(rows, x, y) == c for x in range(w) for y in range(h))
-        assert n == 0, "%s: %d pixels of colour %s, expected none" % (path, n, c)
-PY
-}
-
-# The line colours of tools/plot-bench's PALETTE: the passes in their recording order (show, radiance, background,
-# scene, capture); the image error's filtered run is the first, its raw run the second.
-pass_colours=(31,100,180 240,120,10 30,150,50 148,80,190 140,86,75)
+# The series' colours: tools/plot-bench's PALETTE (matplotlib's tab10), each pass's by its place in PASS_ORDER.
+blue=#1f77b4 orange=#ff7f0e green=#2ca02c red=#d62728 purple=#9467bd brown=#8c564b shade=#d6e4f7 note=#595959
+# show, radiance, background, scene, capture (filter, PASS_ORDER's second, is in no frame)
+pass_colours=($blue $green $red $purple $brown)
 
 # The default prefix and size, then an explicit prefix and size.
 "$tool" "$tmp/report.json" >"$tmp/out" 2>"$tmp/err" || fail "plot-bench report.json failed: $(cat "$tmp/err")"
@@ -142,44 +89,72 @@ done
 [[ $(wc -l <"$tmp/out") -eq 3 ]] || fail "plot-bench on idle.json printed $(wc -l <"$tmp/out") lines, expected 3"
 grep -q 'error\.png' "$tmp/out" && fail "plot-bench printed an error plot for a report without image_error"
 [[ -e "$tmp/idle.error.png" ]] && fail "plot-bench wrote idle.error.png for a report without image_error"
+
+# What each plot shows, at both sizes: the update interval (t = 3..7) shaded and nothing else; frames: the frame
+# time, the GPU time (a line in every column), the budget dashed (gaps along it), the first visible change at
+# t = 3.05; convergence: the update's line only over its interval, the samples-traced line dashed along the top
+# (its fraction reaches 1 at t = 4) below the vertices' solid one; passes: each pass in its colour, the filter
+# (in no frame) nowhere; error: the raw run dashed (its points a frame apart: one dash pattern along the whole
+# series, not restarted at each point), the filtered one solid. Each series has its entry in the legend.
+for size in "report 1200 600" "sized 640 360"; do
+  read -r name w h <<<"$size"
+  f=$tmp/$name
+  [[ -f $f.frames.png ]] && { check "$f.frames.png" "$tmp/report.json" "$w" "$h" shading line=$blue \
+    solid=$orange:3.2:9.9 dashed=$red:0.2:9.8 vline=$green:3.05 absent=$purple \
+    legend=$blue legend=$orange legend=$red legend=$green legend=$shade || fail "$name.frames.png is wrong"; }
+  [[ -f $f.convergence.png ]] && { check "$f.convergence.png" "$tmp/report.json" "$w" "$h" shading within=$blue \
+    dashed=$blue:4.2:6.5:0.88:1 solid=$blue:3.3:6.7 legend=$blue legend=$shade absent=$orange ||
+    fail "$name.convergence.png is wrong"; }
+  [[ -f $f.passes.png ]] && { check "$f.passes.png" "$tmp/report.json" "$w" "$h" shading \
+    "${pass_colours[@]/#/line=}" "${pass_colours[@]/#/legend=}" absent=$orange || fail "$name.passes.png is wrong"; }
+  [[ -f $f.error.png ]] && { check "$f.error.png" "$tmp/report.json" "$w" "$h" --error shading \
+    dashed=$orange:3.1:8.9 solid=$blue:3.1:7.9 legend=$blue legend=$orange legend=$shade ||
+    fail "$name.error.png is wrong"; }
+done
 for kind in frames convergence passes; do
-  [[ -f "$tmp/sized.$kind.png" ]] || { fail "plot-bench --out did not write sized.$kind.png"; continue; }
-  check_png "$tmp/sized.$kind.png" 640 360 "$tmp/idle.$kind.png" || fail "sized.$kind.png is wrong"
+  [[ -f "$tmp/sized.$kind.png" ]] || fail "plot-bench --out did not write sized.$kind.png"
+  [[ -f "$tmp/idle.$kind.png" ]] || { fail "plot-bench did not write idle.$kind.png"; continue; }
+  check "$tmp/idle.$kind.png" "$tmp/idle.json" 640 360 shading || fail "idle.$kind.png is wrong"
 done
-for kind in frames convergence passes error; do
-  [[ -f "$tmp/report.$kind.png" ]] && { check_png "$tmp/report.$kind.png" 1200 600 || fail "report.$kind.png is wrong"; }
-done
-# The lines themselves: every pass in its colour, both image-error runs.
-if [[ -f "$tmp/sized.passes.png" ]]; then
-  check_png "$tmp/sized.passes.png" 640 360 "${pass_colours[@]/#/has=}" || fail "sized.passes.png lacks a pass's line"
-fi
-if [[ -f "$tmp/sized.error.png" ]]; then
-  check_png "$tmp/sized.error.png" 640 360 has=31,100,180 has=240,120,10 || fail "sized.error.png is wrong"
-else
-  fail "plot-bench --out did not write sized.error.png"
-fi
-# No per-pass timestamps: the passes plot is still written, with no pass drawn and its note (grey) instead.
+[[ -f "$tmp/sized.error.png" ]] || fail "plot-bench --out did not write sized.error.png"
+[[ -f "$tmp/idle.frames.png" ]] && { check "$tmp/idle.frames.png" "$tmp/idle.json" 640 360 line=$blue \
+  dashed=$red:0.2:9.8 absent=$green || fail "idle.frames.png is wrong"; }
+[[ -f "$tmp/idle.convergence.png" ]] && { check "$tmp/idle.convergence.png" "$tmp/idle.json" 640 360 absent=$blue \
+  note=$note || fail "idle.convergence.png does not say 'no updates'"; }
+
+# No per-pass timestamps: the passes plot is still written, with no pass drawn and its note instead.
 "$tool" "$tmp/untimed.json" --out "$tmp/untimed" --width 640 --height 360 >"$tmp/out" 2>"$tmp/err" ||
   fail "plot-bench on a report without per-pass times failed: $(cat "$tmp/err")"
 grep -qxF "$tmp/untimed.passes.png" "$tmp/out" || fail "plot-bench did not print $tmp/untimed.passes.png"
 if [[ -f "$tmp/untimed.passes.png" ]]; then
-  check_png "$tmp/untimed.passes.png" 640 360 "${pass_colours[@]/#/lacks=}" middle=90,90,90 ||
+  check "$tmp/untimed.passes.png" "$tmp/untimed.json" 640 360 shading "${pass_colours[@]/#/absent=}" note=$note ||
     fail "untimed.passes.png is wrong"
 else
   fail "plot-bench did not write untimed.passes.png"
 fi
 ls -a "$tmp" | grep -q '\.tmp' && fail "a temporary file was left behind"
 
+# A Python without matplotlib (one that fails to import it, first on PYTHONPATH; plot-bench tries Debian's
+# /usr/bin/python3 too, which sees the same path): one line saying what to install, status 1, nothing written.
+mkdir -p "$tmp/nompl/matplotlib"
+echo 'raise ImportError("no matplotlib in this test")' >"$tmp/nompl/matplotlib/__init__.py"
+PYTHONPATH=$tmp/nompl "$tool" "$tmp/report.json" --out "$tmp/nompl/plot" >"$tmp/out" 2>"$tmp/err"
+got=$?
+[[ $got -eq 1 ]] || fail "plot-bench without matplotlib exited $got, expected 1"
+[[ $(wc -l <"$tmp/err") -eq 1 ]] && grep -q "matplotlib is not installed.*python3-matplotlib" "$tmp/err" ||
+  fail "plot-bench without matplotlib: $(cat "$tmp/err")"
+ls "$tmp/nompl" | grep -q '\.png' && fail "plot-bench without matplotlib wrote $(ls "$tmp/nompl")"
+
 # Bad input: one line naming the file, status 2, nothing written.
 mkdir "$tmp/bad"
 printf '{"scene": "x", "frames": [' >"$tmp/bad/malformed.json"
-python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); r["frames"]=[]; json.dump(r, open(sys.argv[2],"w"))' \
+"$python" -c 'import json,sys; r=json.load(open(sys.argv[1])); r["frames"]=[]; json.dump(r, open(sys.argv[2],"w"))' \
   "$tmp/report.json" "$tmp/bad/empty.json"
-python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); del r["frames"]; json.dump(r, open(sys.argv[2],"w"))' \
+"$python" -c 'import json,sys; r=json.load(open(sys.argv[1])); del r["frames"]; json.dump(r, open(sys.argv[2],"w"))' \
   "$tmp/report.json" "$tmp/bad/noframes.json"
 # mutate NAME STATEMENT: bad/NAME.json is report.json with STATEMENT applied to it (as r).
 mutate() {
-  python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); exec(sys.argv[3]); json.dump(r, open(sys.argv[2],"w"))' \
+  "$python" -c 'import json,sys; r=json.load(open(sys.argv[1])); exec(sys.argv[3]); json.dump(r, open(sys.argv[2],"w"))' \
     "$tmp/report.json" "$tmp/bad/$1.json" "$2"
 }
 mutate error_list 'r["image_error"] = [1, 2]'
