@@ -92,8 +92,8 @@ grep -q 'error\.png' "$tmp/out" && fail "plot-bench printed an error plot for a 
 
 # What each plot shows, at both sizes: the update interval (t = 3..7) shaded and nothing else; frames: the frame
 # time, the GPU time (a line in every column), the budget dashed (gaps along it), the first visible change at
-# t = 3.05; convergence: the update's line only over its interval, the samples-traced line dashed along the top
-# (its fraction reaches 1 at t = 4) below the vertices' solid one; passes: each pass in its colour, the filter
+# t = 3.05; convergence: the update's lines only over its interval, the samples traced dashed along the top
+# (their fraction reaches 1 at t = 4) above the vertices' solid line; passes: each pass in its colour, the filter
 # (in no frame) nowhere; error: the raw run dashed (its points a frame apart: one dash pattern along the whole
 # series, not restarted at each point), the filtered one solid. Each series has its entry in the legend.
 for size in "report 1200 600" "sized 640 360"; do
