@@ -16,6 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 tmp=$(cd "$tmp" && pwd -P)
 export XDG_CACHE_HOME=$tmp/xdg-cache
 unset VKPRT_SPIRV_DIR
+source "$src/tests/cli/python.sh" # $python, with numpy and Pillow; image_check.py on its path
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 case $tmp/ in "$build"/* | "$src"/*) echo "FAIL: the temporary folder $tmp lies in the build or source tree"; exit 1 ;; esac
@@ -59,14 +60,14 @@ run / installed "$installed" "${render[@]}" "$data/scenes/sphere_cube.gltf" --ou
   fail "the installed render failed: $(cat "$tmp/installed.err")"
 [[ -s $tmp/installed.err ]] && fail "the installed render printed on stderr: $(cat "$tmp/installed.err")"
 cmp -s "$tmp/built.png" "$tmp/installed.png" || fail "the installed render differs from the build tree's"
-python3 - "$src/tests/cli" "$tmp/installed.png" <<'PY' || fail "the installed render is not a 96x54 picture"
+"$python" - "$tmp/installed.png" <<'PY' || fail "the installed render is not a 96x54 picture"
 import sys
-sys.path.insert(0, sys.argv[1])
-from image_check import read_png
-png = read_png(sys.argv[2])
-assert (png.w, png.h) == (96, 54), (png.w, png.h)
-colours = {png.rgb(x, y) for y in range(png.h) for x in range(png.w)}
-assert len(colours) > 100, f"{len(colours)} colours"
+import numpy as np
+from image_check import read_rgb
+img = read_rgb(sys.argv[1])
+assert img.shape == (54, 96, 3), img.shape
+colours = len(np.unique(img.reshape(-1, 3), axis=0))
+assert colours > 100, f"{colours} colours"
 PY
 
 # The demo reads the default scene, every bundled probe and the cube-move script from the prefix.
