@@ -59,6 +59,28 @@ prt_add_shaders(vkprt_shaders
   compute/transfer_batch.comp
   compute/converge_filter.comp)
 
+# ---- the version: the commit this tree was configured from, refreshed when HEAD moves ---------------------
+find_package(Git QUIET)
+set(PRT_COMMIT unknown)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE failed)
+  if(NOT failed AND commit)
+    set(PRT_COMMIT ${commit})
+    execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --symbolic-full-name HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                    OUTPUT_VARIABLE ref OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    foreach(name HEAD ${ref} packed-refs)
+      execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --path-format=absolute --git-path ${name}
+                      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE
+                      ERROR_QUIET)
+      if(path AND EXISTS ${path})
+        set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+      endif()
+    endforeach()
+  endif()
+endif()
+configure_file(cmake/version.cpp.in ${PROJECT_BINARY_DIR}/generated/version.cpp @ONLY)
+
 # ---- the engine: one static library per folder of src/, linked in the layers' order -----------------------
 # A folder's code may include only its own headers, shaders/shared/ and the folders listed as its layers below
 # (with theirs): cmake/check_layers.cmake checks every #include before anything compiles, so an include that
@@ -94,6 +116,7 @@ add_library(prt_core STATIC
   src/core/log.cpp
   src/core/file_io.cpp
   src/core/paths.cpp
+  ${PROJECT_BINARY_DIR}/generated/version.cpp
   src/core/npy.cpp
   src/core/json.cpp)
 add_library(prt_image STATIC

@@ -12,7 +12,9 @@
 #include "core/check.h"
 #include "core/file_io.h"
 #include "core/log.h"
+#include "core/json.h"
 #include "core/paths.h"
+#include "core/version.h"
 #include "math/sh_projection.h"
 #include "scene/probe_projection.h"
 #include "render/renderer.h"
@@ -215,7 +217,7 @@ int runBake(const cli::Args& args) {
     std::printf("%s: %zu objects, %u vertices, %zu triangles\n", scene->path.c_str(), scene->objects.size(),
                 r.vertexCount, scene->triangleCount());
     if (baked->fromCache) {
-        std::printf("%s (baked earlier in %.3f s)\n", baked->cacheNote.c_str(), r.seconds);
+        std::printf("%s, in %.3f s\n", baked->cacheNote.c_str(), r.seconds);
     } else {
         std::printf("BVH: %.1f ms (%.2f M triangles/s)\n", baked->bvhSeconds * 1e3,
                     scene->triangleCount() / std::max(baked->bvhSeconds, 1e-9) * 1e-6);
@@ -225,14 +227,15 @@ int runBake(const cli::Args& args) {
         if (!baked->cacheNote.empty()) std::printf("cache: %s\n", baked->cacheNote.c_str());
     }
     if (args.has("--json")) {
-        std::printf("{\"scene\": \"%s\", \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
+        std::printf("{\"scene\": %s, \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
                     "\"samples_per_vertex\": %u, \"seed\": %u, \"rays_traced\": %llu, \"bvh_build_s\": %.6f, "
-                    "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": \"%s\", "
-                    "\"from_cache\": %s}\n",
-                    scene->path.c_str(), scene->objects.size(), r.vertexCount, scene->triangleCount(), r.bands,
-                    r.samples, request->settings.seed, (unsigned long long)r.raysTraced, baked->bvhSeconds, r.seconds,
-                    double(r.raysTraced) / seconds, samples / seconds, r.device.c_str(),
-                    baked->fromCache ? "true" : "false");
+                    "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": %s, "
+                    "\"from_cache\": %s, \"version\": %s, \"commit\": %s}\n",
+                    json::quote(scene->path).c_str(), scene->objects.size(), r.vertexCount, scene->triangleCount(),
+                    r.bands, r.samples, request->settings.seed, (unsigned long long)r.raysTraced, baked->bvhSeconds,
+                    r.seconds, double(r.raysTraced) / seconds, samples / seconds, json::quote(r.device).c_str(),
+                    baked->fromCache ? "true" : "false", json::quote(version()).c_str(),
+                    json::quote(commit()).c_str());
     }
     return context && context->validationMessageCount() != 0 ? kExitFailure : kExitOk;
 }
@@ -862,7 +865,7 @@ const std::vector<CommandEntry>& commands() {
 std::string mainHelp() {
     std::string s =
         "vkprt: precomputed radiance transfer (soft shadows from environment light) for dynamic scenes, on Vulkan\n\n"
-        "usage: vkprt COMMAND [ARGS] [options]\n       vkprt COMMAND --help\n\ncommands:\n";
+        "usage: vkprt COMMAND [ARGS] [options]\n       vkprt COMMAND --help\n       vkprt --version\n\ncommands:\n";
     for (const CommandEntry& c : commands()) {
         std::string left = "  " + c.spec.name;
         s += left + std::string(12 - left.size(), ' ') + c.spec.summary + "\n";
@@ -877,6 +880,10 @@ std::string mainHelp() {
 }
 
 int runCli(std::span<const std::string> args) {
+    if (!args.empty() && args[0] == "--version") {
+        std::printf("%s\n", versionLine());
+        return kExitOk;
+    }
     if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
         if (args.size() >= 2 && args[0] == "help") {
             for (const CommandEntry& c : commands())

@@ -13,6 +13,7 @@
 
 #include "core/check.h"
 #include "core/json.h"
+#include "core/version.h"
 #include "core/log.h"
 
 namespace vkprt {
@@ -338,7 +339,8 @@ std::string reportJson(const BenchReport& r) {
     const SessionOptions& so = r.options.session;
     std::ostringstream o;
     o << "{\"scene\": " << json::quote(r.scene) << ", \"script\": " << json::quote(r.script)
-      << ", \"device\": " << json::quote(r.device) << ", \"objects\": " << r.objects
+      << ", \"device\": " << json::quote(r.device) << ", \"version\": " << json::quote(version())
+      << ", \"commit\": " << json::quote(commit()) << ", \"objects\": " << r.objects
       << ", \"vertices\": " << r.vertices << ", \"triangles\": " << r.triangles << ",\n \"width\": " << so.width << ", \"height\": " << so.height
       << ", \"samples\": " << so.settings.samples << ", \"bands\": " << so.settings.bands
       << ", \"seed\": " << so.settings.seed << ", \"target_hz\": " << num(so.targetHz)

@@ -27,7 +27,7 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
         case CacheState::Loaded:
             out.result = std::move(load.result);
             out.fromCache = true;
-            out.cacheNote = "loaded " + out.cacheFile;
+            out.cacheNote = "loaded " + out.cacheFile + " (baked by " + load.writer + " on " + load.device + ")";
             return out;
         case CacheState::Missing: out.cacheNote = "no cache yet"; break;
         case CacheState::Stale:

@@ -10,7 +10,9 @@
 
 #include <glm/gtc/packing.hpp>
 
+#include "core/check.h"
 #include "core/file_io.h"
+#include "core/version.h"
 #include "shared/sh_basis.h"
 
 namespace vkprt::transfer {
@@ -64,12 +66,36 @@ struct Header {
     uint32_t vertexCount, objectCount, visibilityWords, reserved;
     uint64_t raysTraced;
     double bakeSeconds;
+    const uint8_t* writer; // kCacheWriterBytes
+    const uint8_t* device; // kCacheDeviceBytes
 };
 
 Header readHeader(const uint8_t* p) {
     return Header{le32(p + 8),  le32(p + 12), le64(p + 16), le32(p + 24), le32(p + 28), le32(p + 32),
                   le32(p + 36), le32(p + 40), le32(p + 44), le32(p + 48), le32(p + 52), le64(p + 56),
-                  std::bit_cast<double>(le64(p + 64))};
+                  std::bit_cast<double>(le64(p + 64)), p + 72, p + 72 + kCacheWriterBytes};
+}
+
+// A zero-padded text field: its text, or an Error when it has no terminating zero, a control byte, or anything
+// but zeros after the text.
+vkprt::Result<std::string> textField(const uint8_t* p, uint32_t bytes) {
+    uint32_t n = 0;
+    while (n < bytes && p[n] != 0) {
+        if (p[n] < 0x20 || p[n] == 0x7f) return Error{"a control character"};
+        ++n;
+    }
+    if (n == bytes) return Error{"no terminating zero"};
+    for (uint32_t i = n; i < bytes; ++i)
+        if (p[i] != 0) return Error{"bytes after the terminating zero"};
+    return std::string(reinterpret_cast<const char*>(p), n);
+}
+
+// `text` in a zero-padded field of `bytes`, cut to leave the terminating zero (at a character boundary of UTF-8).
+void putText(std::vector<uint8_t>& out, const std::string& text, uint32_t bytes) {
+    size_t n = std::min<size_t>(text.size(), bytes - 1);
+    while (n > 0 && n < text.size() && (uint8_t(text[n]) & 0xC0) == 0x80) --n; // not inside a UTF-8 sequence
+    for (size_t i = 0; i < n; ++i) out.push_back(text[i] < 0x20 && text[i] >= 0 ? '?' : uint8_t(text[i]));
+    out.insert(out.end(), bytes - n, 0);
 }
 
 uint32_t wordsFor(uint64_t objectCount) { return uint32_t((objectCount + 31) / 32); }
@@ -136,6 +162,8 @@ std::string structureProblem(const std::vector<uint8_t>& bytes, Header& h) {
     if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return "checksum mismatch";
     if (h.raysTraced > uint64_t(h.vertexCount) * h.samples) return "more rays traced than samples";
     if (!std::isfinite(h.bakeSeconds) || h.bakeSeconds < 0.0) return "bake time";
+    if (vkprt::Result<std::string> w = textField(h.writer, kCacheWriterBytes); !w) return "writer field: " + w.error().message;
+    if (vkprt::Result<std::string> d = textField(h.device, kCacheDeviceBytes); !d) return "device field: " + d.error().message;
     return "";
 }
 
@@ -201,7 +229,11 @@ CacheLoad loadCacheUnguarded(const std::string& path, uint64_t key, const Settin
     if (std::string why = structureProblem(read.value(), h); !why.empty()) return corrupt(path, why);
     if (std::optional<std::string> why = staleReason(h, key, expected, expectedVertices, expectedObjects))
         return stale(path, *why);
-    CacheLoad load{CacheState::Loaded, fileError(path, "loaded the cached bake").message, {}};
+    const std::string writer = textField(h.writer, kCacheWriterBytes).value(),
+                      device = textField(h.device, kCacheDeviceBytes).value(); // checked by structureProblem
+    CacheLoad load{CacheState::Loaded,
+                   fileError(path, "loaded the cached bake (baked by " + writer + " on " + device + ")").message, {},
+                   writer, device};
     if (std::string why = decodePayload(read.value().data(), h, load.result); !why.empty()) return corrupt(path, why);
     return load;
 }
@@ -261,6 +293,9 @@ Status saveCache(const std::string& path, uint64_t key, const Settings& settings
     w.u32(0);
     w.u64(result.raysTraced);
     w.u64(std::bit_cast<uint64_t>(result.seconds));
+    putText(w.out, versionLine(), kCacheWriterBytes);
+    putText(w.out, result.device, kCacheDeviceBytes);
+    PRT_ASSERT(w.out.size() == kCacheHeaderBytes, "the header's fields fill kCacheHeaderBytes");
     for (float c : result.coefficients) w.u16(uint16_t(glm::packHalf1x16(c)));
     for (uint32_t word : result.visibility) w.u32(word);
     Fnv1a64 checksum;

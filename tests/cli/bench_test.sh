@@ -72,6 +72,7 @@ for k in ("frames", "updates", "idle_ms", "update_ms", "final_max_diff", "target
           "settle_frames", "remaining_samples", "samples_per_frame"):
     assert k in r, k
 assert r["samples_per_frame"] == 65536, r["samples_per_frame"]
+assert r["version"] and r["commit"] and r["device"], (r["version"], r["commit"], r["device"])
 assert len(r["frames"]) > 30, len(r["frames"])
 for f in r["frames"]:
     for k in ("t", "cpu_ms", "gpu_ms", "frame_ms", "updating", "samples"):

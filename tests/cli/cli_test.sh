@@ -126,7 +126,26 @@ def npy(path):
 assert npy(sys.argv[3] + ".transfer.npy") == (10450, 16)
 assert npy(sys.argv[3] + ".positions.npy") == (10450, 6)
 PY
+# Which vkprt this is: --version, the bake's JSON and the cache header name the project's version and the commit
+# the build was configured from.
+version=$(sed -n 's/^project(vkprt .*VERSION \([0-9.]*\)).*/\1/p' "$src/CMakeLists.txt")
+commit=$(git -C "$src" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+[[ "$("$vkprt" --version)" == "vkprt $version (commit $commit)" ]] ||
+  fail "vkprt --version printed '$("$vkprt" --version)', expected 'vkprt $version (commit $commit)'"
+"$python" - "$tmp/bake1" "$version" "$commit" <<'PY' || fail "the bake's JSON does not name the version and commit"
+import json, sys
+r = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+assert (r["version"], r["commit"]) == (sys.argv[2], sys.argv[3]) and r["device"], r
+PY
 cache=$(ls "$tmp"/cache/*.prtcache)
+"$python" - "$cache" "$version" "$commit" "$tmp/bake1" <<'PY' || fail "the cache header does not name its writer and device"
+import json, sys
+head = open(sys.argv[1], "rb").read(184)
+writer, device = (head[a:b].rstrip(b"\0").decode() for a, b in ((72, 120), (120, 184)))
+assert writer == "vkprt %s (commit %s)" % (sys.argv[2], sys.argv[3]), writer
+assert device == json.loads(open(sys.argv[4]).read().strip().splitlines()[-1])["device"], device
+PY
+grep -q "baked by vkprt $version (commit $commit) on " "$tmp/bake2" || fail "the cached bake does not say who baked it: $(cat "$tmp/bake2")"
 printf '\xff\xff\xff\xff' | dd of="$cache" bs=1 seek=200 conv=notrunc status=none
 "$vkprt" bake "$scene" --samples 64 --bands 4 --json --cache "$tmp/cache" >"$tmp/bake3" 2>"$tmp/err3" || fail "bake over a corrupt cache failed"
 [[ $(wc -l <"$tmp/err3") -eq 1 ]] && grep -q "corrupt cache" "$tmp/err3" || fail "a corrupt cache was not reported in one line: $(cat "$tmp/err3")"

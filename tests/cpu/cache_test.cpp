@@ -19,6 +19,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include "scene/scene.h"
+#include "core/version.h"
 #include "transfer/cache.h"
 
 namespace vkprt::transfer {
@@ -143,10 +144,10 @@ TEST_F(CacheTest, FileLayoutIsTheDocumentedOne) {
     Status status = saveCache(path("c.prtcache"), kKey, settingsOf(r, 99, true), r);
     ASSERT_TRUE(status.ok()) << status.error().message;
     Bytes b = readAll(path("c.prtcache"));
-    ASSERT_EQ(b.size(), 72u + 5 * 9 * 2 + 33 * 2 * 4 + 8);
+    ASSERT_EQ(b.size(), 184u + 5 * 9 * 2 + 33 * 2 * 4 + 8);
     EXPECT_EQ(Bytes(b.begin(), b.begin() + 8), (Bytes{'V', 'K', 'P', 'R', 'T', 'C', 0, 1}));
     EXPECT_EQ(get32(b, 8), kCacheFormatVersion);
-    EXPECT_EQ(get32(b, 12), 72u);
+    EXPECT_EQ(get32(b, 12), 184u);
     EXPECT_EQ(get64(b, 16), kKey);
     EXPECT_EQ(get32(b, 24), 3u);   // bands
     EXPECT_EQ(get32(b, 28), 256u); // samples
@@ -158,9 +159,16 @@ TEST_F(CacheTest, FileLayoutIsTheDocumentedOne) {
     EXPECT_EQ(get32(b, 52), 0u);   // reserved
     EXPECT_EQ(get64(b, 56), r.raysTraced);
     EXPECT_EQ(get64(b, 64), std::bit_cast<uint64_t>(r.seconds));
+    auto text = [&](size_t at, size_t bytes, const std::string& want) { // zero-padded
+        Bytes expected(want.begin(), want.end());
+        expected.resize(bytes, 0);
+        EXPECT_EQ(Bytes(b.begin() + long(at), b.begin() + long(at + bytes)), expected) << want;
+    };
+    text(72, 48, std::string("vkprt ") + vkprt::version() + " (commit " + vkprt::commit() + ")"); // the writer
+    text(120, 64, "fake gpu");                                                                     // the device
     for (size_t i = 0; i < r.coefficients.size(); ++i)
-        ASSERT_EQ(uint32_t(b[72 + 2 * i] | b[73 + 2 * i] << 8), glm::packHalf1x16(r.coefficients[i])) << i;
-    const size_t visibilityAt = 72 + r.coefficients.size() * 2;
+        ASSERT_EQ(uint32_t(b[184 + 2 * i] | b[185 + 2 * i] << 8), glm::packHalf1x16(r.coefficients[i])) << i;
+    const size_t visibilityAt = 184 + r.coefficients.size() * 2;
     for (size_t i = 0; i < r.visibility.size(); ++i) ASSERT_EQ(get32(b, visibilityAt + 4 * i), r.visibility[i]) << i;
     EXPECT_EQ(get64(b, b.size() - 8), fnv1a64(b.data(), b.size() - 8));
 }
@@ -181,6 +189,9 @@ TEST_F(CacheTest, RoundTripKeepsValuesWithinFp16RoundingAndAllMetadata) {
     EXPECT_EQ(got.raysTraced, r.raysTraced);
     EXPECT_EQ(got.seconds, 12.625);
     EXPECT_EQ(got.device, "cache");
+    EXPECT_EQ(l.writer, vkprt::versionLine());
+    EXPECT_EQ(l.device, "fake gpu");
+    EXPECT_NE(l.message.find("(baked by " + l.writer + " on fake gpu)"), std::string::npos) << l.message;
     ASSERT_EQ(got.coefficients.size(), r.coefficients.size());
     for (size_t i = 0; i < r.coefficients.size(); ++i) {
         const float c = r.coefficients[i];
@@ -194,7 +205,7 @@ TEST_F(CacheTest, RoundTripKeepsValuesWithinFp16RoundingAndAllMetadata) {
 TEST_F(CacheTest, FiveBandsTakeAtMost52BytesPerVertex) {
     Result r = fakeResult(20000, 5, 40);
     Bytes b = saved("big.prtcache", r);
-    EXPECT_EQ(b.size(), 72u + 20000 * 25 * 2 + 40 * 2 * 4 + 8);
+    EXPECT_EQ(b.size(), 184u + 20000 * 25 * 2 + 40 * 2 * 4 + 8);
     EXPECT_LE(double(b.size()) / r.vertexCount, 52.0);
     EXPECT_EQ(load("big.prtcache", r).state, CacheState::Loaded);
 }
@@ -244,7 +255,7 @@ TEST_F(CacheTest, EveryByteFlipIsCaught) {
     for (const Result& r : {fakeResult(9, 3, 3), fakeResult(600, 5, 37)}) {
         const Bytes whole = saved("c.prtcache", r);
         const size_t step = whole.size() < 1000 ? 1 : 97; // small file: every byte; large: header, then a sample
-        for (size_t at = 0; at < whole.size(); at += (at < 72 || at + 16 >= whole.size()) ? 1 : step) {
+        for (size_t at = 0; at < whole.size(); at += (at < 184 || at + 16 >= whole.size()) ? 1 : step) {
             for (uint8_t mask : {uint8_t(0x01), uint8_t(0x80), uint8_t(0xff)}) {
                 Bytes flipped = whole;
                 flipped[at] ^= mask;
@@ -265,7 +276,7 @@ TEST_F(CacheTest, GarbageEmptyFilesAndFoldersAreCorrupt) {
         Bytes garbage(size);
         for (uint8_t& b : garbage) b = uint8_t(lcg(state) >> 24);
         expectCorrupt("garbage.prtcache", garbage, r, "garbage of " + std::to_string(size));
-        std::copy_n(saved("good.prtcache", r).begin(), std::min<size_t>(size, 72), garbage.begin());
+        std::copy_n(saved("good.prtcache", r).begin(), std::min<size_t>(size, 184), garbage.begin());
         expectCorrupt("garbage.prtcache", garbage, r, "a good header over garbage of " + std::to_string(size));
     }
     fs::create_directories(path("folder.prtcache"));
@@ -307,19 +318,32 @@ TEST_F(CacheTest, HostileFieldsUnderAValidChecksumAreCorrupt) {
     expectCorrupt("h.prtcache", with64(64, std::bit_cast<uint64_t>(-1.0)), r, "negative seconds");
     for (uint16_t bad : {uint16_t(0x7c00), uint16_t(0xfc00), uint16_t(0x7e00)}) { // +Inf, -Inf, NaN
         Bytes b = good;
-        b[72 + 2 * 10] = uint8_t(bad);
-        b[73 + 2 * 10] = uint8_t(bad >> 8);
+        b[184 + 2 * 10] = uint8_t(bad);
+        b[185 + 2 * 10] = uint8_t(bad >> 8);
         expectCorrupt("h.prtcache", resealed(b), r, "non-finite coefficient " + std::to_string(bad));
     }
     {
         Bytes b = good;
-        b[72 + r.coefficients.size() * 2 + 4] |= 0x08; // object 1 sees object 3 of 3
+        b[184 + r.coefficients.size() * 2 + 4] |= 0x08; // object 1 sees object 3 of 3
         expectCorrupt("h.prtcache", resealed(b), r, "visibility bit past the last object");
     }
     {
         Bytes b = good;
         b.push_back(0);
         expectCorrupt("h.prtcache", resealed(b), r, "one byte too many");
+    }
+    // The text fields: each must end in a zero byte, hold no control character, and only zeros after the text.
+    for (size_t field : {72u, 120u}) {
+        const size_t bytes = field == 72 ? 48 : 64;
+        Bytes full = good;
+        std::fill_n(full.begin() + long(field), bytes, uint8_t('x'));
+        expectCorrupt("h.prtcache", resealed(full), r, "a text field without a terminating zero");
+        Bytes control = good;
+        control[field] = 0x07;
+        expectCorrupt("h.prtcache", resealed(control), r, "a control character in a text field");
+        Bytes after = good;
+        after[field + bytes - 2] = 'y';
+        expectCorrupt("h.prtcache", resealed(after), r, "text after the terminating zero");
     }
 }
 
