@@ -104,6 +104,8 @@ add_library(vkprt_core STATIC
   src/viewer/window.cpp
   src/viewer/swapchain.cpp
   src/viewer/interaction.cpp
+  src/viewer/controls.cpp
+  src/viewer/presenter.cpp
   src/viewer/hud.cpp
   src/viewer/viewer.cpp)
 target_include_directories(vkprt_core PUBLIC src shaders)

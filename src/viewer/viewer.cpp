@@ -1,5 +1,7 @@
-// src/viewer/viewer.cpp: the viewer's frame loop, input handling and presentation, and the event lines it prints
-// for whoever drives it (tests/cli/viewer_test.sh waits for them instead of the clock).
+// src/viewer/viewer.cpp: the viewer itself: setting up (the scene, the window, the device, the presenter, the HUD,
+// the session), the frame loop (pacing and session time, input through Controls, the HUD panel, the script and
+// screenshots, the frame through Presenter), the event lines it prints for whoever drives it
+// (tests/cli/viewer_test.sh waits for them instead of the clock), and the exit report.
 #include "viewer/viewer.h"
 
 #include <sys/stat.h>
@@ -14,19 +16,16 @@
 #include <filesystem>
 #include <thread>
 
-#include <glm/gtc/matrix_transform.hpp>
-
 #include "app/commands.h"
-#include "core/check.h"
 #include "core/file_io.h"
-#include "render/image_io.h"
 #include "core/log.h"
 #include "math/sh.h"
 #include "session/bench.h"
-#include <imgui.h>
 
+#include "viewer/controls.h"
 #include "viewer/hud.h"
 #include "viewer/interaction.h"
+#include "viewer/presenter.h"
 #include "viewer/swapchain.h"
 #include "viewer/window.h"
 
@@ -39,36 +38,6 @@ using app::kExitFailure;
 using app::kExitOk;
 using app::kExitUsage;
 using app::resolveDataPath;
-
-const char* kHelp =
-    "vkprt view controls:\n"
-    "  left drag            orbit the camera about its target\n"
-    "  shift+left / middle  pan\n"
-    "  right drag, wheel    zoom\n"
-    "  W A S D, Q E         fly (forward, left, back, right, down, up)\n"
-    "  F, C                 frame the whole scene, the selected object\n"
-    "  click                select an object (click empty space: none)\n"
-    "  left drag on the selection   move it on the ground plane (hold X or Z: along that axis, Y: vertically)\n"
-    "  [ ]                  turn the selection about the vertical (15 degrees)\n"
-    "  , .                  scale the selection down / up (10%)\n"
-    "  B, shift+B           bend the selection more / less; N, shift+N: wave\n"
-    "  ctrl+Z, ctrl+Y       undo, redo an edit (ctrl+shift+Z redoes too)\n"
-    "  ctrl+left drag       turn the lighting about the vertical\n"
-    "  R                    turn the lighting continuously (on / off)\n"
-    "  L                    directional light (a disc over a dim sky) instead of the probe; ctrl+left drag\n"
-    "                       then moves it; page up / down: its angular size\n"
-    "  0-9                  probe: 0 the one given (or the default), 1-9 the bundled ones; drop a file to load it\n"
-    "  + / -                exposure up / down (1/2 EV)\n"
-    "  T                    tone curve: clamp, Reinhard, ACES\n"
-    "  M                    display: albedo x transfer, transfer alone (grey), unshadowed, transfer x texture\n"
-    "  G                    ambient fill (unshadowed term added): off, 0.25, 0.5, 1\n"
-    "  K                    the probe as background (on / off)\n"
-    "  U                    show the update: vertices being recomputed (red), their objects (amber)\n"
-    "  O                    SH order shown: all, then bands 1, 2, ... (what each order adds)\n"
-    "  V                    present mode: fifo, mailbox, immediate\n"
-    "  P, F12               screenshot of the scene (PNG); shift+P: of the window, HUD included\n"
-    "  H                    this help\n"
-    "  Esc                  quit\n";
 
 int userError(const std::string& message) {
     std::fprintf(stderr, "vkprt: %s\n", message.c_str());
@@ -86,14 +55,7 @@ void printEvent(const std::string& line) {
     std::fflush(stdout);
 }
 
-// Which file a path names now (device and inode; nullopt: none). PNGs are written to a temporary name and renamed
-// into place, so once the path names another file than when a capture was requested, that capture is complete.
-using FileIdentity = std::pair<dev_t, ino_t>;
-std::optional<FileIdentity> fileIdentity(const std::string& path) {
-    struct stat st{};
-    if (::stat(path.c_str(), &st) != 0) return std::nullopt;
-    return FileIdentity{st.st_dev, st.st_ino};
-}
+std::string fileName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
 std::vector<std::string> bundledProbes() {
     std::vector<std::string> out;
@@ -108,38 +70,6 @@ std::vector<std::string> bundledProbes() {
     return out;
 }
 
-// Orbit, pan, zoom and fly on a look-at camera; up stays the world's +y.
-struct CameraControl {
-    static void orbit(Camera& c, glm::dvec2 delta) {
-        glm::vec3 offset = c.eye - c.target;
-        float r = glm::length(offset);
-        float yaw = std::atan2(offset.x, offset.z) - float(delta.x) * 0.008f;
-        float pitch = std::asin(std::clamp(offset.y / r, -1.0f, 1.0f)) + float(delta.y) * 0.008f;
-        pitch = std::clamp(pitch, -1.5f, 1.5f);
-        c.eye = c.target + r * glm::vec3(std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw));
-    }
-    static void pan(Camera& c, glm::dvec2 delta, float height) {
-        glm::vec3 forward = glm::normalize(c.target - c.eye);
-        glm::vec3 right = glm::normalize(glm::cross(forward, c.up));
-        glm::vec3 up = glm::cross(right, forward);
-        float scale = glm::length(c.target - c.eye) * 2.0f * std::tan(glm::radians(c.fovYDegrees) * 0.5f) / height;
-        glm::vec3 move = (-float(delta.x) * right + float(delta.y) * up) * scale;
-        c.eye += move;
-        c.target += move;
-    }
-    static void zoom(Camera& c, double steps) {
-        glm::vec3 offset = c.eye - c.target;
-        c.eye = c.target + offset * float(std::pow(0.88, steps));
-    }
-    static void fly(Camera& c, glm::vec3 local, float distance) {
-        glm::vec3 forward = glm::normalize(c.target - c.eye);
-        glm::vec3 right = glm::normalize(glm::cross(forward, c.up));
-        glm::vec3 move = (local.x * right + local.y * c.up + local.z * forward) * distance;
-        c.eye += move;
-        c.target += move;
-    }
-};
-
 Bounds worldBoundsOf(const Scene& scene, uint32_t object) {
     const Object& o = scene.objects[object];
     const Bounds& b = scene.meshes[o.mesh].bounds;
@@ -150,830 +80,533 @@ Bounds worldBoundsOf(const Scene& scene, uint32_t object) {
     return out;
 }
 
-ObjectState stateOf(const Session& s, uint32_t object) {
-    return ObjectState{s.scene().objects[object].worldFromObject, s.deformation(object)};
-}
-
-void applyState(Session& s, uint32_t object, const ObjectState& state) {
-    const ObjectState now = stateOf(s, object);
-    if (now.worldFromObject != state.worldFromObject) s.setTransform(object, state.worldFromObject);
-    if (!(now.deformation.kind == state.deformation.kind && now.deformation.amount == state.deformation.amount &&
-          now.deformation.frequency == state.deformation.frequency))
-        s.setDeformation(object, state.deformation);
-}
-
-// The presented image (in PRESENT_SRC_KHR) into `buffer`, tightly packed, and back: the overlay's (or the
-// blit's) writes -> the copy -> presentation.
-void recordWindowCopy(VkCommandBuffer cmd, VkImage image, VkExtent2D extent, const vk::Buffer& buffer) {
-    vk::recordColorReadback(cmd, image, extent, buffer,
-                            {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-                             VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                             VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT},
-                            {VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_2_NONE, 0});
-}
-
-// One swapchain image made from the session's frame: colour (in `layout`) -> a copy (same format and size: the
-// session renders in the swapchain's format) or a blit -> present layout (or left in TRANSFER_DST_OPTIMAL for the
-// overlay).
-void recordPresentCopy(VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout, VkImage target,
-                       VkFormat targetFormat, VkExtent2D extent, bool leaveForOverlay) {
-    const bool copy = color.desc().format == targetFormat && color.desc().width == extent.width &&
-                      color.desc().height == extent.height;
-    const VkPipelineStageFlags2 stage = copy ? VK_PIPELINE_STAGE_2_COPY_BIT : VK_PIPELINE_STAGE_2_BLIT_BIT;
-    // the frame's colour writes (or the capture copy) -> the copy or blit reads them
-    vk::imageBarrier(cmd, color, {layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT,
-                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, stage, VK_ACCESS_2_TRANSFER_READ_BIT});
-    // the acquire (the semaphore waited for at the transfer stages) -> the copy or blit overwrites the image
-    vk::imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT,
-                     {VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                      0, stage, VK_ACCESS_2_TRANSFER_WRITE_BIT});
-    if (copy) { // on lavapipe a plain copy, where the blit converts every pixel to float and back
-        VkImageCopy region{};
-        region.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.extent = {extent.width, extent.height, 1};
-        vkCmdCopyImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
-                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    } else {
-        VkImageBlit blit{};
-        blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        blit.srcOffsets[1] = {int32_t(color.desc().width), int32_t(color.desc().height), 1};
-        blit.dstOffsets[1] = {int32_t(extent.width), int32_t(extent.height), 1};
-        vkCmdBlitImage(cmd, color.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
-                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+// The Session as what the controls act on, with the probe given on the command line.
+class SessionTarget final : public ControlTarget {
+public:
+    SessionTarget(Session& session, const Probe& given) : s_(session), given_(given) {}
+    std::optional<Pick> pick(const Ray& ray) const override { return vkprt::pick(s_.bvh(), ray); }
+    uint32_t objectCount() const override { return uint32_t(s_.scene().objects.size()); }
+    std::string objectName(uint32_t o) const override { return s_.scene().objects[o].name; }
+    Bounds objectWorldBounds(uint32_t o) const override { return worldBoundsOf(s_.scene(), o); }
+    ObjectState objectState(uint32_t o) const override {
+        return ObjectState{s_.scene().objects[o].worldFromObject, s_.deformation(o)};
     }
-    if (leaveForOverlay) return; // the HUD takes it from TRANSFER_DST_OPTIMAL to PRESENT_SRC_KHR
-    // the copy or blit writes -> presentation (ordered by the rendered semaphore)
-    vk::imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT,
-                     {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, stage,
-                      VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE, 0});
-}
-} // namespace
-
-int runViewer(const ViewerOptions& options) {
-    Result<PresentMode> requestedMode = parsePresentMode(options.presentMode);
-    if (!requestedMode) return userError("--present: " + requestedMode.error().message);
-    Result<Scene> scene = loadScene(options.scene);
-    if (!scene) return userError(scene.error().message);
-    std::optional<Script> script;
-    if (!options.script.empty()) {
-        Result<Script> s = loadScript(options.script);
-        if (!s) return userError(s.error().message);
-        if (Status c = checkObjects(*s, *scene); !c) return userError(c.error().message);
-        script = std::move(s.value());
+    void setObjectState(uint32_t o, const ObjectState& state) override {
+        const ObjectState now = objectState(o);
+        if (now.worldFromObject != state.worldFromObject) s_.setTransform(o, state.worldFromObject);
+        if (!(now.deformation.kind == state.deformation.kind && now.deformation.amount == state.deformation.amount &&
+              now.deformation.frequency == state.deformation.frequency))
+            s_.setDeformation(o, state.deformation);
     }
-    Result<std::string> resolvedProbe = options.probe.empty() ? resolveDataPath(kDefaultProbe) : options.probe;
-    if (!resolvedProbe) return userError(resolvedProbe.error().message);
-    const std::string probePath = *resolvedProbe;
-    Result<Probe> probe = loadProbe(probePath);
-    if (!probe) return userError(probe.error().message);
-    std::map<std::string, Probe> scriptProbes;
-    if (script) {
-        Result<std::map<std::string, Probe>> p = loadScriptProbes(*script);
-        if (!p) return userError(p.error().message);
-        scriptProbes = std::move(p.value());
+    Camera camera() const override { return s_.camera(); }
+    void setCamera(const Camera& camera) override { s_.setCamera(camera); }
+    glm::mat3 lightingRotation() const override { return s_.lightingRotation(); }
+    void setLightingRotation(const glm::mat3& r) override { s_.setLightingRotation(r); }
+    void showProbe() override { s_.setProbe(given_); }
+    bool showProbeFile(const std::string& path) override {
+        Result<Probe> p = loadProbe(path);
+        if (!p) {
+            std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str()); // the viewer goes on
+            return false;
+        }
+        s_.setProbe(*p);
+        return true;
     }
-
-    Result<std::unique_ptr<Window>> window =
-        Window::create(options.session.width, options.session.height, "vkprt - " + scene->path);
-    if (!window) return userError(window.error().message);
-    Window& win = **window;
-    vk::ContextOptions co;
-    co.validate = options.validate;
-    co.deviceSelector = options.device;
-    co.instanceExtensions = Window::requiredInstanceExtensions();
-    co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
-    Result<std::unique_ptr<vk::Context>> ctxResult = vk::Context::create(co);
-    if (!ctxResult) return userError(ctxResult.error().message);
-    vk::Context& ctx = **ctxResult;
-    Result<VkSurfaceKHR> surface = win.createSurface(ctx.instance());
-    if (!surface) return userError(surface.error().message);
-    glm::uvec2 fb = win.framebufferSize();
-    Result<std::unique_ptr<Swapchain>> swapchainResult =
-        Swapchain::create(ctx, *surface, *requestedMode, {std::max(fb.x, 1u), std::max(fb.y, 1u)});
-    if (!swapchainResult) return userError(swapchainResult.error().message);
-    Swapchain& swapchain = **swapchainResult;
-    std::unique_ptr<Hud> hud;
-    if (options.hud) {
-        Result<std::unique_ptr<Hud>> h = Hud::create(ctx, win, swapchain);
-        if (!h) return userError(h.error().message);
-        hud = std::move(h.value());
-    }
-
-    SessionOptions so = options.session;
-    if (swapchain.format() == VK_FORMAT_B8G8R8A8_SRGB || swapchain.format() == VK_FORMAT_R8G8B8A8_SRGB)
-        so.colorFormat = swapchain.format(); // presenting is then a copy
-    so.width = std::max(swapchain.extent().width, 1u);
-    so.height = std::max(swapchain.extent().height, 1u);
-    const Bounds bounds = scene->worldBounds();
-    const std::string scenePath = scene->path;
-    auto session = std::make_unique<Session>(ctx, std::move(scene.value()), *probe, so);
-    session->setDisplayMode(options.display);
-    session->setDisplayFlags(options.displayFlags);
-    session->setShownBands(options.shownBands);
-    std::optional<ScriptDriver> driver;
-    if (script) driver.emplace(*script, std::move(scriptProbes), bounds, options.captureDir);
-    std::vector<std::string> probes = bundledProbes();
-
-    VkSemaphore acquired[Scheduler::kMaxFramesInFlight] = {};
-    for (VkSemaphore& s : acquired) {
-        VkSemaphoreCreateInfo info{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-        VK_CHECK(vkCreateSemaphore(ctx.device(), &info, nullptr, &s));
-    }
-    std::printf("vkprt view: %s on %s, present mode %s (press H for the controls)\n", scenePath.c_str(),
-                ctx.deviceInfo().name.c_str(), presentModeName(swapchain.mode()));
-    std::fflush(stdout); // the line says the bake is done and frames begin (tests wait for it)
-
-    PresentMode mode = *requestedMode;
-    std::optional<uint32_t> selected;
-    struct Drag {
-        uint32_t object = 0;
-        glm::vec3 planePoint{0.0f}, planeNormal{0.0f, 1.0f, 0.0f}, last{0.0f};
-        ObjectState start;
-    };
-    std::optional<Drag> drag;
-    EditHistory history;
-    std::vector<FrameRecord> allFrames; // finished frames, for the graph and the report
-    std::string probeName = std::filesystem::path(probePath).filename().string();
-    bool showHelp = options.showHelp;
-    struct SunLight {
-        bool on = false;
-        float azimuth = 0.8f, elevation = 0.9f, radiusDegrees = 4.0f, sky = 0.05f, irradiance = 3.14159265f;
-    } sun;
-    bool sunChanged = options.directional;
-    sun.on = options.directional;
-    auto applySun = [&] {
+    void showSun(const SunLight& sun) override {
         glm::vec3 dir(std::cos(sun.elevation) * std::sin(sun.azimuth), std::sin(sun.elevation),
                       std::cos(sun.elevation) * std::cos(sun.azimuth));
         sh::DirectionalLight light;
         light.direction = dir;
         light.irradiance = glm::vec3(sun.irradiance);
         light.angularRadius = glm::radians(sun.radiusDegrees);
-        session->setLightingRotation(glm::mat3(1.0f));
-        session->setProbe(makeSunSkyProbe(dir, light.angularRadius, light.irradiance, glm::vec3(sun.sky)),
-                          sh::projectSunSky(light, glm::vec3(sun.sky), sh::kMaxBands));
-        probeName = "directional light";
-    };
-    std::optional<std::string> windowShot; // the next presented image, HUD included, goes to this PNG
-    if (!options.windowScreenshot.empty() && options.screenshotAfter < 0.0) windowShot = options.windowScreenshot;
-    bool windowShotArmed = options.windowScreenshot.empty();
-    auto describe = [&](uint32_t o) { return session->scene().objects[o].name; };
-    bool recreate = false, spinLighting = false, screenshotTaken = false;
-    int screenshots = 0;
-    const Clock::time_point t0 = Clock::now();
-    Clock::time_point lastTitle = t0, lastFrame = t0;
-    double t = 0.0;
-    uint64_t loops = 0; // frames begun, for --fixed-step
-    std::vector<std::string> captures;
-    // Captures that the session writes beside the frame loop, not yet complete: their number in `captures`
-    // (from 1), path, and the file the path named when they were requested.
-    struct PendingCapture {
-        size_t number;
-        std::string path;
-        std::optional<FileIdentity> was;
-    };
-    std::vector<PendingCapture> pendingCaptures;
-    auto captureRequested = [&](const std::string& path) {
-        captures.push_back(path);
-        pendingCaptures.push_back({captures.size(), path, fileIdentity(path)});
-    };
-    auto reportWrittenCaptures = [&] {
-        std::erase_if(pendingCaptures, [](const PendingCapture& c) {
-            const std::optional<FileIdentity> now = fileIdentity(c.path);
+        s_.setLightingRotation(glm::mat3(1.0f));
+        s_.setProbe(makeSunSkyProbe(dir, light.angularRadius, light.irradiance, glm::vec3(sun.sky)),
+                    sh::projectSunSky(light, glm::vec3(sun.sky), sh::kMaxBands));
+    }
+    ScenePass::DisplayMode displayMode() const override { return s_.displayMode(); }
+    void setDisplayMode(ScenePass::DisplayMode mode) override { s_.setDisplayMode(mode); }
+    float ambient() const override { return s_.ambient(); }
+    void setAmbient(float strength) override { s_.setAmbient(strength); }
+    bool background() const override { return s_.background(); }
+    void setBackground(bool on) override { s_.setBackground(on); }
+    uint32_t displayFlags() const override { return s_.displayFlags(); }
+    void setDisplayFlags(uint32_t flags) override { s_.setDisplayFlags(flags); }
+    int bands() const override { return s_.transferSettings().bands; }
+    int shownBands() const override { return s_.shownBands(); }
+    void setShownBands(int bands) override { s_.setShownBands(bands); }
+    float exposure() const override { return s_.exposure(); }
+    uint32_t toneCurve() const override { return s_.toneCurve(); }
+    void setToneMap(float exposure, uint32_t curve) override { s_.setToneMap(exposure, curve); }
+
+private:
+    Session& s_;
+    const Probe& given_;
+};
+
+// The captures and screenshots of the run, numbered from 1 in the order requested, and the "capture N written"
+// lines for them. The session writes captures beside the frame loop: a PNG is written to a temporary name and
+// renamed into place, so once its path names another file (device and inode) than when it was requested, it is
+// complete.
+class CaptureLog {
+public:
+    void requested(const std::string& path) {
+        all_.push_back(path);
+        pending_.push_back({all_.size(), path, identity(path)});
+    }
+    void written(const std::string& path) { // a file complete already (the window screenshot)
+        all_.push_back(path);
+        printEvent("capture " + std::to_string(all_.size()) + " written: " + path);
+    }
+    void reportWritten() {
+        std::erase_if(pending_, [](const Pending& c) {
+            const std::optional<Identity> now = identity(c.path);
             if (!now || now == c.was) return false;
             printEvent("capture " + std::to_string(c.number) + " written: " + c.path);
             return true;
         });
+    }
+    const std::vector<std::string>& all() const { return all_; }
+
+private:
+    using Identity = std::pair<dev_t, ino_t>;
+    static std::optional<Identity> identity(const std::string& path) {
+        struct stat st{};
+        if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+        return Identity{st.st_dev, st.st_ino};
+    }
+    struct Pending {
+        size_t number;
+        std::string path;
+        std::optional<Identity> was;
     };
-    bool wasUpdating = false;
-    size_t updatesSettled = 0; // update records already described by an "update settled" line
-    std::optional<std::string> failure;
-    const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
-    Clock::time_point nextFrame = t0;
-    // On a CPU device (lavapipe) vkQueuePresentKHR does the presentation's work itself: it waits until the
-    // frame is rendered and copies it to the window (XPutImage). Presenting frame k right after submitting it
-    // would leave the device idle while that happens and while frame k+1 is prepared, so there each frame is
-    // presented after the next one is submitted: the device renders k+1 while the host shows k. A GPU
-    // presents asynchronously, so there every frame is presented at once (no added latency). Needs a second
-    // image to acquire while one waits (the swapchain asks for minImageCount + 1).
-    const bool deferPresent = ctx.deviceInfo().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    std::optional<uint32_t> pendingPresent;
-    // There the host's share of a frame is measured too: per frame, the time the loop was busy (all but the
-    // frame cap's sleep) minus the device time; its median over the last frames is reserved out of the
-    // update's budget (Session::setHostReserveMs), so that batches fill what the window leaves of each frame.
-    // At most a quarter of the frame: a host slowed down far more than the device (validation layers, a loaded
-    // machine) would otherwise leave the update only its minimum share (kMinUpdateShare).
-    HostShare hostShare(1000.0 / options.session.targetHz, 0.25);
-    std::optional<Clock::time_point> busySince;
-    auto measureHostShare = [&](Clock::time_point busyEnd) {
-        if (!deferPresent || !busySince) return;
-        const double busyMs = std::chrono::duration<double, std::milli>(busyEnd - *busySince).count();
-        session->setHostReserveMs(hostShare.add(busyMs, session->lastDeviceMs()));
-    };
-    auto flushPresent = [&] {
-        if (pendingPresent && !swapchain.present(*pendingPresent)) recreate = true;
-        pendingPresent.reset();
-    };
+    std::vector<std::string> all_;
+    std::vector<Pending> pending_;
+};
+
+class Viewer {
+public:
+    explicit Viewer(const ViewerOptions& options)
+        : options_(options), hostShare_(1000.0 / options.session.targetHz, 0.25) {}
+    int run();
+
+private:
+    int load();
+    int open();
+    void startSession();
+    void loop();
+    void beginFrame();
+    ControlInput readInput() const;
+    std::optional<std::string> handle(const Controls::Requests& requests); // returns the screenshot asked for
+    void drawHud();
+    void scriptAndScreenshots(std::optional<std::string> screenshot);
+    bool submitFrame(bool resized);
+    bool afterFrame();
+    bool writeWindowShot();
+    void updateTitle();
+    void reportSettled();
+    int finish();
+    int writeReport();
+
+    const ViewerOptions& options_;
+    // loaded before the window opens
+    PresentMode requestedMode_ = PresentMode::Fifo;
+    std::optional<Scene> scene_; // moved into the session
+    std::optional<Script> script_;
+    std::string probePath_;
+    std::optional<Probe> probe_;
+    std::map<std::string, Probe> scriptProbes_;
+    Bounds bounds_;
+    std::string scenePath_;
+    // the window, the device and the session (destroyed in reverse)
+    std::unique_ptr<Window> window_;
+    std::unique_ptr<vk::Context> ctx_;
+    std::unique_ptr<Presenter> presenter_;
+    std::unique_ptr<Hud> hud_;
+    SessionOptions so_;
+    std::unique_ptr<Session> session_;
+    std::unique_ptr<SessionTarget> target_;
+    std::optional<ScriptDriver> driver_;
+    std::optional<Controls> controls_;
+    HudPanel panel_;
+    // the run
+    CaptureLog captures_;
+    std::vector<FrameRecord> allFrames_; // finished frames, for the graph and the report
+    std::optional<std::string> windowShot_; // the next presented image, HUD included, goes to this PNG
+    bool windowShotArmed_ = false, screenshotTaken_ = false;
+    Clock::time_point t0_, now_, lastTitle_, lastFrame_, nextFrame_;
+    double t_ = 0.0, dt_ = 0.0;
+    uint64_t loops_ = 0; // frames begun, for --fixed-step
+    glm::uvec2 size_{0, 0}; // this frame's framebuffer
+    // There the host's share of a frame is measured too (Presenter::defersPresent): per frame, the time the loop
+    // was busy (all but the frame cap's sleep) minus the device time; its median over the last frames is reserved
+    // out of the update's budget (Session::setHostReserveMs), so that batches fill what the window leaves of
+    // each frame. At most a quarter of the frame: a host slowed down far more than the device (validation
+    // layers, a loaded machine) would otherwise leave the update only its minimum share (kMinUpdateShare).
+    HostShare hostShare_;
+    std::optional<Clock::time_point> busySince_;
+    bool wasUpdating_ = false;
+    size_t updatesSettled_ = 0; // update records already described by an "update settled" line
+    std::optional<std::string> failure_;
+};
+
+int Viewer::run() {
+    if (int status = load(); status != kExitOk) return status;
+    if (int status = open(); status != kExitOk) return status;
+    startSession();
+    loop();
+    return finish();
+}
+
+// The scene, the script and the probes: everything a bad argument can make fail, before a window opens.
+int Viewer::load() {
+    Result<PresentMode> mode = parsePresentMode(options_.presentMode);
+    if (!mode) return userError("--present: " + mode.error().message);
+    requestedMode_ = *mode;
+    Result<Scene> scene = loadScene(options_.scene);
+    if (!scene) return userError(scene.error().message);
+    if (!options_.script.empty()) {
+        Result<Script> s = loadScript(options_.script);
+        if (!s) return userError(s.error().message);
+        if (Status c = checkObjects(*s, *scene); !c) return userError(c.error().message);
+        script_ = std::move(s.value());
+    }
+    Result<std::string> resolvedProbe = options_.probe.empty() ? resolveDataPath(kDefaultProbe) : options_.probe;
+    if (!resolvedProbe) return userError(resolvedProbe.error().message);
+    probePath_ = *resolvedProbe;
+    Result<Probe> probe = loadProbe(probePath_);
+    if (!probe) return userError(probe.error().message);
+    probe_ = std::move(probe.value());
+    if (script_) {
+        Result<std::map<std::string, Probe>> p = loadScriptProbes(*script_);
+        if (!p) return userError(p.error().message);
+        scriptProbes_ = std::move(p.value());
+    }
+    bounds_ = scene->worldBounds();
+    scenePath_ = scene->path;
+    scene_ = std::move(scene.value());
+    return kExitOk;
+}
+
+// The window, the device, the swapchain (in the presenter) and the HUD.
+int Viewer::open() {
+    Result<std::unique_ptr<Window>> window =
+        Window::create(options_.session.width, options_.session.height, "vkprt - " + scenePath_);
+    if (!window) return userError(window.error().message);
+    window_ = std::move(window.value());
+    vk::ContextOptions co;
+    co.validate = options_.validate;
+    co.deviceSelector = options_.device;
+    co.instanceExtensions = Window::requiredInstanceExtensions();
+    co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+    Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create(co);
+    if (!ctx) return userError(ctx.error().message);
+    ctx_ = std::move(ctx.value());
+    Result<VkSurfaceKHR> surface = window_->createSurface(ctx_->instance());
+    if (!surface) return userError(surface.error().message);
+    const glm::uvec2 fb = window_->framebufferSize();
+    Result<std::unique_ptr<Swapchain>> swapchain =
+        Swapchain::create(*ctx_, *surface, requestedMode_, {std::max(fb.x, 1u), std::max(fb.y, 1u)});
+    if (!swapchain) return userError(swapchain.error().message);
+    presenter_ = std::make_unique<Presenter>(*ctx_, std::move(swapchain.value()));
+    if (options_.hud) {
+        Result<std::unique_ptr<Hud>> h = Hud::create(*ctx_, *window_, presenter_->swapchain());
+        if (!h) return userError(h.error().message);
+        hud_ = std::move(h.value());
+    }
+    return kExitOk;
+}
+
+// The session (its bake), the script's driver and the controls; then the line that says frames begin.
+void Viewer::startSession() {
+    const Swapchain& swapchain = presenter_->swapchain();
+    so_ = options_.session;
+    if (swapchain.format() == VK_FORMAT_B8G8R8A8_SRGB || swapchain.format() == VK_FORMAT_R8G8B8A8_SRGB)
+        so_.colorFormat = swapchain.format(); // presenting is then a copy
+    so_.width = std::max(swapchain.extent().width, 1u);
+    so_.height = std::max(swapchain.extent().height, 1u);
+    session_ = std::make_unique<Session>(*ctx_, std::move(*scene_), *probe_, so_);
+    scene_.reset();
+    session_->setDisplayMode(options_.display);
+    session_->setDisplayFlags(options_.displayFlags);
+    session_->setShownBands(options_.shownBands);
+    target_ = std::make_unique<SessionTarget>(*session_, *probe_);
+    if (script_) driver_.emplace(*script_, std::move(scriptProbes_), bounds_, options_.captureDir);
+    ControlConfig config;
+    config.sceneBounds = bounds_;
+    config.givenProbe = probePath_;
+    config.probes = bundledProbes();
+    config.captureDir = options_.captureDir;
+    config.showHelp = options_.showHelp;
+    config.directional = options_.directional;
+    controls_.emplace(std::move(config));
+    if (!options_.windowScreenshot.empty() && options_.screenshotAfter < 0.0) windowShot_ = options_.windowScreenshot;
+    windowShotArmed_ = options_.windowScreenshot.empty();
+    std::printf("vkprt view: %s on %s, present mode %s (press H for the controls)\n", scenePath_.c_str(),
+                ctx_->deviceInfo().name.c_str(), presentModeName(swapchain.mode()));
+    std::fflush(stdout); // the line says the bake is done and frames begin (tests wait for it)
+}
+
+void Viewer::loop() {
+    t0_ = lastTitle_ = lastFrame_ = nextFrame_ = Clock::now();
+    Window& win = *window_;
     while (!win.shouldClose()) {
-        measureHostShare(Clock::now());
-        if (period > 0.0) {
-            std::this_thread::sleep_until(nextFrame);
-            nextFrame = std::max(nextFrame + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
-                                 Clock::now());
-        }
-        busySince = Clock::now();
-        win.poll();
-        if (hud) hud->newFrame();
-        InputEvents ev = win.events();
-        const bool mouseFree = !hud || !hud->wantsMouse(), keysFree = !hud || !hud->wantsKeyboard();
-        if (!mouseFree) {
-            ev.buttonsPressed.clear();
-            ev.cursorDelta = glm::dvec2(0.0);
-            ev.scroll = 0.0;
-        }
-        if (!keysFree) ev.keysPressed.clear();
-        for (FrameRecord& f : session->takeFrames()) allFrames.push_back(f);
-        const Clock::time_point now = Clock::now();
-        const double dt = std::chrono::duration<double>(now - lastFrame).count();
-        lastFrame = now;
-        // Session time follows the clock; while a script plays it advances at most 0.1 s a frame, so that a
-        // stall (lavapipe compiling shader variants on first use, a loaded machine) never jumps over a
-        // script's events and captures out of order: a replay shows every step. --fixed-step: exactly that
-        // much a frame (frame k at k * step, as in `vkprt bench`), whatever the machine's speed.
-        if (options.fixedStep > 0.0) t = double(loops) * options.fixedStep;
-        else if (driver) t += std::min(dt, 0.1);
-        else t = std::chrono::duration<double>(now - t0).count();
-        ++loops;
-
-        // ---- input ----
-        Camera cam = session->camera();
-        bool camMoved = false;
-        const glm::uvec2 size = win.framebufferSize();
-        // Click: select (or drag the selection); a drag of the selection moves it, one undoable edit.
-        const bool plainLeft = !win.modifierDown(GLFW_MOD_CONTROL | GLFW_MOD_SHIFT);
-        for (int b : ev.buttonsPressed) {
-            if (b != GLFW_MOUSE_BUTTON_LEFT || !plainLeft) continue;
-            const Ray ray = cursorRay(cam, win.cursorPixels(), size);
-            std::optional<Pick> hit = pick(session->bvh(), ray);
-            if (hit && selected && hit->object == *selected) {
-                Drag d;
-                d.object = hit->object;
-                d.planePoint = d.last = hit->point;
-                if (win.keyDown(GLFW_KEY_Y)) { // vertical: a plane facing the camera, about the vertical
-                    glm::vec3 f = cam.target - cam.eye;
-                    d.planeNormal = glm::normalize(glm::vec3(f.x, 0.0f, f.z) + glm::vec3(1e-6f, 0.0f, 0.0f));
-                }
-                d.start = stateOf(*session, hit->object);
-                drag = d;
-                printEvent("drag started: " + describe(d.object));
-            } else {
-                selected = hit ? std::optional<uint32_t>(hit->object) : std::nullopt;
-                printEvent(selected ? "selected " + describe(*selected) : std::string("selection cleared"));
-            }
-        }
-        // A release ends the drag after this frame's motion: a move and the release polled together still move.
-        const bool leftReleased = std::find(ev.buttonsReleased.begin(), ev.buttonsReleased.end(),
-                                            GLFW_MOUSE_BUTTON_LEFT) != ev.buttonsReleased.end();
-        // The cursor's motion in a poll that also saw a button go down does not orbit, pan, zoom or turn
-        // anything: part of it (all, for a click at a new place: the move there, then the press) came before the
-        // press, and a click whose release came a poll later turned the camera by the jump to where it clicked.
-        const glm::dvec2 motion = ev.buttonsPressed.empty() ? ev.cursorDelta : glm::dvec2(0.0);
-        const bool left = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_LEFT);
-        const bool middle = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_MIDDLE);
-        const bool right = mouseFree && win.buttonDown(GLFW_MOUSE_BUTTON_RIGHT);
-        if (drag && (leftReleased || win.buttonDown(GLFW_MOUSE_BUTTON_LEFT))) {
-            const Ray ray = cursorRay(cam, win.cursorPixels(), size);
-            if (std::optional<glm::vec3> p = intersectPlane(ray, drag->planePoint, drag->planeNormal)) {
-                glm::vec3 delta = *p - drag->last;
-                if (drag->planeNormal.y != 0.0f) delta.y = 0.0f; // the ground plane
-                else delta = glm::vec3(0.0f, delta.y, 0.0f);     // vertical only
-                if (win.keyDown(GLFW_KEY_X)) delta = glm::vec3(delta.x, 0.0f, 0.0f);
-                if (win.keyDown(GLFW_KEY_Z)) delta = glm::vec3(0.0f, 0.0f, delta.z);
-                drag->last += delta;
-                if (delta != glm::vec3(0.0f))
-                    session->setTransform(drag->object, glm::translate(glm::mat4(1.0f), delta) *
-                                                            session->scene().objects[drag->object].worldFromObject);
-            }
-            if (leftReleased) {
-                history.push({drag->object, drag->start, stateOf(*session, drag->object)});
-                const glm::vec3 origin(session->scene().objects[drag->object].worldFromObject[3]);
-                char at[96];
-                std::snprintf(at, sizeof at, " at (%.3f, %.3f, %.3f)", origin.x, origin.y, origin.z);
-                printEvent("drag ended: " + describe(drag->object) + at);
-                drag.reset();
-            }
-        } else if (left && win.modifierDown(GLFW_MOD_CONTROL) && sun.on) {
-            if (motion != glm::dvec2(0.0)) {
-                sun.azimuth -= float(motion.x) * 0.01f;
-                sun.elevation = std::clamp(sun.elevation - float(motion.y) * 0.01f, -1.5f, 1.5f);
-                sunChanged = true;
-            }
-        } else if (left && win.modifierDown(GLFW_MOD_CONTROL)) {
-            float angle = float(motion.x) * 0.01f;
-            if (angle != 0.0f)
-                session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), angle, glm::vec3(0, 1, 0))) *
-                                             session->lightingRotation());
-        } else if ((left && win.modifierDown(GLFW_MOD_SHIFT)) || middle) {
-            CameraControl::pan(cam, motion, float(std::max(size.y, 1u)));
-            camMoved = motion != glm::dvec2(0.0);
-        } else if (left && !drag) {
-            CameraControl::orbit(cam, motion);
-            camMoved = motion != glm::dvec2(0.0);
-        } else if (right) {
-            CameraControl::zoom(cam, -motion.y * 0.02);
-            camMoved = motion.y != 0.0;
-        }
-        if (ev.scroll != 0.0) {
-            CameraControl::zoom(cam, ev.scroll);
-            camMoved = true;
-        }
-        glm::vec3 fly(0.0f);
-        if (keysFree && win.keyDown(GLFW_KEY_W)) fly.z += 1;
-        if (win.keyDown(GLFW_KEY_S)) fly.z -= 1;
-        if (win.keyDown(GLFW_KEY_D)) fly.x += 1;
-        if (win.keyDown(GLFW_KEY_A)) fly.x -= 1;
-        if (win.keyDown(GLFW_KEY_E)) fly.y += 1;
-        if (win.keyDown(GLFW_KEY_Q)) fly.y -= 1;
-        if (!keysFree) fly = glm::vec3(0.0f);
-        if (fly != glm::vec3(0.0f)) {
-            CameraControl::fly(cam, fly, float(dt) * 0.5f * glm::length(bounds.max - bounds.min));
-            camMoved = true;
-        }
-        std::optional<std::string> screenshot;
-        for (int key : ev.keysPressed) {
-            switch (key) {
-            case GLFW_KEY_ESCAPE: win.requestClose(); break;
-            case GLFW_KEY_H:
-                showHelp = !showHelp;
-                if (!hud) {
-                    std::fputs(kHelp, stdout);
-                    std::fflush(stdout);
-                }
-                break;
-            case GLFW_KEY_Z:
-            case GLFW_KEY_Y:
-                if (win.modifierDown(GLFW_MOD_CONTROL)) {
-                    const bool redo = key == GLFW_KEY_Y || win.modifierDown(GLFW_MOD_SHIFT);
-                    if (std::optional<Edit> e = redo ? history.redo() : history.undo())
-                        applyState(*session, e->object, redo ? e->after : e->before);
-                }
-                break;
-            case GLFW_KEY_F:
-                cam = frameBounds(bounds, float(size.x) / float(std::max(size.y, 1u)), cam.fovYDegrees);
-                camMoved = true;
-                break;
-            case GLFW_KEY_R: spinLighting = !spinLighting; break;
-            case GLFW_KEY_M:
-                session->setDisplayMode(
-                    ScenePass::DisplayMode((uint32_t(session->displayMode()) + 1) % ScenePass::kDisplayModes));
-                break;
-            case GLFW_KEY_G: {
-                const float a = session->ambient();
-                session->setAmbient(a < 0.125f ? 0.25f : a < 0.375f ? 0.5f : a < 0.75f ? 1.0f : 0.0f);
-                break;
-            }
-            case GLFW_KEY_K: session->setBackground(!session->background()); break;
-            case GLFW_KEY_O: {
-                const int bands = session->transferSettings().bands, shown = session->shownBands();
-                session->setShownBands(shown == 0 ? 1 : shown + 1 >= bands ? 0 : shown + 1);
-                break;
-            }
-            case GLFW_KEY_L:
-                sun.on = !sun.on;
-                if (sun.on) sunChanged = true;
-                else {
-                    session->setProbe(*probe);
-                    probeName = std::filesystem::path(probePath).filename().string();
-                }
-                break;
-            case GLFW_KEY_PAGE_UP:
-            case GLFW_KEY_PAGE_DOWN:
-                if (sun.on) {
-                    sun.radiusDegrees = std::clamp(sun.radiusDegrees * (key == GLFW_KEY_PAGE_UP ? 1.25f : 0.8f), 0.27f, 45.0f);
-                    sunChanged = true;
-                }
-                break;
-            case GLFW_KEY_U:
-                session->setDisplayFlags(session->displayFlags() ? 0u : DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED);
-                break;
-            case GLFW_KEY_C:
-                if (selected) {
-                    Bounds b = worldBoundsOf(session->scene(), *selected);
-                    glm::vec3 dir = glm::normalize(cam.eye - cam.target);
-                    float r = 0.5f * glm::length(b.max - b.min);
-                    cam.target = b.center();
-                    cam.eye = cam.target + dir * (r / std::sin(glm::radians(cam.fovYDegrees) * 0.5f) * 1.1f);
-                    camMoved = true;
-                }
-                break;
-            case GLFW_KEY_LEFT_BRACKET:
-            case GLFW_KEY_RIGHT_BRACKET:
-            case GLFW_KEY_COMMA:
-            case GLFW_KEY_PERIOD:
-            case GLFW_KEY_B:
-            case GLFW_KEY_N: {
-                if (!selected) break;
-                ObjectState before = stateOf(*session, *selected), after = before;
-                const glm::mat4& m = before.worldFromObject;
-                const glm::vec3 pivot = glm::vec3(m[3]);
-                const bool shift = win.modifierDown(GLFW_MOD_SHIFT);
-                if (key == GLFW_KEY_LEFT_BRACKET || key == GLFW_KEY_RIGHT_BRACKET) {
-                    float a = glm::radians(key == GLFW_KEY_LEFT_BRACKET ? -15.0f : 15.0f);
-                    after.worldFromObject = glm::translate(glm::mat4(1.0f), pivot) *
-                                            glm::rotate(glm::mat4(1.0f), a, glm::vec3(0, 1, 0)) *
-                                            glm::translate(glm::mat4(1.0f), -pivot) * m;
-                } else if (key == GLFW_KEY_COMMA || key == GLFW_KEY_PERIOD) {
-                    float f = key == GLFW_KEY_PERIOD ? 1.1f : 1.0f / 1.1f;
-                    after.worldFromObject = m * glm::scale(glm::mat4(1.0f), glm::vec3(f));
-                } else {
-                    DeformKind kind = key == GLFW_KEY_B ? DeformKind::Bend : DeformKind::Wave;
-                    float step = (kind == DeformKind::Bend ? 0.1f : 0.05f) * (shift ? -1.0f : 1.0f);
-                    float amount = before.deformation.kind == kind ? before.deformation.amount : 0.0f;
-                    after.deformation = Deformation{kind, amount + step, before.deformation.frequency};
-                }
-                applyState(*session, *selected, after);
-                history.push({*selected, before, after});
-                break;
-            }
-            case GLFW_KEY_T: session->setToneMap(session->exposure(), (session->toneCurve() + 1) % 3); break;
-            case GLFW_KEY_EQUAL:
-            case GLFW_KEY_KP_ADD: session->setToneMap(session->exposure() + 0.5f, session->toneCurve()); break;
-            case GLFW_KEY_MINUS:
-            case GLFW_KEY_KP_SUBTRACT: session->setToneMap(session->exposure() - 0.5f, session->toneCurve()); break;
-            case GLFW_KEY_V:
-                mode = PresentMode((int(mode) + 1) % 3);
-                recreate = true;
-                break;
-            case GLFW_KEY_P:
-            case GLFW_KEY_F12:
-                if (win.modifierDown(GLFW_MOD_SHIFT)) {
-                    windowShot = (std::filesystem::path(options.captureDir) /
-                                  ("vkprt-window-" + std::to_string(++screenshots) + ".png"))
-                                     .string();
-                    break;
-                }
-                screenshot = (std::filesystem::path(options.captureDir) /
-                              ("vkprt-screenshot-" + std::to_string(++screenshots) + ".png"))
-                                 .string();
-                break;
-            default:
-                if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) {
-                    int k = key - GLFW_KEY_0;
-                    if (k == 0) {
-                        session->setProbe(*probe);
-                        probeName = std::filesystem::path(probePath).filename().string();
-                    } else if (size_t(k) <= probes.size()) {
-                        Result<Probe> p = loadProbe(probes[k - 1]);
-                        if (p) {
-                            session->setProbe(*p);
-                            probeName = std::filesystem::path(probes[k - 1]).filename().string();
-                        }
-                        else std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str());
-                    }
-                }
-            }
-        }
-        for (const std::string& path : ev.dropped) {
-            Result<Probe> p = loadProbe(path);
-            if (p) {
-                session->setProbe(*p);
-                probeName = std::filesystem::path(path).filename().string();
-            } else {
-                std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str()); // the viewer goes on
-            }
-        }
-        if (spinLighting)
-            session->setLightingRotation(glm::mat3(glm::rotate(glm::mat4(1.0f), float(dt) * 0.5f, glm::vec3(0, 1, 0))) *
-                                         session->lightingRotation());
-        if (hud) {
-            ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-            if (options.hudCollapsed) ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
-            // Auto-sized, sections folded by default: on lavapipe every pixel the panel covers costs a blend.
-            ImGui::Begin("vkprt", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-            ImGui::Text("%s on %s", std::filesystem::path(scenePath).filename().c_str(), ctx.deviceInfo().name.c_str());
-            // frame times of the finished frames: the device interval between frames, and their GPU time
-            const size_t n = std::min<size_t>(allFrames.size(), 240);
-            std::vector<float> ms;
-            for (size_t i = allFrames.size() - n; i < allFrames.size(); ++i) ms.push_back(float(allFrames[i].frameMs));
-            const FrameRecord* last = allFrames.empty() ? nullptr : &allFrames.back();
-            ImGui::Text("%.1f fps, frame %.2f ms, GPU %.2f ms (render %.2f, update %.2f)", dt > 0 ? 1.0 / dt : 0.0,
-                        last ? last->frameMs : 0.0, last ? last->graphicsMs + last->computeMs : 0.0,
-                        last ? last->graphicsMs : 0.0, last ? last->computeMs : 0.0);
-            if (last && last->passMask) { // the render's passes (FramePass), device ms
-                std::string passes;
-                for (uint32_t p = 0; p < kFramePassCount; ++p)
-                    if (last->passMask & (1u << p)) {
-                        char ms[48];
-                        std::snprintf(ms, sizeof ms, "%s%s %.2f", passes.empty() ? "" : ", ", framePassName(FramePass(p)),
-                                      last->passMs[p]);
-                        passes += ms;
-                    }
-                ImGui::Text("passes (ms): %s", passes.c_str());
-            }
-            if (deferPresent) ImGui::Text("presenting on the host: %.2f ms a frame kept from the update", session->hostReserveMs());
-            if (!ms.empty()) ImGui::PlotLines("##frames", ms.data(), int(ms.size()), 0, "frame time (ms)", 0.0f, 50.0f, ImVec2(300, 40));
-            const auto& u = session->currentUpdate();
-            if (u && last) {
-                double rays = 0, compute = 0;
-                for (size_t i = allFrames.size() - n; i < allFrames.size(); ++i) {
-                    rays += double(allFrames[i].rays);
-                    compute += allFrames[i].computeMs;
-                }
-                const Session::ObjectProgress objects = session->updateObjectProgress();
-                ImGui::Text("updating: %u of %u objects, %u of %u vertices done, %.1f s since the edit", objects.done,
-                            objects.queued, last->done, last->queued, t - u->start);
-                ImGui::ProgressBar(last->queued ? float(last->done) / float(last->queued) : 0.0f, ImVec2(300, 0));
-                ImGui::Text("%.2f M rays/s of update time, %u edit(s)", compute > 0 ? rays / compute * 1e-3 : 0.0, u->edits);
-                const Session::UpdateBudget& budget = session->updateBudget();
-                ImGui::Text("update budget %.2f ms a frame%s", budget.ms,
-                            budget.minimum ? " (its minimum: rendering fills the frame)" : "");
-            } else {
-                ImGui::Text("transfer up to date (%zu updates so far)", session->updates().size());
-            }
-            const transfer::Settings ts = session->transferSettings();
-            ImGui::Text("probe %s; %d bands (order %d), %u samples", probeName.c_str(), ts.bands, ts.bands - 1, ts.samples);
-            if (ImGui::CollapsingHeader("transfer")) {
-                // A change recomputes every vertex progressively (coarse first), the old shading shown meanwhile.
-                static const uint32_t kSamples[] = {64, 128, 256, 400, 1024, 2048, 4096};
-                int current = 0;
-                for (int i = 0; i < 7; ++i)
-                    if (kSamples[i] == ts.samples) current = i;
-                const char* names[] = {"64", "128", "256", "400", "1024", "2048", "4096"};
-                int chosen = current;
-                if (ImGui::Combo("samples per vertex", &chosen, names, 7) && kSamples[chosen] != ts.samples) {
-                    transfer::Settings next = ts;
-                    next.samples = kSamples[chosen];
-                    session->setTransferSettings(next);
-                }
-                const char* bandNames[] = {"1", "2", "3", "4", "5", "6", "7", "8"};
-                int band = ts.bands - 1;
-                if (ImGui::Combo("SH bands", &band, bandNames, 8) && band + 1 != ts.bands) {
-                    transfer::Settings next = ts;
-                    next.bands = band + 1;
-                    session->setTransferSettings(next);
-                }
-            }
-            if (ImGui::CollapsingHeader("lighting and display")) {
-            float ev2 = session->exposure();
-            if (ImGui::SliderFloat("exposure (EV)", &ev2, -8.0f, 8.0f)) session->setToneMap(ev2, session->toneCurve());
-            int curve = int(session->toneCurve());
-            const char* curves[] = {"clamp", "Reinhard", "ACES"};
-            if (ImGui::Combo("tone curve", &curve, curves, 3)) session->setToneMap(session->exposure(), uint32_t(curve));
-            int display = int(session->displayMode());
-            const char* displays[ScenePass::kDisplayModes];
-            for (uint32_t m = 0; m < ScenePass::kDisplayModes; ++m)
-                displays[m] = ScenePass::displayModeLabel(ScenePass::DisplayMode(m));
-            if (ImGui::Combo("display", &display, displays, int(ScenePass::kDisplayModes)))
-                session->setDisplayMode(ScenePass::DisplayMode(display));
-            float ambient = session->ambient();
-            if (ImGui::SliderFloat("ambient fill", &ambient, 0.0f, 2.0f)) session->setAmbient(std::max(ambient, 0.0f));
-            {
-                const int bands = session->transferSettings().bands;
-                int shown = session->shownBands() == 0 ? bands : session->shownBands();
-                if (ImGui::SliderInt("SH bands shown", &shown, 1, bands))
-                    session->setShownBands(shown >= bands ? 0 : shown);
-            }
-            bool background = session->background();
-            if (ImGui::Checkbox("background", &background)) session->setBackground(background);
-            ImGui::SameLine();
-            bool showUpdate = session->displayFlags() != 0;
-            if (ImGui::Checkbox("show the update", &showUpdate))
-                session->setDisplayFlags(showUpdate ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u);
-            ImGui::Checkbox("turn the lighting", &spinLighting);
-            ImGui::SameLine();
-            if (ImGui::Checkbox("directional light", &sun.on)) {
-                if (sun.on) sunChanged = true;
-                else {
-                    session->setProbe(*probe);
-                    probeName = std::filesystem::path(probePath).filename().string();
-                }
-            }
-            if (sun.on) {
-                sunChanged |= ImGui::SliderAngle("azimuth", &sun.azimuth, -180.0f, 180.0f);
-                sunChanged |= ImGui::SliderAngle("elevation", &sun.elevation, -90.0f, 90.0f);
-                sunChanged |= ImGui::SliderFloat("angular radius (deg)", &sun.radiusDegrees, 0.27f, 45.0f, "%.2f",
-                                                 ImGuiSliderFlags_Logarithmic);
-                sunChanged |= ImGui::SliderFloat("sky", &sun.sky, 0.0f, 1.0f);
-            }
-            int pm = int(mode);
-            const char* modes[] = {"fifo (vsync)", "mailbox", "immediate"};
-            if (ImGui::Combo("present", &pm, modes, 3) && pm != int(mode)) {
-                mode = PresentMode(pm);
-                recreate = true;
-            }
-            }
-            if (ImGui::CollapsingHeader("objects")) {
-                for (uint32_t o = 0; o < session->scene().objects.size(); ++o) {
-                    bool isSel = selected && *selected == o;
-                    if (ImGui::Selectable(session->scene().objects[o].name.c_str(), isSel))
-                        selected = isSel ? std::nullopt : std::optional<uint32_t>(o);
-                }
-                if (selected) {
-                    ObjectState now = stateOf(*session, *selected);
-                    float bend = now.deformation.kind == DeformKind::Bend ? now.deformation.amount : 0.0f;
-                    float wave = now.deformation.kind == DeformKind::Wave ? now.deformation.amount : 0.0f;
-                    static ObjectState sliderStart;
-                    bool changed = false;
-                    ObjectState next = now;
-                    if (ImGui::SliderFloat("bend", &bend, -1.0f, 1.0f)) {
-                        next.deformation = Deformation{DeformKind::Bend, bend, now.deformation.frequency};
-                        changed = true;
-                    }
-                    if (ImGui::IsItemActivated()) sliderStart = now;
-                    if (ImGui::IsItemDeactivatedAfterEdit()) history.push({*selected, sliderStart, stateOf(*session, *selected)});
-                    if (ImGui::SliderFloat("wave", &wave, -0.3f, 0.3f)) {
-                        next.deformation = Deformation{DeformKind::Wave, wave, now.deformation.frequency};
-                        changed = true;
-                    }
-                    if (ImGui::IsItemActivated()) sliderStart = now;
-                    if (ImGui::IsItemDeactivatedAfterEdit()) history.push({*selected, sliderStart, stateOf(*session, *selected)});
-                    if (changed) applyState(*session, *selected, next);
-                }
-                ImGui::Text("undo %zu, redo %zu (ctrl+Z, ctrl+Y)", history.undoable(), history.redoable());
-            }
-            ImGui::Text("H: help");
-            ImGui::End();
-            if (showHelp) {
-                ImGui::SetNextWindowPos(ImVec2(440, 8), ImGuiCond_FirstUseEver);
-                ImGui::Begin("controls", &showHelp);
-                ImGui::TextUnformatted(kHelp);
-                ImGui::End();
-            }
-        }
-        if (sunChanged && sun.on) applySun();
-        sunChanged = false;
-        if (camMoved) session->setCamera(fitDepthRange(cam, bounds));
-
-        // ---- the script, screenshots ----
-        if (driver)
-            for (const std::string& c : driver->apply(*session, t)) captureRequested(c);
-        if (options.screenshotAfter >= 0.0 && !windowShotArmed && t >= options.screenshotAfter) {
-            windowShot = options.windowScreenshot;
-            windowShotArmed = true;
-        }
-        if (options.screenshotAfter >= 0.0 && !screenshotTaken && t >= options.screenshotAfter) {
-            screenshot = options.screenshot.empty()
-                             ? (std::filesystem::path(options.captureDir) / "screenshot.png").string()
-                             : options.screenshot;
-            screenshotTaken = true;
-        }
-        if (screenshot) {
-            session->requestCapture(*screenshot);
-            captureRequested(*screenshot);
-        }
-
-        // ---- the frame ----
-        if (size.x == 0 || size.y == 0) { // minimised: nothing to present
-            flushPresent();
-            if (hud) hud->skipFrame();
-            win.waitEvents();
-            continue;
-        }
-        if (ev.resized || recreate || size.x != swapchain.extent().width || size.y != swapchain.extent().height) {
-            flushPresent();
-            swapchain.recreate({size.x, size.y}, mode);
-            if (hud) hud->swapchainRecreated(swapchain);
-            session->resize(swapchain.extent().width, swapchain.extent().height);
-            recreate = false;
-        }
-        session->waitForNextSlot();
-        const uint32_t slot = session->nextSlot();
-        uint32_t index = 0;
-        if (!swapchain.acquire(acquired[slot], index)) {
-            if (hud) hud->skipFrame();
-            recreate = true;
-            continue;
-        }
-        Session::FrameOutput out;
-        const VkExtent2D extent = swapchain.extent();
-        std::unique_ptr<vk::Buffer> shotBuffer;
-        if (windowShot && !swapchain.canCopyOut()) {
-            std::fprintf(stderr, "vkprt: this swapchain cannot be read back: no window screenshot\n");
-            windowShot.reset();
-        }
-        if (windowShot)
-            shotBuffer = std::make_unique<vk::Buffer>(ctx, VkDeviceSize(extent.width) * extent.height * 4,
-                                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
-                                                      "window screenshot");
-        const VkImage target = swapchain.image(index);
-        out.record = [&](VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout) {
-            recordPresentCopy(cmd, color, layout, target, swapchain.format(), extent, hud != nullptr);
-            session->endPass(FramePass::Present);
-            if (hud) hud->record(cmd, index);
-            if (shotBuffer) recordWindowCopy(cmd, target, extent, *shotBuffer);
-            if (hud || shotBuffer) session->endPass(FramePass::Hud);
-        };
-        VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-        wait.semaphore = acquired[slot];
-        wait.stageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT; // the copy or blit into the image
-        VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
-        signal.semaphore = swapchain.rendered(index);
-        signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
-        out.waits = {wait};
-        out.signals = {signal};
-        session->frame(t, &out);
-        if (deferPresent) {
-            flushPresent(); // the previous frame, now that this one is queued behind it
-            pendingPresent = index;
-        } else if (!swapchain.present(index)) {
-            recreate = true;
-        }
-        if (shotBuffer) { // a screenshot of the window: waits for this frame (a key press, not the frame loop)
-            ctx.wait(session->lastGraphicsTicket());
-            shotBuffer->invalidate();
-            std::vector<uint8_t> rgba(static_cast<const uint8_t*>(shotBuffer->mapped()),
-                                      static_cast<const uint8_t*>(shotBuffer->mapped()) + shotBuffer->size());
-            const bool bgra = swapchain.format() == VK_FORMAT_B8G8R8A8_SRGB || swapchain.format() == VK_FORMAT_B8G8R8A8_UNORM;
-            for (size_t i = 0; i < rgba.size(); i += 4) {
-                if (bgra) std::swap(rgba[i], rgba[i + 2]);
-                rgba[i + 3] = 255;
-            }
-            if (Status st = writePng(*windowShot, extent.width, extent.height, rgba.data()); !st) {
-                failure = st.error().message;
-                break;
-            }
-            captures.push_back(*windowShot);
-            printEvent("capture " + std::to_string(captures.size()) + " written: " + *windowShot);
-            windowShot.reset();
-            if (options.screenshotAfter >= 0.0 && !script) win.requestClose();
-        }
-
-        if (std::chrono::duration<double>(now - lastTitle).count() > 0.5) {
-            lastTitle = now;
-            char title[256];
-            const auto& u = session->currentUpdate();
-            std::snprintf(title, sizeof title, "vkprt - %s - %.1f fps%s%s%s", std::filesystem::path(scenePath).filename().c_str(),
-                          dt > 0 ? 1.0 / dt : 0.0, u ? " - updating" : "", selected ? " - selected: " : "",
-                          selected ? describe(*selected).c_str() : "");
-            win.setTitle(title);
-        }
-        if (session->captureError()) {
-            failure = session->captureError()->message;
-            break;
-        }
-        reportWrittenCaptures();
-        // Edits are applied by session->frame(), so when no update runs after it, every edit made so far is
-        // shown at its full sample count (the update ends with the frame that shows its last jobs).
-        const bool updatingNow = session->updating();
-        if (wasUpdating && !updatingNow) {
-            std::string line = "update settled";
-            if (session->updates().size() > updatesSettled) {
-                const UpdateRecord& u = session->updates().back();
-                char detail[128];
-                std::snprintf(detail, sizeof detail, ": %u edit(s), %u vertices, %.2f s of session time", u.edits,
-                              u.vertices, u.end - u.start);
-                line += detail;
-            }
-            printEvent(line);
-            updatesSettled = session->updates().size();
-        }
-        wasUpdating = updatingNow;
-        if (options.screenshotAfter >= 0.0 && screenshotTaken && !script) win.requestClose();
-        if ((options.exitAfterScript && driver && driver->finished(t) && !session->updating()))
-            win.requestClose();
+        beginFrame();
+        const bool resized = win.events().resized;
+        ControlInput input = readInput();
+        size_ = input.framebuffer;
+        const std::optional<std::string> screenshot = handle(controls_->apply(input, *target_));
+        if (hud_) drawHud();
+        controls_->commit(*target_);
+        scriptAndScreenshots(screenshot);
+        if (!submitFrame(resized)) continue;
+        if (!afterFrame()) break;
     }
-    flushPresent();
-    session->finish();
-    if (session->captureError() && !failure) failure = session->captureError()->message;
-    reportWrittenCaptures();
-    for (const std::string& c : captures) std::printf("wrote %s\n", c.c_str());
-    int status = kExitOk;
-    if (!options.report.empty()) {
-        BenchReport report;
-        report.scene = scenePath;
-        report.script = script ? script->name : "";
-        report.device = ctx.deviceInfo().name;
-        report.options.session = so;
-        report.options.frameCapHz = options.frameCapHz;
-        for (FrameRecord& f : session->takeFrames()) allFrames.push_back(f);
-        report.frames = std::move(allFrames);
-        report.updates = session->updates();
-        report.cost = session->costModel().costs();
-        report.raysPerSample = session->costModel().raysPerSample();
-        report.captures = captures;
-        summarizeFrames(report, 5);
-        std::string json = reportJson(report);
-        if (Status s = writeBytesAtomically(options.report, json.data(), json.size()); !s) {
-            std::fprintf(stderr, "vkprt: %s\n", s.error().message.c_str());
-            status = kExitUsage;
-        } else {
-            std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", report.idle.median,
-                        report.idle.p95, report.idle.count);
-            std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", report.update.median,
-                        report.update.p95, report.update.count);
-            std::printf("report: %s\n", options.report.c_str());
-        }
+}
+
+// Paces the frame (--frame-cap), polls the window, starts the HUD's frame, advances session time.
+void Viewer::beginFrame() {
+    if (presenter_->defersPresent() && busySince_) {
+        const double busyMs = std::chrono::duration<double, std::milli>(Clock::now() - *busySince_).count();
+        session_->setHostReserveMs(hostShare_.add(busyMs, session_->lastDeviceMs()));
     }
-    session.reset();
-    for (VkSemaphore s : acquired) vkDestroySemaphore(ctx.device(), s, nullptr);
-    if (failure) {
-        std::fprintf(stderr, "vkprt: %s\n", failure->c_str());
+    if (options_.frameCapHz > 0.0) {
+        const double period = 1.0 / options_.frameCapHz;
+        std::this_thread::sleep_until(nextFrame_);
+        nextFrame_ = std::max(nextFrame_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
+                              Clock::now());
+    }
+    busySince_ = Clock::now();
+    window_->poll();
+    if (hud_) hud_->newFrame();
+    for (FrameRecord& f : session_->takeFrames()) allFrames_.push_back(f);
+    now_ = Clock::now();
+    dt_ = std::chrono::duration<double>(now_ - lastFrame_).count();
+    lastFrame_ = now_;
+    // Session time follows the clock; while a script plays it advances at most 0.1 s a frame, so that a
+    // stall (lavapipe compiling shader variants on first use, a loaded machine) never jumps over a
+    // script's events and captures out of order: a replay shows every step. --fixed-step: exactly that
+    // much a frame (frame k at k * step, as in `vkprt bench`), whatever the machine's speed.
+    if (options_.fixedStep > 0.0) t_ = double(loops_) * options_.fixedStep;
+    else if (driver_) t_ += std::min(dt_, 0.1);
+    else t_ = std::chrono::duration<double>(now_ - t0_).count();
+    ++loops_;
+}
+
+// The poll's input for the controls, less what the HUD takes.
+ControlInput Viewer::readInput() const {
+    const Window& win = *window_;
+    ControlInput in;
+    in.events = win.events();
+    for (int k : Controls::kHeldKeys)
+        if (win.keyDown(k)) in.keysDown.insert(k);
+    for (int b : {GLFW_MOUSE_BUTTON_LEFT, GLFW_MOUSE_BUTTON_MIDDLE, GLFW_MOUSE_BUTTON_RIGHT})
+        if (win.buttonDown(b)) in.buttonsDown.insert(b);
+    for (int m : {GLFW_MOD_SHIFT, GLFW_MOD_CONTROL, GLFW_MOD_ALT})
+        if (win.modifierDown(m)) in.modifiers |= m;
+    in.cursorPixels = win.cursorPixels();
+    in.framebuffer = win.framebufferSize();
+    in.dt = dt_;
+    in.mouseFree = !hud_ || !hud_->wantsMouse();
+    in.keysFree = !hud_ || !hud_->wantsKeyboard();
+    return in;
+}
+
+std::optional<std::string> Viewer::handle(const Controls::Requests& requests) {
+    for (const std::string& line : requests.events) printEvent(line);
+    if (requests.quit) window_->requestClose();
+    if (requests.helpToggled && !hud_) {
+        std::fputs(kViewerHelp, stdout);
+        std::fflush(stdout);
+    }
+    if (requests.nextPresentMode) presenter_->setMode(PresentMode((int(presenter_->mode()) + 1) % 3));
+    if (requests.windowShot) windowShot_ = requests.windowShot;
+    return requests.screenshot;
+}
+
+void Viewer::drawHud() {
+    HudPanel::Frame frame;
+    frame.sceneName = fileName(scenePath_);
+    frame.deviceName = ctx_->deviceInfo().name;
+    frame.frames = &allFrames_;
+    frame.dt = dt_;
+    frame.time = t_;
+    frame.hostPresents = presenter_->defersPresent();
+    frame.collapsed = options_.hudCollapsed;
+    PresentMode mode = presenter_->mode();
+    if (panel_.draw(frame, *session_, *controls_, *target_, mode)) presenter_->setMode(mode);
+}
+
+// The script's events and captures due by now, and the screenshots: a key's, or --screenshot-after's.
+void Viewer::scriptAndScreenshots(std::optional<std::string> screenshot) {
+    if (driver_)
+        for (const std::string& c : driver_->apply(*session_, t_)) captures_.requested(c);
+    const bool due = options_.screenshotAfter >= 0.0 && t_ >= options_.screenshotAfter;
+    if (due && !windowShotArmed_) {
+        windowShot_ = options_.windowScreenshot;
+        windowShotArmed_ = true;
+    }
+    if (due && !screenshotTaken_) {
+        screenshot = options_.screenshot.empty()
+                         ? (std::filesystem::path(options_.captureDir) / "screenshot.png").string()
+                         : options_.screenshot;
+        screenshotTaken_ = true;
+    }
+    if (screenshot) {
+        session_->requestCapture(*screenshot);
+        captures_.requested(*screenshot);
+    }
+}
+
+// Renders the frame into an acquired image and presents it; false: nothing was rendered (minimised, or the
+// swapchain out of date).
+bool Viewer::submitFrame(bool resized) {
+    if (size_.x == 0 || size_.y == 0) { // minimised: nothing to present
+        presenter_->flush();
+        if (hud_) hud_->skipFrame();
+        window_->waitEvents();
+        return false;
+    }
+    if (presenter_->fit(size_, resized)) {
+        const Swapchain& swapchain = presenter_->swapchain();
+        if (hud_) hud_->swapchainRecreated(swapchain);
+        session_->resize(swapchain.extent().width, swapchain.extent().height);
+    }
+    session_->waitForNextSlot();
+    const uint32_t slot = session_->nextSlot();
+    const std::optional<uint32_t> index = presenter_->acquire(slot);
+    if (!index) {
+        if (hud_) hud_->skipFrame();
+        return false;
+    }
+    if (windowShot_ && !presenter_->prepareWindowShot()) windowShot_.reset();
+    const bool shot = presenter_->windowShotPending();
+    Session::FrameOutput out;
+    out.record = [&](VkCommandBuffer cmd, const vk::Image& color, VkImageLayout layout) {
+        presenter_->recordCopy(cmd, color, layout, *index, hud_ != nullptr);
+        session_->endPass(FramePass::Present);
+        if (hud_) hud_->record(cmd, *index);
+        if (shot) presenter_->recordWindowShot(cmd, *index);
+        if (hud_ || shot) session_->endPass(FramePass::Hud);
+    };
+    out.waits = {presenter_->wait(slot)};
+    out.signals = {presenter_->signal(*index)};
+    session_->frame(t_, &out);
+    presenter_->present(*index);
+    return true;
+}
+
+// After a frame: the window screenshot, the title, the captures written, "update settled", whether to quit.
+// False: a failure ends the run.
+bool Viewer::afterFrame() {
+    if (presenter_->windowShotPending() && !writeWindowShot()) return false;
+    if (std::chrono::duration<double>(now_ - lastTitle_).count() > 0.5) {
+        lastTitle_ = now_;
+        updateTitle();
+    }
+    if (session_->captureError()) {
+        failure_ = session_->captureError()->message;
+        return false;
+    }
+    captures_.reportWritten();
+    reportSettled();
+    if (options_.screenshotAfter >= 0.0 && screenshotTaken_ && !script_) window_->requestClose();
+    if (options_.exitAfterScript && driver_ && driver_->finished(t_) && !session_->updating())
+        window_->requestClose();
+    return true;
+}
+
+bool Viewer::writeWindowShot() {
+    if (Status st = presenter_->writeWindowShot(*windowShot_, session_->lastGraphicsTicket()); !st) {
+        failure_ = st.error().message;
+        return false;
+    }
+    captures_.written(*windowShot_);
+    windowShot_.reset();
+    if (options_.screenshotAfter >= 0.0 && !script_) window_->requestClose();
+    return true;
+}
+
+void Viewer::updateTitle() {
+    const std::optional<uint32_t>& selected = controls_->state().selected;
+    const std::string name = selected ? target_->objectName(*selected) : "";
+    char title[256];
+    std::snprintf(title, sizeof title, "vkprt - %s - %.1f fps%s%s%s", fileName(scenePath_).c_str(),
+                  dt_ > 0 ? 1.0 / dt_ : 0.0, session_->currentUpdate() ? " - updating" : "",
+                  selected ? " - selected: " : "", name.c_str());
+    window_->setTitle(title);
+}
+
+// Edits are applied by session->frame(), so when no update runs after it, every edit made so far is shown at
+// its full sample count (the update ends with the frame that shows its last jobs).
+void Viewer::reportSettled() {
+    const bool updatingNow = session_->updating();
+    if (wasUpdating_ && !updatingNow) {
+        std::string line = "update settled";
+        if (session_->updates().size() > updatesSettled_) {
+            const UpdateRecord& u = session_->updates().back();
+            char detail[128];
+            std::snprintf(detail, sizeof detail, ": %u edit(s), %u vertices, %.2f s of session time", u.edits,
+                          u.vertices, u.end - u.start);
+            line += detail;
+        }
+        printEvent(line);
+        updatesSettled_ = session_->updates().size();
+    }
+    wasUpdating_ = updatingNow;
+}
+
+// The last present, the session's last frames, the captures, the report; then the exit status.
+int Viewer::finish() {
+    presenter_->flush();
+    session_->finish();
+    if (session_->captureError() && !failure_) failure_ = session_->captureError()->message;
+    captures_.reportWritten();
+    for (const std::string& c : captures_.all()) std::printf("wrote %s\n", c.c_str());
+    const int status = options_.report.empty() ? kExitOk : writeReport();
+    // Torn down before the validation messages are counted, so that teardown is checked too.
+    target_.reset();
+    session_.reset();
+    hud_.reset();
+    presenter_.reset();
+    if (failure_) {
+        std::fprintf(stderr, "vkprt: %s\n", failure_->c_str());
         return kExitUsage;
     }
-    if (ctx.validationMessageCount() != 0) status = kExitFailure;
+    if (ctx_->validationMessageCount() != 0) return kExitFailure;
     return status;
+}
+
+int Viewer::writeReport() {
+    BenchReport report;
+    report.scene = scenePath_;
+    report.script = script_ ? script_->name : "";
+    report.device = ctx_->deviceInfo().name;
+    report.options.session = so_;
+    report.options.frameCapHz = options_.frameCapHz;
+    for (FrameRecord& f : session_->takeFrames()) allFrames_.push_back(f);
+    report.frames = std::move(allFrames_);
+    report.updates = session_->updates();
+    report.cost = session_->costModel().costs();
+    report.raysPerSample = session_->costModel().raysPerSample();
+    report.captures = captures_.all();
+    summarizeFrames(report, 5);
+    std::string json = reportJson(report);
+    if (Status s = writeBytesAtomically(options_.report, json.data(), json.size()); !s) {
+        std::fprintf(stderr, "vkprt: %s\n", s.error().message.c_str());
+        return kExitUsage;
+    }
+    std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", report.idle.median,
+                report.idle.p95, report.idle.count);
+    std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", report.update.median,
+                report.update.p95, report.update.count);
+    std::printf("report: %s\n", options_.report.c_str());
+    return kExitOk;
+}
+} // namespace
+
+int runViewer(const ViewerOptions& options) {
+    Viewer viewer(options);
+    return viewer.run();
 }
 
 } // namespace vkprt
