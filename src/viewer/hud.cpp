@@ -2,7 +2,6 @@
 #include "viewer/hud.h"
 
 #include <algorithm>
-#include <filesystem>
 
 #include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
