@@ -165,6 +165,8 @@ add_library(prt_viewer STATIC
   src/viewer/window.cpp
   src/viewer/swapchain.cpp
   src/viewer/interaction.cpp
+  src/viewer/controls.cpp
+  src/viewer/presenter.cpp
   src/viewer/hud.cpp
   src/viewer/viewer.cpp)
 add_library(prt_app STATIC
