@@ -464,6 +464,8 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
     for (uint32_t o = 0; o < scene_.objects.size(); ++o) rebuilding_[o] = 1;
 }
 
+// One frame, in the steps below: start it (settings, finished frames, the record), apply the edits, show the
+// previous frame's estimates, draw, capture, plan and record this frame's jobs, count, submit, end the update.
 void Session::frame(double t, const FrameOutput* output) {
     if (pendingSettings_) {
         transfer::Settings s = *pendingSettings_;
@@ -471,14 +473,49 @@ void Session::frame(double t, const FrameOutput* output) {
         applyTransferSettings(s, t);
     }
     const double startMs = nowMs();
-    scheduler_->beginFrame();
+    scheduler_->beginFrame(); // waits for the frame two back
     const Clock::time_point cpu0 = Clock::now();
+    FrameRecord record = startFrame(t, startMs);
     const uint32_t slotIndex = scheduler_->slot();
     SlotState& slot = slots_[slotIndex];
     SlotState& previous = slots_[(slotIndex + Scheduler::kMaxFramesInFlight - 1) % Scheduler::kMaxFramesInFlight];
-    collectFinished(slotIndex);
-    joinCaptures(false);
 
+    VkCommandBuffer graphics = scheduler_->graphicsCommands();
+    applyEdits(graphics);
+    if (update_ && update_->startFrame == record.frame) update_->start = t;
+
+    // Graphics: the previous frame's estimates into the shown transfer, then the frame.
+    std::vector<GpuTicket> graphicsWaits, computeWaits;
+    const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
+    const Shown shown = recordShownEstimates(graphics, previous, slotIndex, record, t, endPass);
+    if (shown.showing) graphicsWaits.push_back(previous.compute);
+    updateHighlights();
+    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
+    const VkImageLayout colorLayout = recordCapture(graphics, slot, t, endPass);
+    // The caller's commands on the finished frame (a viewer: the copy to its swapchain image and an overlay).
+    if (output && output->record) output->record(graphics, *color_, colorLayout);
+
+    // Compute: visibility rows that start over, this frame's jobs, their statistics.
+    recordCompute(slot, slotIndex, record.frame);
+    // The dispatch overwrites the output slot that the previous frame's graphics copied from.
+    if (shown.showing) computeWaits.push_back(previous.graphics);
+    countWork(slot, record);
+
+    Scheduler::Submitted submitted =
+        output ? scheduler_->endFrame(graphicsWaits, computeWaits, output->waits, output->signals)
+               : scheduler_->endFrame(graphicsWaits, computeWaits);
+    slot.compute = submitted.compute;
+    slot.graphics = submitted.graphics;
+    lastGraphics_ = submitted.graphics;
+    record.cpuMs = msSince(cpu0);
+    pending_.push_back(record);
+    endUpdateIfDone(record.frame, t, shown.ending, !slot.jobs.empty());
+}
+
+// The finished frames' results and times, and this frame's record (`startMs`: when frame() began).
+FrameRecord Session::startFrame(double t, double startMs) {
+    collectFinished(scheduler_->slot());
+    joinCaptures(false);
     takeTimes();
     retireRecords(scheduler_->frameIndex() - Scheduler::kMaxFramesInFlight);
 
@@ -491,13 +528,13 @@ void Session::frame(double t, const FrameOutput* output) {
         if (wallTimes_.size() > 15) wallTimes_.pop_front();
     }
     lastFrameStart_ = startMs;
+    return record;
+}
 
-    VkCommandBuffer graphics = scheduler_->graphicsCommands();
-    applyEdits(graphics);
-    if (update_ && update_->startFrame == record.frame) update_->start = t;
-
-    // Graphics: the previous frame's estimates into the shown transfer, then the frame.
-    std::vector<GpuTicket> graphicsWaits, computeWaits;
+// The previous frame's estimates into the shown transfer (and through the convergence filter), when that frame
+// was the one before this and planned jobs worth showing; the restarted chunks' filter counts reset first.
+Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const SlotState& previous, uint32_t slotIndex,
+                                             FrameRecord& record, double t, const PassMarker& endPass) {
     // An estimate goes on screen once its chunk has at least the coarse step's samples: the one small job an
     // overfull frame gets (UpdatePlanner::kMinStepSamples) would otherwise show S + (N/k) D with k = 8, a
     // blotch; until then the old shading stays.
@@ -509,130 +546,126 @@ void Session::frame(double t, const FrameOutput* output) {
             shownJobs.push_back(previous.jobs[i]);
             shownChunks.push_back(previous.chunks[i]);
         }
-    const bool showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
+    Shown shown;
+    shown.showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
     // this frame shows the running update's last estimates (the update ends with it)
-    const bool ending = update_ && showing && previous.frame == endingFrame_ && endingFrame_ != 0;
+    shown.ending = update_ && shown.showing && previous.frame == endingFrame_ && endingFrame_ != 0;
     if (filter_ && !restarted_.empty()) { // a chunk invalidated twice (two edits in a frame) is filled once
         std::sort(restarted_.begin(), restarted_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
         restarted_.erase(std::unique(restarted_.begin(), restarted_.end()), restarted_.end());
         filter_->recordInvalidate(graphics, restarted_);
     }
     restarted_.clear();
-    const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
-    if (showing) {
-        transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
-        endPass(FramePass::Show);
-        for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
-        if (filter_) {
-            filter_->recordShow(graphics, slotIndex, shownJobs, filterRanges(shownChunks));
-            if (ending) filter_->recordSettle(graphics);
-            endPass(FramePass::Filter);
-        }
-        pass_.transferWritten(); // what the scene pass shades with changed: its radiance pass runs
-        graphicsWaits.push_back(previous.compute);
-        if (update_ && !update_->firstVisibleFrame) {
-            update_->firstVisibleFrame = record.frame;
-            update_->firstVisible = t;
-        }
+    if (!shown.showing) return shown;
+    transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
+    endPass(FramePass::Show);
+    for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
+    if (filter_) {
+        filter_->recordShow(graphics, slotIndex, shownJobs, filterRanges(shownChunks));
+        if (shown.ending) filter_->recordSettle(graphics);
+        endPass(FramePass::Filter);
     }
-    if (pass_.displayFlags() != 0) {
-        // The update made visible: chunks being recomputed, and the rest of their objects.
-        std::vector<uint32_t> flags(planner_.size(), 0), objectBusy(scene_.objects.size(), 0);
-        for (uint32_t c = 0; c < planner_.size(); ++c)
-            if (inUpdate_[c] && !planner_.complete(c)) {
-                flags[c] = DISPLAY_FLAG_QUEUED;
-                objectBusy[planner_.chunk(c).object] = 1;
-            }
-        for (uint32_t c = 0; c < planner_.size(); ++c)
-            if (!flags[c] && objectBusy[planner_.chunk(c).object]) flags[c] = DISPLAY_FLAG_AFFECTED;
-        pass_.setGroupFlags(std::move(flags));
+    pass_.transferWritten(); // what the scene pass shades with changed: its radiance pass runs
+    if (update_ && !update_->firstVisibleFrame) {
+        update_->firstVisibleFrame = record.frame;
+        update_->firstVisible = t;
     }
-    pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
-    VkImageLayout colorLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    if (captureRequest_ || imageRequest_) {
-        const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
-        if (slot.captureBuffer && slot.captureBuffer.size() != bytes) slot.captureBuffer = vk::Buffer{}; // resized:
-                                                                     // its last frame has finished (beginFrame)
-        if (!slot.captureBuffer)
-            slot.captureBuffer = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
-                                            "capture readback");
-        // the colour writes -> the copy (the image left in TRANSFER_SRC_OPTIMAL) -> the host, once the frame has
-        // finished
-        vk::recordColorReadback(graphics, *color_, slot.captureBuffer,
-                                {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                 VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT},
-                                {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0});
-        colorLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-        endPass(FramePass::Capture);
-        slot.capture = captureRequest_.value_or(std::string());
-        slot.keepImage = imageRequest_;
-        slot.t = t;
-        slot.captureWidth = view_.width;
-        slot.captureHeight = view_.height;
-        captureRequest_.reset();
-        imageRequest_ = false;
-    }
-    // The caller's commands on the finished frame (a viewer: the copy to its swapchain image and an overlay).
-    if (output && output->record) output->record(graphics, *color_, colorLayout);
+    return shown;
+}
 
-    // Compute: visibility rows that start over, this frame's jobs, their statistics.
+// With highlights on: the chunks being recomputed, and the rest of their objects.
+void Session::updateHighlights() {
+    if (pass_.displayFlags() == 0) return;
+    std::vector<uint32_t> flags(planner_.size(), 0), objectBusy(scene_.objects.size(), 0);
+    for (uint32_t c = 0; c < planner_.size(); ++c)
+        if (inUpdate_[c] && !planner_.complete(c)) {
+            flags[c] = DISPLAY_FLAG_QUEUED;
+            objectBusy[planner_.chunk(c).object] = 1;
+        }
+    for (uint32_t c = 0; c < planner_.size(); ++c)
+        if (!flags[c] && objectBusy[planner_.chunk(c).object]) flags[c] = DISPLAY_FLAG_AFFECTED;
+    pass_.setGroupFlags(std::move(flags));
+}
+
+// A requested capture or kept image: the frame copied into the slot's readback buffer, written or kept once the
+// frame has finished. Returns the colour image's layout after it.
+VkImageLayout Session::recordCapture(VkCommandBuffer graphics, SlotState& slot, double t, const PassMarker& endPass) {
+    if (!captureRequest_ && !imageRequest_) return VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    const VkDeviceSize bytes = VkDeviceSize(view_.width) * view_.height * 4;
+    if (slot.captureBuffer && slot.captureBuffer.size() != bytes) slot.captureBuffer = vk::Buffer{}; // resized:
+                                                                 // its last frame has finished (beginFrame)
+    if (!slot.captureBuffer)
+        slot.captureBuffer = vk::Buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryKind::Readback,
+                                        "capture readback");
+    // the colour writes -> the copy (the image left in TRANSFER_SRC_OPTIMAL) -> the host, once the frame has
+    // finished
+    vk::recordColorReadback(graphics, *color_, slot.captureBuffer,
+                            {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                             VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT},
+                            {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0});
+    endPass(FramePass::Capture);
+    slot.capture = captureRequest_.value_or(std::string());
+    slot.keepImage = imageRequest_;
+    slot.t = t;
+    slot.captureWidth = view_.width;
+    slot.captureHeight = view_.height;
+    captureRequest_.reset();
+    imageRequest_ = false;
+    return VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+}
+
+// The frame's compute work: the visibility rows that start over, then the jobs the planner picks for the
+// budget, their statistics, and which objects they complete.
+void Session::recordCompute(SlotState& slot, uint32_t slotIndex, uint64_t frame) {
     std::sort(clearRows_.begin(), clearRows_.end());
     clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
     if (!clearRows_.empty()) transfer_->recordClearVisibility(scheduler_->computeCommands(), clearRows_);
     clearRows_.clear();
-    slot.jobs = planJobs(record.frame, slot.chunks);
+    slot.jobs = planJobs(frame, slot.chunks);
     slot.generations.clear();
     for (uint32_t c : slot.chunks) slot.generations.push_back(planner_.generation(c));
-    slot.frame = record.frame;
+    slot.frame = frame;
     slot.completedObjects.clear();
     slot.collected = false;
-    if (!slot.jobs.empty()) {
-        VkCommandBuffer compute = scheduler_->computeCommands();
-        transfer_->recordJobs(compute, slotIndex, slot.jobs);
-        transfer_->recordStatistics(compute, slotIndex);
-        // objects whose every chunk is now complete, with one of them completed by this frame
-        for (uint32_t c : slot.chunks) {
-            uint32_t o = planner_.chunk(c).object;
-            if (!planner_.complete(c) ||
-                std::find(slot.completedObjects.begin(), slot.completedObjects.end(), o) != slot.completedObjects.end())
-                continue;
-            bool all = true;
-            for (uint32_t k = objectChunks_[o]; k < objectChunks_[o + 1] && all; ++k) all = planner_.complete(k);
-            if (all) slot.completedObjects.push_back(o);
-        }
+    if (slot.jobs.empty()) return;
+    VkCommandBuffer compute = scheduler_->computeCommands();
+    transfer_->recordJobs(compute, slotIndex, slot.jobs);
+    transfer_->recordStatistics(compute, slotIndex);
+    // objects whose every chunk is now complete, with one of them completed by this frame
+    for (uint32_t c : slot.chunks) {
+        uint32_t o = planner_.chunk(c).object;
+        if (!planner_.complete(c) ||
+            std::find(slot.completedObjects.begin(), slot.completedObjects.end(), o) != slot.completedObjects.end())
+            continue;
+        bool all = true;
+        for (uint32_t k = objectChunks_[o]; k < objectChunks_[o + 1] && all; ++k) all = planner_.complete(k);
+        if (all) slot.completedObjects.push_back(o);
     }
-    // The dispatch overwrites the output slot that the previous frame's graphics copied from.
-    if (showing) computeWaits.push_back(previous.graphics);
+}
 
+// The record's count of the frame's work, and the running update's.
+void Session::countWork(const SlotState& slot, FrameRecord& record) {
     record.jobs = uint32_t(slot.jobs.size());
     for (const gpu::TransferJob& j : slot.jobs) record.samples += uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
     record.updating = update_.has_value();
-    if (update_) {
-        update_->samples += record.samples;
-        record.queued = update_->vertices;
-        for (uint32_t c = 0; c < planner_.size(); ++c)
-            if (inUpdate_[c] && planner_.complete(c)) record.done += planner_.chunk(c).vertexCount;
-    }
+    if (!update_) return;
+    update_->samples += record.samples;
+    record.queued = update_->vertices;
+    for (uint32_t c = 0; c < planner_.size(); ++c)
+        if (inUpdate_[c] && planner_.complete(c)) record.done += planner_.chunk(c).vertexCount;
+}
 
-    Scheduler::Submitted submitted =
-        output ? scheduler_->endFrame(graphicsWaits, computeWaits, output->waits, output->signals)
-               : scheduler_->endFrame(graphicsWaits, computeWaits);
-    slot.compute = submitted.compute;
-    slot.graphics = submitted.graphics;
-    lastGraphics_ = submitted.graphics;
-    record.cpuMs = msSince(cpu0);
-    pending_.push_back(record);
-
-    // The update ends with the frame that shows its last jobs (the next one, when this frame completed it).
+// The update ends with the frame that shows its last jobs (the next one, when this frame completed it).
+void Session::endUpdateIfDone(uint64_t frame, double t, bool ending, bool plannedJobs) {
     if (ending) {
-        update_->endFrame = record.frame;
+        update_->endFrame = frame;
         update_->end = t;
         updates_.push_back(*update_);
         update_.reset();
         std::fill(inUpdate_.begin(), inUpdate_.end(), 0);
         endingFrame_ = 0;
     }
-    if (update_ && planner_.complete() && !slot.jobs.empty()) endingFrame_ = record.frame;
+    if (update_ && planner_.complete() && plannedJobs) endingFrame_ = frame;
 }
 
 void Session::takeTimes() {

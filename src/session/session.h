@@ -269,6 +269,19 @@ private:
         bool collected = true;              // its statistics and capture have been taken
     };
     void applyEdits(VkCommandBuffer graphics); // and the compute commands, when there are edits
+    // frame()'s steps, in order (session.cpp)
+    FrameRecord startFrame(double t, double startMs);
+    struct Shown {
+        bool showing = false; // the previous frame's estimates go on screen in this frame
+        bool ending = false;  // they are the running update's last
+    };
+    Shown recordShownEstimates(VkCommandBuffer graphics, const SlotState& previous, uint32_t slotIndex,
+                               FrameRecord& record, double t, const PassMarker& endPass);
+    void updateHighlights();
+    VkImageLayout recordCapture(VkCommandBuffer graphics, SlotState& slot, double t, const PassMarker& endPass);
+    void recordCompute(SlotState& slot, uint32_t slotIndex, uint64_t frame);
+    void countWork(const SlotState& slot, FrameRecord& record);
+    void endUpdateIfDone(uint64_t frame, double t, bool ending, bool plannedJobs);
     void createTargets(uint32_t width, uint32_t height);
     void applyTransferSettings(const transfer::Settings& settings, double t);
     // For transfer_, and the shading pass's transfer (filtered or not).
