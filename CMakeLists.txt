@@ -171,7 +171,15 @@ add_library(prt_viewer STATIC
   src/viewer/viewer.cpp)
 add_library(prt_app STATIC
   src/app/cli.cpp
-  src/app/commands.cpp)
+  src/app/commands.cpp
+  src/app/command_common.cpp
+  src/app/bake_command.cpp
+  src/app/render_command.cpp
+  src/app/bench_command.cpp
+  src/app/view_command.cpp
+  src/app/demo_command.cpp
+  src/app/sh_command.cpp
+  src/app/devices_command.cpp)
 foreach(layer ${PRT_LAYERS})
   target_include_directories(prt_${layer} PUBLIC src shaders)
   target_compile_definitions(prt_${layer} PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)

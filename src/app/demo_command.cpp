@@ -1,0 +1,148 @@
+// src/app/demo_command.cpp: `vkprt demo`: the headless demo (bake, probe renders, a scripted cube move and its report).
+#include "app/command_common.h"
+#include "app/command_list.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <cstdlib>
+#include <memory>
+#include <optional>
+
+#include "core/check.h"
+#include "core/file_io.h"
+#include "core/log.h"
+#include "core/json.h"
+#include "core/paths.h"
+#include "core/version.h"
+#include "math/sh_projection.h"
+#include "scene/probe_projection.h"
+#include "render/renderer.h"
+#include "render/sh_project_pass.h"
+#include "session/bench.h"
+#include "transfer/bake.h"
+#include "vk/context.h"
+
+namespace vkprt::app {
+using paths::kDefaultProbe;
+using paths::kDefaultScene;
+using paths::resolveDataPath;
+
+const cli::Command kDemoSpec = {
+    "demo", "", 0, 0, "the headless demo `make run` runs: the default scene under every bundled probe",
+    "Bakes scenes/sphere_cube.gltf's shadowed transfer (1,024 samples, 5 bands, cached in DIR/cache) and renders\n"
+    "it under the default probe (PNG and EXR) and under each bundled probe in scenes/probes/ (PNG), with soft\n"
+    "shadows, into the output folder; then plays scenes/scripts/move_cube.json as `vkprt bench` does (640x360,\n"
+    "60 Hz): the cube moves and its shadows update progressively; captures before and after go to\n"
+    "DIR/move_cube/ and the frame-time report to DIR/move_cube.report.json.",
+    {
+        {"--out-dir", "DIR", "folder for the images", "out"},
+        {"--width", "W", "image width in pixels", "1280"},
+        {"--height", "H", "image height in pixels", "720"},
+        {"--samples-per-frame", "N", "the cube move's update jobs get N vertex samples a frame (as vkprt bench's)",
+         "the timed budget"},
+    }};
+
+int runDemo(const cli::Args& args) {
+    applyVerbosity(args);
+    std::string dir = args.get("--out-dir", "out");
+    Result<long> width = args.getInt("--width", 1280, 1, 16384);
+    Result<long> height = args.getInt("--height", 720, 1, 16384);
+    Result<long> perFrame = args.getInt("--samples-per-frame", 0, 1, 1L << 40);
+    if (!width) return userError(width.error());
+    if (!height) return userError(height.error());
+    if (!perFrame) return userError(perFrame.error());
+    Result<std::string> scenePath = resolveDataPath(kDefaultScene);
+    if (!scenePath) return userError(scenePath.error());
+    Result<Scene> scene = loadScene(*scenePath);
+    if (!scene) return userError(scene.error());
+    printWarnings(*scene);
+
+    Result<std::string> defaultProbe = resolveDataPath(kDefaultProbe);
+    if (!defaultProbe) return userError(defaultProbe.error());
+    std::vector<std::string> probes = {*defaultProbe};
+    std::filesystem::path probeDir = std::filesystem::path(probes[0]).parent_path();
+    std::vector<std::string> others;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(probeDir, ec)) {
+        std::string ext = fileExtension(entry.path().string());
+        if ((ext == ".hdr" || ext == ".exr") && entry.path() != std::filesystem::path(probes[0]))
+            others.push_back(entry.path().string());
+    }
+    std::sort(others.begin(), others.end());
+    probes.insert(probes.end(), others.begin(), others.end());
+
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!ctx) return userError(ctx.error());
+    vk::Context& context = **ctx;
+    transfer::BakeRequest request;
+    request.scenePath = scene->path;
+    request.cacheDir = dir + "/cache";
+    Result<transfer::Baked> baked = transfer::bakeScene(&context, *scene, request);
+    if (!baked) return userError(baked.error());
+    vk::Buffer shown;
+    GpuScene gpuScene(context, *scene);
+    ScenePass pass(context);
+    pass.setTransfer(shownTransferView(context, *baked, request.settings, shown));
+    pass.setLightingWindow(sh::Window::Hanning, 1.0); // the bundled suns ring at 5 bands without it
+    ToneMapPass toneMap(context);
+    ViewSettings view;
+    view.width = static_cast<uint32_t>(*width);
+    view.height = static_cast<uint32_t>(*height);
+    view.camera = frameBounds(scene->worldBounds(), float(view.width) / float(view.height));
+
+    std::printf("vkprt demo: %s, %zu objects, %zu vertices, device: %s\n", scene->path.c_str(),
+                scene->objects.size(), scene->vertexCount(), context.deviceInfo().name.c_str());
+    std::printf("  transfer: %u samples x %d bands, %s\n", request.settings.samples, request.settings.bands,
+                baked->fromCache ? "from the cache" : ("baked in " + std::to_string(baked->result.seconds) + " s").c_str());
+    for (size_t i = 0; i < probes.size(); ++i) {
+        Result<Probe> probe = loadProbe(probes[i]);
+        if (!probe) return userError(probe.error());
+        pass.setProbe(*probe);
+        RenderedFrame frame = renderOffscreen(context, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_ACES);
+        std::string stem = std::filesystem::path(probes[i]).stem().string();
+        std::vector<std::string> outs = {dir + "/sphere_cube_" + stem + ".png"};
+        if (i == 0) outs.push_back(dir + "/sphere_cube_" + stem + ".exr");
+        for (const std::string& out : outs) {
+            if (Status s = writeImage(out, frame); !s) return userError(s.error());
+            std::printf("  wrote %s\n", out.c_str());
+        }
+    }
+    // The progressive update: the scripted cube move, paced at 60 Hz, its captures and frame-time report.
+    Result<std::string> scriptPath = resolveDataPath("scenes/scripts/move_cube.json");
+    if (!scriptPath) return userError(scriptPath.error());
+    Result<Script> script = loadScript(*scriptPath);
+    if (!script) return userError(script.error());
+    Result<Probe> probe = loadProbe(probes[0]);
+    if (!probe) return userError(probe.error());
+    BenchOptions bench;
+    bench.session.width = 640;
+    bench.session.height = 360;
+    bench.session.toneCurve = TONEMAP_ACES;
+    bench.session.samplesPerFrame = args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0;
+    bench.captureDir = dir + "/move_cube";
+    bench.verify = true;
+    Result<BenchReport> report = runBench(context, *scene, *probe, *script, bench);
+    if (!report) return userError(report.error());
+    const std::string reportPath = dir + "/move_cube.report.json";
+    const std::string json = reportJson(*report);
+    if (Status s = writeBytesAtomically(reportPath, json.data(), json.size()); !s) return userError(s.error());
+    std::printf("  the cube moved at t = 1 s: frame time idle %.2f ms, while updating %.2f ms (medians, 60 Hz cap);\n",
+                report->idle.median, report->update.median);
+    if (!report->settled)
+        std::printf("  the update did not settle (%llu vertex samples left): nothing to compare with a fresh bake\n",
+                    (unsigned long long)report->remainingSamples);
+    else if (!report->updates.empty())
+        std::printf("  update of %u vertices in %.2f s (%llu frames), first change %llu frame(s) after the edit, final "
+                    "max difference from a fresh bake %.2g\n",
+                    report->updates[0].vertices, report->updates[0].end - report->updates[0].start,
+                    (unsigned long long)(report->updates[0].endFrame - report->updates[0].startFrame),
+                    (unsigned long long)(report->updates[0].firstVisibleFrame - report->updates[0].startFrame),
+                    report->finalMaxDiff.value_or(0.0));
+    for (const std::string& c : report->captures) std::printf("  wrote %s\n", c.c_str());
+    std::printf("  wrote %s (tools/plot-bench draws it)\n", reportPath.c_str());
+    std::printf("images are in %s/\n", std::filesystem::absolute(dir).lexically_normal().string().c_str());
+    return context.validationMessageCount() == 0 && report->settled ? kExitOk : kExitFailure;
+}
+
+} // namespace vkprt::app
