@@ -71,9 +71,9 @@ const cli::Command kBenchSpec = {
                                         "neighbours (off: raw); the final image is the bake's either way", "on"},
     }};
 
-int runBench(const cli::Args& args) {
-    applyVerbosity(args);
-    if (!args.has("--script")) return userError(Error{"bench: --script FILE is required"});
+namespace {
+// The bench's options from its arguments: the frame pacing, the session's settings and what it shows.
+Result<BenchOptions> benchOptions(const cli::Args& args) {
     Result<long> frames = args.getInt("--frames", 0, 1, 1L << 40);
     Result<double> cap = args.getFloat("--frame-cap", 60.0, 0.0, 10000.0);
     Result<double> step = args.getFloat("--fixed-step", 0.0, 1e-6, 3600.0);
@@ -90,7 +90,7 @@ int runBench(const cli::Args& args) {
     for (const Error* e : {failed(frames), failed(cap), failed(step), failed(samples), failed(bands), failed(seed),
                            failed(coarse), failed(target), failed(margin), failed(perFrame), failed(width),
                            failed(height)})
-        if (e) return userError(*e);
+        if (e) return *e;
     BenchOptions options;
     options.maxFrames = args.has("--frames") ? uint64_t(*frames) : 0;
     options.frameCapHz = *cap;
@@ -107,40 +107,24 @@ int runBench(const cli::Args& args) {
     options.session.height = uint32_t(*height);
     options.session.background = !args.has("--no-background");
     Result<ShadingArgs> shading = parseShadingArgs(args);
-    if (!shading) return userError(shading.error());
+    if (!shading) return shading.error();
     options.session.display = shading->display;
     options.session.ambient = shading->ambient;
     options.session.displayFlags = args.has("--show-update") ? DISPLAY_FLAG_QUEUED | DISPLAY_FLAG_AFFECTED : 0u;
     Result<bool> filter = parseConvergeFilter(args);
-    if (!filter) return userError(filter.error());
+    if (!filter) return filter.error();
     options.session.convergeFilter = *filter;
     const std::string retrace = args.has("--retrace") ? args.get("--retrace") : "incremental";
     if (retrace == "incremental") options.session.retrace = RetraceRule::Incremental;
     else if (retrace == "no-self") options.session.retrace = RetraceRule::NoSelfBits;
     else if (retrace == "full") options.session.retrace = RetraceRule::Full;
-    else return userError(Error{"--retrace: expected incremental, no-self or full, got \"" + retrace + "\""});
+    else return Error{"--retrace: expected incremental, no-self or full, got \"" + retrace + "\""};
+    return options;
+}
 
-    Result<Script> script = loadScript(args.get("--script"));
-    if (!script) return userError(script.error());
-    Result<Scene> scene = loadScene(args.positional[0]);
-    if (!scene) return userError(scene.error());
-    printWarnings(*scene);
-    if (Status s = checkObjects(*script, *scene); !s) return userError(s.error());
-    Result<Probe> probe = loadProbeArg(args);
-    if (!probe) return userError(probe.error());
-    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
-    if (!ctx) return userError(ctx.error());
-    vk::Context& context = **ctx;
-    const std::string scenePath = scene->path;
-    Result<BenchReport> report = runBench(context, std::move(scene.value()), *probe, *script, options);
-    if (!report) return userError(report.error());
-    if (args.has("--report")) {
-        std::string json = reportJson(*report);
-        if (Status s = writeBytesAtomically(args.get("--report"), json.data(), json.size()); !s)
-            return userError(s.error());
-    }
-
-    const BenchReport& r = *report;
+// What the bench prints when it has run; returns why the update did not settle ("" when it did).
+std::string printSummary(const BenchReport& r, const BenchOptions& options, const std::string& scenePath,
+                         const cli::Args& args) {
     std::string pacing = options.frameCapHz > 0 ? "capped at " + jsonNumber(options.frameCapHz) + " Hz" : "uncapped";
     std::string budget = options.session.samplesPerFrame
                              ? std::to_string(options.session.samplesPerFrame) + " samples a frame for updates"
@@ -188,6 +172,38 @@ int runBench(const cli::Args& args) {
                     e.filter ? "on " : "off", e.meanRmse, e.points.size(), e.truncated ? ", truncated" : "",
                     e.finalDiff * 255.0);
     if (args.has("--report")) std::printf("report: %s\n", args.get("--report").c_str());
+    return unsettled;
+}
+} // namespace
+
+int runBench(const cli::Args& args) {
+    applyVerbosity(args);
+    if (!args.has("--script")) return userError(Error{"bench: --script FILE is required"});
+    Result<BenchOptions> parsed = benchOptions(args);
+    if (!parsed) return userError(parsed.error());
+    const BenchOptions& options = *parsed;
+    Result<Script> script = loadScript(args.get("--script"));
+    if (!script) return userError(script.error());
+    Result<Scene> scene = loadScene(args.positional[0]);
+    if (!scene) return userError(scene.error());
+    printWarnings(*scene);
+    if (Status s = checkObjects(*script, *scene); !s) return userError(s.error());
+    Result<Probe> probe = loadProbeArg(args);
+    if (!probe) return userError(probe.error());
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!ctx) return userError(ctx.error());
+    vk::Context& context = **ctx;
+    const std::string scenePath = scene->path;
+    Result<BenchReport> report = runBench(context, std::move(scene.value()), *probe, *script, options);
+    if (!report) return userError(report.error());
+    if (args.has("--report")) {
+        std::string json = reportJson(*report);
+        if (Status s = writeBytesAtomically(args.get("--report"), json.data(), json.size()); !s)
+            return userError(s.error());
+    }
+
+    const BenchReport& r = *report;
+    const std::string unsettled = printSummary(r, options, scenePath, args);
     int status = context.validationMessageCount() == 0 ? kExitOk : kExitFailure;
     if (options.verify && !r.settled) { // nothing to compare: say so, and fail
         std::fprintf(stderr, "vkprt: bench --verify: %s\n", unsettled.c_str());

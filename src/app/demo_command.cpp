@@ -43,6 +43,65 @@ const cli::Command kDemoSpec = {
          "the timed budget"},
     }};
 
+namespace {
+// The bundled probes: the default one first, then the others of its folder in name order.
+Result<std::vector<std::string>> demoProbes() {
+    Result<std::string> defaultProbe = resolveDataPath(kDefaultProbe);
+    if (!defaultProbe) return defaultProbe.error();
+    std::vector<std::string> probes = {*defaultProbe};
+    std::filesystem::path probeDir = std::filesystem::path(probes[0]).parent_path();
+    std::vector<std::string> others;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(probeDir, ec)) {
+        std::string ext = fileExtension(entry.path().string());
+        if ((ext == ".hdr" || ext == ".exr") && entry.path() != std::filesystem::path(probes[0]))
+            others.push_back(entry.path().string());
+    }
+    std::sort(others.begin(), others.end());
+    probes.insert(probes.end(), others.begin(), others.end());
+    return probes;
+}
+
+// The progressive update of the demo: the scripted cube move, paced at 60 Hz, its captures and frame-time report
+// in `dir`, printed. Returns whether it settled.
+Result<bool> demoUpdate(vk::Context& context, const Scene& scene, const std::string& probePath, const std::string& dir,
+                        uint64_t samplesPerFrame) {
+    Result<std::string> scriptPath = resolveDataPath("scenes/scripts/move_cube.json");
+    if (!scriptPath) return scriptPath.error();
+    Result<Script> script = loadScript(*scriptPath);
+    if (!script) return script.error();
+    Result<Probe> probe = loadProbe(probePath);
+    if (!probe) return probe.error();
+    BenchOptions bench;
+    bench.session.width = 640;
+    bench.session.height = 360;
+    bench.session.toneCurve = TONEMAP_ACES;
+    bench.session.samplesPerFrame = samplesPerFrame;
+    bench.captureDir = dir + "/move_cube";
+    bench.verify = true;
+    Result<BenchReport> report = runBench(context, scene, *probe, *script, bench);
+    if (!report) return report.error();
+    const std::string reportPath = dir + "/move_cube.report.json";
+    const std::string json = reportJson(*report);
+    if (Status s = writeBytesAtomically(reportPath, json.data(), json.size()); !s) return s.error();
+    std::printf("  the cube moved at t = 1 s: frame time idle %.2f ms, while updating %.2f ms (medians, 60 Hz cap);\n",
+                report->idle.median, report->update.median);
+    if (!report->settled)
+        std::printf("  the update did not settle (%llu vertex samples left): nothing to compare with a fresh bake\n",
+                    (unsigned long long)report->remainingSamples);
+    else if (!report->updates.empty())
+        std::printf("  update of %u vertices in %.2f s (%llu frames), first change %llu frame(s) after the edit, final "
+                    "max difference from a fresh bake %.2g\n",
+                    report->updates[0].vertices, report->updates[0].end - report->updates[0].start,
+                    (unsigned long long)(report->updates[0].endFrame - report->updates[0].startFrame),
+                    (unsigned long long)(report->updates[0].firstVisibleFrame - report->updates[0].startFrame),
+                    report->finalMaxDiff.value_or(0.0));
+    for (const std::string& c : report->captures) std::printf("  wrote %s\n", c.c_str());
+    std::printf("  wrote %s (tools/plot-bench draws it)\n", reportPath.c_str());
+    return report->settled;
+}
+} // namespace
+
 int runDemo(const cli::Args& args) {
     applyVerbosity(args);
     std::string dir = args.get("--out-dir", "out");
@@ -58,20 +117,9 @@ int runDemo(const cli::Args& args) {
     if (!scene) return userError(scene.error());
     printWarnings(*scene);
 
-    Result<std::string> defaultProbe = resolveDataPath(kDefaultProbe);
-    if (!defaultProbe) return userError(defaultProbe.error());
-    std::vector<std::string> probes = {*defaultProbe};
-    std::filesystem::path probeDir = std::filesystem::path(probes[0]).parent_path();
-    std::vector<std::string> others;
-    std::error_code ec;
-    for (const auto& entry : std::filesystem::directory_iterator(probeDir, ec)) {
-        std::string ext = fileExtension(entry.path().string());
-        if ((ext == ".hdr" || ext == ".exr") && entry.path() != std::filesystem::path(probes[0]))
-            others.push_back(entry.path().string());
-    }
-    std::sort(others.begin(), others.end());
-    probes.insert(probes.end(), others.begin(), others.end());
-
+    Result<std::vector<std::string>> found = demoProbes();
+    if (!found) return userError(found.error());
+    const std::vector<std::string>& probes = *found;
     Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
     if (!ctx) return userError(ctx.error());
     vk::Context& context = **ctx;
@@ -108,41 +156,11 @@ int runDemo(const cli::Args& args) {
             std::printf("  wrote %s\n", out.c_str());
         }
     }
-    // The progressive update: the scripted cube move, paced at 60 Hz, its captures and frame-time report.
-    Result<std::string> scriptPath = resolveDataPath("scenes/scripts/move_cube.json");
-    if (!scriptPath) return userError(scriptPath.error());
-    Result<Script> script = loadScript(*scriptPath);
-    if (!script) return userError(script.error());
-    Result<Probe> probe = loadProbe(probes[0]);
-    if (!probe) return userError(probe.error());
-    BenchOptions bench;
-    bench.session.width = 640;
-    bench.session.height = 360;
-    bench.session.toneCurve = TONEMAP_ACES;
-    bench.session.samplesPerFrame = args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0;
-    bench.captureDir = dir + "/move_cube";
-    bench.verify = true;
-    Result<BenchReport> report = runBench(context, *scene, *probe, *script, bench);
-    if (!report) return userError(report.error());
-    const std::string reportPath = dir + "/move_cube.report.json";
-    const std::string json = reportJson(*report);
-    if (Status s = writeBytesAtomically(reportPath, json.data(), json.size()); !s) return userError(s.error());
-    std::printf("  the cube moved at t = 1 s: frame time idle %.2f ms, while updating %.2f ms (medians, 60 Hz cap);\n",
-                report->idle.median, report->update.median);
-    if (!report->settled)
-        std::printf("  the update did not settle (%llu vertex samples left): nothing to compare with a fresh bake\n",
-                    (unsigned long long)report->remainingSamples);
-    else if (!report->updates.empty())
-        std::printf("  update of %u vertices in %.2f s (%llu frames), first change %llu frame(s) after the edit, final "
-                    "max difference from a fresh bake %.2g\n",
-                    report->updates[0].vertices, report->updates[0].end - report->updates[0].start,
-                    (unsigned long long)(report->updates[0].endFrame - report->updates[0].startFrame),
-                    (unsigned long long)(report->updates[0].firstVisibleFrame - report->updates[0].startFrame),
-                    report->finalMaxDiff.value_or(0.0));
-    for (const std::string& c : report->captures) std::printf("  wrote %s\n", c.c_str());
-    std::printf("  wrote %s (tools/plot-bench draws it)\n", reportPath.c_str());
+    Result<bool> settled = demoUpdate(context, *scene, probes[0], dir,
+                                      args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0);
+    if (!settled) return userError(settled.error());
     std::printf("images are in %s/\n", std::filesystem::absolute(dir).lexically_normal().string().c_str());
-    return context.validationMessageCount() == 0 && report->settled ? kExitOk : kExitFailure;
+    return context.validationMessageCount() == 0 && *settled ? kExitOk : kExitFailure;
 }
 
 } // namespace vkprt::app
