@@ -154,46 +154,49 @@ ConvergeFilter::ConvergeFilter(vk::Context& ctx, const Scene& current, Neighbour
                 .update(ctx);
         }
     // What is shown now is what the filter shows; B is it (or nothing), D is 0.
-    ctx.runOnce([&](VkCommandBuffer cmd) {
-        // the bake's dispatches and copies wrote the shown transfer -> these copies read it
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
-        VkBufferCopy all{0, 0, shown.size()};
-        vkCmdCopyBuffer(cmd, shown.handle(), filtered_.handle(), 1, &all);
-        if (start == Start::Empty) vkCmdFillBuffer(cmd, d_->base.handle(), 0, VK_WHOLE_SIZE, 0);
-        else vkCmdCopyBuffer(cmd, shown.handle(), d_->base.handle(), 1, &all);
-        vkCmdFillBuffer(cmd, d_->change.handle(), 0, VK_WHOLE_SIZE, 0);
-        vkCmdFillBuffer(cmd, d_->counts.handle(), 0, VK_WHOLE_SIZE, start == Start::Converged ? settings.samples : 0);
-        // the copies and fills write -> frames (and the warm-up below) read and write
-        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                          VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT |
-                              VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_READ_BIT |
-                              VK_ACCESS_2_TRANSFER_WRITE_BIT);
-        // Each phase once over an empty range (every invocation returns at once): lavapipe compiles a shader's
-        // texel fetches for the formats bound when it first dispatches it, which took 0.17 s in the first frame
-        // that showed an update; here it is part of the set-up.
-        std::memset(d_->ranges[0].mapped(), 0, sizeof(glm::uvec2));
-        d_->ranges[0].flush();
-        const gpu::FilterPush push{settings.samples, 0};
-        for (int phase = 0; phase < 2; ++phase) {
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE,
-                              phase ? d_->filterPipeline.handle() : d_->changePipeline.handle());
-            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1,
-                                    phase ? &d_->filterSets[0] : &d_->changeSets[0], 0, nullptr);
-            vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, &push);
-            vkCmdDispatch(cmd, 1, 1, 1);
-            // the change phase writes D -> the filter phase reads it
-            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                              VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                              VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
-        }
-        // the warm-up's (empty) dispatches -> later fills and dispatches
+    ctx.runOnce([&](VkCommandBuffer cmd) { recordStart(cmd, shown, start); });
+}
+
+// The starting state (see the constructor) and the warm-up dispatches, recorded.
+void ConvergeFilter::recordStart(VkCommandBuffer cmd, const vk::Buffer& shown, Start start) {
+    // the bake's dispatches and copies wrote the shown transfer -> these copies read it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+    VkBufferCopy all{0, 0, shown.size()};
+    vkCmdCopyBuffer(cmd, shown.handle(), filtered_.handle(), 1, &all);
+    if (start == Start::Empty) vkCmdFillBuffer(cmd, d_->base.handle(), 0, VK_WHOLE_SIZE, 0);
+    else vkCmdCopyBuffer(cmd, shown.handle(), d_->base.handle(), 1, &all);
+    vkCmdFillBuffer(cmd, d_->change.handle(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, d_->counts.handle(), 0, VK_WHOLE_SIZE, start == Start::Converged ? settings_.samples : 0);
+    // the copies and fills write -> frames (and the warm-up below) read and write
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT |
+                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_READ_BIT |
+                          VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    // Each phase once over an empty range (every invocation returns at once): lavapipe compiles a shader's
+    // texel fetches for the formats bound when it first dispatches it, which took 0.17 s in the first frame
+    // that showed an update; here it is part of the set-up.
+    std::memset(d_->ranges[0].mapped(), 0, sizeof(glm::uvec2));
+    d_->ranges[0].flush();
+    const gpu::FilterPush push{settings_.samples, 0};
+    for (int phase = 0; phase < 2; ++phase) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE,
+                          phase ? d_->filterPipeline.handle() : d_->changePipeline.handle());
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d_->layout.handle(), 0, 1,
+                                phase ? &d_->filterSets[0] : &d_->changeSets[0], 0, nullptr);
+        vkCmdPushConstants(cmd, d_->layout.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, &push);
+        vkCmdDispatch(cmd, 1, 1, 1);
+        // the change phase writes D -> the filter phase reads it
         vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
-    });
+                          VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+    }
+    // the warm-up's (empty) dispatches -> later fills and dispatches
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
 }
 
 ConvergeFilter::~ConvergeFilter() = default;

@@ -85,6 +85,7 @@ public:
     std::vector<uint32_t> readCounts() const;
 
 private:
+    void recordStart(VkCommandBuffer cmd, const vk::Buffer& shown, Start start); // the constructor's set-up
     struct NeighbourLists {
         std::vector<uint32_t> offsets, indices; // global CSR
         uint32_t ranges = 0;                    // kRangeVertices-ranges of the objects' vertices

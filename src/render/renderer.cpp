@@ -606,14 +606,9 @@ void depthForClear(VkCommandBuffer cmd, const vk::Image& depth) {
 }
 } // namespace
 
-void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
-                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
-                       const PassMarker& endPass) {
-    const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
-    if (prt && recordLighting(cmd, uploads, scene)) {
-        recordRadiance(cmd, scene);
-        if (endPass) endPass(FramePass::Radiance);
-    }
+// The frame's uniforms: the camera, the lighting's turn, the 3-band irradiance the unshadowed mode shades with, the
+// background's look and the display's exposure and curve.
+gpu::FrameUniforms ScenePass::frameUniforms(const ViewSettings& view) const {
     float aspect = float(view.width) / float(view.height);
     gpu::FrameUniforms frame{};
     frame.clipFromWorld = view.camera.clipFromWorld(aspect);
@@ -632,6 +627,18 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
     frame.exposureScale = std::exp2(exposure_);
     frame.toneCurve = curve_;
 
+    return frame;
+}
+
+void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene,
+                       const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
+                       const PassMarker& endPass) {
+    const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
+    if (prt && recordLighting(cmd, uploads, scene)) {
+        recordRadiance(cmd, scene);
+        if (endPass) endPass(FramePass::Radiance);
+    }
+    const gpu::FrameUniforms frame = frameUniforms(view);
     // earlier frames' shaders read the uniforms -> this update overwrites them
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0,
                       VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, 0);
@@ -678,6 +685,18 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
 
     beginColorDepthPass(cmd, color.view(), depth.view(), {view.width, view.height},
                         cachedBackground ? VK_ATTACHMENT_LOAD_OP_LOAD : VK_ATTACHMENT_LOAD_OP_CLEAR);
+    recordDraws(cmd, scene, prt);
+    if (view.background && !cachedBackground) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(Draw::Background).handle());
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+    }
+    vkCmdEndRendering(cmd);
+    if (endPass) endPass(FramePass::Scene);
+}
+
+// The objects' draws, in the current render pass: each with its own ranges of the shared geometry and of the
+// per-vertex radiance (or normals), its transform, and back faces culled where its mesh is a closed solid.
+void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt) {
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     const bool textured = prt && displayMode_ == DisplayMode::Textured;
@@ -708,12 +727,6 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                                                                                       : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, d.object);
     }
-    if (view.background && !cachedBackground) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(Draw::Background).handle());
-        vkCmdDraw(cmd, 3, 1, 0, 0);
-    }
-    vkCmdEndRendering(cmd);
-    if (endPass) endPass(FramePass::Scene);
 }
 
 void ScenePass::recordBackgroundCache(VkCommandBuffer cmd, const BackgroundKey& key, const vk::Image& color,

@@ -241,6 +241,8 @@ private:
     void recordBackgroundCache(VkCommandBuffer cmd, const BackgroundKey& key, const vk::Image& color,
                                const vk::Image& depth);
     void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
+    gpu::FrameUniforms frameUniforms(const ViewSettings& view) const;
+    void recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt);
     bool radianceHighlights() const;
     size_t radiancePipelineIndex() const;
     // What the radiance buffer was last computed from (besides the lighting and the group flags, kept apart).

@@ -236,8 +236,9 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) 
     return ctx;
 }
 
-Status Context::init(const ContextOptions& options) {
-    if (Status s = checkLoaderVersion(); !s) return s;
+// The instance, with the validation layer and its messenger (chained to vkCreateInstance, so that its own
+// messages count too) when options.validate.
+Status Context::createInstance(const ContextOptions& options) {
     constexpr const char* kLayer = "VK_LAYER_KHRONOS_validation";
     std::vector<const char*> layers;
     std::vector<const char*> extensions;
@@ -290,15 +291,13 @@ Status Context::init(const ContextOptions& options) {
         setObjectName_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
             vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
     }
+    return {};
+}
 
-    Result<Candidate> chosen = chooseDevice(describeDevices(instance_, options.deviceExtensions),
-                                            options.deviceSelector);
-    if (!chosen) return chosen.error();
-    physical_ = chosen->handle;
-    info_ = chosen->info;
-    vkGetPhysicalDeviceProperties(physical_, &properties_);
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
-
+// The device on physical_: the required features and the optional ones it has (optional_), the queue of
+// `queueFamily`, and a compute-only queue beside it where there is one (options.asyncCompute), each with its
+// timeline semaphore.
+Status Context::createDevice(const ContextOptions& options, uint32_t queueFamily) {
     // Required features, plus optional ones later issues use when the device has them.
     VkPhysicalDeviceVulkan13Features have13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     VkPhysicalDeviceVulkan12Features have12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &have13};
@@ -340,7 +339,7 @@ Status Context::init(const ContextOptions& options) {
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfos[2] = {{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO},
                                              {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO}};
-    queueInfos[0].queueFamilyIndex = chosen->queueFamily;
+    queueInfos[0].queueFamilyIndex = queueFamily;
     queueInfos[0].queueCount = 1;
     queueInfos[0].pQueuePriorities = &priority;
     queueInfos[1].queueFamilyIndex = uint32_t(computeFamily);
@@ -355,7 +354,7 @@ Status Context::init(const ContextOptions& options) {
     deviceInfo.ppEnabledExtensionNames = deviceExtensions.data();
     VK_CHECK(vkCreateDevice(physical_, &deviceInfo, nullptr, &device_));
 
-    for (int family : {int(chosen->queueFamily), computeFamily}) {
+    for (int family : {int(queueFamily), computeFamily}) {
         if (family < 0) continue;
         Queue q;
         q.family = uint32_t(family);
@@ -367,7 +366,21 @@ Status Context::init(const ContextOptions& options) {
         VK_CHECK(vkCreateSemaphore(device_, &semInfo, nullptr, &q.timeline));
         queues_.push_back(q);
     }
+    return {};
+}
 
+Status Context::init(const ContextOptions& options) {
+    if (Status s = checkLoaderVersion(); !s) return s;
+    if (Status s = createInstance(options); !s) return s;
+    Result<Candidate> chosen = chooseDevice(describeDevices(instance_, options.deviceExtensions),
+                                            options.deviceSelector);
+    if (!chosen) return chosen.error();
+    physical_ = chosen->handle;
+    info_ = chosen->info;
+    vkGetPhysicalDeviceProperties(physical_, &properties_);
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+
+    if (Status s = createDevice(options, chosen->queueFamily); !s) return s;
     VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     poolInfo.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
     poolInfo.queueFamilyIndex = queues_[0].family;

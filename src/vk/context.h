@@ -138,6 +138,8 @@ public:
 private:
     Context() = default;
     Status init(const ContextOptions& options);
+    Status createInstance(const ContextOptions& options); // init's steps
+    Status createDevice(const ContextOptions& options, uint32_t queueFamily);
 
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
