@@ -4,85 +4,88 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
-#include <cstdlib>
-#include <memory>
-#include <optional>
 
-#include "core/check.h"
-#include "core/file_io.h"
-#include "core/log.h"
 #include "core/json.h"
-#include "core/paths.h"
 #include "core/version.h"
-#include "math/sh_projection.h"
-#include "scene/probe_projection.h"
-#include "render/renderer.h"
-#include "render/sh_project_pass.h"
-#include "session/bench.h"
 #include "transfer/bake.h"
-#include "vk/context.h"
 
 namespace vkprt::app {
-using paths::kDefaultProbe;
-using paths::kDefaultScene;
-using paths::resolveDataPath;
 
 const cli::Command kBakeSpec = {
     "bake", "SCENE", 1, 1, "bake every vertex's shadowed SH transfer and print a summary",
     "Builds the two-level BVH of SCENE and bakes every vertex's shadowed diffuse transfer vector\n"
     "T_i = (1/pi) integral of max(N.s,0) V(s) Y_i(s) ds with compute shaders (or the CPU reference), in the\n"
-    "object's frame, with a progressive low-discrepancy direction set randomly rotated per vertex.",
-    withBakeOptions({
-        {"--cache", "DIR", "load the bake from DIR when it matches, else bake and save it there", "no cache"},
-        {"--export-npy", "PREFIX", "write PREFIX.transfer.npy (world-space transfer) and PREFIX.positions.npy", ""},
-        {"--json", "", "print the summary as one JSON object on the last line of stdout", ""},
-    })};
+    "object's frame, with a progressive low-discrepancy direction set randomly rotated per vertex."};
 
-int runBake(const cli::Args& args) {
-    applyVerbosity(args);
-    Result<transfer::BakeRequest> request = bakeRequest(args, args.get("--cache"));
-    if (!request) return userError(request.error());
-    Result<Scene> scene = loadScene(args.positional[0]);
+namespace {
+class BakeFront final : public Front {
+public:
+    BakeFront() {
+        bakeOptions(options_, request_); // the defaults: transfer::Settings and BakeRequest
+        options_.group("output");
+        options_.text("--cache", "DIR", "load the bake from DIR when it matches, else bake and save it there",
+                      request_.cacheDir, "no cache");
+        options_.text("--export-npy", "PREFIX",
+                      "write PREFIX.transfer.npy (world-space transfer) and PREFIX.positions.npy", exportNpy_);
+        options_.flag("--json", "print the summary as one JSON object on the last line of stdout", json_);
+    }
+    int run(const std::vector<std::string>& positional) override;
+
+private:
+    void printSummary(const Scene& scene, const transfer::Baked& baked) const;
+    transfer::BakeRequest request_;
+    std::string exportNpy_;
+    bool json_ = false;
+};
+
+int BakeFront::run(const std::vector<std::string>& positional) {
+    applyVerbosity(device_);
+    request_.scenePath = positional[0];
+    Result<Scene> scene = loadScene(positional[0]);
     if (!scene) return userError(scene.error());
     printWarnings(*scene);
     std::unique_ptr<vk::Context> context;
-    if (!request->cpu) {
-        Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    if (!request_.cpu) {
+        Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
         if (!ctx) return userError(ctx.error());
         context = std::move(ctx.value());
     }
-    Result<transfer::Baked> baked = transfer::bakeScene(context.get(), *scene, *request);
+    Result<transfer::Baked> baked = transfer::bakeScene(context.get(), *scene, request_);
     if (!baked) return userError(baked.error());
-    if (args.has("--export-npy"))
-        if (Status s = transfer::exportNpy(args.get("--export-npy"), *scene, baked->result); !s) return userError(s.error());
-    const transfer::Result& r = baked->result;
+    if (!exportNpy_.empty())
+        if (Status s = transfer::exportNpy(exportNpy_, *scene, baked->result); !s) return userError(s.error());
+    printSummary(*scene, *baked);
+    return context && context->validationMessageCount() != 0 ? kExitFailure : kExitOk;
+}
+
+void BakeFront::printSummary(const Scene& scene, const transfer::Baked& baked) const {
+    const transfer::Result& r = baked.result;
     double samples = double(r.vertexCount) * r.samples;
     double seconds = std::max(r.seconds, 1e-9);
-    std::printf("%s: %zu objects, %u vertices, %zu triangles\n", scene->path.c_str(), scene->objects.size(),
-                r.vertexCount, scene->triangleCount());
-    if (baked->fromCache) {
-        std::printf("%s, in %.3f s\n", baked->cacheNote.c_str(), r.seconds);
+    std::printf("%s: %zu objects, %u vertices, %zu triangles\n", scene.path.c_str(), scene.objects.size(),
+                r.vertexCount, scene.triangleCount());
+    if (baked.fromCache) {
+        std::printf("%s, in %.3f s\n", baked.cacheNote.c_str(), r.seconds);
     } else {
-        std::printf("BVH: %.1f ms (%.2f M triangles/s)\n", baked->bvhSeconds * 1e3,
-                    scene->triangleCount() / std::max(baked->bvhSeconds, 1e-9) * 1e-6);
+        std::printf("BVH: %.1f ms (%.2f M triangles/s)\n", baked.bvhSeconds * 1e3,
+                    scene.triangleCount() / std::max(baked.bvhSeconds, 1e-9) * 1e-6);
         std::printf("bake on %s: %u samples x %d bands, %.3f s, %.2f M samples/s, %.2f M traced rays/s\n",
                     r.device.c_str(), r.samples, r.bands, r.seconds, samples / seconds * 1e-6,
                     double(r.raysTraced) / seconds * 1e-6);
-        if (!baked->cacheNote.empty()) std::printf("cache: %s\n", baked->cacheNote.c_str());
+        if (!baked.cacheNote.empty()) std::printf("cache: %s\n", baked.cacheNote.c_str());
     }
-    if (args.has("--json")) {
-        std::printf("{\"scene\": %s, \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
-                    "\"samples_per_vertex\": %u, \"seed\": %u, \"rays_traced\": %llu, \"bvh_build_s\": %.6f, "
-                    "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": %s, "
-                    "\"from_cache\": %s, \"version\": %s, \"commit\": %s}\n",
-                    json::quote(scene->path).c_str(), scene->objects.size(), r.vertexCount, scene->triangleCount(),
-                    r.bands, r.samples, request->settings.seed, (unsigned long long)r.raysTraced, baked->bvhSeconds,
-                    r.seconds, double(r.raysTraced) / seconds, samples / seconds, json::quote(r.device).c_str(),
-                    baked->fromCache ? "true" : "false", json::quote(version()).c_str(),
-                    json::quote(commit()).c_str());
-    }
-    return context && context->validationMessageCount() != 0 ? kExitFailure : kExitOk;
+    if (!json_) return;
+    std::printf("{\"scene\": %s, \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
+                "\"samples_per_vertex\": %u, \"seed\": %u, \"rays_traced\": %llu, \"bvh_build_s\": %.6f, "
+                "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": %s, "
+                "\"from_cache\": %s, \"version\": %s, \"commit\": %s}\n",
+                json::quote(scene.path).c_str(), scene.objects.size(), r.vertexCount, scene.triangleCount(), r.bands,
+                r.samples, request_.settings.seed, (unsigned long long)r.raysTraced, baked.bvhSeconds, r.seconds,
+                double(r.raysTraced) / seconds, samples / seconds, json::quote(r.device).c_str(),
+                baked.fromCache ? "true" : "false", json::quote(version()).c_str(), json::quote(commit()).c_str());
 }
+} // namespace
+
+std::unique_ptr<Front> makeBakeFront() { return std::make_unique<BakeFront>(); }
 
 } // namespace vkprt::app

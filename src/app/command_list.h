@@ -1,24 +1,27 @@
-// src/app/command_list.h: each command's declaration (its options and help) and its front, one file each
-// (src/app/<name>_command.cpp), gathered by the command table (commands.cpp).
+// src/app/command_list.h: each command's declaration (its help) and the maker of its front (its options and what
+// it runs), one file each (src/app/<name>_command.cpp), gathered by the command table (commands.cpp).
 #pragma once
 
+#include <memory>
+
 #include "app/cli.h"
+#include "app/commands.h"
 
 namespace vkprt::app {
 
 extern const cli::Command kBakeSpec;
-int runBake(const cli::Args& args);
+std::unique_ptr<Front> makeBakeFront();
 extern const cli::Command kRenderSpec;
-int runRender(const cli::Args& args);
+std::unique_ptr<Front> makeRenderFront();
 extern const cli::Command kBenchSpec;
-int runBench(const cli::Args& args);
+std::unique_ptr<Front> makeBenchFront();
 extern const cli::Command kViewSpec;
-int runView(const cli::Args& args);
+std::unique_ptr<Front> makeViewFront();
 extern const cli::Command kDemoSpec;
-int runDemo(const cli::Args& args);
+std::unique_ptr<Front> makeDemoFront();
 extern const cli::Command kShSpec;
-int runSh(const cli::Args& args);
+std::unique_ptr<Front> makeShFront();
 extern const cli::Command kDevicesSpec;
-int runDevices(const cli::Args& args);
+std::unique_ptr<Front> makeDevicesFront();
 
 } // namespace vkprt::app

@@ -12,15 +12,21 @@ namespace vkprt::app {
 
 const std::vector<CommandEntry>& commands() {
     static const std::vector<CommandEntry> all = {
-        {kRenderSpec, runRender},
-        {kBakeSpec, runBake},
-        {kShSpec, runSh},
-        {kBenchSpec, runBench},
-        {kViewSpec, runView},
-        {kDemoSpec, runDemo},
-        {kDevicesSpec, runDevices},
+        {kRenderSpec, makeRenderFront},
+        {kBakeSpec, makeBakeFront},
+        {kShSpec, makeShFront},
+        {kBenchSpec, makeBenchFront},
+        {kViewSpec, makeViewFront},
+        {kDemoSpec, makeDemoFront},
+        {kDevicesSpec, makeDevicesFront},
     };
     return all;
+}
+
+std::unique_ptr<Front> makeFront(const CommandEntry& entry) {
+    std::unique_ptr<Front> front = entry.make();
+    front->declareDeviceOptions();
+    return front;
 }
 
 std::string mainHelp() {
@@ -31,14 +37,27 @@ std::string mainHelp() {
         std::string left = "  " + c.spec.name;
         s += left + std::string(12 - left.size(), ' ') + c.spec.summary + "\n";
     }
+    DeviceArgs unused;
+    cli::OptionSet common;
+    deviceOptions(common, unused);
     s += "\ncommon options (every command):\n";
-    for (const cli::Option& o : cli::commonOptions()) {
-        std::string left = "  " + o.name + (o.valueName.empty() ? "" : " " + o.valueName);
-        s += left + std::string(left.size() < 28 ? 28 - left.size() : 1, ' ') + o.help + "\n";
-    }
+    for (const cli::Group& g : common.groups()) s += cli::optionLines(g);
     s += "\nExit status: 0 on success, 2 for bad arguments or input files, 1 for device or internal failures.\n";
     return s;
 }
+
+namespace {
+int runCommand(const CommandEntry& c, std::span<const std::string> args) {
+    std::unique_ptr<Front> front = makeFront(c);
+    Result<cli::Parsed> parsed = cli::parse(c.spec, front->options(), args);
+    if (!parsed) return userError(parsed.error());
+    if (parsed->help) {
+        std::fputs(cli::commandHelp(c.spec, front->options()).c_str(), stdout);
+        return kExitOk;
+    }
+    return front->run(parsed->positional);
+}
+} // namespace
 
 int runCli(std::span<const std::string> args) {
     if (!args.empty() && args[0] == "--version") {
@@ -46,23 +65,14 @@ int runCli(std::span<const std::string> args) {
         return kExitOk;
     }
     if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-        if (args.size() >= 2 && args[0] == "help") {
+        if (args.size() >= 2 && args[0] == "help")
             for (const CommandEntry& c : commands())
-                if (c.spec.name == args[1]) { std::fputs(cli::commandHelp(c.spec).c_str(), stdout); return kExitOk; }
-        }
+                if (c.spec.name == args[1]) return runCommand(c, std::vector<std::string>{"--help"});
         std::fputs(mainHelp().c_str(), args.empty() ? stderr : stdout);
         return args.empty() ? kExitUsage : kExitOk;
     }
-    for (const CommandEntry& c : commands()) {
-        if (c.spec.name != args[0]) continue;
-        Result<cli::Args> parsed = cli::parse(c.spec, args.subspan(1));
-        if (!parsed) return userError(parsed.error());
-        if (parsed->help) {
-            std::fputs(cli::commandHelp(c.spec).c_str(), stdout);
-            return kExitOk;
-        }
-        return c.run(*parsed);
-    }
+    for (const CommandEntry& c : commands())
+        if (c.spec.name == args[0]) return runCommand(c, args.subspan(1));
     return userError(Error{"unknown command '" + args[0] + "' (see `vkprt --help`)"});
 }
 

@@ -5,23 +5,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <cstdlib>
-#include <memory>
-#include <optional>
+#include <string>
 
-#include "core/check.h"
 #include "core/file_io.h"
-#include "core/log.h"
-#include "core/json.h"
 #include "core/paths.h"
-#include "core/version.h"
-#include "math/sh_projection.h"
-#include "scene/probe_projection.h"
-#include "render/renderer.h"
-#include "render/sh_project_pass.h"
 #include "session/bench.h"
 #include "transfer/bake.h"
-#include "vk/context.h"
 
 namespace vkprt::app {
 using paths::kDefaultProbe;
@@ -30,18 +19,12 @@ using paths::resolveDataPath;
 
 const cli::Command kDemoSpec = {
     "demo", "", 0, 0, "the headless demo `make run` runs: the default scene under every bundled probe",
-    "Bakes scenes/sphere_cube.gltf's shadowed transfer (1,024 samples, 5 bands, cached in DIR/cache) and renders\n"
+    "Bakes scenes/sphere_cube.gltf's shadowed transfer (" + std::to_string(transfer::Settings{}.samples) +
+        " samples, " + std::to_string(transfer::Settings{}.bands) + " bands, cached in DIR/cache) and renders\n"
     "it under the default probe (PNG and EXR) and under each bundled probe in scenes/probes/ (PNG), with soft\n"
     "shadows, into the output folder; then plays scenes/scripts/move_cube.json as `vkprt bench` does (640x360,\n"
     "60 Hz): the cube moves and its shadows update progressively; captures before and after go to\n"
-    "DIR/move_cube/ and the frame-time report to DIR/move_cube.report.json.",
-    {
-        {"--out-dir", "DIR", "folder for the images", "out"},
-        {"--width", "W", "image width in pixels", "1280"},
-        {"--height", "H", "image height in pixels", "720"},
-        {"--samples-per-frame", "N", "the cube move's update jobs get N vertex samples a frame (as vkprt bench's)",
-         "the timed budget"},
-    }};
+    "DIR/move_cube/ and the frame-time report to DIR/move_cube.report.json."};
 
 namespace {
 // The bundled probes: the default one first, then the others of its folder in name order.
@@ -100,17 +83,28 @@ Result<bool> demoUpdate(vk::Context& context, const Scene& scene, const std::str
     std::printf("  wrote %s (tools/plot-bench draws it)\n", reportPath.c_str());
     return report->settled;
 }
-} // namespace
+class DemoFront final : public Front {
+public:
+    DemoFront() {
+        options_.group("demo");
+        options_.text("--out-dir", "DIR", "folder for the images", dir_);
+        imageOptions(options_, {.width = &view_.width, .height = &view_.height});
+        options_.number("--samples-per-frame", "N", "the cube move's update jobs get N vertex samples a frame (as "
+                                                    "vkprt bench's)",
+                        samplesPerFrame_, uint64_t(1), uint64_t(1) << 40)
+            .defaultText = "the timed budget";
+    }
+    int run(const std::vector<std::string>& positional) override;
 
-int runDemo(const cli::Args& args) {
-    applyVerbosity(args);
-    std::string dir = args.get("--out-dir", "out");
-    Result<long> width = args.getInt("--width", 1280, 1, 16384);
-    Result<long> height = args.getInt("--height", 720, 1, 16384);
-    Result<long> perFrame = args.getInt("--samples-per-frame", 0, 1, 1L << 40);
-    if (!width) return userError(width.error());
-    if (!height) return userError(height.error());
-    if (!perFrame) return userError(perFrame.error());
+private:
+    std::string dir_ = "out";
+    ViewSettings view_;
+    uint64_t samplesPerFrame_ = 0;
+};
+
+int DemoFront::run(const std::vector<std::string>&) {
+    applyVerbosity(device_);
+    const std::string& dir = dir_;
     Result<std::string> scenePath = resolveDataPath(kDefaultScene);
     if (!scenePath) return userError(scenePath.error());
     Result<Scene> scene = loadScene(*scenePath);
@@ -120,7 +114,7 @@ int runDemo(const cli::Args& args) {
     Result<std::vector<std::string>> found = demoProbes();
     if (!found) return userError(found.error());
     const std::vector<std::string>& probes = *found;
-    Result<std::unique_ptr<vk::Context>> ctx = openContext(args);
+    Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
     if (!ctx) return userError(ctx.error());
     vk::Context& context = **ctx;
     transfer::BakeRequest request;
@@ -134,9 +128,7 @@ int runDemo(const cli::Args& args) {
     pass.setTransfer(shownTransferView(context, *baked, request.settings, shown));
     pass.setLightingWindow(sh::Window::Hanning, 1.0); // the bundled suns ring at 5 bands without it
     ToneMapPass toneMap(context);
-    ViewSettings view;
-    view.width = static_cast<uint32_t>(*width);
-    view.height = static_cast<uint32_t>(*height);
+    ViewSettings view = view_;
     view.camera = frameBounds(scene->worldBounds(), float(view.width) / float(view.height));
 
     std::printf("vkprt demo: %s, %zu objects, %zu vertices, device: %s\n", scene->path.c_str(),
@@ -156,11 +148,14 @@ int runDemo(const cli::Args& args) {
             std::printf("  wrote %s\n", out.c_str());
         }
     }
-    Result<bool> settled = demoUpdate(context, *scene, probes[0], dir,
-                                      args.has("--samples-per-frame") ? uint64_t(*perFrame) : 0);
+    Result<bool> settled = demoUpdate(context, *scene, probes[0], dir, samplesPerFrame_);
     if (!settled) return userError(settled.error());
     std::printf("images are in %s/\n", std::filesystem::absolute(dir).lexically_normal().string().c_str());
     return context.validationMessageCount() == 0 && *settled ? kExitOk : kExitFailure;
 }
+
+} // namespace
+
+std::unique_ptr<Front> makeDemoFront() { return std::make_unique<DemoFront>(); }
 
 } // namespace vkprt::app

@@ -275,7 +275,7 @@ int Viewer::load() {
     Result<std::string> resolvedProbe = options_.probe.empty() ? resolveDataPath(kDefaultProbe) : options_.probe;
     if (!resolvedProbe) return userError(resolvedProbe.error().message);
     probePath_ = *resolvedProbe;
-    Result<Probe> probe = loadProbe(probePath_);
+    Result<Probe> probe = loadProbe(probePath_, options_.probeLayout);
     if (!probe) return userError(probe.error().message);
     probe_ = std::move(probe.value());
     if (script_) {

@@ -21,6 +21,7 @@ namespace vkprt {
 
 struct ViewerOptions {
     std::string scene, probe;       // probe: "" for the default
+    ProbeLayoutRequest probeLayout = ProbeLayoutRequest::Auto;
     std::string script;             // "" for none
     std::string captureDir = ".";   // where the script's captures and screenshots go
     std::string screenshot;         // --screenshot-after writes this file (default: captureDir/screenshot.png)
