@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <string>
 
+#include "core/json.h"
+#include "core/version.h"
 #include "math/sh_projection.h"
 #include "render/sh_project_pass.h"
 #include "scene/probe_projection.h"
@@ -17,7 +19,8 @@ const cli::Command kShSpec = {
     "angle), on the device with compute shaders (or on the CPU with --cpu), optionally windows the result\n"
     "against ringing, and prints a summary, then one JSON object on the last line of stdout:\n"
     "{\"bands\": B, \"coefficients\": [[r,g,b], ... B*B entries in index order l(l+1)+m], \"min_lighting\": ...,\n"
-    "\"min_irradiance\": ...}: the most negative reconstructed radiance and irradiance over the sphere."};
+    "\"min_irradiance\": ..., \"device\", \"version\", \"commit\"}: the most negative reconstructed radiance and irradiance\n"
+    "over the sphere, where it was projected (CPU or the device's name) and which vkprt did it."};
 
 namespace {
 class ShFront final : public Front {
@@ -69,7 +72,8 @@ int ShFront::run(const std::vector<std::string>& positional) {
         json += (i ? ", [" : "[") + jsonNumber(c.r) + ", " + jsonNumber(c.g) + ", " + jsonNumber(c.b) + "]";
     }
     json += "], \"min_lighting\": " + jsonNumber(ring.minLighting) +
-            ", \"min_irradiance\": " + jsonNumber(ring.minIrradiance) + "}";
+            ", \"min_irradiance\": " + jsonNumber(ring.minIrradiance) + ", \"device\": " + json::quote(where) +
+            ", \"version\": " + json::quote(version()) + ", \"commit\": " + json::quote(commit()) + "}";
     std::printf("%s\n", json.c_str());
     return kExitOk;
 }

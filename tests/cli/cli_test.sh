@@ -99,6 +99,8 @@ for a, b in zip(gpu["coefficients"], cpu["coefficients"]):
 assert win["coefficients"][0] == gpu["coefficients"][0]
 assert gpu["min_lighting"] < 0, "a 5-band sunny probe rings below zero"
 assert win["min_lighting"] > gpu["min_lighting"], (win["min_lighting"], gpu["min_lighting"])
+assert cpu["device"] == "CPU" and gpu["device"] not in ("", "CPU"), (cpu["device"], gpu["device"])
+assert gpu["version"] and gpu["commit"] and gpu["version"] == cpu["version"], gpu
 PY
 
 # vkprt bake: the JSON summary, the world-space export, and the cache (loaded, then rebuilt when corrupt).
