@@ -160,6 +160,7 @@ add_library(prt_session STATIC
   src/session/update_planner.cpp
   src/session/change_set.cpp
   src/session/session.cpp
+  src/session/runner.cpp
   src/session/bench.cpp)
 add_library(prt_viewer STATIC
   src/viewer/window.cpp

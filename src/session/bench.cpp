@@ -1,4 +1,5 @@
-// src/session/bench.cpp: playing a script against a Session, and its report.
+// src/session/bench.cpp: playing a script against a Session (through session/runner.h's SessionRunner) until its
+// updates settle, the image-error runs, and the report's summaries and JSON.
 #include "session/bench.h"
 
 #include <algorithm>
@@ -7,14 +8,12 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
-#include <thread>
-
-#include <glm/gtc/matrix_transform.hpp>
 
 #include "core/check.h"
 #include "core/json.h"
 #include "core/version.h"
 #include "core/log.h"
+#include "session/runner.h"
 
 namespace vkprt {
 
@@ -31,71 +30,6 @@ FrameSummary summarize(std::vector<double> v) {
     for (double x : v) sum += x;
     s.mean = sum / double(v.size());
     return s;
-}
-
-namespace {
-using Clock = std::chrono::steady_clock;
-
-uint32_t objectIndex(const Scene& scene, const std::string& name) {
-    for (uint32_t i = 0; i < scene.objects.size(); ++i)
-        if (scene.objects[i].name == name) return i;
-    PRT_ASSERT(false, "checkObjects let an unknown object through");
-    return 0;
-}
-} // namespace
-
-Result<std::map<std::string, Probe>> loadScriptProbes(const Script& script) {
-    std::map<std::string, Probe> probes;
-    for (const ScriptEvent& e : script.events) {
-        if (e.kind != EventKind::Probe || probes.count(e.probe)) continue;
-        Result<Probe> p = loadProbe(e.probe);
-        if (!p) return Error{script.name + ": event " + std::to_string(e.number) + ": " + p.error().message};
-        probes.emplace(e.probe, std::move(p.value()));
-    }
-    return probes;
-}
-
-ScriptDriver::ScriptDriver(const Script& script, std::map<std::string, Probe> probes, const Bounds& sceneBounds,
-                           std::string captureDir)
-    : player_(script), probes_(std::move(probes)), bounds_(sceneBounds), captureDir_(std::move(captureDir)) {}
-
-std::vector<std::string> ScriptDriver::apply(Session& session, double t) {
-    std::vector<std::string> captures;
-    for (const FrameAction& a : player_.advance(t)) {
-        switch (a.kind) {
-        case ActionKind::Transform: {
-            uint32_t o = objectIndex(session.scene(), a.object);
-            session.setTransform(o, applyTransform(a, session.scene().objects[o].worldFromObject));
-            break;
-        }
-        case ActionKind::Deform: {
-            uint32_t o = objectIndex(session.scene(), a.object);
-            if (a.firstStep || !deformStart_.count(a.event)) deformStart_[a.event] = session.deformationAmount(o);
-            Deformation d = a.deform;
-            d.amount = deformAmount(deformStart_[a.event], a);
-            session.setDeformation(o, d);
-            break;
-        }
-        case ActionKind::LightingRotate: {
-            glm::mat3 r(glm::rotate(glm::mat4(1.0f), a.angleRadians, a.axis));
-            session.setLightingRotation(r * session.lightingRotation());
-            break;
-        }
-        case ActionKind::Probe: session.setProbe(probes_.at(a.path)); break;
-        case ActionKind::Camera:
-            if (a.firstStep || !cameraStart_.count(a.event)) cameraStart_[a.event] = session.camera();
-            session.setCamera(fitDepthRange(interpolateCamera(cameraStart_[a.event], a.camera, a.fraction), bounds_));
-            break;
-        case ActionKind::Capture:
-            if (!captureDir_.empty()) {
-                std::string path = (std::filesystem::path(captureDir_) / a.path).string();
-                session.requestCapture(path);
-                captures.push_back(path);
-            }
-            break;
-        }
-    }
-    return captures;
 }
 
 namespace {
@@ -141,23 +75,18 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames) {
 }
 
 namespace {
-// Plays `script` against `session` until it ends and its updates settle (or stall, or maxFrames), filling the
-// report's settle and stall fields and its captures. `images`: every frame from the first update's start on is
-// kept in memory (up to a bound), and one more frame after the end, the converged image.
-void playScript(Session& session, ScriptDriver& driver, const BenchOptions& options, BenchReport& report,
+// Plays the runner's script against `session` until it ends and its updates settle (or stall, or maxFrames),
+// filling the report's settle and stall fields and its captures. `images`: every frame from the first update's
+// start on is kept in memory (up to a bound), and one more frame after the end, the converged image.
+void playScript(Session& session, SessionRunner& runner, const BenchOptions& options, BenchReport& report,
                 std::vector<Session::FrameImage>* images) {
     constexpr size_t kMaxImageBytes = size_t(768) << 20;
     size_t imageBytes = 0;
-    const Clock::time_point t0 = Clock::now();
-    const double period = options.frameCapHz > 0.0 ? 1.0 / options.frameCapHz : 0.0;
-    Clock::time_point next = t0;
-    double t = 0.0;
     uint64_t remaining = session.planner().remainingSamples(), stalled = 0; // frames in a row without progress
     bool keeping = false;
-    uint64_t frame = 0;
-    for (;; ++frame) {
+    for (uint64_t frame = 0;; ++frame) {
         if (options.maxFrames && frame >= options.maxFrames) break;
-        if (driver.finished(t) && frame > 0) {
+        if (runner.scriptFinished() && frame > 0) {
             if (!session.updating()) break;
             if (stalled >= options.stallFrames) {
                 report.stalled = true;
@@ -165,14 +94,9 @@ void playScript(Session& session, ScriptDriver& driver, const BenchOptions& opti
             }
             ++report.settleFrames;
         }
-        if (period > 0.0) {
-            std::this_thread::sleep_until(next);
-            next = std::max(next + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
-                            Clock::now());
-        }
-        t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
-                                    : std::chrono::duration<double>(Clock::now() - t0).count();
-        for (std::string& path : driver.apply(session, t)) report.captures.push_back(std::move(path));
+        runner.pace();
+        const double t = runner.advance(SteadyClock::now());
+        for (std::string& path : runner.applyScript()) report.captures.push_back(std::move(path));
         if (images) {
             // from the frame after the first edit's (the first that can show the update) on
             keeping = keeping || session.updating() || !session.updates().empty();
@@ -189,8 +113,7 @@ void playScript(Session& session, ScriptDriver& driver, const BenchOptions& opti
         remaining = left;
     }
     if (images) { // the converged image
-        t = options.fixedStep > 0.0 ? double(frame) * options.fixedStep
-                                    : std::chrono::duration<double>(Clock::now() - t0).count();
+        const double t = runner.advance(SteadyClock::now());
         session.requestImage();
         session.frame(t);
     }
@@ -232,6 +155,26 @@ ImageErrorRun imageErrorRun(const std::vector<Session::FrameImage>& images, cons
 }
 } // namespace
 
+namespace {
+// The second run of BenchOptions::imageError: the script again from `scene` (as the first run began), the
+// convergence filter switched and no captures, its images' error against the first run's converged image.
+ImageErrorRun switchedRun(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
+                          const std::map<std::string, Probe>& probes, const Bounds& bounds, const BenchOptions& options,
+                          const Session::FrameImage& reference) {
+    BenchOptions switched = options;
+    switched.session.convergeFilter = !options.session.convergeFilter;
+    switched.captureDir.clear();
+    Session other(ctx, std::move(scene), probe, switched.session);
+    SessionRunner runner(other, ScriptDriver(script, probes, bounds, std::string()),
+                         RunnerOptions{switched.frameCapHz, switched.fixedStep});
+    BenchReport scratch;
+    std::vector<Session::FrameImage> images;
+    playScript(other, runner, switched, scratch, &images);
+    other.finish();
+    return imageErrorRun(images, reference, other.updates(), switched.session.convergeFilter);
+}
+} // namespace
+
 Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
                              const BenchOptions& options) {
     if (Status s = checkObjects(script, scene); !s) return s.error();
@@ -243,26 +186,21 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
         if (ec) return Error{options.captureDir + ": cannot create the capture folder: " + ec.message()};
     }
 
-    BenchReport report;
-    report.scene = scene.path;
-    report.script = script.name;
-    report.device = ctx.deviceInfo().name;
+    BenchReport report = startReport(scene.path, script.name, ctx.deviceInfo().name, options);
     report.objects = uint32_t(scene.objects.size());
     report.vertices = uint32_t(scene.vertexCount());
     report.triangles = uint32_t(scene.triangleCount());
-    report.options = options;
     const Bounds bounds = scene.worldBounds();
     std::optional<Scene> second;
     if (options.imageError) second = scene; // the run with the filter switched starts from the same scene
     Session session(ctx, std::move(scene), probe, options.session);
-    ScriptDriver driver(script, probes.value(), bounds, options.captureDir);
+    // The bench's session time follows the clock unlimited: a stall shows in its times as it happened.
+    SessionRunner runner(session, ScriptDriver(script, probes.value(), bounds, options.captureDir),
+                         RunnerOptions{options.frameCapHz, options.fixedStep});
     std::vector<Session::FrameImage> images;
-    playScript(session, driver, options, report, options.imageError ? &images : nullptr);
+    playScript(session, runner, options, report, options.imageError ? &images : nullptr);
     if (session.captureError()) return *session.captureError();
-    report.frames = session.takeFrames();
-    report.updates = session.updates();
-    report.cost = session.costModel().costs();
-    report.raysPerSample = session.costModel().raysPerSample();
+    collectReport(report, session, {}, options.warmupFrames);
     if (session.updating()) {
         report.settled = false;
         report.remainingSamples = session.planner().remainingSamples();
@@ -270,23 +208,10 @@ Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, 
     if (options.imageError) {
         // The converged image: the last one (a frame rendered after the run settled).
         const Session::FrameImage reference = images.back();
-        ImageErrorRun first = imageErrorRun(images, reference, report.updates, options.session.convergeFilter);
-        report.imageError.push_back(std::move(first));
-        BenchOptions switched = options;
-        switched.session.convergeFilter = !options.session.convergeFilter;
-        switched.captureDir.clear();
-        Session other(ctx, std::move(*second), probe, switched.session);
-        ScriptDriver otherDriver(script, probes.value(), bounds, std::string());
-        BenchReport scratch;
-        std::vector<Session::FrameImage> otherImages;
-        playScript(other, otherDriver, switched, scratch, &otherImages);
-        other.finish();
+        report.imageError.push_back(imageErrorRun(images, reference, report.updates, options.session.convergeFilter));
         report.imageError.push_back(
-            imageErrorRun(otherImages, reference, other.updates(), switched.session.convergeFilter));
+            switchedRun(ctx, std::move(*second), probe, script, probes.value(), bounds, options, reference));
     }
-
-    summarizeFrames(report, options.warmupFrames);
-
     if (options.verify && report.settled) {
         transfer::Result shown = session.readShown();
         transfer::Result reference = session.bakeReference();

@@ -1,11 +1,12 @@
 // src/session/bench.h: a scripted headless session (`vkprt bench`): plays a Script against a Session frame
 // by frame, offscreen, paced at a frame cap or as fast as it goes, and reports every frame's times, every
 // update's timeline, idle and update frame-time summaries and, on request, the final state's difference
-// from a from-scratch bake. The report's JSON format is written down at reportJson().
+// from a from-scratch bake. The report's JSON format is written down at reportJson(). The pacing, the session
+// time and the script's driving are session/runner.h's (the viewer's too), as are the report's assembly,
+// writing and printing.
 #pragma once
 
 #include <array>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,29 +93,6 @@ struct BenchReport {
 // before the first frame; an unreadable one is an error naming the script event.
 Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
                              const BenchOptions& options);
-
-// The probes a script switches to, loaded up front (a file read mid-session would show as a frame spike);
-// errors name the script and the event.
-Result<std::map<std::string, Probe>> loadScriptProbes(const Script& script);
-
-// Applies a script's events to a Session frame by frame (vkprt bench and vkprt view share it).
-class ScriptDriver {
-public:
-    ScriptDriver(const Script& script, std::map<std::string, Probe> probes, const Bounds& sceneBounds,
-                 std::string captureDir);
-    // The actions due by session time t; returns the paths of the captures it requested (none without a
-    // capture folder).
-    std::vector<std::string> apply(Session& session, double t);
-    bool finished(double t) const { return player_.finished(t); }
-
-private:
-    ScriptPlayer player_;
-    std::map<std::string, Probe> probes_;
-    Bounds bounds_;
-    std::string captureDir_;
-    std::map<int, float> deformStart_;   // event number -> the object's amount when it started
-    std::map<int, Camera> cameraStart_;  // event number -> the camera when it started
-};
 
 // Fills the report's idle and update summaries from its frames (idle leaves out the first warmupFrames).
 void summarizeFrames(BenchReport& report, uint32_t warmupFrames);

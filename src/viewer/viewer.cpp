@@ -1,7 +1,8 @@
 // src/viewer/viewer.cpp: the viewer itself: setting up (the scene, the window, the device, the presenter, the HUD,
-// the session), the frame loop (pacing and session time, input through Controls, the HUD panel, the script and
-// screenshots, the frame through Presenter), the event lines it prints for whoever drives it
-// (tests/cli/viewer_test.sh waits for them instead of the clock), and the exit report.
+// the session), the frame loop (input through Controls, the HUD panel, the screenshots, the frame through
+// Presenter; the pacing, session time, script and report are session/runner.h's, as in `vkprt bench`), the event
+// lines it prints for whoever drives it (tests/cli/viewer_test.sh waits for them instead of the clock), and the
+// exit report.
 #include "viewer/viewer.h"
 
 #include <sys/stat.h>
@@ -14,18 +15,16 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/check.h"
 #include "core/exit_status.h"
-#include "core/file_io.h"
 #include "core/log.h"
 #include "core/paths.h"
 #include "image/image_io.h"
 #include "math/sh.h"
-#include "session/bench.h"
+#include "session/runner.h"
 
 #include "viewer/controls.h"
 #include "viewer/hud.h"
@@ -227,7 +226,7 @@ private:
     SessionOptions so_;
     std::unique_ptr<Session> session_;
     std::unique_ptr<SessionTarget> target_;
-    std::optional<ScriptDriver> driver_;
+    std::optional<SessionRunner> runner_; // the frame cap, session time and the script (from loop() on)
     std::optional<Controls> controls_;
     HudPanel panel_;
     // the run
@@ -235,9 +234,8 @@ private:
     std::vector<FrameRecord> allFrames_; // finished frames, for the graph and the report
     std::optional<std::string> windowShot_; // the next presented image, HUD included, goes to this PNG
     bool windowShotArmed_ = false, screenshotTaken_ = false;
-    Clock::time_point t0_, now_, lastTitle_, lastFrame_, nextFrame_;
+    Clock::time_point now_, lastTitle_, lastFrame_;
     double t_ = 0.0, dt_ = 0.0;
-    uint64_t loops_ = 0; // frames begun, for --fixed-step
     glm::uvec2 size_{0, 0}; // this frame's framebuffer
     // There the host's share of a frame is measured too (Presenter::defersPresent): per frame, the time the loop
     // was busy (all but the frame cap's sleep) minus the device time; its median over the last frames is reserved
@@ -318,7 +316,7 @@ int Viewer::open() {
     return kExitOk;
 }
 
-// The session (its bake), the script's driver and the controls; then the line that says frames begin.
+// The session (its bake) and the controls; then the line that says frames begin.
 void Viewer::startSession() {
     const Swapchain& swapchain = presenter_->swapchain();
     so_ = options_.session;
@@ -332,7 +330,6 @@ void Viewer::startSession() {
     session_->setDisplayFlags(options_.displayFlags);
     session_->setShownBands(options_.shownBands);
     target_ = std::make_unique<SessionTarget>(*session_, *probe_);
-    if (script_) driver_.emplace(*script_, std::move(scriptProbes_), bounds_, options_.captureDir);
     ControlConfig config;
     config.sceneBounds = bounds_;
     config.givenProbe = probePath_;
@@ -348,8 +345,16 @@ void Viewer::startSession() {
     std::fflush(stdout); // the line says the bake is done and frames begin (tests wait for it)
 }
 
+// Frames until the window closes (a key, the script's end, the screenshot or a failure closes it).
 void Viewer::loop() {
-    t0_ = lastTitle_ = lastFrame_ = nextFrame_ = Clock::now();
+    std::optional<ScriptDriver> driver;
+    if (script_) driver.emplace(*script_, std::move(scriptProbes_), bounds_, options_.captureDir);
+    // Session time: --fixed-step's, or the clock, limited to SessionClock::kMaxStep a frame while a script plays
+    // (a stall never jumps over a script's events and captures: a replay shows every step).
+    const Clock::time_point start = Clock::now();
+    runner_.emplace(*session_, std::move(driver),
+                    RunnerOptions{options_.frameCapHz, options_.fixedStep, /*limitScriptStep=*/true}, start);
+    lastTitle_ = lastFrame_ = start;
     Window& win = *window_;
     while (!win.shouldClose()) {
         beginFrame();
@@ -371,12 +376,7 @@ void Viewer::beginFrame() {
         const double busyMs = std::chrono::duration<double, std::milli>(Clock::now() - *busySince_).count();
         session_->setHostReserveMs(hostShare_.add(busyMs, session_->lastDeviceMs()));
     }
-    if (options_.frameCapHz > 0.0) {
-        const double period = 1.0 / options_.frameCapHz;
-        std::this_thread::sleep_until(nextFrame_);
-        nextFrame_ = std::max(nextFrame_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period)),
-                              Clock::now());
-    }
+    runner_->pace();
     busySince_ = Clock::now();
     window_->poll();
     if (hud_) hud_->newFrame();
@@ -384,14 +384,7 @@ void Viewer::beginFrame() {
     now_ = Clock::now();
     dt_ = std::chrono::duration<double>(now_ - lastFrame_).count();
     lastFrame_ = now_;
-    // Session time follows the clock; while a script plays it advances at most 0.1 s a frame, so that a
-    // stall (lavapipe compiling shader variants on first use, a loaded machine) never jumps over a
-    // script's events and captures out of order: a replay shows every step. --fixed-step: exactly that
-    // much a frame (frame k at k * step, as in `vkprt bench`), whatever the machine's speed.
-    if (options_.fixedStep > 0.0) t_ = double(loops_) * options_.fixedStep;
-    else if (driver_) t_ += std::min(dt_, 0.1);
-    else t_ = std::chrono::duration<double>(now_ - t0_).count();
-    ++loops_;
+    t_ = runner_->advance(now_);
 }
 
 // The poll's input for the controls, less what the HUD takes.
@@ -440,8 +433,7 @@ void Viewer::drawHud() {
 
 // The script's events and captures due by now, and the screenshots: a key's, or --screenshot-after's.
 void Viewer::scriptAndScreenshots(std::optional<std::string> screenshot) {
-    if (driver_)
-        for (const std::string& c : driver_->apply(*session_, t_)) captures_.requested(c);
+    for (const std::string& c : runner_->applyScript()) captures_.requested(c);
     const bool due = options_.screenshotAfter >= 0.0 && t_ >= options_.screenshotAfter;
     if (due && !windowShotArmed_) {
         windowShot_ = options_.windowScreenshot;
@@ -512,7 +504,7 @@ bool Viewer::afterFrame() {
     captures_.reportWritten();
     reportSettled();
     if (options_.screenshotAfter >= 0.0 && screenshotTaken_ && !script_) window_->requestClose();
-    if (options_.exitAfterScript && driver_ && driver_->finished(t_) && !session_->updating())
+    if (options_.exitAfterScript && runner_->scriptFinished() && !session_->updating())
         window_->requestClose();
     return true;
 }
@@ -567,6 +559,7 @@ int Viewer::finish() {
     const int status = options_.report.empty() ? kExitOk : writeReport();
     // Torn down before the validation messages are counted, so that teardown is checked too.
     target_.reset();
+    runner_.reset(); // it refers to the session
     session_.reset();
     hud_.reset();
     presenter_.reset();
@@ -578,29 +571,20 @@ int Viewer::finish() {
     return status;
 }
 
+// The bench's report of the run: every frame (those the HUD kept, then the session's last), the updates, the
+// captures and screenshots; and the bench's two frame-time lines.
 int Viewer::writeReport() {
-    BenchReport report;
-    report.scene = scenePath_;
-    report.script = script_ ? script_->name : "";
-    report.device = ctx_->deviceInfo().name;
-    report.options.session = so_;
-    report.options.frameCapHz = options_.frameCapHz;
-    for (FrameRecord& f : session_->takeFrames()) allFrames_.push_back(f);
-    report.frames = std::move(allFrames_);
-    report.updates = session_->updates();
-    report.cost = session_->costModel().costs();
-    report.raysPerSample = session_->costModel().raysPerSample();
+    BenchOptions run;
+    run.session = so_;
+    run.frameCapHz = options_.frameCapHz;
+    BenchReport report = startReport(scenePath_, script_ ? script_->name : "", ctx_->deviceInfo().name, run);
+    collectReport(report, *session_, std::move(allFrames_), 5);
     report.captures = captures_.all();
-    summarizeFrames(report, 5);
-    std::string json = reportJson(report);
-    if (Status s = writeBytesAtomically(options_.report, json.data(), json.size()); !s) {
+    if (Status s = writeReportFile(options_.report, report); !s) {
         std::fprintf(stderr, "vkprt: %s\n", s.error().message.c_str());
         return kExitUsage;
     }
-    std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", report.idle.median,
-                report.idle.p95, report.idle.count);
-    std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", report.update.median,
-                report.update.p95, report.update.count);
+    printFrameTimes(report);
     std::printf("report: %s\n", options_.report.c_str());
     return kExitOk;
 }
