@@ -194,7 +194,7 @@ int runBench(const cli::Args& args) {
     if (!ctx) return userError(ctx.error());
     vk::Context& context = **ctx;
     const std::string scenePath = scene->path;
-    Result<BenchReport> report = runBench(context, std::move(scene.value()), *probe, *script, options);
+    Result<BenchReport> report = playBench(context, std::move(scene.value()), *probe, *script, options);
     if (!report) return userError(report.error());
     if (args.has("--report")) {
         std::string json = reportJson(*report);

@@ -79,7 +79,7 @@ Result<bool> demoUpdate(vk::Context& context, const Scene& scene, const std::str
     bench.session.samplesPerFrame = samplesPerFrame;
     bench.captureDir = dir + "/move_cube";
     bench.verify = true;
-    Result<BenchReport> report = runBench(context, scene, *probe, *script, bench);
+    Result<BenchReport> report = playBench(context, scene, *probe, *script, bench);
     if (!report) return report.error();
     const std::string reportPath = dir + "/move_cube.report.json";
     const std::string json = reportJson(*report);

@@ -175,8 +175,8 @@ ImageErrorRun switchedRun(vk::Context& ctx, Scene scene, const Probe& probe, con
 }
 } // namespace
 
-Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
-                             const BenchOptions& options) {
+Result<BenchReport> playBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
+                              const BenchOptions& options) {
     if (Status s = checkObjects(script, scene); !s) return s.error();
     Result<std::map<std::string, Probe>> probes = loadScriptProbes(script);
     if (!probes) return probes.error();

@@ -89,10 +89,11 @@ struct BenchReport {
     double raysPerSample = 0.0;
 };
 
-// `scene` is loaded, `script` checked against it (checkObjects). Probe files the script names are loaded
-// before the first frame; an unreadable one is an error naming the script event.
-Result<BenchReport> runBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
-                             const BenchOptions& options);
+// Plays `script` against a Session of `scene` (loaded, the script checked against it: checkObjects) and
+// reports it. Probe files the script names are loaded before the first frame; an unreadable one is an error
+// naming the script event. (The CLI's front for it is app::runBench.)
+Result<BenchReport> playBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
+                              const BenchOptions& options);
 
 // Fills the report's idle and update summaries from its frames (idle leaves out the first warmupFrames).
 void summarizeFrames(BenchReport& report, uint32_t warmupFrames);

@@ -1,4 +1,4 @@
-// tests/gpu/session_test.cpp: the progressive update (Session, vkprt bench's runBench) against from-scratch
+// tests/gpu/session_test.cpp: the progressive update (Session, vkprt bench's playBench) against from-scratch
 // bakes of the final configuration with the same seed (1e-4 per coefficient), in the hard cases: an object
 // moved away leaves no stale shadow, an object moved next to one that could not see it casts a new shadow
 // there, two objects edited in quick succession, a drag, a deformation, lighting and camera edits that must
@@ -246,7 +246,7 @@ TEST_F(GpuTest, SessionTwoObjectsInQuickSuccession) {
     expectFramesFromWork(s, u);
 }
 
-// Scripted through runBench, as `vkprt bench` runs: a drag, a rotation and a deformation. Run twice: in the
+// Scripted through playBench, as `vkprt bench` runs: a drag, a rotation and a deformation. Run twice: in the
 // deterministic budget both runs plan the same jobs in the same frames, trace the same rays and settle in the
 // same frame.
 TEST_F(GpuTest, SessionScriptedDragRotateDeformMatchesBake) {
@@ -263,8 +263,8 @@ TEST_F(GpuTest, SessionScriptedDragRotateDeformMatchesBake) {
     options.verify = true;
     std::vector<BenchReport> runs;
     for (int run = 0; run < 2; ++run) {
-        Result<BenchReport> report = runBench(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
-                                              script.value(), options);
+        Result<BenchReport> report = playBench(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)),
+                                               script.value(), options);
         ASSERT_TRUE(report) << report.error().message;
         const BenchReport& r = report.value();
         EXPECT_TRUE(r.settled);
@@ -373,8 +373,8 @@ TEST(GpuSyncValidation, ScriptedSessionReportsNothing) {
             Mesh& floor = scene.meshes[o.mesh];
             for (const glm::vec3& p : floor.positions) floor.uvs.push_back(glm::vec2(p.x, p.z) * 0.5f);
         }
-    Result<BenchReport> report = runBench(*ctx, std::move(scene), makeConstantProbe(glm::vec3(1.0f)),
-                                          script.value(), bench);
+    Result<BenchReport> report = playBench(*ctx, std::move(scene), makeConstantProbe(glm::vec3(1.0f)),
+                                           script.value(), bench);
     ASSERT_TRUE(report) << report.error().message;
     EXPECT_TRUE(report.value().settled);
     vkDeviceWaitIdle(ctx->device());
