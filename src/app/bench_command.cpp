@@ -121,7 +121,7 @@ int BenchFront::run(const std::vector<std::string>& positional) {
     if (!ctx) return userError(ctx.error());
     vk::Context& context = **ctx;
     const std::string scenePath = scene->path;
-    Result<BenchReport> report = runBench(context, std::move(scene.value()), *probe, *script, options);
+    Result<BenchReport> report = playBench(context, std::move(scene.value()), *probe, *script, options);
     if (!report) return userError(report.error());
     if (!report_.empty()) {
         std::string json = reportJson(*report);
