@@ -6,6 +6,7 @@
 
 #include "core/file_io.h"
 #include "session/bench.h"
+#include "session/runner.h"
 
 namespace vkprt::app {
 
@@ -61,9 +62,7 @@ std::string printSummary(const BenchReport& r, const BenchOptions& options, cons
                              : "update budget timed";
     std::printf("bench %s, script %s, on %s: %zu frames, %s, %s\n", scenePath.c_str(), r.script.c_str(),
                 r.device.c_str(), r.frames.size(), pacing.c_str(), budget.c_str());
-    std::printf("frame time, idle:   median %.2f ms, p95 %.2f ms (%zu frames)\n", r.idle.median, r.idle.p95, r.idle.count);
-    std::printf("frame time, update: median %.2f ms, p95 %.2f ms (%zu frames)\n", r.update.median, r.update.p95,
-                r.update.count);
+    printFrameTimes(r);
     if (r.idlePasses.mask) {
         std::string passes;
         for (uint32_t p = 0; p < kFramePassCount; ++p)
@@ -124,8 +123,7 @@ int BenchFront::run(const std::vector<std::string>& positional) {
     Result<BenchReport> report = playBench(context, std::move(scene.value()), *probe, *script, options);
     if (!report) return userError(report.error());
     if (!report_.empty()) {
-        std::string json = reportJson(*report);
-        if (Status s = writeBytesAtomically(report_, json.data(), json.size()); !s) return userError(s.error());
+        if (Status s = writeReportFile(report_, *report); !s) return userError(s.error());
     }
 
     const BenchReport& r = *report;

@@ -10,6 +10,7 @@
 #include "core/file_io.h"
 #include "core/paths.h"
 #include "session/bench.h"
+#include "session/runner.h"
 #include "transfer/bake.h"
 
 namespace vkprt::app {
@@ -65,8 +66,7 @@ Result<bool> demoUpdate(vk::Context& context, const Scene& scene, const std::str
     Result<BenchReport> report = playBench(context, scene, *probe, *script, bench);
     if (!report) return report.error();
     const std::string reportPath = dir + "/move_cube.report.json";
-    const std::string json = reportJson(*report);
-    if (Status s = writeBytesAtomically(reportPath, json.data(), json.size()); !s) return s.error();
+    if (Status s = writeReportFile(reportPath, *report); !s) return s.error();
     std::printf("  the cube moved at t = 1 s: frame time idle %.2f ms, while updating %.2f ms (medians, 60 Hz cap);\n",
                 report->idle.median, report->update.median);
     if (!report->settled)

@@ -186,10 +186,7 @@ Result<BenchReport> playBench(vk::Context& ctx, Scene scene, const Probe& probe,
         if (ec) return Error{options.captureDir + ": cannot create the capture folder: " + ec.message()};
     }
 
-    BenchReport report = startReport(scene.path, script.name, ctx.deviceInfo().name, options);
-    report.objects = uint32_t(scene.objects.size());
-    report.vertices = uint32_t(scene.vertexCount());
-    report.triangles = uint32_t(scene.triangleCount());
+    BenchReport report = startReport(scene, script.name, ctx.deviceInfo().name, options);
     const Bounds bounds = scene.worldBounds();
     std::optional<Scene> second;
     if (options.imageError) second = scene; // the run with the filter switched starts from the same scene

@@ -113,9 +113,12 @@ std::vector<std::string> SessionRunner::applyScript() {
     return driver_->apply(session_, clock_.t());
 }
 
-BenchReport startReport(std::string scene, std::string script, std::string device, const BenchOptions& options) {
+BenchReport startReport(const Scene& scene, std::string script, std::string device, const BenchOptions& options) {
     BenchReport report;
-    report.scene = std::move(scene);
+    report.scene = scene.path;
+    report.objects = uint32_t(scene.objects.size());
+    report.vertices = uint32_t(scene.vertexCount());
+    report.triangles = uint32_t(scene.triangleCount());
     report.script = std::move(script);
     report.device = std::move(device);
     report.options = options;

@@ -121,9 +121,9 @@ private:
 
 // ---- the report (BenchReport, session/bench.h) ----
 
-// A report of a run of `script` (its name; "" for none) on `scene` (its path) on `device`, with `options`; the
-// scene's counts (objects, vertices, triangles) are left to the caller.
-BenchReport startReport(std::string scene, std::string script, std::string device, const BenchOptions& options);
+// A report of a run of `script` (its name; "" for none) on `scene` (its path and its counts of objects, vertices
+// and drawn triangles) on `device`, with `options`.
+BenchReport startReport(const Scene& scene, std::string script, std::string device, const BenchOptions& options);
 // The session's records into the report: the frames (`earlier`, those taken from it before, then those it still
 // holds), its updates and its cost fit; then the frame summaries (summarizeFrames; idle leaves out the first
 // warmupFrames).

@@ -577,7 +577,8 @@ int Viewer::writeReport() {
     BenchOptions run;
     run.session = so_;
     run.frameCapHz = options_.frameCapHz;
-    BenchReport report = startReport(scenePath_, script_ ? script_->name : "", ctx_->deviceInfo().name, run);
+    run.fixedStep = options_.fixedStep;
+    BenchReport report = startReport(session_->scene(), script_ ? script_->name : "", ctx_->deviceInfo().name, run);
     collectReport(report, *session_, std::move(allFrames_), 5);
     report.captures = captures_.all();
     if (Status s = writeReportFile(options_.report, report); !s) {

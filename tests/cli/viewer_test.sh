@@ -162,6 +162,8 @@ rep = json.load(open(sys.argv[3]))
 assert len(rep["updates"]) >= 1 and rep["updates"][0]["frames_to_first_visible"] >= 1, rep["updates"]
 assert rep["updates"][0]["end"] > rep["updates"][0]["start"], rep["updates"]
 assert rep["idle_ms"]["count"] > 0 and rep["update_ms"]["count"] > 0
+# the scene's counts, as `vkprt bench` reports them (the default scene: 5 objects, 10,450 vertices)
+assert (rep["objects"], rep["vertices"]) == (5, 10450) and rep["triangles"] > 0, rep
 PY
 
 # Interaction in the real window (xdotool): click the cube to select it, drag it 1.2 m along +x on the
