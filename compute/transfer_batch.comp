@@ -71,6 +71,14 @@ float boxEntry(vec3 o, vec3 invD, vec3 bMin, vec3 bMax, float tMin) {
     return enter <= leave ? enter : kInf;
 }
 
+// rayHitsTriangle's depth test for a back face met at 0 < t' within the band (t' scaled by |det|).
+bool behindPlane(float t, vec3 d, vec3 e1, vec3 e2, float tContact) {
+    precise vec3 n = vec3(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x);
+    precise float depth = CONTACT_INSIDE_DEPTH * tContact;
+    precise float limit = depth * depth * (d.x * d.x + d.y * d.y + d.z * d.z) * (n.x * n.x + n.y * n.y + n.z * n.z);
+    return t * t > limit;
+}
+
 // rayHitsTriangle (ray_intersect.h) as one expression: the same precise arithmetic and the same comparisons
 // (negated where it returns early, so that NaN takes the same way), so the same answer bit for bit.
 bool hitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact) {
@@ -84,8 +92,10 @@ bool hitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact) {
     precise float v = (d.x * q.x + d.y * q.y + d.z * q.z) * sign;
     precise float t = (e2.x * q.x + e2.y * q.y + e2.z * q.z) * sign;
     precise float band = tContact * absDet;
-    return !(det == 0.0) && !(u < 0.0 || u > absDet) && !(v < 0.0 || u + v > absDet) && t < kInf * absDet &&
-           (t > band || (det > 0.0 && t >= -band));
+    const bool hit = !(det == 0.0) && !(u < 0.0 || u > absDet) && !(v < 0.0 || u + v > absDet) && t < kInf * absDet;
+    if (!hit || t > band || (det > 0.0 && t >= -band)) return hit;
+    // Rare (a back face met within the band): only then the depth test's cross product.
+    return det < 0.0 && t > 0.0 && behindPlane(t, d, e1, e2, tContact);
 }
 
 vec3 baseDirection(uint j) { return imageLoad(directionSet, int(j)).xyz; }

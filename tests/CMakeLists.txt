@@ -69,3 +69,7 @@ add_dependencies(vkprt_gpu_tests vkprt_test_shaders)
 add_executable(bench_embree ${PROJECT_SOURCE_DIR}/tools/bench_embree.cpp)
 target_link_libraries(bench_embree PRIVATE vkprt_core embree)
 set_target_properties(bench_embree PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
+# The contact rule's bias on authored meshes: vkprt against the reference with and without the rule.
+add_executable(accuracy ${PROJECT_SOURCE_DIR}/tools/accuracy.cpp)
+target_link_libraries(accuracy PRIVATE vkprt_core vkprt_reference)
+set_target_properties(accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)

@@ -36,14 +36,27 @@ PRT_FN float rayBoxEntry(vec3 o, vec3 invD, vec3 bMin, vec3 bMax, float tMin, fl
     return enter <= leave ? enter : tMax + 1.0f;
 }
 
+// The depth, as a fraction of the contact band, by which a ray's origin must lie behind a face's plane for that
+// face to block from behind within the band (rayHitsTriangle): 1/20 of the origin offset (the band is twice it).
+// Far above float rounding (an origin on the plane lies within about 1e-3 of the offset of it), far below any
+// surface's thickness.
+#define CONTACT_INSIDE_DEPTH 0.025f
+
 // Moeller-Trumbore without division: true when o + t d hits the triangle (v0, v0 + e1, v0 + e2)
 //  - at tContact < t < tMax, from either side (surfaces are thin two-sided occluders), or
-//  - at -tContact <= t <= tContact through its front (counter-clockwise) face only: a surface that touches the
-//    ray's origin blocks what lies behind it but not what lies in front of it. Where a wall stands on a floor,
-//    the floor's vertices along the wall then see the room but not through the wall, and the wall's vertices
-//    along the floor do not see through the floor (without it, rays that start on the other surface's plane
-//    meet it at t = 0 and slip through, and the crease shows as a bright line).
-// Scaled by det instead of divided: u' = u det, v' = v det, t' = t det. det > 0 when d enters the front face.
+//  - at -tContact <= t <= tContact through its front (counter-clockwise) face: a surface that touches the
+//    ray's origin blocks what lies behind it. Where a wall stands on a floor, the floor's vertices along the wall
+//    then see the room but not through the wall, and the wall's vertices along the floor do not see through the
+//    floor (without it, rays that start on the other surface's plane meet it at t = 0 and slip through, and the
+//    crease shows as a bright line), or
+//  - at 0 < t <= tContact through its back face when the origin lies behind the face's plane by more than
+//    CONTACT_INSIDE_DEPTH tContact (t times the cosine between d and the face's normal, for a unit d; in an
+//    instance's object space t |d| cos over |d|, which is the world depth for rigid and uniformly scaled
+//    instances): the origin is inside a solid, as at a shelf's edge vertex whose averaged normal leans into the
+//    side panel it is set in, and its rays out through the panel's faces are blocked. An origin on the plane
+//    (the floor's along the wall, leaving toward the room) is not behind it, and its rays go on.
+// Scaled by det instead of divided: u' = u det, v' = v det, t' = t det. det > 0 when d enters the front face;
+// then |det| = |d| |e1 x e2| cos, so the depth test is t'^2 > (CONTACT_INSIDE_DEPTH tContact)^2 |d|^2 |e1 x e2|^2.
 PRT_FN bool rayHitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact, float tMax) {
     PRT_PRECISE vec3 p = vec3(d.y * e2.z - d.z * e2.y, d.z * e2.x - d.x * e2.z, d.x * e2.y - d.y * e2.x);
     PRT_PRECISE float det = e1.x * p.x + e1.y * p.y + e1.z * p.z;
@@ -58,7 +71,13 @@ PRT_FN bool rayHitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tCo
     if (v < 0.0f || u + v > absDet) return false;
     PRT_PRECISE float t = (e2.x * q.x + e2.y * q.y + e2.z * q.z) * sign;
     PRT_PRECISE float band = tContact * absDet;
-    return t < tMax * absDet && (t > band || (det > 0.0f && t >= -band));
+    if (!(t < tMax * absDet)) return false;
+    if (t > band || (det > 0.0f && t >= -band)) return true;
+    if (!(det < 0.0f && t > 0.0f)) return false;
+    PRT_PRECISE vec3 n = vec3(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x);
+    PRT_PRECISE float depth = CONTACT_INSIDE_DEPTH * tContact;
+    PRT_PRECISE float limit = depth * depth * (d.x * d.x + d.y * d.y + d.z * d.z) * (n.x * n.x + n.y * n.y + n.z * n.z);
+    return t * t > limit;
 }
 
 // World space -> an instance's object space: p' = M p (+ translation) for the 3x4 matrix with rows r0, r1, r2

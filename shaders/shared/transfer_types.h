@@ -20,8 +20,10 @@
 //    estimate is (4/k) times the sum over the first k of the N-point set (which is not the k-point set).
 //  - Ray origin: the vertex's world position moved along its world normal by a scene-relative epsilon
 //    (Inputs::epsilon = 1e-4 of the scene's world-space diagonal); t from 0 to infinity, with a contact band
-//    of 2 epsilon in which only front faces block (ray_intersect.h): surfaces that touch the vertex, such as
-//    the floor under a wall's bottom row, block only what lies behind them.
+//    of 2 epsilon in which front faces block and back faces block only an origin that lies behind their plane
+//    (inside a solid) by more than 1/20 epsilon (rayHitsTriangle, ray_intersect.h): surfaces that touch the
+//    vertex, such as the floor under a wall's bottom row, block only what lies behind them, and an edge vertex
+//    set into another part does not see out through that part.
 #ifndef PRT_TRANSFER_TYPES_H
 #define PRT_TRANSFER_TYPES_H
 #include "shared/prelude.h"

@@ -189,7 +189,8 @@ inline bool isAbsent(const ChildSlot& child) { return child.lo.x == kInf && chil
 
 // ---- CPU traversal (traverse_cpu.cpp) -----------------------------------------------------------------------
 // Rays are origin + t * direction, hits decided by rayHitsTriangle with tMin as its contact band: either side at
-// tMin < t < tMax (tMax may be +inf), front faces only within [-tMin, tMin]; boxes are entered from t = -tMin. The
+// tMin < t < tMax (tMax may be +inf), within [-tMin, tMin] front faces and, from inside a solid, back faces (see there);
+// boxes are entered from t = -tMin. The
 // direction need not be unit length and is never renormalised, so t is the same in world and object space.
 // The TLAS root is tlasNodes[0]. A child counts as hit when rayBoxEntry(...) < tMax
 // (strictly: its miss value tMax + 1 rounds to tMax once tMax >= 2^24, and is +inf for tMax = +inf; a box entered

@@ -32,11 +32,14 @@ Scene quadScene(const glm::mat4& m) {
 } // namespace
 
 TEST(ReferenceTracer, ContactPolicyOnOneTriangle) {
-    EXPECT_TRUE(reference::contactPolicyBlocks(0.5, false, 0.1));  // beyond the band: either side
-    EXPECT_TRUE(reference::contactPolicyBlocks(0.05, true, 0.1));  // in the band, through the front
-    EXPECT_FALSE(reference::contactPolicyBlocks(0.05, false, 0.1)); // in the band, through the back
-    EXPECT_TRUE(reference::contactPolicyBlocks(-0.05, true, 0.1));
-    EXPECT_FALSE(reference::contactPolicyBlocks(-0.2, true, 0.1)); // behind the band
+    EXPECT_TRUE(reference::contactPolicyBlocks(0.5, false, 0.1, 0.5));  // beyond the band: either side
+    EXPECT_TRUE(reference::contactPolicyBlocks(0.05, true, 0.1, 0.0));  // in the band, through the front
+    // In the band, through the back: only when the origin lies behind the plane by more than 1/40 of the band.
+    EXPECT_FALSE(reference::contactPolicyBlocks(0.05, false, 0.1, 0.002));
+    EXPECT_TRUE(reference::contactPolicyBlocks(0.05, false, 0.1, 0.003));
+    EXPECT_FALSE(reference::contactPolicyBlocks(-0.05, false, 0.1, 0.05)); // behind the origin: never
+    EXPECT_TRUE(reference::contactPolicyBlocks(-0.05, true, 0.1, 0.0));
+    EXPECT_FALSE(reference::contactPolicyBlocks(-0.2, true, 0.1, 0.0)); // behind the band
 
     const double band = 0.01;
     const glm::dvec3 up(0, 1, 0), down(0, -1, 0);
@@ -49,12 +52,15 @@ TEST(ReferenceTracer, ContactPolicyOnOneTriangle) {
         EXPECT_TRUE(t.occluded(glm::dvec3(0.1, 1, 0.2), down, band, &hit)) << what;
         EXPECT_EQ(hit, 0u);
         EXPECT_TRUE(t.occluded(glm::dvec3(0.1, -1, 0.2), up, band, nullptr)) << what;
-        // Within the band: blocked only going in through the front face, on either side of the plane.
+        // Within the band: blocked going in through the front face, on either side of the plane; going out
+        // through the back face only from behind the plane by more than 1/40 of the band (from inside a solid).
         const glm::dvec3 p(0.3, 0.0, 0.1); // inside one triangle, off the quad's diagonal
         EXPECT_TRUE(t.occluded(p + 0.5 * band * front, -front, band, nullptr)) << what;
         EXPECT_TRUE(t.occluded(p - 0.5 * band * front, -front, band, nullptr)) << what;
         EXPECT_FALSE(t.occluded(p + 0.5 * band * front, front, band, nullptr)) << what;
-        EXPECT_FALSE(t.occluded(p - 0.5 * band * front, front, band, nullptr)) << what;
+        EXPECT_TRUE(t.occluded(p - 0.5 * band * front, front, band, nullptr)) << what;
+        EXPECT_FALSE(t.occluded(p - 0.01 * band * front, front, band, nullptr)) << what; // on the plane, nearly
+        EXPECT_TRUE(t.occluded(p - 0.05 * band * front, front, band, nullptr)) << what;
         // Just beyond the band, a back face blocks too; a surface behind the band never does.
         EXPECT_TRUE(t.occluded(p - 1.5 * band * front, front, band, nullptr)) << what;
         EXPECT_FALSE(t.occluded(p + 1.5 * band * front, front, band, nullptr)) << what;

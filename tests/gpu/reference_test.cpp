@@ -181,6 +181,39 @@ TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnAThinPanelAndAMirroredBox) {
     bakeAndCompare(context(), test::panelAndMirror(), {256, 5, 13, false}, "panel and mirrored box");
 }
 
+// An open-topped room with a shelf board set flush against a side panel, its edge vertices' averaged normals
+// leaning into the panel: the device equals the reference (the contact rule's depth test included), and those
+// vertices, whose ray origins lie inside the panel, are dark, as a tracer with no contact rule finds them; under
+// the rule without the depth test (front faces only within the band) they saw out through the panel's faces.
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnAShelfSetIntoAPanelInAnOpenRoom) {
+    const Scene scene = test::shelfInOpenRoom();
+    const transfer::Settings settings{256, 4, 17, false};
+    bakeAndCompare(context(), scene, settings, "shelf in an open room");
+    const std::vector<uint32_t> junction = test::shelfJunction(scene);
+    ASSERT_EQ(junction.size(), 7u);
+    const transfer::Inputs inputs = transfer::prepareInputs(scene, settings);
+    TransferPass pass(context(), bvh::buildBvh(scene), inputs, settings);
+    const transfer::Result device = pass.bake(1024);
+    reference::Estimator est = estimatorOf(settings, inputs);
+    est.ambiguity = false;
+    est.policy = reference::Policy::Free;
+    const std::vector<double> free = reference::trace(scene, est, 0, settings.samples).estimate(settings.samples);
+    est.policy = reference::Policy::FrontOnly;
+    const std::vector<double> frontOnly = reference::trace(scene, est, 0, settings.samples).estimate(settings.samples);
+    const int n = settings.bands * settings.bands;
+    const double l0 = 2.0 * std::sqrt(3.14159265358979); // constant radiance 1: the value is L_0 T_0
+    double shown = 0.0, plain = 0.0, before = 0.0;
+    for (uint32_t v : junction) {
+        shown += l0 * device.coefficients[size_t(v) * n] / double(junction.size());
+        plain += l0 * free[size_t(v) * n] / double(junction.size());
+        before += l0 * frontOnly[size_t(v) * n] / double(junction.size());
+    }
+    std::printf("shelf junction: device %.3f, no contact rule %.3f, front faces only %.3f\n", shown, plain, before);
+    EXPECT_LT(shown, 0.05) << "the junction's origins are inside the panel";
+    EXPECT_NEAR(shown, plain, 0.02);
+    EXPECT_GT(before, shown + 0.15) << "the scene does not show what the depth test changes";
+}
+
 // After k of N samples every vertex's estimate is the reference's k-sample estimate of the same directions,
 // (4/k) times the sum over the first k; and the mean over vertices is an unbiased estimate of the full bake's.
 TEST_F(GpuTest, PartialBakeEstimatesAreTheReferenceKSampleEstimates) {

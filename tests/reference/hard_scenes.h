@@ -6,7 +6,11 @@
 //  - roomWithWindow: a closed room, normals inward, lit only through a window in one wall, a cube inside;
 //  - panelAndMirror: a thin double-sided panel (two sheets 2 mm apart facing away from each other) turned about
 //    a tilted axis above a floor, and a cube whose transform mirrors it (negative determinant), resting on the
-//    floor.
+//    floor;
+//  - shelfInOpenRoom: an open-topped room (a floor and four walls, normals in, no ceiling) with a side panel
+//    standing in it and a shelf board whose end is flush with the panel's face, the board's top vertices along
+//    that end carrying a normal that leans toward the end face, as authored meshes with smoothed
+//    edges do: offset along it, their ray origins lie inside the panel (shelfJunction finds them).
 // Grids put vertices exactly on the lines where the surfaces meet. Axes: glTF's (+y up), metres.
 #pragma once
 
@@ -137,6 +141,44 @@ inline Scene panelAndMirror() {
                              glm::scale(glm::mat4(1), {-1.0f, 1.0f, 1.0f});
     addObject(s, finish(std::move(box), "mirrored"), mirror);
     return s;
+}
+
+// The shelf board's end is at x = kShelfEnd, flush with the panel's -x face.
+inline constexpr float kShelfEnd = 0.5f;
+
+inline Scene shelfInOpenRoom() {
+    Scene s;
+    Mesh room;
+    // Face 2 (+y) of the inward box is the ceiling: left out.
+    appendBox(room, {-1, 0, -1}, {1, 1.5f, 1}, 8, true, [](int face, int, int) { return face != 2; });
+    addObject(s, finish(std::move(room), "room"));
+    Mesh panel;
+    appendBox(panel, {kShelfEnd, 0.0f, -0.4f}, {kShelfEnd + 0.05f, 1.0f, 0.4f}, 6);
+    addObject(s, finish(std::move(panel), "panel"));
+    Mesh board;
+    appendBox(board, {-0.3f, 0.5f, -0.3f}, {kShelfEnd, 0.53f, 0.3f}, 6);
+    for (size_t i = 0; i < board.positions.size(); ++i) // the top face's vertices at the end: the edge's normal
+        if (std::abs(board.positions[i].x - kShelfEnd) < 1e-6f && std::abs(board.positions[i].y - 0.53f) < 1e-6f &&
+            board.normals[i].y > 0.5f)
+            board.normals[i] = glm::normalize(glm::vec3(0.25f, 1.0f, 0.0f)); // leaning 14 degrees into the panel
+    addObject(s, finish(std::move(board), "board"));
+    return s;
+}
+
+// The board's top vertices along its end (their global numbers in shelfInOpenRoom()).
+inline std::vector<uint32_t> shelfJunction(const Scene& s) {
+    std::vector<uint32_t> out;
+    uint32_t first = 0;
+    for (const Object& o : s.objects) {
+        const Mesh& m = s.meshes[o.mesh];
+        if (o.name == "board")
+            for (uint32_t v = 0; v < m.positions.size(); ++v)
+                if (std::abs(m.positions[v].x - kShelfEnd) < 1e-6f && std::abs(m.positions[v].y - 0.53f) < 1e-6f &&
+                    m.normals[v].x > 0.1f && m.normals[v].y > 0.5f)
+                    out.push_back(first + v);
+        first += uint32_t(m.positions.size());
+    }
+    return out;
 }
 
 } // namespace vkprt::test

@@ -47,6 +47,7 @@ struct PolicyContext {
     double band = 0.0;
     double slackT = 0.0;        // Loose: the band's limits move out by it and the front-face test admits
     int looseness = 0;          // grazing rays; Tight: the other way round (+1 loose, -1 tight, 0 exact)
+    Policy policy = Policy::Contact;
     uint32_t hitObject = 0;
     std::vector<uint32_t>* blockers = nullptr; // set: every blocking object is collected and traversal goes on
 };
@@ -67,11 +68,19 @@ void policyFilter(const RTCFilterFunctionNArguments* args) {
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const double facing = glm::dot(d, n) / (glm::length(d) * glm::length(n)); // < 0: enters the front face
         bool blocks;
-        if (context->looseness == 0) {
-            blocks = contactPolicyBlocks(t, facing < 0.0, context->band);
+        // For a back face (facing > 0): the origin's depth behind its plane (t is in units of |d|).
+        const double depthBehind = t * glm::length(d) * facing;
+        if (context->policy == Policy::Free) {
+            blocks = t > 0.0;
+        } else if (context->policy == Policy::FrontOnly) {
+            blocks = frontOnlyPolicyBlocks(t, facing < 0.0, context->band);
+        } else if (context->looseness == 0) {
+            blocks = contactPolicyBlocks(t, facing < 0.0, context->band, depthBehind);
         } else { // t ranges over [band - slack, band + slack] etc.: the limits moved out (loose) or in (tight)
             const double k = context->looseness * context->slackT, f = context->looseness * kFacingTolerance;
-            blocks = t > context->band - k || (t >= -context->band - k && facing < f);
+            const double depthSlack = k * glm::length(d); // the edge tolerance as a distance
+            blocks = t > context->band - k || (t >= -context->band - k && facing < f) ||
+                     (t > -k && facing > -f && depthBehind > kContactInsideDepth * context->band - depthSlack);
         }
         if (blocks && context->blockers) {
             if (std::find(context->blockers->begin(), context->blockers->end(), geometry->object) == context->blockers->end())
@@ -145,6 +154,7 @@ struct Tracer::State {
     RTCScene scene = nullptr;
     std::vector<ObjectGeometry> geometry;
     Tolerance tolerance = Tolerance::Exact;
+    Policy policy = Policy::Contact;
     double size = 0.0; // the scene's bounding-box diagonal
 };
 
@@ -168,8 +178,9 @@ void resize(std::vector<glm::dvec3>& vertices, std::vector<glm::uvec3>& triangle
 }
 } // namespace
 
-Tracer::Tracer(const Scene& scene, Tolerance tolerance) : s_(std::make_unique<State>()) {
+Tracer::Tracer(const Scene& scene, Tolerance tolerance, Policy policy) : s_(std::make_unique<State>()) {
     s_->tolerance = tolerance;
+    s_->policy = policy;
     {
         Bounds b;
         for (const Object& o : scene.objects)
@@ -227,6 +238,7 @@ bool Tracer::occluded(const glm::dvec3& origin, const glm::dvec3& direction, dou
     context.blockers = blockers;
     rtcInitIntersectContext(&context.embree);
     context.band = band;
+    context.policy = s_->policy;
     context.looseness = s_->tolerance == Tolerance::Loose ? 1 : s_->tolerance == Tolerance::Tight ? -1 : 0;
     context.slackT = kEdgeTolerance * s_->size / std::max(glm::length(direction), 1e-30);
     RTCRay ray{};
@@ -248,6 +260,33 @@ bool Tracer::occluded(const glm::dvec3& origin, const glm::dvec3& direction, dou
     return blocked;
 }
 
+bool Tracer::nearest(const glm::dvec3& origin, const glm::dvec3& direction, double band, Hit& hit, double tMin) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh{};
+    const glm::dvec3 start = origin - 2.0 * band * direction;
+    rh.ray.org_x = float(start.x);
+    rh.ray.org_y = float(start.y);
+    rh.ray.org_z = float(start.z);
+    rh.ray.dir_x = float(direction.x);
+    rh.ray.dir_y = float(direction.y);
+    rh.ray.dir_z = float(direction.z);
+    rh.ray.tnear = float(std::max(0.0, 2.0 * band + tMin));
+    rh.ray.tfar = std::numeric_limits<float>::infinity();
+    rh.ray.mask = ~0u;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(s_->scene, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    const ObjectGeometry& g = s_->geometry[rh.hit.geomID];
+    const glm::uvec3 tri = g.triangles[rh.hit.primID];
+    const glm::dvec3 n = glm::cross(g.vertices[tri.y] - g.vertices[tri.x], g.vertices[tri.z] - g.vertices[tri.x]);
+    hit.t = double(rh.ray.tfar) - 2.0 * band;
+    hit.facing = glm::dot(direction, n) / (glm::length(direction) * glm::length(n));
+    hit.object = g.object;
+    hit.triangle = rh.hit.primID;
+    return true;
+}
+
 std::vector<double> Sums::estimate(uint32_t k) const {
     std::vector<double> out(sums.size());
     for (size_t i = 0; i < sums.size(); ++i) out[i] = 4.0 * sums[i] / double(k);
@@ -263,11 +302,11 @@ std::vector<double> Sums::allowance(uint32_t k) const {
 Sums trace(const Scene& scene, const Estimator& est, uint32_t first, uint32_t end) {
     if (end > est.samples || first > end) throw std::invalid_argument("reference::trace: sample range out of bounds");
     if (est.bands < 1 || est.bands > 8) throw std::invalid_argument("reference::trace: bands out of range");
-    Tracer tracer(scene);
+    Tracer tracer(scene, Tolerance::Exact, est.policy);
     std::unique_ptr<Tracer> loose, tight;
     if (est.ambiguity) {
-        loose = std::make_unique<Tracer>(scene, Tolerance::Loose);
-        tight = std::make_unique<Tracer>(scene, Tolerance::Tight);
+        loose = std::make_unique<Tracer>(scene, Tolerance::Loose, est.policy);
+        tight = std::make_unique<Tracer>(scene, Tolerance::Tight, est.policy);
     }
     const std::vector<glm::vec4> directions = transfer::baseDirections(est.samples);
     const int n = est.bands * est.bands;

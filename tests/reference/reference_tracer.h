@@ -38,11 +38,23 @@
 
 namespace vkprt::reference {
 
-// The contact policy (its definition in shaders/shared/transfer_types.h): a surface met at distance t along a
-// ray that starts at the (offset) origin blocks it when t > band, from either side; within the contact band,
-// -band <= t <= band, it blocks only when the ray goes in through its front face (a surface that touches the
-// origin blocks what lies behind it, not what lies in front of it). band = 2 epsilon.
-inline bool contactPolicyBlocks(double t, bool entersFrontFace, double band) {
+// The contact policy (its definition in shaders/shared/ray_intersect.h, rayHitsTriangle): a surface met at
+// distance t along a ray that starts at the (offset) origin blocks it
+//  - when t > band, from either side;
+//  - within the contact band, -band <= t <= band, when the ray goes in through its front face (a surface that
+//    touches the origin blocks what lies behind it);
+//  - at 0 < t <= band through its back face when the origin lies behind the face's plane by more than
+//    kContactInsideDepth band (the origin is inside a solid): `depthBehind` is t times the cosine between the unit
+//    ray direction and the face's normal.
+// band = 2 epsilon.
+inline constexpr double kContactInsideDepth = 0.025; // 1/20 of the origin offset
+inline bool contactPolicyBlocks(double t, bool entersFrontFace, double band, double depthBehind) {
+    if (t > band) return true;
+    if (entersFrontFace) return t >= -band;
+    return t > 0.0 && depthBehind > kContactInsideDepth * band;
+}
+// The rule before the depth test (front faces only within the band): for measuring what the test changes.
+inline bool frontOnlyPolicyBlocks(double t, bool entersFrontFace, double band) {
     if (t > band) return true;
     return t >= -band && entersFrontFace;
 }
@@ -60,9 +72,16 @@ glm::dmat3 frameOf(const glm::mat4& worldFromObject);
 
 enum class Tolerance { Exact, Loose, Tight };
 
+// Which hits block a ray (the filter applied to every hit Embree finds; t from the offset origin):
+//  - Contact: the product's contact policy, contactPolicyBlocks;
+//  - FrontOnly: the rule before its depth test, frontOnlyPolicyBlocks;
+//  - Free: every hit at t > 0 blocks, from either side: no contact rule at all (what a plain tracer gives from
+//    the offset origin, leaks at creases included): the measure of a rule's bias on authored meshes.
+enum class Policy { Contact, FrontOnly, Free };
+
 class Tracer {
 public:
-    explicit Tracer(const Scene& scene, Tolerance tolerance = Tolerance::Exact);
+    explicit Tracer(const Scene& scene, Tolerance tolerance = Tolerance::Exact, Policy policy = Policy::Contact);
     ~Tracer();
     Tracer(const Tracer&) = delete;
     Tracer& operator=(const Tracer&) = delete;
@@ -73,6 +92,15 @@ public:
     // Thread-safe.
     bool occluded(const glm::dvec3& origin, const glm::dvec3& direction, double band, uint32_t* hitObject,
                   std::vector<uint32_t>* blockers = nullptr) const;
+
+    // The nearest surface along origin + t direction, t > tMin >= -2 band (for analysis: no policy applies): whether
+    // there is one, its t, the cosine between the ray and the face's front normal (< 0: the ray enters the front
+    // face), and its object and triangle.
+    struct Hit {
+        double t = 0.0, facing = 0.0;
+        uint32_t object = 0, triangle = 0;
+    };
+    bool nearest(const glm::dvec3& origin, const glm::dvec3& direction, double band, Hit& hit, double tMin) const;
 
 private:
     struct State;
@@ -88,6 +116,7 @@ struct Estimator {
     bool worldSpace = false; // SH of the world direction F s instead of s: transfer in world space, as the
                              // world-space export (transfer::exportNpy) should hold it
     unsigned threads = 2;    // 0: every core
+    Policy policy = Policy::Contact;
 };
 
 // Per vertex and sample range: the unnormalised sums S_i = sum over samples [first, end) of [c > 0] c V Y_i(s)
