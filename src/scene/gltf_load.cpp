@@ -132,21 +132,40 @@ Result<std::vector<uint32_t>> readIndices(const Model& m, int index, size_t vert
     bool integer = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                    a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
                    a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    if (a.type != TINYGLTF_TYPE_SCALAR || !integer || a.sparse.isSparse || a.bufferView < 0)
-        return Error{what + ": indices must be a dense unsigned-integer SCALAR accessor"};
-    if (static_cast<size_t>(a.bufferView) >= m.bufferViews.size())
-        return Error{what + ": indices: bufferView " + std::to_string(a.bufferView) + " does not exist"};
+    if (a.type != TINYGLTF_TYPE_SCALAR || !integer)
+        return Error{what + ": indices must be an unsigned-integer SCALAR accessor"};
     std::string why;
-    int stride = a.ByteStride(m.bufferViews[a.bufferView]);
-    const uint8_t* p = stride > 0 ? viewBytes(m, a.bufferView, a.byteOffset, a.count, size, stride, why) : nullptr;
-    if (!p) return Error{what + ": indices: " + (why.empty() ? "invalid byteStride" : why)};
-    out.resize(a.count);
-    for (size_t i = 0; i < a.count; ++i) {
-        out[i] = readIndex(p + i * stride, a.componentType);
+    out.assign(a.count, 0u); // no bufferView: zeros, which a sparse substitution may replace (glTF 3.6.2.3)
+    if (a.bufferView >= 0) {
+        if (static_cast<size_t>(a.bufferView) >= m.bufferViews.size())
+            return Error{what + ": indices: bufferView " + std::to_string(a.bufferView) + " does not exist"};
+        int stride = a.ByteStride(m.bufferViews[a.bufferView]);
+        const uint8_t* p = stride > 0 ? viewBytes(m, a.bufferView, a.byteOffset, a.count, size, stride, why) : nullptr;
+        if (!p) return Error{what + ": indices: " + (why.empty() ? "invalid byteStride" : why)};
+        for (size_t i = 0; i < a.count; ++i) out[i] = readIndex(p + i * stride, a.componentType);
+    } else if (!a.sparse.isSparse) {
+        return Error{what + ": indices: the accessor has neither a bufferView nor sparse values"};
+    }
+    if (a.sparse.isSparse) { // indices into the accessor, and the values that replace those elements
+        size_t n = static_cast<size_t>(std::max(a.sparse.count, 0));
+        int indexSize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
+        if (indexSize <= 0) return Error{what + ": indices: sparse accessor has invalid index type"};
+        const uint8_t* idx = viewBytes(m, a.sparse.indices.bufferView, a.sparse.indices.byteOffset, n, indexSize,
+                                       indexSize, why);
+        const uint8_t* val = idx ? viewBytes(m, a.sparse.values.bufferView, a.sparse.values.byteOffset, n, size, size, why)
+                                 : nullptr;
+        if (!idx || !val) return Error{what + ": indices: sparse accessor: " + why};
+        for (size_t i = 0; i < n; ++i) {
+            uint32_t target = readIndex(idx + i * indexSize, a.sparse.indices.componentType);
+            if (target >= a.count)
+                return Error{what + ": indices: sparse index " + std::to_string(target) + " out of range"};
+            out[target] = readIndex(val + i * size, a.componentType);
+        }
+    }
+    for (size_t i = 0; i < a.count; ++i)
         if (out[i] >= vertexCount)
             return Error{what + ": index " + std::to_string(out[i]) + " is past the last vertex (" +
                          std::to_string(vertexCount) + " vertices)"};
-    }
     return out;
 }
 

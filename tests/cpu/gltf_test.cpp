@@ -43,22 +43,30 @@ std::string base64(const std::vector<uint8_t>& in) {
     return out;
 }
 
-// A glTF buffer under construction: each add() appends a bufferView + accessor and returns the accessor.
+// A glTF buffer under construction: each add() appends a bufferView + accessor and returns the accessor;
+// view() appends a bufferView alone (for sparse accessors) and accessor() an accessor given as JSON.
 struct GltfBuilder {
     std::vector<uint8_t> bin;
     std::string views, accessors;
-    int count = 0;
+    int viewCount = 0, accessorCount = 0;
 
-    int add(const void* data, size_t bytes, size_t elements, const char* type, int componentType,
-            const std::string& extra = "") {
+    int view(const void* data, size_t bytes) {
         while (bin.size() % 4) bin.push_back(0);
         size_t offset = bin.size();
         bin.insert(bin.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
-        if (count) { views += ","; accessors += ","; }
-        views += "{\"buffer\":0,\"byteOffset\":" + std::to_string(offset) + ",\"byteLength\":" + std::to_string(bytes) + "}";
-        accessors += "{\"bufferView\":" + std::to_string(count) + ",\"componentType\":" + std::to_string(componentType) +
-                     ",\"count\":" + std::to_string(elements) + ",\"type\":\"" + type + "\"" + extra + "}";
-        return count++;
+        views += std::string(viewCount ? "," : "") + "{\"buffer\":0,\"byteOffset\":" + std::to_string(offset) +
+                 ",\"byteLength\":" + std::to_string(bytes) + "}";
+        return viewCount++;
+    }
+    int accessor(const std::string& json) {
+        accessors += std::string(accessorCount ? "," : "") + json;
+        return accessorCount++;
+    }
+    int add(const void* data, size_t bytes, size_t elements, const char* type, int componentType,
+            const std::string& extra = "") {
+        const int v = view(data, bytes);
+        return accessor("{\"bufferView\":" + std::to_string(v) + ",\"componentType\":" + std::to_string(componentType) +
+                        ",\"count\":" + std::to_string(elements) + ",\"type\":\"" + type + "\"" + extra + "}");
     }
     int positions(const std::vector<glm::vec3>& p) {
         glm::vec3 lo(1e30f), hi(-1e30f);
@@ -387,6 +395,91 @@ TEST(Gltf, TextureTransformIsAppliedToTheTexCoords) {
 }
 
 // The bundled chess set is the textured scene: its three base-colour JPEGs (1024 x 1024) on every object.
+// Sparse accessors (glTF 3.6.2.3): the elements they name are replaced, in index accessors too. (tinygltf
+// refuses index accessors without a bufferView, so indices always start from one.)
+TEST(Gltf, SparseAccessorsReplaceTheirElementsInIndicesAndPositions) {
+    GltfBuilder b;
+    const std::vector<glm::vec3> quad = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    int pos = b.positions(quad);
+    // Positions: vertex 3 moved to (0, 2, 0) by a sparse substitution.
+    const uint32_t movedIndex[] = {3};
+    const glm::vec3 movedValue[] = {{0, 2, 0}};
+    const int mi = b.view(movedIndex, sizeof movedIndex), mv = b.view(movedValue, sizeof movedValue);
+    const int sparsePos = b.accessor("{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\","
+                                     "\"min\":[0,0,0],\"max\":[1,2,0],\"sparse\":{\"count\":1,\"indices\":{\"bufferView\":" +
+                                     std::to_string(mi) + ",\"componentType\":5125},\"values\":{\"bufferView\":" +
+                                     std::to_string(mv) + "}}}");
+    // Indices: a dense [0 1 2 0 1 2] with elements 4 and 5 replaced by 2 and 3: the triangles (0 1 2), (0 2 3).
+    const uint16_t dense[] = {0, 1, 2, 0, 1, 2};
+    const int di = b.view(dense, sizeof dense);
+    const uint16_t where[] = {4, 5}, what[] = {2, 3};
+    const int wi = b.view(where, sizeof where), wv = b.view(what, sizeof what);
+    const std::string sparse = ",\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":" + std::to_string(wi) +
+                               ",\"componentType\":5123},\"values\":{\"bufferView\":" + std::to_string(wv) + "}}";
+    const int idx = b.accessor("{\"bufferView\":" + std::to_string(di) +
+                               ",\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\"" + sparse + "}");
+    auto prim = [](int position, int indices) {
+        return "{\"attributes\":{\"POSITION\":" + std::to_string(position) + "},\"indices\":" + std::to_string(indices) + "}";
+    };
+    std::string body = "\"meshes\":[{\"name\":\"Dense\",\"primitives\":[" + prim(pos, idx) +
+                       "]},{\"name\":\"Sparse\",\"primitives\":[" + prim(sparsePos, idx) +
+                       "]}],\"nodes\":[{\"name\":\"A\",\"mesh\":0},{\"name\":\"B\",\"mesh\":1}],"
+                       "\"scenes\":[{\"nodes\":[0,1]}],\"scene\":0";
+    fs::path dir = tempDir("sparse");
+    writeText(dir / "sparse.gltf", b.json(body));
+    Result<Scene> scene = loadScene((dir / "sparse.gltf").string());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    const Mesh& a = scene->meshes[scene->findObject("A")->mesh];
+    EXPECT_EQ(a.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+    EXPECT_EQ(a.positions[3], glm::vec3(0, 1, 0));
+    const Mesh& m = scene->meshes[scene->findObject("B")->mesh];
+    EXPECT_EQ(m.positions[3], glm::vec3(0, 2, 0)) << "the sparse position";
+    EXPECT_EQ(m.positions[2], glm::vec3(1, 1, 0));
+    EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+    // A sparse index past the accessor's count is an error naming it.
+    writeText(dir / "bad.gltf", b.json(body).replace(b.json(body).find("\"count\":2,\"indices\""), 9, "\"count\":3"));
+    Result<Scene> bad = loadScene((dir / "bad.gltf").string());
+    EXPECT_FALSE(bad.ok());
+}
+
+// KHR_mesh_quantization: positions as unsigned shorts scaled by the node, normals as normalized bytes; and a
+// mirrored node (negative determinant) keeps its triangles facing where their normals point.
+TEST(Gltf, QuantizedAttributesAndMirroredNodes) {
+    GltfBuilder b;
+    const uint16_t p[] = {0, 0, 0, 1000, 0, 0, 0, 1000, 0}; // x 1000 = 1 m with the node's scale 0.001
+    const int pos = b.add(p, sizeof p, 3, "VEC3", 5123, ",\"min\":[0,0,0],\"max\":[1000,1000,0]");
+    const int8_t n[] = {0, 0, 127, 0, 0, 127, 0, 0, 127, 0}; // +z, normalized (padded to 4 bytes per element? no: 3)
+    const int nor = b.add(n, 9, 3, "VEC3", 5120, ",\"normalized\":true");
+    std::string body = "\"extensionsUsed\":[\"KHR_mesh_quantization\"],\"extensionsRequired\":[\"KHR_mesh_quantization\"],"
+                       "\"meshes\":[{\"name\":\"Q\",\"primitives\":[{\"attributes\":{\"POSITION\":" +
+                       std::to_string(pos) + ",\"NORMAL\":" + std::to_string(nor) + "}}]}],"
+                       "\"nodes\":[{\"name\":\"Plain\",\"mesh\":0,\"scale\":[0.001,0.001,0.001]},"
+                       "{\"name\":\"Mirror\",\"mesh\":0,\"scale\":[-0.001,0.001,0.001],\"translation\":[3,0,0]}],"
+                       "\"scenes\":[{\"nodes\":[0,1]}],\"scene\":0";
+    fs::path dir = tempDir("quantized");
+    writeText(dir / "q.gltf", b.json(body));
+    Result<Scene> scene = loadScene((dir / "q.gltf").string());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    const Object* plain = scene->findObject("Plain");
+    const Object* mirror = scene->findObject("Mirror");
+    ASSERT_TRUE(plain && mirror);
+    const Mesh& mesh = scene->meshes[plain->mesh];
+    EXPECT_EQ(mesh.positions[1], glm::vec3(1000, 0, 0)); // unnormalized: the values as they are
+    EXPECT_NEAR(glm::vec3(plain->worldFromObject * glm::vec4(mesh.positions[1], 1)).x, 1.0f, 1e-6f);
+    EXPECT_NEAR(mesh.normals[0].z, 1.0f, 1e-6f);                                  // 127 / 127
+    EXPECT_NEAR(glm::vec3(mirror->worldFromObject * glm::vec4(mesh.positions[1], 1)).x, 2.0f, 1e-6f);
+    // Facing: the world normal (M^-T n) and the world triangle's winding normal agree, mirrored or not.
+    for (const Object* o : {plain, mirror}) {
+        const glm::mat4& m = o->worldFromObject;
+        glm::vec3 a(m * glm::vec4(mesh.positions[mesh.indices[0]], 1)), c1(m * glm::vec4(mesh.positions[mesh.indices[1]], 1)),
+            c2(m * glm::vec4(mesh.positions[mesh.indices[2]], 1));
+        glm::vec3 winding = glm::cross(c1 - a, c2 - a);
+        if (glm::determinant(glm::mat3(m)) < 0.0f) winding = -winding; // glTF: a mirror reverses the winding
+        const glm::vec3 normal = glm::transpose(glm::inverse(glm::mat3(m))) * mesh.normals[0];
+        EXPECT_GT(glm::dot(winding, normal), 0.0f) << o->name;
+    }
+}
+
 TEST(Gltf, ChessSetHasItsTextures) {
     Result<Scene> loaded = loadScene(PRT_SOURCE_DIR "/scenes/chess_set/chess_set.gltf");
     ASSERT_TRUE(loaded.ok()) << loaded.error().message;
