@@ -50,7 +50,7 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     }
     if (!out.cacheFile.empty()) {
         // A cache that cannot be written costs the next run a bake, nothing more: a warning, not a failure.
-        Status s = saveCache(out.cacheFile, key, request.settings, out.result);
+        Status s = saveCache(out.cacheFile, key, request.settings, out.result, request.scenePath);
         if (!s) log::warning(s.error().message);
         out.cacheNote += (out.cacheNote.empty() ? "" : "; ") + (s ? "wrote " + out.cacheFile : s.error().message);
     }

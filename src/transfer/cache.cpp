@@ -1,9 +1,11 @@
-// src/transfer/cache.cpp: the bake cache's key, writer and loader (format in cache.h). The loader treats the
-// file as hostile: it checks the length, the header fields and the checksum before it reads a value.
+// src/transfer/cache.cpp: the bake cache's key, file names, writer, loader and inspection (format in cache.h). The
+// loader treats the file as hostile: it checks the length, the header fields and the checksum before it reads a
+// value; inspectCache checks a file the same way without a bake to compare it with.
 #include "transfer/cache.h"
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <optional>
@@ -76,6 +78,12 @@ Header readHeader(const uint8_t* p) {
                   std::bit_cast<double>(le64(p + 64)), p + 72, p + 72 + kCacheWriterBytes};
 }
 
+// The scene path of a header whose headerBytes examine() has checked.
+std::string sceneField(const uint8_t* p, const Header& h) {
+    const uint32_t sceneBytes = h.headerBytes - kCacheFixedHeaderBytes;
+    return std::string(reinterpret_cast<const char*>(p + kCacheFixedHeaderBytes), sceneBytes);
+}
+
 // A zero-padded text field: its text, or an Error when it has no terminating zero, a control byte, or anything
 // but zeros after the text.
 vkprt::Result<std::string> textField(const uint8_t* p, uint32_t bytes) {
@@ -126,45 +134,71 @@ CacheLoad corrupt(const std::string& path, const std::string& why) {
     return CacheLoad{CacheState::Corrupt, fileError(path, "corrupt cache (" + why + "); rebaking").message, {}};
 }
 
+// `why`: what the parentheses say, e.g. "the scene or the settings changed: samples 256, now 512".
 CacheLoad stale(const std::string& path, const std::string& why) {
-    const std::string what = "stale cache (the scene or the settings changed" + why + "); rebaking";
-    return CacheLoad{CacheState::Stale, fileError(path, what).message, {}};
+    return CacheLoad{CacheState::Stale, fileError(path, "stale cache (" + why + "); rebaking").message, {}};
 }
 
 std::string changed(const char* what, uint64_t stored, uint64_t expected) {
     return std::string(": ") + what + " " + std::to_string(stored) + ", now " + std::to_string(expected);
 }
 
-// Why `bytes` is not a sound cache file, or "" when it is: checks everything the payload's position and size
-// depend on, then the checksum over all of it, then the header's values.
-std::string structureProblem(const std::vector<uint8_t>& bytes, Header& h) {
+// A text of `bytes` bytes with no zero or control byte (the scene path): its text, or an Error.
+vkprt::Result<std::string> plainText(const uint8_t* p, uint32_t bytes) {
+    for (uint32_t i = 0; i < bytes; ++i)
+        if (p[i] < 0x20 || p[i] == 0x7f) return Error{p[i] == 0 ? "a zero byte" : "a control character"};
+    return std::string(reinterpret_cast<const char*>(p), bytes);
+}
+
+// What `bytes` are, and when not a sound cache of this format, why: first whether the file is a vkprt cache at
+// all (the magic) and of which format, then everything the payload's position and size depend on, then the
+// checksum over all of it, then the header's values. Fills `h` once the file is of this format and a header long.
+struct Verdict {
+    CacheFileKind kind;
+    std::string problem;
+};
+
+Verdict examine(const std::vector<uint8_t>& bytes, Header& h) {
     const uint8_t* p = bytes.data();
-    if (bytes.empty()) return "empty file";
-    if (bytes.size() < kCacheHeaderBytes + kChecksumBytes)
-        return "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header";
-    if (std::memcmp(p, kMagic, sizeof kMagic) != 0) return "not a vkprt bake cache: wrong magic";
+    auto corruptBecause = [](std::string why) { return Verdict{CacheFileKind::Corrupt, std::move(why)}; };
+    const std::string truncated = "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header";
+    if (bytes.empty()) return {CacheFileKind::Foreign, "empty file"};
+    if (bytes.size() < sizeof kMagic) return {CacheFileKind::Foreign, truncated};
+    if (std::memcmp(p, kMagic, sizeof kMagic) != 0) return {CacheFileKind::Foreign, "wrong magic"};
+    if (bytes.size() < 12) return corruptBecause(truncated);
+    const uint32_t formatVersion = le32(p + 8);
+    if (formatVersion >= 1 && formatVersion < kCacheFormatVersion)
+        return {CacheFileKind::OldFormat, "format " + std::to_string(formatVersion) + ", this build reads " +
+                                              std::to_string(kCacheFormatVersion)};
+    if (formatVersion != kCacheFormatVersion)
+        return corruptBecause("format version " + std::to_string(formatVersion) + ", this build reads " +
+                              std::to_string(kCacheFormatVersion));
+    if (bytes.size() < kCacheFixedHeaderBytes + kChecksumBytes) return corruptBecause(truncated);
     h = readHeader(p);
-    if (h.formatVersion != kCacheFormatVersion)
-        return "format version " + std::to_string(h.formatVersion) + ", this build reads " +
-               std::to_string(kCacheFormatVersion);
-    if (h.headerBytes != kCacheHeaderBytes) return "header size " + std::to_string(h.headerBytes);
-    if (h.bands < 1 || h.bands > SH_MAX_BANDS) return "band count " + std::to_string(h.bands);
-    if ((h.flags & ~kFlagHalf) != 0) return "unknown flags";
-    if (h.reserved != 0) return "reserved field not zero";
-    if (h.visibilityWords != wordsFor(h.objectCount)) return "visibility word count";
-    const uint64_t expectedBytes = kCacheHeaderBytes + uint64_t(h.vertexCount) * h.bands * h.bands * 2 +
+    if (h.headerBytes < kCacheFixedHeaderBytes || h.headerBytes - kCacheFixedHeaderBytes > kCacheMaxSceneBytes)
+        return corruptBecause("header size " + std::to_string(h.headerBytes));
+    if (h.bands < 1 || h.bands > SH_MAX_BANDS) return corruptBecause("band count " + std::to_string(h.bands));
+    if ((h.flags & ~kFlagHalf) != 0) return corruptBecause("unknown flags");
+    if (h.reserved != 0) return corruptBecause("reserved field not zero");
+    if (h.visibilityWords != wordsFor(h.objectCount)) return corruptBecause("visibility word count");
+    const uint64_t expectedBytes = h.headerBytes + uint64_t(h.vertexCount) * h.bands * h.bands * 2 +
                                    uint64_t(h.objectCount) * h.visibilityWords * 4 + kChecksumBytes;
     if (bytes.size() != expectedBytes)
-        return (bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") + std::to_string(bytes.size()) +
-               " bytes, the header says " + std::to_string(expectedBytes);
+        return corruptBecause((bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") +
+                              std::to_string(bytes.size()) + " bytes, the header says " + std::to_string(expectedBytes));
     Fnv1a64 checksum;
     checksum.bytes(p, bytes.size() - kChecksumBytes);
-    if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return "checksum mismatch";
-    if (h.raysTraced > uint64_t(h.vertexCount) * h.samples) return "more rays traced than samples";
-    if (!std::isfinite(h.bakeSeconds) || h.bakeSeconds < 0.0) return "bake time";
-    if (vkprt::Result<std::string> w = textField(h.writer, kCacheWriterBytes); !w) return "writer field: " + w.error().message;
-    if (vkprt::Result<std::string> d = textField(h.device, kCacheDeviceBytes); !d) return "device field: " + d.error().message;
-    return "";
+    if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return corruptBecause("checksum mismatch");
+    if (h.raysTraced > uint64_t(h.vertexCount) * h.samples) return corruptBecause("more rays traced than samples");
+    if (!std::isfinite(h.bakeSeconds) || h.bakeSeconds < 0.0) return corruptBecause("bake time");
+    if (vkprt::Result<std::string> w = textField(h.writer, kCacheWriterBytes); !w)
+        return corruptBecause("writer field: " + w.error().message);
+    if (vkprt::Result<std::string> d = textField(h.device, kCacheDeviceBytes); !d)
+        return corruptBecause("device field: " + d.error().message);
+    const uint32_t sceneBytes = h.headerBytes - kCacheFixedHeaderBytes;
+    if (vkprt::Result<std::string> s = plainText(p + kCacheFixedHeaderBytes, sceneBytes); !s)
+        return corruptBecause("scene path field: " + s.error().message);
+    return {CacheFileKind::Sound, ""};
 }
 
 // How a sound file differs from the bake asked for ("" when only the key does), or nullopt when it is that bake.
@@ -184,7 +218,7 @@ std::optional<std::string> staleReason(const Header& h, uint64_t key, const Sett
 // Decodes the payload of a sound file into `r`; returns why its values are bad, or "".
 std::string decodePayload(const uint8_t* p, const Header& h, Result& r) {
     r.coefficients.resize(size_t(h.vertexCount) * h.bands * h.bands);
-    const uint8_t* at = p + kCacheHeaderBytes;
+    const uint8_t* at = p + h.headerBytes;
     for (size_t i = 0; i < r.coefficients.size(); ++i, at += 2) {
         uint16_t half = le16(at);
         if ((half & 0x7c00u) == 0x7c00u) return "coefficient " + std::to_string(i) + " is not finite";
@@ -226,14 +260,17 @@ CacheLoad loadCacheUnguarded(const std::string& path, uint64_t key, const Settin
     }
 
     Header h{};
-    if (std::string why = structureProblem(read.value(), h); !why.empty()) return corrupt(path, why);
+    const Verdict verdict = examine(read.value(), h);
+    if (verdict.kind == CacheFileKind::OldFormat) return stale(path, "written by an older vkprt: " + verdict.problem);
+    if (verdict.kind == CacheFileKind::Foreign) return corrupt(path, "not a vkprt bake cache: " + verdict.problem);
+    if (verdict.kind != CacheFileKind::Sound) return corrupt(path, verdict.problem);
     if (std::optional<std::string> why = staleReason(h, key, expected, expectedVertices, expectedObjects))
-        return stale(path, *why);
+        return stale(path, "the scene or the settings changed" + *why);
     const std::string writer = textField(h.writer, kCacheWriterBytes).value(),
-                      device = textField(h.device, kCacheDeviceBytes).value(); // checked by structureProblem
+                      device = textField(h.device, kCacheDeviceBytes).value(); // checked by examine
     CacheLoad load{CacheState::Loaded,
                    fileError(path, "loaded the cached bake (baked by " + writer + " on " + device + ")").message, {},
-                   writer, device};
+                   writer, device, sceneField(read.value().data(), h)};
     if (std::string why = decodePayload(read.value().data(), h, load.result); !why.empty()) return corrupt(path, why);
     return load;
 }
@@ -265,23 +302,51 @@ uint64_t cacheKey(const Scene& scene, const Settings& settings) {
     return hash.h;
 }
 
+std::string cacheScenePath(const std::string& scenePath) {
+    namespace fs = std::filesystem;
+    if (scenePath.empty()) return "";
+    std::error_code ec;
+    fs::path absolute = fs::absolute(fs::path(scenePath), ec);
+    if (ec) absolute = fs::path(scenePath);
+    fs::path resolved = fs::weakly_canonical(absolute, ec);
+    if (ec) resolved = absolute; // e.g. a folder on the way that cannot be read
+    return resolved.lexically_normal().string();
+}
+
 std::string cachePath(const std::string& dir, const std::string& scenePath, const Settings& settings) {
     std::string stem = std::filesystem::path(scenePath).stem().string();
+    if (stem.size() > 64) {
+        size_t n = 64;
+        while (n > 0 && (uint8_t(stem[n]) & 0xC0) == 0x80) --n; // not inside a UTF-8 sequence
+        stem.resize(n);
+    }
     if (stem.empty()) stem = "scene";
-    std::string name = stem + ".b" + std::to_string(settings.bands) + ".s" + std::to_string(settings.samples) +
-                       ".seed" + std::to_string(settings.seed) + (settings.halfPrecision ? ".fp16" : "") + ".prtcache";
+    const std::string where = cacheScenePath(scenePath);
+    Fnv1a64 hash;
+    hash.bytes(reinterpret_cast<const uint8_t*>(where.data()), where.size());
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash.h));
+    std::string name = stem + "-" + hex + ".b" + std::to_string(settings.bands) + ".s" +
+                       std::to_string(settings.samples) + ".seed" + std::to_string(settings.seed) +
+                       (settings.halfPrecision ? ".fp16" : "") + ".prtcache";
     return (std::filesystem::path(dir) / name).string();
 }
 
-Status saveCache(const std::string& path, uint64_t key, const Settings& settings, const Result& result) {
+Status saveCache(const std::string& path, uint64_t key, const Settings& settings, const Result& result,
+                 const std::string& scenePath) {
     if (std::string why = unsavable(settings, result); !why.empty())
         return fileError(path, "cannot cache the bake: " + why);
+    const std::string scene = cacheScenePath(scenePath);
+    if (scene.size() > kCacheMaxSceneBytes)
+        return fileError(path, "cannot cache the bake: the scene's path is longer than " +
+                                   std::to_string(kCacheMaxSceneBytes) + " bytes");
     const uint32_t objectCount = result.visibilityWords ? uint32_t(result.visibility.size() / result.visibilityWords) : 0;
     ByteWriter w;
-    w.out.reserve(kCacheHeaderBytes + result.coefficients.size() * 2 + result.visibility.size() * 4 + kChecksumBytes);
+    const uint32_t headerBytes = kCacheFixedHeaderBytes + uint32_t(scene.size());
+    w.out.reserve(headerBytes + result.coefficients.size() * 2 + result.visibility.size() * 4 + kChecksumBytes);
     w.out.assign(std::begin(kMagic), std::end(kMagic));
     w.u32(kCacheFormatVersion);
-    w.u32(kCacheHeaderBytes);
+    w.u32(headerBytes);
     w.u64(key);
     w.u32(uint32_t(settings.bands));
     w.u32(settings.samples);
@@ -295,7 +360,8 @@ Status saveCache(const std::string& path, uint64_t key, const Settings& settings
     w.u64(std::bit_cast<uint64_t>(result.seconds));
     putText(w.out, versionLine(), kCacheWriterBytes);
     putText(w.out, result.device, kCacheDeviceBytes);
-    PRT_ASSERT(w.out.size() == kCacheHeaderBytes, "the header's fields fill kCacheHeaderBytes");
+    PRT_ASSERT(w.out.size() == kCacheFixedHeaderBytes, "the header's fields fill kCacheFixedHeaderBytes");
+    for (char c : scene) w.out.push_back(uint8_t(c) < 0x20 || uint8_t(c) == 0x7f ? uint8_t('?') : uint8_t(c));
     for (float c : result.coefficients) w.u16(uint16_t(glm::packHalf1x16(c)));
     for (uint32_t word : result.visibility) w.u32(word);
     Fnv1a64 checksum;
@@ -312,6 +378,51 @@ CacheLoad loadCache(const std::string& path, uint64_t key, const Settings& expec
         return loadCacheUnguarded(path, key, expected, expectedVertices, expectedObjects);
     } catch (const std::exception& e) {
         return corrupt(path, std::string("cannot read: ") + e.what());
+    }
+}
+
+CacheFileInfo inspectCache(const std::string& path) {
+    namespace fs = std::filesystem;
+    CacheFileInfo info;
+    try {
+        std::error_code ec;
+        const fs::file_status status = fs::status(path, ec);
+        if (ec || !fs::is_regular_file(status)) {
+            info.kind = CacheFileKind::Unreadable;
+            info.problem = ec ? ec.message() : "not a regular file";
+            return info;
+        }
+        vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
+        if (!read) {
+            info.kind = CacheFileKind::Unreadable;
+            info.problem = read.error().message;
+            if (info.problem.starts_with(path + ": ")) info.problem.erase(0, path.size() + 2);
+            return info;
+        }
+        const std::vector<uint8_t>& bytes = read.value();
+        info.sizeBytes = bytes.size();
+        Header h{};
+        const Verdict verdict = examine(bytes, h);
+        info.kind = verdict.kind;
+        info.problem = verdict.problem;
+        if (bytes.size() >= 12 && verdict.kind != CacheFileKind::Foreign) info.formatVersion = le32(bytes.data() + 8);
+        if (verdict.kind != CacheFileKind::Sound) return info;
+        Result payload;
+        if (std::string why = decodePayload(bytes.data(), h, payload); !why.empty()) {
+            info.kind = CacheFileKind::Corrupt;
+            info.problem = why;
+            return info;
+        }
+        info.scene = sceneField(bytes.data(), h);
+        info.settings = Settings{.samples = h.samples, .bands = int(h.bands), .seed = h.seed,
+                                 .halfPrecision = (h.flags & kFlagHalf) != 0};
+        info.vertexCount = h.vertexCount;
+        info.objectCount = h.objectCount;
+        info.writer = textField(h.writer, kCacheWriterBytes).value();
+        info.device = textField(h.device, kCacheDeviceBytes).value();
+        return info;
+    } catch (const std::exception& e) { // as loadCache: out of memory reading a huge file
+        return CacheFileInfo{.kind = CacheFileKind::Unreadable, .problem = std::string("cannot read: ") + e.what()};
     }
 }
 

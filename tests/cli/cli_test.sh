@@ -25,7 +25,7 @@ expect_error() {
 
 # Help texts.
 "$vkprt" --help >"$tmp/help" || fail "vkprt --help failed"
-for c in render bake sh demo devices; do grep -q "$c" "$tmp/help" || fail "vkprt --help does not list $c"; done
+for c in render bake sh demo devices cache; do grep -q "$c" "$tmp/help" || fail "vkprt --help does not list $c"; done
 "$vkprt" render --help >"$tmp/rhelp" || fail "vkprt render --help failed"
 for o in --probe --probe-layout --out --width --height --camera --exposure --tonemap --no-background --device --validate; do
   grep -q -- "$o" "$tmp/rhelp" || fail "vkprt render --help does not describe $o"
@@ -77,7 +77,7 @@ assert img.shape == (54, 96, 3), img.shape
 colours = len(np.unique(img.reshape(-1, 3), axis=0))
 assert colours > 50, "only %d colours: not a render of the scene" % colours
 PY
-ls "$tmp"/xdg-cache/vkprt/sphere_cube.b5.s64.seed1.prtcache >/dev/null 2>&1 || fail "render did not cache its bake"
+ls "$tmp"/xdg-cache/vkprt/sphere_cube-*.b5.s64.seed1.prtcache >/dev/null 2>&1 || fail "render did not cache its bake"
 "$vkprt" render "$scene" --validate --samples 64 --width 32 --height 32 --out "$tmp/a.exr" >/dev/null 2>"$tmp/err" ||
   fail "render to EXR failed: $(cat "$tmp/err")"
 [[ $(head -c 4 "$tmp/a.exr" | od -An -tx1 | tr -d ' ') == "762f3101" ]] || fail "the EXR lacks the OpenEXR magic"

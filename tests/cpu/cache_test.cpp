@@ -1,6 +1,7 @@
 // tests/cpu/cache_test.cpp: the bake cache: the documented byte layout, round trips within fp16 rounding,
-// size per vertex, Stale for every changed input, Corrupt (never a crash, never wrong data) for truncated,
-// flipped, hostile and foreign files, clean failures when saving, and the key's sensitivity and determinism.
+// size per vertex, Stale for every changed input and for older formats, Corrupt (never a crash, never wrong
+// data) for truncated, flipped, hostile and foreign files, clean failures when saving, the key's sensitivity and
+// determinism, the file names (one per scene file and settings, whatever the path's spelling) and inspectCache.
 #include <gtest/gtest.h>
 
 #include "temp_dir_test.h"
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -116,9 +118,9 @@ protected:
         return names;
     }
 
-    // Saves `r` under `name` with kKey and the settings of `r`, and returns the file's bytes.
-    Bytes saved(const std::string& name, const Result& r) {
-        Status status = saveCache(path(name), kKey, settingsOf(r), r);
+    // Saves `r` under `name` with kKey and the settings of `r` (recording `scene`), and returns the file's bytes.
+    Bytes saved(const std::string& name, const Result& r, const std::string& scene = "") {
+        Status status = saveCache(path(name), kKey, settingsOf(r), r, scene);
         EXPECT_TRUE(status.ok()) << status.error().message;
         return readAll(path(name));
     }
@@ -141,13 +143,18 @@ protected:
 
 TEST_F(CacheTest, FileLayoutIsTheDocumentedOne) {
     Result r = fakeResult(5, 3, 33);
-    Status status = saveCache(path("c.prtcache"), kKey, settingsOf(r, 99, true), r);
+    fs::create_directories(path("scenes"));
+    // Recorded absolute, ".." resolved (the folder exists), "one" kept though it does not exist.
+    Status status = saveCache(path("c.prtcache"), kKey, settingsOf(r, 99, true), r, path("scenes/../one/scene.gltf"));
     ASSERT_TRUE(status.ok()) << status.error().message;
+    const std::string scene = fs::canonical(dir_).string() + "/one/scene.gltf";
+    const size_t headerBytes = 184 + scene.size();
     Bytes b = readAll(path("c.prtcache"));
-    ASSERT_EQ(b.size(), 184u + 5 * 9 * 2 + 33 * 2 * 4 + 8);
+    ASSERT_EQ(b.size(), headerBytes + 5 * 9 * 2 + 33 * 2 * 4 + 8);
     EXPECT_EQ(Bytes(b.begin(), b.begin() + 8), (Bytes{'V', 'K', 'P', 'R', 'T', 'C', 0, 1}));
+    EXPECT_EQ(kCacheFormatVersion, 4u);
     EXPECT_EQ(get32(b, 8), kCacheFormatVersion);
-    EXPECT_EQ(get32(b, 12), 184u);
+    EXPECT_EQ(get32(b, 12), headerBytes);
     EXPECT_EQ(get64(b, 16), kKey);
     EXPECT_EQ(get32(b, 24), 3u);   // bands
     EXPECT_EQ(get32(b, 28), 256u); // samples
@@ -166,16 +173,32 @@ TEST_F(CacheTest, FileLayoutIsTheDocumentedOne) {
     };
     text(72, 48, std::string("vkprt ") + vkprt::version() + " (commit " + vkprt::commit() + ")"); // the writer
     text(120, 64, "fake gpu");                                                                     // the device
+    EXPECT_EQ(std::string(b.begin() + 184, b.begin() + long(headerBytes)), scene);                // no terminator
     for (size_t i = 0; i < r.coefficients.size(); ++i)
-        ASSERT_EQ(uint32_t(b[184 + 2 * i] | b[185 + 2 * i] << 8), glm::packHalf1x16(r.coefficients[i])) << i;
-    const size_t visibilityAt = 184 + r.coefficients.size() * 2;
+        ASSERT_EQ(uint32_t(b[headerBytes + 2 * i] | b[headerBytes + 1 + 2 * i] << 8),
+                  glm::packHalf1x16(r.coefficients[i]))
+            << i;
+    const size_t visibilityAt = headerBytes + r.coefficients.size() * 2;
     for (size_t i = 0; i < r.visibility.size(); ++i) ASSERT_EQ(get32(b, visibilityAt + 4 * i), r.visibility[i]) << i;
     EXPECT_EQ(get64(b, b.size() - 8), fnv1a64(b.data(), b.size() - 8));
+    CacheLoad l = loadCache(path("c.prtcache"), kKey, settingsOf(r, 99, true), 5, 33);
+    ASSERT_EQ(l.state, CacheState::Loaded) << l.message;
+    EXPECT_EQ(l.scene, scene);
+}
+
+TEST_F(CacheTest, NoScenePathRecordsNone) {
+    Result r = fakeResult(5, 3, 33);
+    Bytes b = saved("c.prtcache", r);
+    EXPECT_EQ(get32(b, 12), 184u);
+    EXPECT_EQ(b.size(), 184u + 5 * 9 * 2 + 33 * 2 * 4 + 8);
+    CacheLoad l = load("c.prtcache", r);
+    ASSERT_EQ(l.state, CacheState::Loaded) << l.message;
+    EXPECT_EQ(l.scene, "");
 }
 
 TEST_F(CacheTest, RoundTripKeepsValuesWithinFp16RoundingAndAllMetadata) {
     Result r = fakeResult(301, 5, 70);
-    saved("sub/c.prtcache", r);
+    saved("sub/c.prtcache", r, "/no/such/folder/scene.gltf");
     EXPECT_EQ(filesInFolder(), (std::vector<std::string>{"sub", "sub/c.prtcache"})); // folder made, no temp left
     CacheLoad l = load("sub/c.prtcache", r);
     ASSERT_EQ(l.state, CacheState::Loaded) << l.message;
@@ -192,6 +215,7 @@ TEST_F(CacheTest, RoundTripKeepsValuesWithinFp16RoundingAndAllMetadata) {
     EXPECT_EQ(l.writer, vkprt::versionLine());
     EXPECT_EQ(l.device, "fake gpu");
     EXPECT_NE(l.message.find("(baked by " + l.writer + " on fake gpu)"), std::string::npos) << l.message;
+    EXPECT_EQ(l.scene, "/no/such/folder/scene.gltf");
     ASSERT_EQ(got.coefficients.size(), r.coefficients.size());
     for (size_t i = 0; i < r.coefficients.size(); ++i) {
         const float c = r.coefficients[i];
@@ -244,6 +268,25 @@ TEST_F(CacheTest, ChangedKeySettingsOrCountsAreStale) {
     EXPECT_EQ(loadCache(p, kKey, s, 9, 3).state, CacheState::Loaded);
 }
 
+TEST_F(CacheTest, OlderFormatsAreStaleInOneLine) {
+    Result r = fakeResult(9, 3, 3);
+    const Bytes good = saved("c.prtcache", r, "/x/scene.gltf");
+    const std::string p = path("c.prtcache");
+    for (uint32_t format = 1; format < kCacheFormatVersion; ++format) {
+        Bytes old = good;
+        put32(old, 8, format);
+        writeAll(p, resealed(old));
+        CacheLoad l = load("c.prtcache", r);
+        EXPECT_EQ(l.state, CacheState::Stale) << l.message;
+        EXPECT_EQ(l.message, p + ": stale cache (written by an older vkprt: format " + std::to_string(format) +
+                                 ", this build reads " + std::to_string(kCacheFormatVersion) + "); rebaking");
+        EXPECT_TRUE(l.result.coefficients.empty());
+        // Never read past the version: a format-3 file (whose header has no scene path) is stale even cut short.
+        writeAll(p, Bytes(old.begin(), old.begin() + 40));
+        EXPECT_EQ(load("c.prtcache", r).state, CacheState::Stale) << format;
+    }
+}
+
 TEST_F(CacheTest, EveryTruncationIsCorrupt) {
     Result r = fakeResult(9, 3, 3);
     const Bytes whole = saved("c.prtcache", r);
@@ -253,9 +296,11 @@ TEST_F(CacheTest, EveryTruncationIsCorrupt) {
 
 TEST_F(CacheTest, EveryByteFlipIsCaught) {
     for (const Result& r : {fakeResult(9, 3, 3), fakeResult(600, 5, 37)}) {
-        const Bytes whole = saved("c.prtcache", r);
+        const Bytes whole = saved("c.prtcache", r, "/scenes/x/scene.gltf");
+        const size_t headerBytes = get32(whole, 12);
+        ASSERT_EQ(headerBytes, 184u + 20);
         const size_t step = whole.size() < 1000 ? 1 : 97; // small file: every byte; large: header, then a sample
-        for (size_t at = 0; at < whole.size(); at += (at < 184 || at + 16 >= whole.size()) ? 1 : step) {
+        for (size_t at = 0; at < whole.size(); at += (at < headerBytes || at + 16 >= whole.size()) ? 1 : step) {
             for (uint8_t mask : {uint8_t(0x01), uint8_t(0x80), uint8_t(0xff)}) {
                 Bytes flipped = whole;
                 flipped[at] ^= mask;
@@ -332,6 +377,29 @@ TEST_F(CacheTest, HostileFieldsUnderAValidChecksumAreCorrupt) {
         b.push_back(0);
         expectCorrupt("h.prtcache", resealed(b), r, "one byte too many");
     }
+    // The scene path: within kCacheMaxSceneBytes, no zero or control byte.
+    {
+        Result small = fakeResult(9, 3, 3);
+        const Bytes withScene = saved("s.prtcache", small, "/a/scene.gltf");
+        for (uint8_t bad : {uint8_t(0), uint8_t(0x0a), uint8_t(0x7f)}) {
+            Bytes b = withScene;
+            b[184 + 3] = bad;
+            expectCorrupt("h.prtcache", resealed(b), small, "a byte " + std::to_string(bad) + " in the scene path");
+        }
+        Bytes b = withScene;
+        put32(b, 12, 184 + kCacheMaxSceneBytes + 1);
+        expectCorrupt("h.prtcache", resealed(b), small, "a scene path longer than the most");
+        b = withScene;
+        put32(b, 12, 184 + 12);
+        expectCorrupt("h.prtcache", resealed(b), small, "header bytes one short of the scene path");
+        Bytes longScene = withScene; // a header that claims 4096 bytes of path, the file grown to match
+        longScene.insert(longScene.begin() + 184, kCacheMaxSceneBytes - 13, uint8_t('x'));
+        put32(longScene, 12, 184 + kCacheMaxSceneBytes);
+        writeAll(path("long.prtcache"), resealed(longScene));
+        CacheLoad l = load("long.prtcache", small);
+        ASSERT_EQ(l.state, CacheState::Loaded) << l.message;
+        EXPECT_EQ(l.scene.size(), kCacheMaxSceneBytes);
+    }
     // The text fields: each must end in a zero byte, hold no control character, and only zeros after the text.
     for (size_t field : {72u, 120u}) {
         const size_t bytes = field == 72 ? 48 : 64;
@@ -350,12 +418,12 @@ TEST_F(CacheTest, HostileFieldsUnderAValidChecksumAreCorrupt) {
 TEST_F(CacheTest, SavingIntoAnUnwritablePlaceFailsCleanly) {
     Result r = fakeResult(9, 3, 3);
     std::ofstream(path("blocker")) << "not a folder";
-    Status status = saveCache(path("blocker/c.prtcache"), kKey, settingsOf(r), r);
+    Status status = saveCache(path("blocker/c.prtcache"), kKey, settingsOf(r), r, "scene.gltf");
     ASSERT_FALSE(status.ok());
     EXPECT_EQ(status.error().message.rfind(path("blocker/c.prtcache") + ": ", 0), 0u) << status.error().message;
     EXPECT_EQ(status.error().message.find('\n'), std::string::npos);
     fs::create_directories(path("taken.prtcache/inside"));
-    status = saveCache(path("taken.prtcache"), kKey, settingsOf(r), r);
+    status = saveCache(path("taken.prtcache"), kKey, settingsOf(r), r, "scene.gltf");
     ASSERT_FALSE(status.ok());
     EXPECT_EQ(status.error().message.rfind(path("taken.prtcache") + ": ", 0), 0u) << status.error().message;
     EXPECT_EQ(filesInFolder(), (std::vector<std::string>{"blocker", "taken.prtcache", "taken.prtcache/inside"}));
@@ -363,8 +431,8 @@ TEST_F(CacheTest, SavingIntoAnUnwritablePlaceFailsCleanly) {
 
 TEST_F(CacheTest, InconsistentResultsAreNotSaved) {
     Result r = fakeResult(9, 3, 3);
-    auto expectRefused = [&](const Result& bad, const Settings& s, const char* why) {
-        Status status = saveCache(path("c.prtcache"), kKey, s, bad);
+    auto expectRefused = [&](const Result& bad, const Settings& s, const char* why, const std::string& scene = "") {
+        Status status = saveCache(path("c.prtcache"), kKey, s, bad, scene);
         EXPECT_FALSE(status.ok()) << why;
         if (!status.ok()) {
             EXPECT_EQ(status.error().message.rfind(path("c.prtcache") + ": ", 0), 0u) << status.error().message;
@@ -391,6 +459,8 @@ TEST_F(CacheTest, InconsistentResultsAreNotSaved) {
     Settings other = settingsOf(r);
     other.samples = 128;
     expectRefused(r, other, "other settings");
+    expectRefused(r, settingsOf(r), "a scene path longer than kCacheMaxSceneBytes",
+                  "/" + std::string(kCacheMaxSceneBytes, 'x'));
     EXPECT_TRUE(filesInFolder().empty());
 }
 
@@ -405,11 +475,160 @@ TEST_F(CacheTest, SavingReplacesAnOlderCache) {
     EXPECT_EQ(filesInFolder(), std::vector<std::string>{"c.prtcache"});
 }
 
-TEST(CachePath, NamesSceneAndSettings) {
+// The documented name: "<dir>/<stem>-<16 hex of FNV-1a 64 over the absolute path>.b<B>.s<N>.seed<S>[.fp16].prtcache".
+std::string expectedName(const std::string& stem, const std::string& absolutePath, const std::string& settingsPart) {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx",
+                  (unsigned long long)fnv1a64(reinterpret_cast<const uint8_t*>(absolutePath.data()), absolutePath.size()));
+    return stem + "-" + hex + settingsPart + ".prtcache";
+}
+
+// Runs in the test's folder, and goes back to where it was afterwards.
+class CachePathTest : public test::TempDirTest {
+protected:
+    void SetUp() override {
+        TempDirTest::SetUp();
+        previous_ = fs::current_path();
+        fs::current_path(dir_);
+        root_ = fs::canonical(dir_).string();
+    }
+    void TearDown() override {
+        fs::current_path(previous_);
+        TempDirTest::TearDown();
+    }
+    void touch(const std::string& name) {
+        fs::create_directories(fs::path(path(name)).parent_path());
+        std::ofstream(path(name)) << "{}";
+    }
+    fs::path previous_;
+    std::string root_; // dir_ with symbolic links resolved
+};
+
+TEST(CachePathHash, TheTestsFnv1aMeetsItsKnownVectors) {
+    EXPECT_EQ(fnv1a64(nullptr, 0), 0xcbf29ce484222325ull);
+    EXPECT_EQ(fnv1a64(reinterpret_cast<const uint8_t*>("a"), 1), 0xaf63dc4c8601ec8cull);
+    EXPECT_EQ(fnv1a64(reinterpret_cast<const uint8_t*>("foobar"), 6), 0x85944171f73967e8ull);
+}
+
+TEST_F(CachePathTest, IsTheDocumentedName) {
+    touch("scenes/sphere_cube.gltf");
     Settings s{.samples = 256, .bands = 3, .seed = 7};
-    EXPECT_EQ(cachePath("cache", "scenes/sphere_cube.gltf", s), "cache/sphere_cube.b3.s256.seed7.prtcache");
+    const std::string scene = root_ + "/scenes/sphere_cube.gltf";
+    EXPECT_EQ(cachePath("cache", "scenes/sphere_cube.gltf", s),
+              "cache/" + expectedName("sphere_cube", scene, ".b3.s256.seed7"));
     s.halfPrecision = true;
-    EXPECT_EQ(cachePath("/tmp/c", "/x/y/two_boxes.glb", s), "/tmp/c/two_boxes.b3.s256.seed7.fp16.prtcache");
+    EXPECT_EQ(cachePath("/tmp/c", "/x/y/two_boxes.glb", s),
+              "/tmp/c/" + expectedName("two_boxes", "/x/y/two_boxes.glb", ".b3.s256.seed7.fp16"));
+    EXPECT_EQ(cacheScenePath(""), "");
+    EXPECT_EQ(cacheScenePath("scenes/sphere_cube.gltf"), scene);
+    EXPECT_EQ(cacheScenePath("/x/./y//z/../two_boxes.glb"), "/x/y/two_boxes.glb"); // lexical past what exists
+}
+
+TEST_F(CachePathTest, TwoScenesOfOneFileNameInTwoFoldersGetTwoFiles) {
+    touch("one/scene.gltf");
+    touch("two/scene.gltf");
+    const Settings s;
+    const std::string a = cachePath("cache", "one/scene.gltf", s), b = cachePath("cache", "two/scene.gltf", s);
+    EXPECT_NE(a, b);
+    EXPECT_EQ(fs::path(a).filename().string().rfind("scene-", 0), 0u) << a; // the readable stem stays
+    EXPECT_EQ(fs::path(b).filename().string().rfind("scene-", 0), 0u) << b;
+    EXPECT_EQ(a, "cache/" + expectedName("scene", root_ + "/one/scene.gltf", ".b5.s1024.seed1"));
+    EXPECT_EQ(b, "cache/" + expectedName("scene", root_ + "/two/scene.gltf", ".b5.s1024.seed1"));
+}
+
+TEST_F(CachePathTest, EverySpellingOfOneSceneGetsOneFile) {
+    touch("a/scene.gltf");
+    fs::create_directory_symlink(path("a"), path("link"));
+    const Settings s;
+    const std::string want = cachePath("cache", "a/scene.gltf", s);
+    for (const std::string& spelling : std::vector<std::string>{"./a/../a/scene.gltf", "a//scene.gltf", "./a/./scene.gltf",
+                                                                path("a/scene.gltf"), path("a/../a/scene.gltf"),
+                                                                "link/scene.gltf"})
+        EXPECT_EQ(cachePath("cache", spelling, s), want) << spelling;
+    EXPECT_EQ(cacheScenePath("./a/../a/scene.gltf"), root_ + "/a/scene.gltf");
+    // A scene file that does not exist (yet) is still one name, spelt lexically.
+    EXPECT_EQ(cachePath("cache", "gone/../b/x.gltf", s), cachePath("cache", "b/x.gltf", s));
+    EXPECT_EQ(cacheScenePath("gone/../b/x.gltf"), root_ + "/b/x.gltf");
+}
+
+TEST_F(CachePathTest, EverySettingGetsItsOwnFile) {
+    touch("scene.gltf");
+    const Settings base{.samples = 64, .bands = 5, .seed = 1};
+    Settings samples = base, bands = base, seed = base, half = base;
+    samples.samples = 65;
+    bands.bands = 4;
+    seed.seed = 2;
+    half.halfPrecision = true;
+    std::vector<std::string> names;
+    for (const Settings& s : {base, samples, bands, seed, half}) names.push_back(cachePath("c", "scene.gltf", s));
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(std::unique(names.begin(), names.end()), names.end());
+    EXPECT_EQ(cachePath("c", "scene.gltf", half), "c/" + expectedName("scene", root_ + "/scene.gltf", ".b5.s64.seed1.fp16"));
+}
+
+TEST_F(CachePathTest, LongAndEmptyStems) {
+    const std::string longStem(100, 'n');
+    const std::string name = fs::path(cachePath("c", "/x/" + longStem + ".gltf", Settings{})).filename().string();
+    EXPECT_EQ(name, expectedName(std::string(64, 'n'), "/x/" + longStem + ".gltf", ".b5.s1024.seed1"));
+    std::string utf8(63, 'n');
+    utf8 += "\xc3\xa9\xc3\xa9"; // "éé": byte 64 is inside the first, so the stem stops before it
+    const std::string cut = fs::path(cachePath("c", "/x/" + utf8 + ".gltf", Settings{})).filename().string();
+    EXPECT_EQ(cut.substr(0, 64), std::string(63, 'n') + "-") << cut;
+    EXPECT_EQ(fs::path(cachePath("c", "/x/.gltf", Settings{})).filename().string().rfind(".gltf-", 0), 0u);
+}
+
+TEST_F(CacheTest, InspectTellsSoundOldCorruptForeignAndUnreadableFiles) {
+    Result r = fakeResult(9, 3, 3);
+    const Bytes good = saved("good.prtcache", r, "/scenes/scene.gltf");
+    CacheFileInfo info = inspectCache(path("good.prtcache"));
+    EXPECT_EQ(info.kind, CacheFileKind::Sound) << info.problem;
+    EXPECT_EQ(info.sizeBytes, good.size());
+    EXPECT_EQ(info.formatVersion, kCacheFormatVersion);
+    EXPECT_EQ(info.scene, "/scenes/scene.gltf");
+    EXPECT_EQ(info.settings.samples, 256u);
+    EXPECT_EQ(info.settings.bands, 3);
+    EXPECT_EQ(info.settings.seed, 7u);
+    EXPECT_FALSE(info.settings.halfPrecision);
+    EXPECT_EQ(info.vertexCount, 9u);
+    EXPECT_EQ(info.objectCount, 3u);
+    EXPECT_EQ(info.writer, vkprt::versionLine());
+    EXPECT_EQ(info.device, "fake gpu");
+
+    Bytes old = good;
+    put32(old, 8, kCacheFormatVersion - 1);
+    writeAll(path("old.prtcache"), resealed(old));
+    info = inspectCache(path("old.prtcache"));
+    EXPECT_EQ(info.kind, CacheFileKind::OldFormat) << info.problem;
+    EXPECT_EQ(info.formatVersion, kCacheFormatVersion - 1);
+
+    Bytes flipped = good;
+    flipped[200] ^= 0x10;
+    writeAll(path("flipped.prtcache"), flipped);
+    info = inspectCache(path("flipped.prtcache"));
+    EXPECT_EQ(info.kind, CacheFileKind::Corrupt);
+    EXPECT_EQ(info.problem, "checksum mismatch");
+    writeAll(path("cut.prtcache"), Bytes(good.begin(), good.begin() + 100));
+    EXPECT_EQ(inspectCache(path("cut.prtcache")).kind, CacheFileKind::Corrupt);
+    Bytes infinite = good; // sound but for a payload value, which loadCache rejects too
+    infinite[get32(good, 12) + 2] = 0x00;
+    infinite[get32(good, 12) + 3] = 0x7c;
+    writeAll(path("inf.prtcache"), resealed(infinite));
+    EXPECT_EQ(inspectCache(path("inf.prtcache")).kind, CacheFileKind::Corrupt);
+
+    writeAll(path("text.prtcache"), Bytes{'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
+    info = inspectCache(path("text.prtcache"));
+    EXPECT_EQ(info.kind, CacheFileKind::Foreign);
+    EXPECT_NE(info.problem.find("wrong magic"), std::string::npos) << info.problem;
+    writeAll(path("empty.prtcache"), {});
+    EXPECT_EQ(inspectCache(path("empty.prtcache")).kind, CacheFileKind::Foreign);
+    writeAll(path("short.prtcache"), Bytes{'V', 'K', 'P'});
+    EXPECT_EQ(inspectCache(path("short.prtcache")).kind, CacheFileKind::Foreign);
+
+    fs::create_directories(path("folder.prtcache"));
+    EXPECT_EQ(inspectCache(path("folder.prtcache")).kind, CacheFileKind::Unreadable);
+    ASSERT_EQ(::mkfifo(path("fifo.prtcache").c_str(), 0600), 0);
+    EXPECT_EQ(inspectCache(path("fifo.prtcache")).kind, CacheFileKind::Unreadable); // and does not block
+    EXPECT_EQ(inspectCache(path("none.prtcache")).kind, CacheFileKind::Unreadable);
 }
 
 Scene sphereCube() {
