@@ -181,7 +181,8 @@ add_library(prt_app STATIC
   src/app/view_command.cpp
   src/app/demo_command.cpp
   src/app/sh_command.cpp
-  src/app/devices_command.cpp)
+  src/app/devices_command.cpp
+  src/app/cache_command.cpp)
 foreach(layer ${PRT_LAYERS})
   target_include_directories(prt_${layer} PUBLIC src shaders)
   target_compile_definitions(prt_${layer} PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)

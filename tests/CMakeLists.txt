@@ -48,6 +48,9 @@ gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME cache COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cache_test.sh $<TARGET_FILE:vkprt>
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(cache PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench PROPERTIES LABELS cli TIMEOUT 300)

@@ -23,5 +23,7 @@ extern const cli::Command kShSpec;
 std::unique_ptr<Front> makeShFront();
 extern const cli::Command kDevicesSpec;
 std::unique_ptr<Front> makeDevicesFront();
+extern const cli::Command kCacheSpec;
+std::unique_ptr<Front> makeCacheFront();
 
 } // namespace vkprt::app

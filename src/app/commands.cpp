@@ -19,6 +19,7 @@ const std::vector<CommandEntry>& commands() {
         {kViewSpec, makeViewFront},
         {kDemoSpec, makeDemoFront},
         {kDevicesSpec, makeDevicesFront},
+        {kCacheSpec, makeCacheFront},
     };
     return all;
 }

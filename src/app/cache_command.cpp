@@ -1,0 +1,170 @@
+// src/app/cache_command.cpp: `vkprt cache list|clear`: the bake cache folder's files, what each was baked from
+// and by whom, and deleting them. What a file is comes from transfer::inspectCache (src/transfer/cache.h).
+#include "app/command_common.h"
+#include "app/command_list.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "transfer/cache.h"
+
+namespace vkprt::app {
+
+const cli::Command kCacheSpec = {
+    "cache", "list|clear", 1, 1, "list the bake cache's files, or delete them",
+    "list: one line per cache file (*.prtcache) in the cache folder: its name and size, the scene file it was\n"
+    "baked from and whether that still exists, samples, bands and seed, which vkprt baked it on which device;\n"
+    "old-format, corrupt and foreign files are listed as such. The last line counts them.\n"
+    "clear: deletes the vkprt cache files there (those that start with the cache's magic: sound, old-format or\n"
+    "corrupt), or with --scene only those baked from SCENE, and prints each one it deleted; nothing else in the\n"
+    "folder is touched. A folder that does not exist or cannot be read is an error (exit status 2)."};
+
+namespace {
+namespace fs = std::filesystem;
+using transfer::CacheFileInfo;
+using transfer::CacheFileKind;
+
+std::string sizeText(uint64_t bytes) {
+    char text[32];
+    if (bytes < 1024)
+        std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
+    else if (bytes < (1u << 20))
+        std::snprintf(text, sizeof text, "%.1f KiB", double(bytes) / 1024.0);
+    else
+        std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1u << 20));
+    return text;
+}
+
+// What a file is, after its name and size on the line `cache list` prints.
+std::string describe(const CacheFileInfo& info) {
+    switch (info.kind) {
+    case CacheFileKind::Sound: {
+        std::error_code ec;
+        const bool exists = !info.scene.empty() && fs::exists(info.scene, ec);
+        const transfer::Settings& s = info.settings;
+        return (info.scene.empty() ? std::string("scene not recorded") :
+                                     "scene " + info.scene + (exists ? " (exists)" : " (missing)")) +
+               ", " + std::to_string(s.samples) + " samples, " + std::to_string(s.bands) + " bands, seed " +
+               std::to_string(s.seed) + (s.halfPrecision ? ", fp16" : "") + ", " + std::to_string(info.vertexCount) +
+               " vertices, baked by " + info.writer + " on " + info.device;
+    }
+    case CacheFileKind::OldFormat: return "stale: written by an older vkprt (" + info.problem + "), no longer read";
+    case CacheFileKind::Corrupt: return "corrupt (" + info.problem + ")";
+    case CacheFileKind::Foreign: return "not a vkprt cache (" + info.problem + ")";
+    case CacheFileKind::Unreadable: return "unreadable (" + info.problem + ")";
+    }
+    return "";
+}
+
+// A file `cache clear` may delete: it starts with the cache's magic.
+bool isVkprtCache(const CacheFileInfo& info) {
+    return info.kind == CacheFileKind::Sound || info.kind == CacheFileKind::OldFormat ||
+           info.kind == CacheFileKind::Corrupt;
+}
+
+// The *.prtcache files in `dir` (not its subfolders; not symbolic links, which may point anywhere), by name.
+Result<std::vector<fs::path>> cacheFiles(const std::string& dir) {
+    std::error_code ec;
+    const fs::file_status status = fs::status(dir, ec);
+    if (status.type() == fs::file_type::not_found) return fileError(dir, "no such cache folder");
+    if (ec) return fileError(dir, "cannot read the cache folder: " + ec.message());
+    if (!fs::is_directory(status)) return fileError(dir, "not a folder");
+    std::vector<fs::path> files;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        std::error_code typeError;
+        if (it->path().extension() == ".prtcache" && it->is_regular_file(typeError) && !it->is_symlink(typeError))
+            files.push_back(it->path());
+    }
+    if (ec) return fileError(dir, "cannot read the cache folder: " + ec.message());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+class CacheFront final : public Front {
+public:
+    CacheFront() {
+        cacheDir_ = defaultCacheDir();
+        options_.group("cache");
+        options_.text("--cache", "DIR", "the cache folder (as render's --cache)", cacheDir_).defaultText =
+            "$XDG_CACHE_HOME/vkprt";
+        options_.text("--scene", "SCENE", "only the caches baked from this scene file (any spelling of its path)",
+                      scene_, "every cache");
+    }
+    int run(const std::vector<std::string>& positional) override;
+
+private:
+    // Whether a sound file's recorded scene is the one --scene names (always, without --scene).
+    bool selected(const CacheFileInfo& info) const {
+        return scene_.empty() || (info.kind == CacheFileKind::Sound && info.scene == transfer::cacheScenePath(scene_));
+    }
+    int list(const std::vector<fs::path>& files) const;
+    int clear(const std::vector<fs::path>& files) const;
+
+    std::string cacheDir_;
+    std::string scene_;
+};
+
+int CacheFront::run(const std::vector<std::string>& positional) {
+    applyVerbosity(device_);
+    const std::string& action = positional[0];
+    if (action != "list" && action != "clear")
+        return userError(Error{"cache: '" + action + "' is not list or clear (see `vkprt cache --help`)"});
+    Result<std::vector<fs::path>> files = cacheFiles(cacheDir_);
+    if (!files) return userError(files.error());
+    return action == "list" ? list(*files) : clear(*files);
+}
+
+int CacheFront::list(const std::vector<fs::path>& files) const {
+    size_t count = 0;
+    uint64_t totalBytes = 0;
+    for (const fs::path& file : files) {
+        const CacheFileInfo info = transfer::inspectCache(file.string());
+        if (!selected(info)) continue;
+        std::printf("%s: %s, %s\n", file.filename().string().c_str(), sizeText(info.sizeBytes).c_str(),
+                    describe(info).c_str());
+        ++count;
+        totalBytes += info.sizeBytes;
+    }
+    std::printf("%s: %zu file%s, %s\n", cacheDir_.c_str(), count, count == 1 ? "" : "s", sizeText(totalBytes).c_str());
+    return kExitOk;
+}
+
+int CacheFront::clear(const std::vector<fs::path>& files) const {
+    size_t count = 0;
+    uint64_t totalBytes = 0;
+    int status = kExitOk;
+    for (const fs::path& file : files) {
+        const CacheFileInfo info = transfer::inspectCache(file.string());
+        const std::string name = file.filename().string();
+        if (!isVkprtCache(info)) {
+            if (scene_.empty()) std::printf("kept %s: %s\n", name.c_str(), describe(info).c_str());
+            continue;
+        }
+        if (!selected(info)) continue;
+        std::error_code ec;
+        if (!fs::remove(file, ec) || ec) {
+            std::fprintf(stderr, "vkprt: %s: cannot delete: %s\n", file.string().c_str(),
+                         ec ? ec.message().c_str() : "it vanished");
+            status = kExitFailure;
+            continue;
+        }
+        const bool named = info.kind == CacheFileKind::Sound && !info.scene.empty();
+        const std::string what = named ? "scene " + info.scene : describe(info);
+        std::printf("deleted %s: %s\n", name.c_str(), what.c_str());
+        ++count;
+        totalBytes += info.sizeBytes;
+    }
+    std::printf("%s: deleted %zu cache file%s, %s\n", cacheDir_.c_str(), count, count == 1 ? "" : "s",
+                sizeText(totalBytes).c_str());
+    return status;
+}
+
+} // namespace
+
+std::unique_ptr<Front> makeCacheFront() { return std::make_unique<CacheFront>(); }
+
+} // namespace vkprt::app
