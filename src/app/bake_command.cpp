@@ -22,6 +22,7 @@ class BakeFront final : public Front {
 public:
     BakeFront() {
         bakeOptions(options_, request_); // the defaults: transfer::Settings and BakeRequest
+        sceneOptions(options_, load_, nullptr);
         options_.group("output");
         options_.text("--cache", "DIR", "load the bake from DIR when it matches, else bake and save it there",
                       request_.cacheDir, "no cache");
@@ -34,6 +35,7 @@ public:
 private:
     void printSummary(const Scene& scene, const transfer::Baked& baked) const;
     transfer::BakeRequest request_;
+    LoadOptions load_;
     std::string exportNpy_;
     bool json_ = false;
 };
@@ -41,7 +43,8 @@ private:
 int BakeFront::run(const std::vector<std::string>& positional) {
     applyVerbosity(device_);
     request_.scenePath = positional[0];
-    Result<Scene> scene = loadScene(positional[0]);
+    request_.sceneIndex = load_.scene;
+    Result<Scene> scene = loadScene(positional[0], load_);
     if (!scene) return userError(scene.error());
     printWarnings(*scene);
     std::unique_ptr<vk::Context> context;

@@ -37,6 +37,7 @@ public:
         options_.flag("--image-error", "play the script twice, the convergence filter on and off, and report each "
                                        "shown frame's RMSE against the converged image (\"image_error\")",
                       bench_.imageError);
+        sceneOptions(options_, load_, &cameraNode_);
         probeOptions(options_, probe_);
         transferOptions(options_, s.settings);
         updateOptions(options_, s);
@@ -51,6 +52,8 @@ private:
     BenchOptions bench_;
     std::string script_, report_;
     ProbeArgs probe_;
+    LoadOptions load_;
+    std::string cameraNode_;
 };
 
 // What the bench prints when it has run; returns why the update did not settle ("" when it did).
@@ -110,8 +113,11 @@ int BenchFront::run(const std::vector<std::string>& positional) {
     const BenchOptions& options = bench_;
     Result<Script> script = loadScript(script_);
     if (!script) return userError(script.error());
-    Result<Scene> scene = loadScene(positional[0]);
+    Result<Scene> scene = loadScene(positional[0], load_);
     if (!scene) return userError(scene.error());
+    Result<std::optional<Camera>> camera = fileCamera(*scene, cameraNode_);
+    if (!camera) return userError(camera.error());
+    bench_.session.camera = *camera;
     printWarnings(*scene);
     if (Status s = checkObjects(*script, *scene); !s) return userError(s.error());
     Result<Probe> probe = loadProbeArg(probe_);

@@ -17,6 +17,15 @@ void deviceOptions(cli::OptionSet& set, DeviceArgs& f) {
     set.add({"--help", "", "show this help", "", [](const std::string&) -> Status { return {}; }});
 }
 
+void sceneOptions(cli::OptionSet& set, LoadOptions& load, std::string* cameraNode) {
+    set.group("scene");
+    set.number("--scene", "N", "the glTF scene of the file to load, numbered from 0", load.scene, 0, 1 << 20)
+        .defaultText = "the file's default scene";
+    if (cameraNode)
+        set.text("--camera-node", "NAME", "start from the view of the file's camera node NAME", *cameraNode,
+                 "the file's first perspective camera, else a view that frames the scene");
+}
+
 void probeOptions(cli::OptionSet& set, ProbeArgs& f, bool withFile) {
     set.group("probe");
     if (withFile) set.text("--probe", "FILE", "light probe, .exr or .hdr, lat-long or angular map", f.path, paths::kDefaultProbe);

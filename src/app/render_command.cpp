@@ -29,12 +29,13 @@ public:
                       request_.cacheDir)
             .defaultText = "$XDG_CACHE_HOME/vkprt";
         options_.flag("--no-cache", "always bake, and do not write the cache", noCache_);
+        sceneOptions(options_, load_, &cameraNode_);
         probeOptions(options_, probe_);
         imageOptions(options_, {&view_.width, &view_.height, &view_.background, &exposure_, &curve_});
         options_.text("--out", "FILE", "output image, .png (tone-mapped) or .exr (linear)", out_);
         options_.text("--camera", "EYE,TARGET,UP,FOV",
                       "10 numbers: eye x,y,z, target x,y,z, up x,y,z, vertical fov in degrees", camera_,
-                      "frames the whole scene");
+                      "--camera-node's view");
         shadingOptions(options_, {.display = &display_, .ambient = &ambient_, .shownBands = &shownBands_});
         options_.flag("--unshadowed", "shade with the probe's unshadowed 3-band irradiance instead of baked transfer "
                                       "(as --display unshadowed)",
@@ -46,6 +47,8 @@ public:
 private:
     Status prepare(const std::string& scenePath);
     transfer::BakeRequest request_;
+    LoadOptions load_;
+    std::string cameraNode_;
     bool noCache_ = false;
     ProbeArgs probe_;
     ViewSettings view_;
@@ -68,14 +71,16 @@ private:
 Status RenderFront::prepare(const std::string& scenePath) {
     std::string ext = fileExtension(out_);
     if (ext != ".png" && ext != ".exr") return Error{"--out " + out_ + ": the file name must end in .png or .exr"};
-    Result<Scene> scene = loadScene(scenePath);
+    Result<Scene> scene = loadScene(scenePath, load_);
     if (!scene) return scene.error();
     Result<Probe> probe = loadProbeArg(probe_);
     if (!probe) return probe.error();
     scene_ = std::move(scene.value());
     loadedProbe_ = std::move(probe.value());
     Bounds bounds = scene_.worldBounds();
-    view_.camera = frameBounds(bounds, float(view_.width) / float(view_.height));
+    Result<std::optional<Camera>> file = fileCamera(scene_, cameraNode_);
+    if (!file) return file.error();
+    view_.camera = file->value_or(frameBounds(bounds, float(view_.width) / float(view_.height)));
     if (!camera_.empty()) {
         Result<Camera> camera = parseCamera(camera_, view_.camera);
         if (!camera) return camera.error();
@@ -84,6 +89,7 @@ Status RenderFront::prepare(const std::string& scenePath) {
     if (unshadowed_) display_ = ScenePass::DisplayMode::Unshadowed;
     if (noCache_) request_.cacheDir.clear();
     request_.scenePath = scenePath;
+    request_.sceneIndex = load_.scene;
     return {};
 }
 

@@ -38,6 +38,7 @@ public:
         options_.flag("--help-window", "open the controls window from the start", o.showHelp);
         options_.flag("--hud-folded", "start with the HUD's panel folded (its title bar only)", o.hudCollapsed);
         options_.flag("--directional", "start with the directional light (L toggles it)", o.directional);
+        sceneOptions(options_, o.load, &o.cameraNode);
         probeOptions(options_, probe_);
         transferOptions(options_, s.settings);
         updateOptions(options_, s);

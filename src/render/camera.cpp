@@ -50,6 +50,32 @@ Camera fitDepthRange(Camera c, const Bounds& bounds) {
     return c;
 }
 
+Result<std::optional<Camera>> fileCamera(const Scene& scene, const std::string& nodeName) {
+    const SceneCamera* chosen = nullptr;
+    std::string names;
+    for (const SceneCamera& c : scene.cameras) {
+        names += (names.empty() ? "" : ", ") + c.name;
+        if (nodeName.empty() ? (c.perspective && !chosen) : c.name == nodeName) chosen = chosen ? chosen : &c;
+    }
+    if (!nodeName.empty() && !chosen)
+        return Error{"--camera-node " + nodeName + ": " + scene.path + " has no camera node of that name" +
+                     (names.empty() ? " (it has no cameras)" : " (its cameras: " + names + ")")};
+    if (!chosen) return std::optional<Camera>();
+    if (!chosen->perspective)
+        return Error{"--camera-node " + nodeName + ": the camera is orthographic; vkprt's views are perspective"};
+    const glm::mat4& m = chosen->worldFromCamera;
+    Camera c;
+    c.eye = glm::vec3(m[3]);
+    const glm::vec3 forward = glm::normalize(glm::mat3(m) * glm::vec3(0.0f, 0.0f, -1.0f));
+    c.up = glm::normalize(glm::mat3(m) * glm::vec3(0.0f, 1.0f, 0.0f));
+    const Bounds bounds = scene.worldBounds();
+    // The target only sets the direction: a point ahead, as far as the scene's centre is (or 1 when it is behind).
+    const float ahead = bounds.empty() ? 1.0f : glm::dot(bounds.center() - c.eye, forward);
+    c.target = c.eye + forward * (ahead > 1e-3f ? ahead : 1.0f);
+    c.fovYDegrees = glm::degrees(chosen->yfovRadians);
+    return std::optional<Camera>(fitDepthRange(c, bounds));
+}
+
 Result<Camera> parseCamera(const std::string& text, const Camera& base) {
     std::vector<float> v;
     std::stringstream ss(text);

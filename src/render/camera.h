@@ -2,6 +2,7 @@
 // (x right, y down, depth 0..1), and the default camera that frames a whole scene.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <glm/glm.hpp>
@@ -30,6 +31,12 @@ Camera frameBounds(const Bounds& bounds, float aspect, float fovYDegrees = 45.0f
 
 // Sets near and far planes to bracket `bounds` as seen from the camera's eye.
 Camera fitDepthRange(Camera camera, const Bounds& bounds);
+
+// The view of one of the scene file's camera nodes (glTF: the camera looks down its node's -z, +y up, yfov the
+// vertical field of view), its depth range fitted to the scene: the node named `nodeName` (--camera-node), or
+// with "" the first perspective camera, or none when the file has none (the caller frames the scene). A name the
+// scene has no camera node of, or an orthographic camera asked for by name, is an Error that says so.
+Result<std::optional<Camera>> fileCamera(const Scene& scene, const std::string& nodeName);
 
 // Parses "ex,ey,ez,tx,ty,tz,ux,uy,uz,fov" (the --camera option), keeping near/far from `base`.
 Result<Camera> parseCamera(const std::string& text, const Camera& base);

@@ -252,7 +252,7 @@ Texture::Wrap wrapMode(int glWrap) {
 
 class Loader {
 public:
-    Loader(const Model& model, Scene& scene) : m_(model), scene_(scene) {}
+    Loader(const Model& model, Scene& scene, const LoadOptions& options) : m_(model), scene_(scene), options_(options) {}
     Status run();
 
 private:
@@ -265,8 +265,11 @@ private:
     std::string uniqueName(std::string name, int node);
     void noteUnsupported();
 
+    void addCamera(const tinygltf::Node& n, const std::string& nodeName, const glm::mat4& world);
+
     const Model& m_;
     Scene& scene_;
+    LoadOptions options_;
     std::map<std::pair<int, int>, uint32_t> meshes_; // (glTF mesh, primitive) -> Scene::meshes index
     std::map<int, int> textures_;                    // glTF texture -> Scene::textures index, or -1
     std::set<std::string> warned_;
@@ -406,6 +409,7 @@ Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) 
     glm::mat4 world = parentWorld * localTransform(n);
     std::string nodeName = n.name.empty() ? "node" + std::to_string(nodeIndex) : n.name;
     if (n.skin >= 0) warn("node '" + nodeName + "': skinning is not supported; the mesh is shown in its bind pose");
+    if (n.camera >= 0) addCamera(n, nodeName, world);
     if (n.mesh >= 0) {
         if (static_cast<size_t>(n.mesh) >= m_.meshes.size())
             return Error{"node '" + nodeName + "' uses mesh " + std::to_string(n.mesh) + ", which does not exist"};
@@ -448,13 +452,32 @@ Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) 
     return {};
 }
 
+void Loader::addCamera(const tinygltf::Node& n, const std::string& nodeName, const glm::mat4& world) {
+    if (static_cast<size_t>(n.camera) >= m_.cameras.size()) {
+        warn("node '" + nodeName + "': camera " + std::to_string(n.camera) + " does not exist; ignored");
+        return;
+    }
+    const tinygltf::Camera& c = m_.cameras[n.camera];
+    SceneCamera camera;
+    camera.name = nodeName;
+    camera.worldFromCamera = world;
+    camera.perspective = c.type != "orthographic";
+    if (camera.perspective) {
+        if (c.perspective.yfov > 0.0 && c.perspective.yfov < 3.1) camera.yfovRadians = float(c.perspective.yfov);
+        if (c.perspective.znear > 0.0) camera.znear = float(c.perspective.znear);
+        camera.zfar = c.perspective.zfar > camera.znear ? float(c.perspective.zfar) : 0.0f;
+    }
+    if (!camera.perspective)
+        warn("camera node '" + nodeName + "' is orthographic; vkprt's views are perspective, so it is not used");
+    scene_.cameras.push_back(camera);
+}
+
 void Loader::noteUnsupported() {
     static const std::set<std::string> kHandled = {"KHR_materials_emissive_strength", "KHR_mesh_quantization",
                                                    "KHR_texture_transform"}; // the base colour's
     for (const std::string& e : m_.extensionsUsed)
         if (!kHandled.count(e)) warn("extension " + e + " is not supported; ignored");
     if (!m_.animations.empty()) warn(std::to_string(m_.animations.size()) + " animation(s) are not supported; ignored");
-    if (!m_.cameras.empty()) warn("glTF cameras are not used; vkprt frames the scene itself");
     // Textures other than the base colour: one line for the file, by kind and how many materials have one.
     std::map<std::string, int> unusedTextures;
     for (const tinygltf::Material& mat : m_.materials) {
@@ -484,8 +507,12 @@ Status Loader::run() {
         if (!kRequiredOk.count(e)) return Error{"requires extension " + e + ", which vkprt does not support"};
     noteUnsupported();
     std::vector<int> roots;
+    if (options_.scene >= 0 && static_cast<size_t>(options_.scene) >= std::max<size_t>(m_.scenes.size(), 1))
+        return Error{"--scene " + std::to_string(options_.scene) + ": the file has " + std::to_string(m_.scenes.size()) +
+                     " scene(s), numbered from 0"};
     if (!m_.scenes.empty()) {
         int s = m_.defaultScene >= 0 && static_cast<size_t>(m_.defaultScene) < m_.scenes.size() ? m_.defaultScene : 0;
+        if (options_.scene >= 0) s = options_.scene;
         roots = m_.scenes[s].nodes;
     } else { // no scene: every node that is nobody's child
         std::vector<bool> isChild(m_.nodes.size(), false);
@@ -513,7 +540,7 @@ bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::stri
 
 } // namespace
 
-Result<Scene> loadScene(const std::string& path) {
+Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
     std::string ext = fileExtension(path);
     if (ext != ".gltf" && ext != ".glb") return fileError(path, "not a glTF file (expected .gltf or .glb)");
     Result<std::vector<uint8_t>> bytes = readFileBytes(path);
@@ -539,7 +566,7 @@ Result<Scene> loadScene(const std::string& path) {
 
     Scene scene;
     scene.path = path;
-    Loader loader(model, scene);
+    Loader loader(model, scene, options);
     if (Status s = loader.run(); !s) return fileError(path, s.error().message);
     if (!warn.empty()) scene.warnings.push_back("tinygltf: " + oneLine(warn));
     return scene;

@@ -68,12 +68,24 @@ struct Texture {
                                       // where the viewer shows one colour per object
 };
 
+// A camera node of the file's scene: where it stands (its world transform; glTF cameras look down their -z with
+// +y up) and its perspective lens. Orthographic cameras are listed too (`perspective` false), for a warning.
+struct SceneCamera {
+    std::string name;          // the node's name (node<N> when it has none)
+    glm::mat4 worldFromCamera{1.0f};
+    bool perspective = true;
+    float yfovRadians = 0.8f;  // glTF's yfov
+    float znear = 0.05f;
+    float zfar = 0.0f;         // 0: infinite
+};
+
 struct Scene {
     std::string path;
     std::vector<Mesh> meshes;
     std::vector<Object> objects;
     std::vector<Texture> textures;
     std::vector<std::string> warnings; // features the file uses that vkprt does not, each named
+    std::vector<SceneCamera> cameras;  // the scene's camera nodes, in node-tree order (depth first)
 
     const Object* findObject(std::string_view name) const;
     Bounds worldBounds() const;
@@ -95,10 +107,15 @@ void computeNormals(Mesh& mesh);
 glm::mat3 normalWorldFromObject(const glm::mat4& worldFromObject);
 void computeBounds(Mesh& mesh);
 
-// Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): the default scene's node tree,
-// with the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
+// Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): one scene's node tree (the default,
+// or LoadOptions::scene), its camera nodes, and the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
 // is wrong in one line; unsupported features become Scene::warnings, and so does a texture that is missing or
 // cannot be decoded (its object keeps its baseColorFactor alone).
-Result<Scene> loadScene(const std::string& path);
+// `scene`: the index of the glTF scene to load (--scene N); -1 takes the file's default scene (or scene 0, or
+// with no scenes every root node). An index the file does not have is an Error naming the count.
+struct LoadOptions {
+    int scene = -1;
+};
+Result<Scene> loadScene(const std::string& path, const LoadOptions& options = {});
 
 } // namespace vkprt

@@ -76,7 +76,8 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     view_.background = options.background;
     view_.width = options.width;
     view_.height = options.height;
-    view_.camera = fitDepthRange(frameBounds(scene_.worldBounds(), float(options.width) / options.height),
+    view_.camera = fitDepthRange(options.camera ? *options.camera
+                                                : frameBounds(scene_.worldBounds(), float(options.width) / options.height),
                                  scene_.worldBounds());
     pass_.setToneMap(options.exposure, options.toneCurve);
     createTargets(options.width, options.height);

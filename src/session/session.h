@@ -85,6 +85,8 @@ struct SessionOptions {
     // (render/converge_filter.h) instead of raw: a soft image that sharpens, not noise. Each vertex shows its own
     // estimate once it has the full count, so the final image is the bake's either way.
     bool convergeFilter = true;
+    // The first view: this camera (the scene file's, fileCamera), or when unset one that frames the whole scene.
+    std::optional<Camera> camera;
 };
 
 // One frame, once the device has finished it.

@@ -212,6 +212,7 @@ private:
     // loaded before the window opens
     PresentMode requestedMode_ = PresentMode::Fifo;
     std::optional<Scene> scene_; // moved into the session
+    std::optional<Camera> fileCamera_; // the file's camera the session starts from (SessionOptions::camera)
     std::optional<Script> script_;
     std::string probePath_;
     std::optional<Probe> probe_;
@@ -262,8 +263,11 @@ int Viewer::load() {
     Result<PresentMode> mode = parsePresentMode(options_.presentMode);
     if (!mode) return userError("--present: " + mode.error().message);
     requestedMode_ = *mode;
-    Result<Scene> scene = loadScene(options_.scene);
+    Result<Scene> scene = loadScene(options_.scene, options_.load);
     if (!scene) return userError(scene.error().message);
+    Result<std::optional<Camera>> camera = fileCamera(*scene, options_.cameraNode);
+    if (!camera) return userError(camera.error().message);
+    fileCamera_ = *camera;
     if (!options_.script.empty()) {
         Result<Script> s = loadScript(options_.script);
         if (!s) return userError(s.error().message);
@@ -320,6 +324,7 @@ int Viewer::open() {
 void Viewer::startSession() {
     const Swapchain& swapchain = presenter_->swapchain();
     so_ = options_.session;
+    so_.camera = fileCamera_;
     if (swapchain.format() == VK_FORMAT_B8G8R8A8_SRGB || swapchain.format() == VK_FORMAT_R8G8B8A8_SRGB)
         so_.colorFormat = swapchain.format(); // presenting is then a copy
     so_.width = std::max(swapchain.extent().width, 1u);

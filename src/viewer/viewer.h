@@ -22,6 +22,8 @@ namespace vkprt {
 struct ViewerOptions {
     std::string scene, probe;       // probe: "" for the default
     ProbeLayoutRequest probeLayout = ProbeLayoutRequest::Auto;
+    LoadOptions load;               // --scene
+    std::string cameraNode;         // --camera-node ("": the file's first perspective camera, if any)
     std::string script;             // "" for none
     std::string captureDir = ".";   // where the script's captures and screenshots go
     std::string screenshot;         // --screenshot-after writes this file (default: captureDir/screenshot.png)

@@ -50,6 +50,9 @@ expect_error 2 "--display" render "$scene" --display sepia
 expect_error 2 "--ambient" render "$scene" --ambient -1
 expect_error 2 "--shown-bands" render "$scene" --shown-bands 9
 expect_error 2 "--device" render "$scene" --device no-such-device-anywhere
+expect_error 2 "has 1 scene(s)" render "$scene" --scene 1
+expect_error 2 "has no camera node of that name (it has no cameras)" render "$scene" --camera-node Eye
+expect_error 2 "has 1 scene(s)" bake "$scene" --scene 3
 expect_error 2 "frobnicate" frobnicate
 probe=$src/scenes/probes/potsdamer_platz_1k.hdr
 expect_error 2 "--bands" sh "$probe" --bands 9
@@ -82,6 +85,38 @@ ls "$tmp"/xdg-cache/vkprt/sphere_cube-*.b5.s64.seed1.prtcache >/dev/null 2>&1 ||
   fail "render to EXR failed: $(cat "$tmp/err")"
 [[ $(head -c 4 "$tmp/a.exr" | od -An -tx1 | tr -d ' ') == "762f3101" ]] || fail "the EXR lacks the OpenEXR magic"
 ls -a "$tmp" | grep -q '\.tmp' && fail "a temporary file was left behind"
+
+# The scene file's camera is the default view: the default scene with a camera node added (at (0, 1, 8), looking
+# down -z, yfov 0.5) renders as --camera gives that view by hand, and differently from the framing view.
+"$python" - "$src/scenes/sphere_cube.gltf" "$tmp/withcam.gltf" <<'PY' || fail "could not write the camera scene"
+import json, os, shutil, sys
+g = json.load(open(sys.argv[1]))
+for b in g.get("buffers", []):  # the external buffers beside the copy
+    if "uri" in b and not b["uri"].startswith("data:"):
+        shutil.copy(os.path.join(os.path.dirname(sys.argv[1]), b["uri"]), os.path.dirname(sys.argv[2]))
+g["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}}]
+g["nodes"].append({"name": "Eye", "camera": 0, "translation": [0, 1, 8]})
+g["scenes"][g.get("scene", 0)]["nodes"].append(len(g["nodes"]) - 1)
+json.dump(g, open(sys.argv[2], "w"))
+PY
+fov=$("$python" -c 'import math; print("%.7f" % math.degrees(0.5))')
+"$vkprt" render "$tmp/withcam.gltf" --validate --samples 64 --width 96 --height 54 --no-cache --out "$tmp/cam_file.png" >/dev/null 2>"$tmp/err" ||
+  fail "render with a file camera failed: $(cat "$tmp/err")"
+"$vkprt" render "$tmp/withcam.gltf" --validate --samples 64 --width 96 --height 54 --no-cache --camera-node Eye --out "$tmp/cam_node.png" >/dev/null 2>&1 ||
+  fail "render --camera-node Eye failed"
+"$vkprt" render "$tmp/withcam.gltf" --validate --samples 64 --width 96 --height 54 --no-cache --camera "0,1,8,0,1,0,0,1,0,$fov" --out "$tmp/cam_hand.png" >/dev/null 2>&1 ||
+  fail "render --camera failed"
+"$vkprt" render "$scene" --validate --samples 64 --width 96 --height 54 --no-cache --out "$tmp/cam_frame.png" >/dev/null 2>&1 ||
+  fail "render of the default scene failed"
+"$python" - "$tmp/cam_file.png" "$tmp/cam_node.png" "$tmp/cam_hand.png" "$tmp/cam_frame.png" <<'PY' || fail "the file's camera is not the default view"
+import sys
+from image_check import read_rgb
+f, n, h, framed = (read_rgb(p).astype(int) for p in sys.argv[1:])
+assert (f == n).all(), "--camera-node Eye differs from the default view"
+d = abs(f - h)
+assert d.max() <= 2 and (d > 0).mean() < 0.01, ("the file camera's view differs from --camera by hand", d.max())
+assert abs(f - framed).mean() > 5, "the file camera's view looks like the framing view"
+PY
 
 # vkprt sh: the last line is one JSON object; the device and the CPU agree; a window leaves band 0 alone and
 # lifts the most negative lighting of a sunny probe.

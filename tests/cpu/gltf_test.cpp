@@ -480,6 +480,48 @@ TEST(Gltf, QuantizedAttributesAndMirroredNodes) {
     }
 }
 
+// A file with two scenes and camera nodes: --scene picks the node tree (the default scene otherwise), its camera
+// nodes are listed with their world transforms and lenses (an orthographic one with a warning), and a scene the
+// file does not have is an error that says how many it has.
+TEST(Gltf, ScenesAndCameraNodes) {
+    GltfBuilder b;
+    int pos = b.positions(kTriangle);
+    std::string body =
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) + "}}]}],"
+        "\"cameras\":[{\"type\":\"perspective\",\"perspective\":{\"yfov\":0.5,\"znear\":0.1,\"zfar\":50}},"
+        "{\"type\":\"orthographic\",\"orthographic\":{\"xmag\":1,\"ymag\":1,\"znear\":0.1,\"zfar\":10}}],"
+        "\"nodes\":[{\"name\":\"One\",\"mesh\":0},{\"name\":\"Two\",\"mesh\":0,\"translation\":[5,0,0]},"
+        "{\"name\":\"Rig\",\"translation\":[0,1,0],\"children\":[3]},"
+        "{\"name\":\"Lens\",\"camera\":0,\"translation\":[0,0,4]},{\"name\":\"Flat\",\"camera\":1}],"
+        "\"scenes\":[{\"nodes\":[0,4]},{\"nodes\":[1,2]}],\"scene\":0";
+    fs::path dir = tempDir("scenes");
+    writeText(dir / "two.gltf", b.json(body));
+    const std::string path = (dir / "two.gltf").string();
+    Result<Scene> first = loadScene(path);
+    ASSERT_TRUE(first.ok()) << first.error().message;
+    ASSERT_EQ(first->objects.size(), 1u);
+    EXPECT_EQ(first->objects[0].name, "One");
+    ASSERT_EQ(first->cameras.size(), 1u);
+    EXPECT_FALSE(first->cameras[0].perspective);
+    bool warned = false;
+    for (const std::string& w : first->warnings) warned |= w.find("'Flat' is orthographic") != std::string::npos;
+    EXPECT_TRUE(warned);
+    Result<Scene> second = loadScene(path, {1});
+    ASSERT_TRUE(second.ok()) << second.error().message;
+    ASSERT_EQ(second->objects.size(), 1u);
+    EXPECT_EQ(second->objects[0].name, "Two");
+    ASSERT_EQ(second->cameras.size(), 1u);
+    const SceneCamera& lens = second->cameras[0];
+    EXPECT_EQ(lens.name, "Lens");
+    EXPECT_TRUE(lens.perspective);
+    EXPECT_FLOAT_EQ(lens.yfovRadians, 0.5f);
+    EXPECT_FLOAT_EQ(lens.znear, 0.1f);
+    EXPECT_EQ(glm::vec3(lens.worldFromCamera[3]), glm::vec3(0, 1, 4)); // the rig's and its own translation
+    Result<Scene> none = loadScene(path, {2});
+    ASSERT_FALSE(none.ok());
+    EXPECT_NE(none.error().message.find("has 2 scene(s)"), std::string::npos) << none.error().message;
+}
+
 TEST(Gltf, ChessSetHasItsTextures) {
     Result<Scene> loaded = loadScene(PRT_SOURCE_DIR "/scenes/chess_set/chess_set.gltf");
     ASSERT_TRUE(loaded.ok()) << loaded.error().message;
