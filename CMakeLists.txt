@@ -149,6 +149,7 @@ add_library(prt_transfer STATIC
   src/transfer/direction_set.cpp
   src/transfer/transfer_cpu.cpp
   src/transfer/transfer_pass.cpp
+  src/transfer/chunk_sizer.cpp
   src/transfer/bake.cpp)
 add_library(prt_render STATIC
   src/render/camera.cpp

@@ -22,7 +22,7 @@ add_executable(vkprt_cpu_tests
   cpu/bake_test.cpp
   cpu/json_test.cpp cpu/deform_test.cpp cpu/script_test.cpp cpu/scene_test.cpp
   cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp cpu/controls_test.cpp
-  cpu/update_planner_test.cpp cpu/change_set_test.cpp cpu/runner_test.cpp
+  cpu/chunk_sizer_test.cpp cpu/update_planner_test.cpp cpu/change_set_test.cpp cpu/runner_test.cpp
   cpu/reference_tracer_test.cpp cpu/direction_set_test.cpp cpu/neighbours_test.cpp)
 target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest_main)
 target_include_directories(vkprt_cpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}) # skip_rule.h
@@ -37,6 +37,7 @@ add_executable(vkprt_gpu_tests
   gpu/render_reference_test.cpp gpu/prt_reference.cpp
   gpu/sh_project_test.cpp
   gpu/transfer_test.cpp
+  gpu/long_bake_test.cpp
   gpu/session_test.cpp
   gpu/converge_filter_test.cpp
   gpu/reference_test.cpp

@@ -2,6 +2,7 @@
 #include "transfer/bake.h"
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -13,6 +14,24 @@
 #include "transfer/cache.h"
 
 namespace vkprt::transfer {
+
+namespace {
+std::string millions(uint64_t n) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f M", double(n) * 1e-6);
+    return text;
+}
+
+// The one line a stopped bake reports.
+Error interrupted(const BakeRequest& request, const std::string& cacheFile, const BakeProgress& last) {
+    const double share = last.totalVertexSamples ? double(last.doneVertexSamples) / double(last.totalVertexSamples) : 0.0;
+    char percent[16];
+    std::snprintf(percent, sizeof percent, "%d%%", int(share * 100.0));
+    return Error{request.scenePath + ": bake interrupted at " + percent + " (" + millions(last.doneVertexSamples) +
+                 " of " + millions(last.totalVertexSamples) + " vertex samples)" +
+                 (cacheFile.empty() ? "" : "; the cache was not written")};
+}
+} // namespace
 
 vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeRequest& request) {
     PRT_ASSERT(ctx || request.cpu, "a device bake needs a Vulkan context");
@@ -42,12 +61,21 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     out.bvh = bvh::buildBvh(scene);
     out.bvhSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Inputs inputs = prepareInputs(scene, request.settings);
+    BakeProgress last;
+    BakeProgressFn progress;
+    if (request.progress)
+        progress = [&](const BakeProgress& p) {
+            last = p;
+            return request.progress(p);
+        };
     if (request.cpu) {
-        out.result = bakeCpu(inputs, out.bvh, request.settings);
+        out.result = bakeCpu(inputs, out.bvh, request.settings, 0, progress);
     } else {
         out.pass = std::make_unique<TransferPass>(*ctx, out.bvh, inputs, request.settings);
-        out.result = out.pass->bake(request.batchVertices);
+        out.result = out.pass->bake({.batchVertices = request.batchVertices, .chunkSeconds = request.chunkSeconds,
+                                     .maxChunkJobs = request.maxChunkJobs, .progress = progress});
     }
+    if (out.result.stopped) return interrupted(request, out.cacheFile, last);
     if (!out.cacheFile.empty()) {
         // A cache that cannot be written costs the next run a bake, nothing more: a warning, not a failure.
         Status s = saveCache(out.cacheFile, key, request.settings, out.result);

@@ -19,6 +19,9 @@ struct BakeRequest {
     std::string cacheDir;      // empty: no cache
     bool cpu = false;          // the CPU reference instead of the device
     uint32_t batchVertices = 4096;
+    double chunkSeconds = 1.0; // device time per submit (TransferPass::BakeOptions)
+    uint32_t maxChunkJobs = 0; // 0: no cap on the jobs per submit (tests set small caps)
+    BakeProgressFn progress;   // as the bake goes on (not when the cache is loaded); false stops it
 };
 
 struct Baked {
@@ -32,7 +35,8 @@ struct Baked {
 };
 
 // `ctx` may be null only with request.cpu. A cache that is stale or corrupt is reported (cacheNote, and a
-// warning) and rebuilt; one that cannot be written is a warning too.
+// warning) and rebuilt; one that cannot be written is a warning too. A bake that request.progress stopped is an
+// Error ("SCENE: bake interrupted at 42% ...") and writes nothing: a cache file already there stays as it was.
 vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeRequest& request);
 
 // The shown-transfer layout (coefficientStride per vertex, fp32 or fp16) filled from a Result, for shading a

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,7 @@ struct Result {
     double seconds = 0.0;             // bake time (no BVH build, no set-up)
     std::string device;
     bool loopBudgetExceeded = false;  // lavapipe cut a dispatch short: these values are not to be used
+    bool stopped = false;             // the progress callback stopped the bake: no coefficients, not to be used
 
     bool sees(uint32_t object, uint32_t other) const {
         return (visibility[size_t(object) * visibilityWords + other / 32] >> (other % 32)) & 1u;
@@ -91,7 +93,20 @@ struct Result {
     const float* vertex(uint32_t globalVertex) const { return &coefficients[size_t(globalVertex) * bands * bands]; }
 };
 
-// The reference: the same estimator on the same flattened BVH, on `threads` CPU threads (0: all cores).
-Result bakeCpu(const Inputs& inputs, const bvh::BvhScene& bvh, const Settings& settings, unsigned threads = 0);
+// How far a whole-scene bake has come, for a progress line.
+struct BakeProgress {
+    uint64_t doneVertexSamples = 0;  // vertices x samples finished (the work, whatever the rays)
+    uint64_t totalVertexSamples = 0; // vertexCount x samples
+    uint64_t raysTraced = 0;         // so far
+    double seconds = 0.0;            // since this bake began (after a restart: since the restart)
+};
+// Called on the thread that runs the bake, as the work goes on and once more at the end (done == total).
+// Returning false while work remains stops the bake: its Result has `stopped` set and nothing else to use.
+using BakeProgressFn = std::function<bool(const BakeProgress&)>;
+
+// The reference: the same estimator on the same flattened BVH, on `threads` CPU threads (0: all cores);
+// `progress`, when given, about 4 times a second.
+Result bakeCpu(const Inputs& inputs, const bvh::BvhScene& bvh, const Settings& settings, unsigned threads = 0,
+               const BakeProgressFn& progress = {});
 
 } // namespace vkprt::transfer

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "bvh/bvh.h"
@@ -52,7 +54,8 @@ struct Worker {
 };
 } // namespace
 
-Result bakeCpu(const Inputs& in, const bvh::BvhScene& bvh, const Settings& settings, unsigned threads) {
+Result bakeCpu(const Inputs& in, const bvh::BvhScene& bvh, const Settings& settings, unsigned threads,
+               const BakeProgressFn& progress) {
     PRT_ASSERT(in.directions.size() >= settings.samples, "the direction set is shorter than the sample count");
     auto start = std::chrono::steady_clock::now();
     Result out;
@@ -62,22 +65,49 @@ Result bakeCpu(const Inputs& in, const bvh::BvhScene& bvh, const Settings& setti
     out.coefficients.assign(size_t(out.vertexCount) * settings.bands * settings.bands, 0.0f);
     out.visibilityWords = in.visibilityWords;
     std::vector<std::atomic<uint32_t>> visibility(in.objects.size() * in.visibilityWords);
-    std::atomic<uint64_t> rays{0};
+    std::atomic<uint64_t> rays{0}, doneVertices{0};
     std::atomic<uint32_t> next{0};
+    std::atomic<bool> stop{false};
     Worker worker{in, bvh, settings, out, visibility, rays};
     if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+    std::mutex mutex;
+    std::condition_variable finished;
+    unsigned running = threads; // guarded by mutex
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < threads; ++t)
         pool.emplace_back([&] {
-            for (uint32_t v; (v = next.fetch_add(64)) < out.vertexCount;)
-                for (uint32_t k = v; k < std::min(v + 64, out.vertexCount); ++k) worker.vertex(k);
+            for (uint32_t v; !stop.load(std::memory_order_relaxed) && (v = next.fetch_add(64)) < out.vertexCount;) {
+                const uint32_t end = std::min(v + 64, out.vertexCount);
+                for (uint32_t k = v; k < end; ++k) worker.vertex(k);
+                doneVertices.fetch_add(end - v, std::memory_order_relaxed);
+            }
+            std::lock_guard<std::mutex> lock(mutex);
+            if (--running == 0) finished.notify_one();
         });
+    auto now = [&] {
+        return BakeProgress{doneVertices.load() * settings.samples, uint64_t(out.vertexCount) * settings.samples,
+                            rays.load(), std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
+    };
+    if (progress) { // the callback runs here, on the caller's thread, while the workers bake
+        std::unique_lock<std::mutex> lock(mutex);
+        while (!finished.wait_for(lock, std::chrono::milliseconds(250), [&] { return running == 0; })) {
+            lock.unlock();
+            if (!progress(now())) stop = true;
+            lock.lock();
+        }
+    }
     for (std::thread& t : pool) t.join();
-    out.visibility.resize(visibility.size());
-    for (size_t i = 0; i < visibility.size(); ++i) out.visibility[i] = visibility[i].load();
     out.raysTraced = rays.load();
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.device = "CPU reference (" + std::to_string(threads) + " threads)";
+    if (doneVertices.load() < out.vertexCount) {
+        out.stopped = true;
+        out.coefficients.clear();
+        return out;
+    }
+    out.visibility.resize(visibility.size());
+    for (size_t i = 0; i < visibility.size(); ++i) out.visibility[i] = visibility[i].load();
+    if (progress) progress(now());
     return out;
 }
 

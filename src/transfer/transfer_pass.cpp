@@ -9,6 +9,7 @@
 #include "core/check.h"
 #include "core/log.h"
 #include "shared/bvh_types.h"
+#include "transfer/chunk_sizer.h"
 
 namespace vkprt {
 
@@ -184,6 +185,11 @@ void TransferPass::halveSamplesPerDispatch() {
     PRT_ASSERT(samplesPerDispatch_ > 1, "one sample per dispatch exceeds lavapipe's loop budget");
     samplesPerDispatch_ = std::max(1u, samplesPerDispatch_ / 2);
     log::info("lavapipe's loop budget ran out; now " + std::to_string(samplesPerDispatch_) + " samples per dispatch");
+}
+
+void TransferPass::setSamplesPerDispatch(uint32_t samples) {
+    PRT_ASSERT(samples >= 1 && samples <= settings_.samples, "samples per dispatch out of range");
+    samplesPerDispatch_ = samples;
 }
 
 namespace {
@@ -434,8 +440,9 @@ void TransferPass::recordShow(VkCommandBuffer cmd, uint32_t slot, std::span<cons
                           VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
-transfer::Result TransferPass::bake(uint32_t batchVertices) {
-    PRT_ASSERT(batchVertices > 0, "batches need vertices");
+transfer::Result TransferPass::bake(const BakeOptions& options) {
+    PRT_ASSERT(options.batchVertices > 0, "batches need vertices");
+    PRT_ASSERT(options.chunkSeconds > 0.0, "chunks need a positive target time");
     // Every vertex in jobs of up to 64 vertices of one object in list 0, each starting at a multiple of
     // TRANSFER_ROTATION_CHUNK in its object (a subgroup then holds whole chunks of one rotation); the sample
     // ranges come from the push constants.
@@ -445,36 +452,102 @@ transfer::Result TransferPass::bake(uint32_t batchVertices) {
             jobs.push_back({range.x + v, std::min<uint32_t>(TRANSFER_THREADS, range.y - v), 0, 0, TRANSFER_TRACE_ALL});
     std::memcpy(d_->jobs.mapped(), jobs.data(), jobs.size() * sizeof(gpu::TransferJob));
     d_->jobs.flush();
-    const uint32_t perDispatch = std::max<uint32_t>(1, (batchVertices + TRANSFER_THREADS - 1) / TRANSFER_THREADS);
     auto start = std::chrono::steady_clock::now();
-    for (;;) {
-        ctx_.runOnce([&](VkCommandBuffer cmd) {
-            recordClearStatistics(cmd);
-            for (uint32_t s0 = 0; s0 < settings_.samples; s0 += samplesPerDispatch_) {
-                uint32_t s1 = std::min(settings_.samples, s0 + samplesPerDispatch_);
-                // Dispatches write disjoint vertices and only atomics overlap: no barriers between them.
-                for (uint32_t j = 0; j < jobs.size(); j += perDispatch)
-                    recordDispatch(cmd, j, std::min<uint32_t>(perDispatch, uint32_t(jobs.size()) - j), 0, s0, s1);
-                computeAfterEverything(cmd); // this sample range's sums -> the next range adds to them
-            }
-            // the last range's outputs -> the copy into the shown transfer
-            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
-                              VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
-                              VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
-            VkBufferCopy all{0, 0, shown_.size()};
-            vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), 1, &all);
-            vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                              VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT |
-                                  VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                              VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT |
-                                  VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-        });
-        double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        transfer::Result r = readBack();
+    BakeEnd end;
+    while ((end = bakeChunks(jobs, options)) == BakeEnd::LoopBudget) halveSamplesPerDispatch();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (end == BakeEnd::Stopped) {
+        transfer::Result r;
+        r.bands = settings_.bands;
+        r.samples = settings_.samples;
+        r.vertexCount = vertexCount_;
         r.seconds = seconds;
-        if (!r.loopBudgetExceeded) return r;
-        halveSamplesPerDispatch();
+        r.device = ctx_.deviceInfo().name;
+        r.stopped = true;
+        return r;
     }
+    ctx_.runOnce([&](VkCommandBuffer cmd) {
+        // the last range's outputs -> the copy into the shown transfer
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
+                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+                          VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
+        VkBufferCopy all{0, 0, shown_.size()};
+        vkCmdCopyBuffer(cmd, d_->outputs.handle(), shown_.handle(), 1, &all);
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT |
+                              VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                          VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT |
+                              VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    });
+    transfer::Result r = readBack();
+    r.seconds = seconds;
+    return r;
+}
+
+// One pass of the bake: item r * jobs.size() + j is sample range r of job j, the order in which a single submit
+// would run them; each chunk takes the next items that fit the sizer's budget and is waited for before the next.
+TransferPass::BakeEnd TransferPass::bakeChunks(std::span<const gpu::TransferJob> jobs, const BakeOptions& options) {
+    const uint32_t jobCount = uint32_t(jobs.size()), perRange = samplesPerDispatch_;
+    const uint64_t items = uint64_t((settings_.samples + perRange - 1) / perRange) * jobCount;
+    auto cost = [&](uint64_t item) -> uint64_t { // vertex samples
+        const uint32_t s0 = uint32_t(item / jobCount) * perRange;
+        return uint64_t(jobs[item % jobCount].vertexCount) * (std::min(settings_.samples, s0 + perRange) - s0);
+    };
+    transfer::ChunkSizer sizer(options.chunkSeconds, double(cost(0)));
+    transfer::BakeProgress progress{0, uint64_t(vertexCount_) * settings_.samples, 0, 0.0};
+    const auto start = std::chrono::steady_clock::now();
+    uint32_t chunks = 0;
+    for (uint64_t first = 0; first < items; ++chunks) {
+        uint64_t end = first, chunkCost = 0;
+        while (end < items && (end == first || double(chunkCost + cost(end)) <= sizer.budget()) &&
+               (options.maxChunkJobs == 0 || end - first < options.maxChunkJobs))
+            chunkCost += cost(end++);
+        const auto t0 = std::chrono::steady_clock::now();
+        ctx_.runOnce([&](VkCommandBuffer cmd) { recordChunk(cmd, jobCount, first, end, options.batchVertices); });
+        const auto t1 = std::chrono::steady_clock::now();
+        sizer.measured(double(chunkCost), std::chrono::duration<double>(t1 - t0).count());
+        const vk::Buffer& statistics = d_->statistics[0];
+        statistics.invalidate();
+        const uint32_t* counters = static_cast<const uint32_t*>(statistics.mapped());
+        if (counters[TRANSFER_BUDGET_FLAG] != 0) return BakeEnd::LoopBudget;
+        progress.doneVertexSamples += chunkCost;
+        progress.raysTraced = 0;
+        for (int i = 0; i < TRANSFER_RAY_COUNTERS; ++i) progress.raysTraced += counters[i];
+        progress.seconds = std::chrono::duration<double>(t1 - start).count();
+        first = end;
+        if (options.progress && !options.progress(progress) && first < items) return BakeEnd::Stopped;
+    }
+    log::info("baked in " + std::to_string(chunks) + " submits");
+    return BakeEnd::Done;
+}
+
+// Items [first, end) of bakeChunks' order, then the ray counters and the loop-budget flag into statistics[0].
+void TransferPass::recordChunk(VkCommandBuffer cmd, uint32_t jobCount, uint64_t first, uint64_t end,
+                               uint32_t batchVertices) {
+    const uint32_t perRange = samplesPerDispatch_;
+    const uint32_t perDispatch = std::max<uint32_t>(1, (batchVertices + TRANSFER_THREADS - 1) / TRANSFER_THREADS);
+    if (first == 0) recordClearStatistics(cmd);
+    else computeAfterEverything(cmd); // the earlier chunks' sums and atomics -> this chunk adds to them
+    for (uint64_t item = first; item < end;) {
+        const uint32_t range = uint32_t(item / jobCount), s0 = range * perRange;
+        const uint32_t s1 = std::min(settings_.samples, s0 + perRange);
+        const uint64_t rangeEnd = std::min<uint64_t>(end, uint64_t(range + 1) * jobCount);
+        const uint32_t jobEnd = uint32_t(rangeEnd - uint64_t(range) * jobCount);
+        // Dispatches write disjoint vertices and only atomics overlap: no barriers between them.
+        for (uint32_t j = uint32_t(item % jobCount); j < jobEnd; j += perDispatch)
+            recordDispatch(cmd, j, std::min(perDispatch, jobEnd - j), 0, s0, s1);
+        computeAfterEverything(cmd); // this sample range's sums -> the next range adds to them
+        item = rangeEnd;
+    }
+    // the dispatches' atomics -> the copy reads them; the last chunk's copy -> this one overwrites it
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    VkBufferCopy counters{0, 0, d_->counters.size()};
+    vkCmdCopyBuffer(cmd, d_->counters.handle(), d_->statistics[0].handle(), 1, &counters);
+    // the copy writes -> the host reads, after the submission's ticket
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+                      VK_ACCESS_2_HOST_READ_BIT);
 }
 
 transfer::Result TransferPass::readBack() const {

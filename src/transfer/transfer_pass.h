@@ -14,7 +14,9 @@
 //    caller orders the two by timeline semaphores (Session): the graphics frame that shows slot s waits for
 //    the compute submission that wrote it, and the next dispatch into slot s waits for that frame. Every
 //    buffer is shared concurrently when the two queues are different families (no ownership transfers).
-//  - bake() is the offline path (`vkprt bake`): it submits every job and waits.
+//  - bake() is the offline path (`vkprt bake`): it submits every job in chunks of about BakeOptions::chunkSeconds
+//    of device time (transfer/chunk_sizer.h), waiting for each (Context::waitTimeoutNs guards each wait, not
+//    the bake: a bake of any length finishes), reporting progress and stopping when asked between chunks.
 #pragma once
 
 #include <memory>
@@ -36,11 +38,24 @@ public:
     ~TransferPass();
 
     // ---- offline ----
-    // Bakes every vertex with every sample, about `batchVertices` vertices per dispatch (64-vertex jobs), and
-    // reads the result back. On lavapipe, whose shader invocations
-    // may take only 65535 loop iterations, a dispatch covers at most samplesPerDispatch() samples; if even that
-    // runs out, the bake halves it and starts again. Leaves the result in the shown transfer.
-    transfer::Result bake(uint32_t batchVertices = 4096);
+    struct BakeOptions {
+        uint32_t batchVertices = 4096; // vertices per dispatch (in 64-vertex jobs)
+        double chunkSeconds = 1.0;     // device time each submit aims at; infinity: one submit for everything
+        uint32_t maxChunkJobs = 0;     // at most this many jobs (64 vertices, one dispatch's samples) a submit; 0: any
+        transfer::BakeProgressFn progress; // after every submit; false stops the bake (Result::stopped)
+    };
+    // Bakes every vertex with every sample and reads the result back. Jobs go in sample ranges of
+    // samplesPerDispatch() (all samples, except on lavapipe, whose shader invocations may take only 65535 loop
+    // iterations: 256 at first); if even that runs out, the bake halves it and starts again (the progress's
+    // count then starts again too). A submit holds whole jobs, in the order one submit would run them, so the
+    // result is the same bit for bit however the bake is cut into chunks. Leaves the result in the shown
+    // transfer (not when stopped).
+    transfer::Result bake(const BakeOptions& options);
+    transfer::Result bake(uint32_t batchVertices = 4096) {
+        BakeOptions options;
+        options.batchVertices = batchVertices;
+        return bake(options);
+    }
     // Reads back the shown transfer, the visibility sets and the ray count as they are now (waits).
     transfer::Result readBack() const;
     // Clears the ray counter and the visibility sets (after an offline bake, before frames).
@@ -79,6 +94,9 @@ public:
 
     uint32_t samplesPerDispatch() const { return samplesPerDispatch_; }
     void halveSamplesPerDispatch();
+    // For tests: the next bake starts from `samples` per dispatch (on lavapipe it halves them while they overrun
+    // the loop budget).
+    void setSamplesPerDispatch(uint32_t samples);
     uint32_t vertexCount() const { return vertexCount_; }
     const vk::Buffer& shownTransfer() const { return shown_; }
     uint32_t shownStrideBytes() const; // per vertex, in the shown-transfer buffer
@@ -100,6 +118,9 @@ private:
     vk::Buffer shown_;
 
     std::shared_ptr<BvhBinding> createBvhBinding(const bvh::BvhScene& bvh);
+    enum class BakeEnd { Done, LoopBudget, Stopped };
+    BakeEnd bakeChunks(std::span<const gpu::TransferJob> jobs, const BakeOptions& options);
+    void recordChunk(VkCommandBuffer cmd, uint32_t jobCount, uint64_t first, uint64_t end, uint32_t batchVertices);
     void recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
                         uint32_t firstSample, uint32_t sampleEnd);
     void recordClearStatistics(VkCommandBuffer cmd);

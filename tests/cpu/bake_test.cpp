@@ -116,3 +116,40 @@ TEST_F(BakeTest, ExportedTransferIsInWorldSpace) {
         }
     }
 }
+
+// The CPU reference reports progress while it runs and once at the end (done == total); a callback that
+// returns false stops it, and bakeScene then fails with one line and writes no cache.
+TEST_F(BakeTest, CpuBakeReportsProgressAndStopsWhenAsked) {
+    transfer::BakeRequest request;
+    request.settings = {64, 3, 2, false};
+    request.cpu = true;
+    std::vector<transfer::BakeProgress> calls;
+    request.progress = [&](const transfer::BakeProgress& p) {
+        calls.push_back(p);
+        return true;
+    };
+    Scene plane = tiltedPlane(glm::mat4(1.0f));
+    ASSERT_TRUE(transfer::bakeScene(nullptr, plane, request).ok());
+    ASSERT_FALSE(calls.empty());
+    EXPECT_EQ(calls.back().doneVertexSamples, 9u * 64u);
+    EXPECT_EQ(calls.back().totalVertexSamples, 9u * 64u);
+
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/sphere_cube.gltf");
+    ASSERT_TRUE(scene.ok());
+    request.settings = {16384, 3, 2, false}; // minutes of work: the first report comes long before the end
+    request.scenePath = scene->path;
+    request.cacheDir = path("cache");
+    calls.clear();
+    request.progress = [&](const transfer::BakeProgress& p) {
+        calls.push_back(p);
+        return false;
+    };
+    Result<transfer::Baked> stopped = transfer::bakeScene(nullptr, *scene, request);
+    ASSERT_FALSE(stopped.ok());
+    EXPECT_NE(stopped.error().message.find(scene->path + ": bake interrupted at "), std::string::npos)
+        << stopped.error().message;
+    EXPECT_EQ(calls.size(), 1u) << "no report after the stop";
+    EXPECT_LT(calls.back().doneVertexSamples, calls.back().totalVertexSamples);
+    EXPECT_FALSE(std::filesystem::exists(path("cache")) && !std::filesystem::is_empty(path("cache")))
+        << "a stopped bake wrote into the cache folder";
+}
