@@ -175,6 +175,7 @@ add_library(prt_app STATIC
   src/app/cli.cpp
   src/app/commands.cpp
   src/app/command_common.cpp
+  src/app/bake_progress.cpp
   src/app/option_groups.cpp
   src/app/bake_command.cpp
   src/app/render_command.cpp

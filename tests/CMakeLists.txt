@@ -49,6 +49,9 @@ gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME long_bake COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/long_bake_test.sh $<TARGET_FILE:vkprt>
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(long_bake PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench PROPERTIES LABELS cli TIMEOUT 300)

@@ -1,4 +1,5 @@
 // src/app/bake_command.cpp: `vkprt bake`: the bake of a scene, its summary, JSON, cache and export.
+#include "app/bake_progress.h"
 #include "app/command_common.h"
 #include "app/command_list.h"
 
@@ -28,6 +29,7 @@ public:
         options_.text("--export-npy", "PREFIX",
                       "write PREFIX.transfer.npy (world-space transfer) and PREFIX.positions.npy", exportNpy_);
         options_.flag("--json", "print the summary as one JSON object on the last line of stdout", json_);
+        progressOptions(options_, progress_);
     }
     int run(const std::vector<std::string>& positional) override;
 
@@ -36,6 +38,7 @@ private:
     transfer::BakeRequest request_;
     std::string exportNpy_;
     bool json_ = false;
+    ProgressMode progress_ = ProgressMode::Auto;
 };
 
 int BakeFront::run(const std::vector<std::string>& positional) {
@@ -50,8 +53,8 @@ int BakeFront::run(const std::vector<std::string>& positional) {
         if (!ctx) return userError(ctx.error());
         context = std::move(ctx.value());
     }
-    Result<transfer::Baked> baked = transfer::bakeScene(context.get(), *scene, request_);
-    if (!baked) return userError(baked.error());
+    Result<transfer::Baked> baked = bakeWithProgress(context.get(), *scene, request_, progress_);
+    if (!baked) return bakeError(baked.error());
     if (!exportNpy_.empty())
         if (Status s = transfer::exportNpy(exportNpy_, *scene, baked->result); !s) return userError(s.error());
     printSummary(*scene, *baked);

@@ -39,6 +39,20 @@ void bakeOptions(cli::OptionSet& set, transfer::BakeRequest& r) {
     set.number("--batch", "V", "vertices per compute dispatch", r.batchVertices, 1u, 1u << 24);
 }
 
+void progressOptions(cli::OptionSet& set, ProgressMode& mode) {
+    set.group("progress");
+    auto setTo = [&mode](ProgressMode m) {
+        return [&mode, m](const std::string&) -> Status {
+            mode = m;
+            return {};
+        };
+    };
+    set.add({"--progress", "", "print the bake's progress line on stderr even when stderr is not a terminal", "",
+             setTo(ProgressMode::Always)});
+    set.add({"--quiet", "", "no progress line (by default there is one while a bake runs, when stderr is a terminal)",
+             "", setTo(ProgressMode::Never)});
+}
+
 void imageOptions(cli::OptionSet& set, const ImageFields& f) {
     set.group("image");
     if (f.width) set.number("--width", "W", "image width in pixels", *f.width, 1u, 16384u);

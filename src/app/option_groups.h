@@ -5,6 +5,7 @@
 //   device:    --device, --validate (every command), with --verbose and --help under "general"
 //   probe:     --probe, --probe-layout
 //   transfer:  --samples, --bands, --seed; bake and render add --fp16, --cpu, --batch
+//   progress:  --progress, --quiet (bake, render)
 //   image:     --width, --height, --no-background, --exposure, --tonemap
 //   shading:   --display, --ambient, --shown-bands, --show-update, --converge-filter
 //   lighting:  --window, --window-strength
@@ -41,6 +42,11 @@ void probeOptions(cli::OptionSet& set, ProbeArgs& fields, bool withFile = true);
 void transferOptions(cli::OptionSet& set, transfer::Settings& settings);
 // transferOptions, and --fp16, --cpu and --batch.
 void bakeOptions(cli::OptionSet& set, transfer::BakeRequest& request);
+
+// Whether a bake prints its progress line on stderr (app/bake_progress.h).
+enum class ProgressMode { Auto, Always, Never }; // Auto: when stderr is a terminal
+// --progress and --quiet; the later one given wins.
+void progressOptions(cli::OptionSet& set, ProgressMode& mode);
 
 struct ImageFields {
     uint32_t* width = nullptr;

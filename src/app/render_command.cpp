@@ -1,4 +1,5 @@
 // src/app/render_command.cpp: `vkprt render`: one offscreen image of a scene.
+#include "app/bake_progress.h"
 #include "app/command_common.h"
 #include "app/command_list.h"
 
@@ -40,6 +41,7 @@ public:
                                       "(as --display unshadowed)",
                       unshadowed_);
         lightingOptions(options_, window_, windowStrength_);
+        progressOptions(options_, progress_);
     }
     int run(const std::vector<std::string>& positional) override;
 
@@ -59,6 +61,7 @@ private:
     bool unshadowed_ = false;
     sh::Window window_ = sh::Window::Hanning; // the bundled suns ring into negative light at 4-8 bands without it
     double windowStrength_ = 1.0;
+    ProgressMode progress_ = ProgressMode::Auto;
     // Loaded by prepare():
     Scene scene_;
     Probe loadedProbe_;
@@ -103,8 +106,8 @@ int RenderFront::run(const std::vector<std::string>& positional) {
     pass.setAmbient(ambient_);
     pass.setShownBands(shownBands_);
     if (display_ != ScenePass::DisplayMode::Unshadowed) {
-        Result<transfer::Baked> b = transfer::bakeScene(&context, scene_, request_);
-        if (!b) return userError(b.error());
+        Result<transfer::Baked> b = bakeWithProgress(&context, scene_, request_, progress_);
+        if (!b) return bakeError(b.error());
         baked = std::move(b.value());
         pass.setTransfer(shownTransferView(context, *baked, request_.settings, shown));
         pass.setLightingWindow(window_, windowStrength_);
