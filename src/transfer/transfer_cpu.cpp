@@ -92,7 +92,7 @@ Result bakeCpu(const Inputs& in, const bvh::BvhScene& bvh, const Settings& setti
         std::unique_lock<std::mutex> lock(mutex);
         while (!finished.wait_for(lock, std::chrono::milliseconds(250), [&] { return running == 0; })) {
             lock.unlock();
-            if (!progress(now())) stop = true;
+            if (!stop && !progress(now())) stop = true; // then only the blocks under way finish, unreported
             lock.lock();
         }
     }
