@@ -149,6 +149,7 @@ add_library(prt_transfer STATIC
   src/transfer/direction_set.cpp
   src/transfer/transfer_cpu.cpp
   src/transfer/transfer_pass.cpp
+  src/transfer/chunk_sizer.cpp
   src/transfer/bake.cpp)
 add_library(prt_render STATIC
   src/render/camera.cpp
@@ -174,6 +175,7 @@ add_library(prt_app STATIC
   src/app/cli.cpp
   src/app/commands.cpp
   src/app/command_common.cpp
+  src/app/bake_progress.cpp
   src/app/option_groups.cpp
   src/app/bake_command.cpp
   src/app/render_command.cpp
