@@ -92,10 +92,10 @@ bool hitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact) {
     precise float v = (d.x * q.x + d.y * q.y + d.z * q.z) * sign;
     precise float t = (e2.x * q.x + e2.y * q.y + e2.z * q.z) * sign;
     precise float band = tContact * absDet;
-    const bool hit = !(det == 0.0) && !(u < 0.0 || u > absDet) && !(v < 0.0 || u + v > absDet) && t < kInf * absDet;
-    if (!hit || t > band || (det > 0.0 && t >= -band)) return hit;
+    const bool inside = !(det == 0.0) && !(u < 0.0 || u > absDet) && !(v < 0.0 || u + v > absDet) && t < kInf * absDet;
+    if (inside && (t > band || (det > 0.0 && t >= -band))) return true;
     // Rare (a back face met within the band): only then the depth test's cross product.
-    return det < 0.0 && t > 0.0 && behindPlane(t, d, e1, e2, tContact);
+    return inside && det < 0.0 && t > 0.0 && behindPlane(t, d, e1, e2, tContact);
 }
 
 vec3 baseDirection(uint j) { return imageLoad(directionSet, int(j)).xyz; }

@@ -21,6 +21,10 @@ void sceneOptions(cli::OptionSet& set, LoadOptions& load, std::string* cameraNod
     set.group("scene");
     set.number("--scene", "N", "the glTF scene of the file to load, numbered from 0", load.scene, 0, 1 << 20)
         .defaultText = "the file's default scene";
+    set.number("--weld", "DEG", "weld vertices at the same position and texture coordinate whose normals lie within "
+                                "DEG degrees (hard edges beyond it stay hard): fewer vertices to bake",
+               load.weldDegrees, 0.0f, 180.0f)
+        .defaultText = "no welding";
     if (cameraNode)
         set.text("--camera-node", "NAME", "start from the view of the file's camera node NAME", *cameraNode,
                  "the file's first perspective camera, else a view that frames the scene");

@@ -3,7 +3,7 @@
 // initialisers (transfer::Settings for bake and render, SessionOptions for bench and view, ...), or what a
 // command front sets before declaring. Fields a command does not take are null, and their options are left out.
 //   device:    --device, --validate (every command), with --verbose and --help under "general"
-//   scene:     --scene, --camera-node
+//   scene:     --scene, --weld, --camera-node
 //   probe:     --probe, --probe-layout
 //   transfer:  --samples, --bands, --seed; bake and render add --fp16, --cpu, --batch
 //   progress:  --progress, --quiet (bake, render)
@@ -83,7 +83,8 @@ struct ScriptFields {
 void scriptOptions(cli::OptionSet& set, const ScriptFields& fields, bool scriptRequired,
                    const std::string& whenNoCapture);
 
-// --scene N (every command that loads a scene) and, where a view starts (render, bench, view), --camera-node NAME.
+// --scene N and --weld DEG (every command that loads a scene) and, where a view starts (render, bench, view),
+// --camera-node NAME.
 void sceneOptions(cli::OptionSet& set, LoadOptions& load, std::string* cameraNode);
 
 // The name of each choice's value, as the options spell it.

@@ -569,6 +569,11 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
     Loader loader(model, scene, options);
     if (Status s = loader.run(); !s) return fileError(path, s.error().message);
     if (!warn.empty()) scene.warnings.push_back("tinygltf: " + oneLine(warn));
+    if (options.weldDegrees >= 0.0f)
+        for (Mesh& mesh : scene.meshes) {
+            weldVertices(mesh, options.weldDegrees);
+            computeBounds(mesh);
+        }
     return scene;
 }
 

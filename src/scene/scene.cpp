@@ -2,9 +2,70 @@
 #include "scene/scene.h"
 
 #include <array>
+#include <cmath>
+#include <cstring>
 #include <map>
+#include <unordered_map>
 
 namespace vkprt {
+
+size_t weldVertices(Mesh& mesh, float maxDegrees) {
+    const float cosLimit = std::cos(glm::radians(std::min(std::max(maxDegrees, 0.0f), 180.0f)));
+    const bool textured = !mesh.uvs.empty();
+    // The bits of a vertex's position and texture coordinate: equal keys, the same point of the same texel.
+    using Key = std::array<uint32_t, 5>;
+    struct KeyHash {
+        size_t operator()(const Key& k) const {
+            uint64_t h = 1469598103934665603ull;
+            for (uint32_t v : k) h = (h ^ v) * 1099511628211ull;
+            return size_t(h);
+        }
+    };
+    std::unordered_map<Key, std::vector<uint32_t>, KeyHash> groups; // key -> the new vertices at it
+    std::vector<uint32_t> remap(mesh.positions.size());
+    std::vector<glm::vec3> positions, normalSums, firstNormals;
+    std::vector<glm::vec2> uvs;
+    for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
+        Key key{};
+        std::memcpy(key.data(), &mesh.positions[v], 12);
+        if (textured) std::memcpy(key.data() + 3, &mesh.uvs[v], 8);
+        const glm::vec3 n = mesh.normals[v];
+        std::vector<uint32_t>& group = groups[key];
+        uint32_t target = UINT32_MAX;
+        for (uint32_t g : group)
+            if (glm::dot(firstNormals[g], n) >= cosLimit) {
+                target = g;
+                break;
+            }
+        if (target == UINT32_MAX) {
+            target = uint32_t(positions.size());
+            group.push_back(target);
+            positions.push_back(mesh.positions[v]);
+            normalSums.push_back(glm::vec3(0.0f));
+            firstNormals.push_back(n);
+            if (textured) uvs.push_back(mesh.uvs[v]);
+        }
+        normalSums[target] += n;
+        remap[v] = target;
+    }
+    const size_t removed = mesh.positions.size() - positions.size();
+    std::vector<uint32_t> indices;
+    indices.reserve(mesh.indices.size());
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t a = remap[mesh.indices[t]], b = remap[mesh.indices[t + 1]], c = remap[mesh.indices[t + 2]];
+        if (a == b || b == c || c == a) continue;
+        indices.insert(indices.end(), {a, b, c});
+    }
+    mesh.positions = std::move(positions);
+    mesh.normals.resize(normalSums.size());
+    for (size_t i = 0; i < normalSums.size(); ++i) {
+        const float len = glm::length(normalSums[i]);
+        mesh.normals[i] = len > 1e-12f ? normalSums[i] / len : firstNormals[i];
+    }
+    mesh.uvs = std::move(uvs);
+    mesh.indices = std::move(indices);
+    return removed;
+}
 
 Bounds Bounds::transformed(const glm::mat4& m) const {
     Bounds out;

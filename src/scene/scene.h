@@ -107,14 +107,25 @@ void computeNormals(Mesh& mesh);
 glm::mat3 normalWorldFromObject(const glm::mat4& worldFromObject);
 void computeBounds(Mesh& mesh);
 
+// Welds coincident vertices, as the thesis did (its default scene went from 10,450 to 5,612 vertices): vertices
+// with the same position (bit for bit: glTF splits a vertex at hard edges and seams at the same coordinates) and
+// the same texture coordinate become one when their normals lie within `maxDegrees` of each other, so that hard
+// edges (a cube's, at 90 degrees) stay hard. A vertex joins the first group of its position whose first
+// member's normal is within the angle; the group's normal is its members' normalized sum. Indices follow;
+// triangles keep their winding; degenerate ones (two corners welded into one) are dropped. Returns how many
+// vertices were removed.
+size_t weldVertices(Mesh& mesh, float maxDegrees);
+
 // Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): one scene's node tree (the default,
 // or LoadOptions::scene), its camera nodes, and the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
 // is wrong in one line; unsupported features become Scene::warnings, and so does a texture that is missing or
 // cannot be decoded (its object keeps its baseColorFactor alone).
 // `scene`: the index of the glTF scene to load (--scene N); -1 takes the file's default scene (or scene 0, or
 // with no scenes every root node). An index the file does not have is an Error naming the count.
+// `weldDegrees` >= 0 (--weld): every mesh's vertices are welded after loading (weldVertices).
 struct LoadOptions {
     int scene = -1;
+    float weldDegrees = -1.0f; // < 0: no welding
 };
 Result<Scene> loadScene(const std::string& path, const LoadOptions& options = {});
 

@@ -53,6 +53,10 @@ expect_error 2 "--device" render "$scene" --device no-such-device-anywhere
 expect_error 2 "has 1 scene(s)" render "$scene" --scene 1
 expect_error 2 "has no camera node of that name (it has no cameras)" render "$scene" --camera-node Eye
 expect_error 2 "has 1 scene(s)" bake "$scene" --scene 3
+expect_error 2 "--weld: 200 is out of range" bake "$scene" --weld 200
+# --weld: the cube's 90-degree edges stay hard at 60 degrees and weld at 95 (10,450 vertices to 10,266).
+"$vkprt" bake "$scene" --samples 16 --weld 60 | grep -q ": 5 objects, 10450 vertices" || fail "--weld 60 welded a hard edge"
+"$vkprt" bake "$scene" --samples 16 --weld 95 | grep -q ": 5 objects, 10266 vertices" || fail "--weld 95 did not weld the cube's edges"
 expect_error 2 "frobnicate" frobnicate
 probe=$src/scenes/probes/potsdamer_platz_1k.hdr
 expect_error 2 "--bands" sh "$probe" --bands 9

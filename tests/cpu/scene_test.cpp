@@ -68,3 +68,36 @@ TEST(Scene, DefaultSceneSolidsAreOutwardClosedAndItsPlanesNot) {
         EXPECT_EQ(isOutwardClosedSurface(scene->meshes[o.mesh]), solid) << o.name;
     }
 }
+
+// Welding: a split cube keeps its 24 vertices below 90 degrees (hard edges stay hard) and becomes 8 corners
+// above, each with the normalized sum of its faces' normals, the triangles still facing out; vertices at one
+// position with different texture coordinates stay apart; a triangle two of whose corners weld is dropped.
+TEST(Scene, WeldingMergesCoincidentVerticesWithinTheAngle) {
+    Mesh hard = splitCube();
+    EXPECT_EQ(weldVertices(hard, 30.0f), 0u);
+    EXPECT_EQ(hard.positions.size(), 24u);
+    Mesh soft = splitCube();
+    EXPECT_EQ(weldVertices(soft, 91.0f), 16u);
+    ASSERT_EQ(soft.positions.size(), 8u);
+    EXPECT_EQ(soft.indices.size(), 36u);
+    for (size_t v = 0; v < 8; ++v) {
+        const glm::vec3 outward = glm::normalize(soft.positions[v] - glm::vec3(0.5f));
+        EXPECT_NEAR(glm::dot(soft.normals[v], outward), 1.0f, 1e-5f) << v; // the corner's diagonal
+    }
+    EXPECT_TRUE(isOutwardClosedSurface(soft));
+    // Same position, different uv: kept apart; same position and uv: welded.
+    Mesh seam;
+    seam.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {0, 1, 0}, {-1, 0, 0}};
+    seam.normals.assign(6, glm::vec3(0, 0, 1));
+    seam.uvs = {{0, 0}, {1, 0}, {0, 1}, {0.5f, 0}, {0, 1}, {1, 1}};
+    seam.indices = {0, 1, 2, 3, 4, 5};
+    EXPECT_EQ(weldVertices(seam, 10.0f), 1u); // vertex 4 joins vertex 2; vertex 3 (another uv) stays
+    EXPECT_EQ(seam.indices, (std::vector<uint32_t>{0, 1, 2, 3, 2, 4}));
+    // A sliver whose two corners share a position: dropped.
+    Mesh sliver;
+    sliver.positions = {{0, 0, 0}, {1, 0, 0}, {1, 0, 0}};
+    sliver.normals.assign(3, glm::vec3(0, 0, 1));
+    sliver.indices = {0, 1, 2};
+    EXPECT_EQ(weldVertices(sliver, 0.0f), 1u);
+    EXPECT_TRUE(sliver.indices.empty());
+}
