@@ -46,7 +46,7 @@ private:
 int BakeFront::run(const std::vector<std::string>& positional) {
     applyVerbosity(device_);
     request_.scenePath = positional[0];
-    request_.sceneIndex = load_.scene;
+    request_.variant = loadVariant(load_);
     Result<Scene> scene = loadScene(positional[0], load_);
     if (!scene) return userError(scene.error());
     printWarnings(*scene);

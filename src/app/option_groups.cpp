@@ -25,6 +25,10 @@ void sceneOptions(cli::OptionSet& set, LoadOptions& load, std::string* cameraNod
                                 "DEG degrees (hard edges beyond it stay hard): fewer vertices to bake",
                load.weldDegrees, 0.0f, 180.0f)
         .defaultText = "no welding";
+    set.number("--max-edge", "F", "split triangle edges longer than F times the scene's diagonal (after --weld), so "
+                                  "that large receivers show the shadows cast on them",
+               load.maxEdge, 0.0f, 1.0f)
+        .defaultText = "no refinement";
     if (cameraNode)
         set.text("--camera-node", "NAME", "start from the view of the file's camera node NAME", *cameraNode,
                  "the file's first perspective camera, else a view that frames the scene");

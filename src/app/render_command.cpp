@@ -92,7 +92,7 @@ Status RenderFront::prepare(const std::string& scenePath) {
     if (unshadowed_) display_ = ScenePass::DisplayMode::Unshadowed;
     if (noCache_) request_.cacheDir.clear();
     request_.scenePath = scenePath;
-    request_.sceneIndex = load_.scene;
+    request_.variant = loadVariant(load_);
     return {};
 }
 

@@ -5,6 +5,7 @@
 // byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -538,7 +539,38 @@ bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::stri
 }
 
 
+// --max-edge: each mesh refined to maxEdge times the scene's diagonal, in its own units (the smallest scale any
+// object that uses it gives it: a mesh placed twice is refined for the larger of its two instances' needs).
+void refineScene(Scene& scene, float maxEdge) {
+    const float limit = maxEdge * std::max(glm::length(scene.worldBounds().extent()), 1e-6f);
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        float scale = 0.0f; // the largest world length one object unit becomes, over the objects of this mesh
+        for (const Object& o : scene.objects)
+            if (o.mesh == m)
+                for (int c = 0; c < 3; ++c) scale = std::max(scale, glm::length(glm::vec3(o.worldFromObject[c])));
+        if (scale > 0.0f) {
+            refineMesh(scene.meshes[m], limit / scale);
+            computeBounds(scene.meshes[m]);
+        }
+    }
+}
+
 } // namespace
+
+std::string loadVariant(const LoadOptions& o) {
+    char buffer[96] = "";
+    std::string out;
+    if (o.scene >= 0) out += ".scene" + std::to_string(o.scene);
+    if (o.weldDegrees >= 0.0f) {
+        std::snprintf(buffer, sizeof buffer, ".weld%g", double(o.weldDegrees));
+        out += buffer;
+    }
+    if (o.maxEdge > 0.0f) {
+        std::snprintf(buffer, sizeof buffer, ".edge%g", double(o.maxEdge));
+        out += buffer;
+    }
+    return out;
+}
 
 Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
     std::string ext = fileExtension(path);
@@ -574,6 +606,7 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
             weldVertices(mesh, options.weldDegrees);
             computeBounds(mesh);
         }
+    if (options.maxEdge > 0.0f) refineScene(scene, options.maxEdge);
     return scene;
 }
 

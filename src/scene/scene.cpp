@@ -67,6 +67,66 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
     return removed;
 }
 
+size_t refineMesh(Mesh& mesh, float maxLength) {
+    if (!(maxLength > 0.0f)) return 0;
+    const size_t before = mesh.positions.size();
+    const bool textured = !mesh.uvs.empty();
+    const float limit2 = maxLength * maxLength;
+    for (int pass = 0; pass < 64; ++pass) {
+        std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoints; // marked edge (lower, higher index) -> vertex
+        auto edgeKey = [](uint32_t a, uint32_t b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t a = mesh.indices[t + k], b = mesh.indices[t + (k + 1) % 3];
+                const glm::vec3 e = mesh.positions[a] - mesh.positions[b];
+                if (glm::dot(e, e) > limit2) midpoints.emplace(edgeKey(a, b), UINT32_MAX);
+            }
+        if (midpoints.empty()) break;
+        for (auto& [edge, vertex] : midpoints) {
+            const auto [a, b] = edge;
+            vertex = uint32_t(mesh.positions.size());
+            mesh.positions.push_back((mesh.positions[a] + mesh.positions[b]) * 0.5f);
+            const glm::vec3 n = mesh.normals[a] + mesh.normals[b];
+            mesh.normals.push_back(glm::dot(n, n) > 1e-20f ? glm::normalize(n) : mesh.normals[a]);
+            if (textured) mesh.uvs.push_back((mesh.uvs[a] + mesh.uvs[b]) * 0.5f);
+        }
+        std::vector<uint32_t> out;
+        out.reserve(mesh.indices.size() * 2);
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+            const uint32_t v[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+            uint32_t m[3]; // midpoint of edge k (v[k], v[k+1]), or UINT32_MAX
+            int marked = 0;
+            for (int k = 0; k < 3; ++k) {
+                auto it = midpoints.find(edgeKey(v[k], v[(k + 1) % 3]));
+                m[k] = it == midpoints.end() ? UINT32_MAX : it->second;
+                marked += m[k] != UINT32_MAX;
+            }
+            if (marked == 0) {
+                out.insert(out.end(), {v[0], v[1], v[2]});
+            } else if (marked == 3) {
+                out.insert(out.end(), {v[0], m[0], m[2], m[0], v[1], m[1], m[2], m[1], v[2], m[0], m[1], m[2]});
+            } else if (marked == 1) {
+                const int k = m[0] != UINT32_MAX ? 0 : m[1] != UINT32_MAX ? 1 : 2;
+                const uint32_t a = v[k], b = v[(k + 1) % 3], c = v[(k + 2) % 3], mid = m[k];
+                out.insert(out.end(), {a, mid, c, mid, b, c});
+            } else { // two: the unmarked edge k; the corner across from it is c = v[k + 2]
+                const int k = m[0] == UINT32_MAX ? 0 : m[1] == UINT32_MAX ? 1 : 2;
+                const uint32_t a = v[k], b = v[(k + 1) % 3], c = v[(k + 2) % 3];
+                const uint32_t mbc = m[(k + 1) % 3], mca = m[(k + 2) % 3];
+                // the corner triangle at c, then the quad a b mbc mca split along its shorter diagonal
+                out.insert(out.end(), {mca, mbc, c});
+                const glm::vec3 d1 = mesh.positions[a] - mesh.positions[mbc], d2 = mesh.positions[b] - mesh.positions[mca];
+                if (glm::dot(d1, d1) <= glm::dot(d2, d2))
+                    out.insert(out.end(), {a, b, mbc, a, mbc, mca});
+                else
+                    out.insert(out.end(), {a, b, mca, b, mbc, mca});
+            }
+        }
+        mesh.indices = std::move(out);
+    }
+    return mesh.positions.size() - before;
+}
+
 Bounds Bounds::transformed(const glm::mat4& m) const {
     Bounds out;
     if (empty()) return out;

@@ -116,17 +116,30 @@ void computeBounds(Mesh& mesh);
 // vertices were removed.
 size_t weldVertices(Mesh& mesh, float maxDegrees);
 
+// Splits every edge longer than `maxLength` (object units) at its midpoint until none is, red-green style: each
+// pass marks the long edges, and a triangle with one, two or three marked edges becomes two, three or four, all
+// with the winding they came from; a marked edge gets one midpoint vertex that both its triangles use, so the
+// mesh stays without cracks. Midpoints take the mean of the two ends' position and texture coordinate and their
+// normalized mean normal. Returns the vertices added.
+size_t refineMesh(Mesh& mesh, float maxLength);
+
 // Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): one scene's node tree (the default,
 // or LoadOptions::scene), its camera nodes, and the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
 // is wrong in one line; unsupported features become Scene::warnings, and so does a texture that is missing or
 // cannot be decoded (its object keeps its baseColorFactor alone).
 // `scene`: the index of the glTF scene to load (--scene N); -1 takes the file's default scene (or scene 0, or
 // with no scenes every root node). An index the file does not have is an Error naming the count.
-// `weldDegrees` >= 0 (--weld): every mesh's vertices are welded after loading (weldVertices).
+// `weldDegrees` >= 0 (--weld): every mesh's vertices are welded after loading (weldVertices); then with
+// `maxEdge` > 0 (--max-edge) every triangle edge longer than maxEdge times the scene's world-space diagonal is
+// split (refineMesh, in each object's own units), so that large receivers get vertices enough to show a shadow.
 struct LoadOptions {
     int scene = -1;
     float weldDegrees = -1.0f; // < 0: no welding
+    float maxEdge = 0.0f;      // of the scene's diagonal; 0: no refinement
 };
 Result<Scene> loadScene(const std::string& path, const LoadOptions& options = {});
+// The load options as part of a file name: "" for the defaults, else ".scene<N>", ".weld<DEG>", ".edge<F>" for
+// those given (a bake cache file of the same scene file loaded otherwise is another file).
+std::string loadVariant(const LoadOptions& options);
 
 } // namespace vkprt

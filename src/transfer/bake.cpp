@@ -41,8 +41,8 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     if (!request.cacheDir.empty()) {
         key = cacheKey(scene, request.settings);
         out.cacheFile = cachePath(request.cacheDir, request.scenePath, request.settings);
-        if (request.sceneIndex >= 0) // another scene of the same file: another file (before the extension)
-            out.cacheFile.insert(out.cacheFile.rfind('.'), ".scene" + std::to_string(request.sceneIndex));
+        if (!request.variant.empty()) // loaded otherwise (another scene, welded, refined): another file
+            out.cacheFile.insert(out.cacheFile.rfind('.'), request.variant);
         CacheLoad load = loadCache(out.cacheFile, key, request.settings, vertices, objects);
         switch (load.state) {
         case CacheState::Loaded:

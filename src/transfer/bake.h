@@ -16,7 +16,7 @@ namespace vkprt::transfer {
 struct BakeRequest {
     Settings settings;
     std::string scenePath;     // names the cache file
-    int sceneIndex = -1;       // the glTF scene loaded (LoadOptions::scene); >= 0 adds ".scene<N>" to the cache name
+    std::string variant;       // loadVariant of how the scene was loaded: added to the cache file's name
     std::string cacheDir;      // empty: no cache
     bool cpu = false;          // the CPU reference instead of the device
     uint32_t batchVertices = 4096;

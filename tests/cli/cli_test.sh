@@ -57,6 +57,11 @@ expect_error 2 "--weld: 200 is out of range" bake "$scene" --weld 200
 # --weld: the cube's 90-degree edges stay hard at 60 degrees and weld at 95 (10,450 vertices to 10,266).
 "$vkprt" bake "$scene" --samples 16 --weld 60 | grep -q ": 5 objects, 10450 vertices" || fail "--weld 60 welded a hard edge"
 "$vkprt" bake "$scene" --samples 16 --weld 95 | grep -q ": 5 objects, 10266 vertices" || fail "--weld 95 did not weld the cube's edges"
+expect_error 2 "--max-edge: 2 is out of range" bake "$scene" --max-edge 2
+# --max-edge: the floor's and walls' long edges split; the bake and the render see the same, larger vertex count.
+"$vkprt" bake "$scene" --samples 16 --max-edge 0.01 --json >"$tmp/refined" 2>/dev/null || fail "bake --max-edge failed"
+"$python" -c 'import json, sys; v = json.loads(open(sys.argv[1]).read().splitlines()[-1])["vertices"]; sys.exit(0 if v > 2 * 10450 else 1)' \
+  "$tmp/refined" || fail "--max-edge 0.01 did not refine the floor and the walls"
 expect_error 2 "frobnicate" frobnicate
 probe=$src/scenes/probes/potsdamer_platz_1k.hdr
 expect_error 2 "--bands" sh "$probe" --bands 9

@@ -101,3 +101,43 @@ TEST(Scene, WeldingMergesCoincidentVerticesWithinTheAngle) {
     EXPECT_EQ(weldVertices(sliver, 0.0f), 1u);
     EXPECT_TRUE(sliver.indices.empty());
 }
+
+// Refinement: every edge ends up no longer than the limit; the surface is the same (area, facing) and stays
+// closed without cracks (a split cube refined is still an outward closed surface: every edge has its twin, so no
+// T-junction); midpoints carry the mean texture coordinate.
+TEST(Scene, RefinementSplitsLongEdgesWithoutCracks) {
+    Mesh cube = splitCube();
+    auto area = [](const Mesh& m) {
+        double a = 0.0;
+        for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
+            a += 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[m.indices[t + 1]] - m.positions[m.indices[t]]),
+                                              glm::dvec3(m.positions[m.indices[t + 2]] - m.positions[m.indices[t]])));
+        return a;
+    };
+    const double before = area(cube);
+    const size_t added = refineMesh(cube, 0.3f);
+    EXPECT_GT(added, 0u);
+    EXPECT_EQ(cube.positions.size(), 24u + added);
+    EXPECT_NEAR(area(cube), before, 1e-5);
+    for (size_t t = 0; t + 2 < cube.indices.size(); t += 3) {
+        const glm::vec3 a = cube.positions[cube.indices[t]], b = cube.positions[cube.indices[t + 1]],
+                        c = cube.positions[cube.indices[t + 2]];
+        for (const glm::vec3& e : {b - a, c - b, a - c}) EXPECT_LE(glm::length(e), 0.3f + 1e-6f);
+        const glm::vec3 n = glm::cross(b - a, c - a);
+        EXPECT_GT(glm::dot(n, cube.normals[cube.indices[t]]), 0.0f) << "a triangle turned over";
+    }
+    EXPECT_TRUE(isOutwardClosedSurface(cube)) << "a crack or a T-junction";
+    // A textured triangle: its midpoints' uvs are the means of the ends'.
+    Mesh tri;
+    tri.positions = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}};
+    tri.normals.assign(3, glm::vec3(0, 0, 1));
+    tri.uvs = {{0, 0}, {1, 0}, {0, 1}};
+    tri.indices = {0, 1, 2};
+    refineMesh(tri, 1.5f);
+    for (size_t v = 3; v < tri.positions.size(); ++v) {
+        const glm::vec3 p = tri.positions[v];
+        EXPECT_NEAR(tri.uvs[v].x, p.x / 2.0f, 1e-6f); // uv = position / 2 on this triangle
+        EXPECT_NEAR(tri.uvs[v].y, p.y / 2.0f, 1e-6f);
+    }
+    EXPECT_EQ(refineMesh(tri, 10.0f), 0u) << "nothing longer than the limit";
+}
