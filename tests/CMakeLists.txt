@@ -66,6 +66,8 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.
 set_tests_properties(install PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME plot_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_bench_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_bench PROPERTIES LABELS cli TIMEOUT 120)
+add_test(NAME chess_board COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/chess_board_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(chess_board PROPERTIES LABELS cli TIMEOUT 300)
 
 prt_add_shaders(vkprt_test_shaders
   tests/gpu/shaders/layout_echo.comp

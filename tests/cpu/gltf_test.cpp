@@ -14,6 +14,7 @@
 #include "image/image_io.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
+#include "session/script.h"
 
 using namespace vkprt;
 namespace fs = std::filesystem;
@@ -520,6 +521,22 @@ TEST(Gltf, ScenesAndCameraNodes) {
     Result<Scene> none = loadScene(path, {2});
     ASSERT_FALSE(none.ok());
     EXPECT_NE(none.error().message.find("has 2 scene(s)"), std::string::npos) << none.error().message;
+}
+
+// The chessboard scene (tools/make_chess_board.py): the thesis's scale, the chess set's objects, and its two
+// scripts name objects it has.
+TEST(Gltf, ChessboardSceneHasTheThesisScaleAndItsScriptsFit) {
+    Result<Scene> scene = loadScene(PRT_SOURCE_DIR "/scenes/chess/chess.gltf");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    EXPECT_EQ(scene->objects.size(), 37u);
+    EXPECT_EQ(scene->vertexCount(), 143778u);
+    EXPECT_EQ(scene->meshes[scene->findObject("board")->mesh].positions.size(), 96154u);
+    EXPECT_EQ(scene->textures.size(), 3u) << "the textures are read from ../chess_set/";
+    for (const char* script : {"chess_knight.json", "chess_queen.json"}) {
+        Result<Script> s = loadScript(std::string(PRT_SOURCE_DIR "/scenes/scripts/") + script);
+        ASSERT_TRUE(s.ok()) << s.error().message;
+        EXPECT_TRUE(checkObjects(*s, *scene).ok()) << script;
+    }
 }
 
 TEST(Gltf, ChessSetHasItsTextures) {
