@@ -120,14 +120,47 @@ glm::vec3 rotate(const glm::vec4& q, const glm::vec3& v) { // unit quaternion (x
     return 2.0f * glm::dot(u, v) * u + (q.w * q.w - glm::dot(u, u)) * v + 2.0f * q.w * glm::cross(u, v);
 }
 
+// The object whose range holds global vertex v.
+uint32_t objectOf(const transfer::Inputs& inputs, uint32_t v) {
+    uint32_t object = 0;
+    while (object + 1 < inputs.objects.size() && inputs.objects[object + 1].info.x <= v) ++object;
+    return object;
+}
+
+// Vertex v's sample j as a world direction: s = Q_v b_j in its object's frame, turned into world space.
+glm::dvec3 worldDirection(const transfer::Inputs& inputs, uint32_t v, uint32_t j, glm::vec3* frameDirection = nullptr) {
+    const gpu::TransferVertex& tv = inputs.vertices[v];
+    const gpu::TransferObject& to = inputs.objects[objectOf(inputs, v)];
+    const glm::vec3 s = rotate(tv.rotation, glm::vec3(inputs.directions[j]));
+    if (frameDirection) *frameDirection = s;
+    return glm::dvec3(glm::dot(glm::vec3(to.worldFromFrame0), s), glm::dot(glm::vec3(to.worldFromFrame1), s),
+                      glm::dot(glm::vec3(to.worldFromFrame2), s));
+}
+
+// Whether some ray of vertex v's first `samples` directions (both hemispheres) meets, within the contact band of
+// its origin (|t| <= 2 epsilon), a surface for which `counts(hit)` holds (up to 8 surfaces a ray, nearest first).
+template <class Counts>
+bool anyBandHit(const reference::Tracer& tracer, const transfer::Inputs& inputs, uint32_t v, uint32_t samples,
+                Counts counts) {
+    const glm::dvec3 origin(glm::vec3(inputs.vertices[v].origin));
+    const double band = 2.0 * inputs.epsilon;
+    for (uint32_t j = 0; j < samples; ++j) {
+        const glm::dvec3 d = worldDirection(inputs, v, j);
+        double from = -band;
+        reference::Tracer::Hit hit;
+        for (int k = 0; k < 8 && tracer.nearest(origin, d, band, hit, from) && hit.t <= band; ++k) {
+            if (counts(hit)) return true;
+            from = hit.t + 1e-6 * band;
+        }
+    }
+    return false;
+}
+
 // What vertex v's rays meet first (no rule): nothing, a face within the contact band (front or back), or one
 // beyond it; for the back faces in the band, how far behind their plane the origin lies.
 void explain(const Scene& scene, const transfer::Inputs& inputs, uint32_t v, uint32_t samples) {
     const reference::Tracer tracer(scene, reference::Tolerance::Exact, reference::Policy::Free);
     const gpu::TransferVertex& tv = inputs.vertices[v];
-    uint32_t object = 0;
-    while (object + 1 < inputs.objects.size() && inputs.objects[object + 1].info.x <= v) ++object;
-    const gpu::TransferObject& to = inputs.objects[object];
     const double eps = inputs.epsilon, band = 2.0 * eps;
     // Ahead of the origin (t > 0): nothing, a face within the band (front or back), one beyond; behind it (t in
     // [-2 eps, 0]): a front face the rule counts.
@@ -147,11 +180,10 @@ void explain(const Scene& scene, const transfer::Inputs& inputs, uint32_t v, uin
         return std::string(t);
     };
     for (uint32_t j = 0; j < samples; ++j) {
-        const glm::vec3 s = rotate(tv.rotation, glm::vec3(inputs.directions[j]));
+        glm::vec3 s;
+        const glm::dvec3 d = worldDirection(inputs, v, j, &s);
         if (!(glm::dot(glm::vec3(tv.normal), s) > 0.0f)) continue;
         ++traced;
-        const glm::dvec3 d(glm::dot(glm::vec3(to.worldFromFrame0), s), glm::dot(glm::vec3(to.worldFromFrame1), s),
-                           glm::dot(glm::vec3(to.worldFromFrame2), s));
         const glm::dvec3 origin(glm::vec3(tv.origin));
         reference::Tracer::Hit hit, behind;
         if (tracer.nearest(origin, d, band, behind, -band) && behind.t <= 0.0 && behind.facing < 0.0) {
@@ -188,46 +220,17 @@ void explain(const Scene& scene, const transfer::Inputs& inputs, uint32_t v, uin
 // object within the contact band of its origin (|t| <= 2 epsilon). There every rule must guess (a cube's
 // bottom face on the floor, a floor vertex at a wall's foot): "away from object contacts" leaves them out.
 bool touchesAnotherObject(const reference::Tracer& tracer, const transfer::Inputs& inputs, uint32_t v, uint32_t samples) {
-    const gpu::TransferVertex& tv = inputs.vertices[v];
-    uint32_t object = 0;
-    while (object + 1 < inputs.objects.size() && inputs.objects[object + 1].info.x <= v) ++object;
-    const gpu::TransferObject& to = inputs.objects[object];
-    const double band = 2.0 * inputs.epsilon;
-    for (uint32_t j = 0; j < samples; ++j) {
-        const glm::vec3 s = rotate(tv.rotation, glm::vec3(inputs.directions[j]));
-        const glm::dvec3 d(glm::dot(glm::vec3(to.worldFromFrame0), s), glm::dot(glm::vec3(to.worldFromFrame1), s),
-                           glm::dot(glm::vec3(to.worldFromFrame2), s));
-        double from = -band;
-        reference::Tracer::Hit hit;
-        for (int k = 0; k < 8 && tracer.nearest(glm::dvec3(glm::vec3(tv.origin)), d, band, hit, from) && hit.t <= band; ++k) {
-            if (hit.object != object) return true;
-            from = hit.t + 1e-6 * band;
-        }
-    }
-    return false;
+    const uint32_t object = objectOf(inputs, v);
+    return anyBandHit(tracer, inputs, v, samples, [&](const reference::Tracer::Hit& h) { return h.object != object; });
 }
 
 // Whether a ray of vertex v meets, within the contact band, a face whose plane passes within 1/20 epsilon of its
 // origin: there the origin lies on that face's plane up to rounding, and a tracer without a contact rule answers
 // by rounding (a hit at t = 0+ or 0-), so that neither answer is the truth.
 bool onAnotherPlane(const reference::Tracer& tracer, const transfer::Inputs& inputs, uint32_t v, uint32_t samples) {
-    const gpu::TransferVertex& tv = inputs.vertices[v];
-    uint32_t object = 0;
-    while (object + 1 < inputs.objects.size() && inputs.objects[object + 1].info.x <= v) ++object;
-    const gpu::TransferObject& to = inputs.objects[object];
-    const double band = 2.0 * inputs.epsilon;
-    for (uint32_t j = 0; j < samples; ++j) {
-        const glm::vec3 s = rotate(tv.rotation, glm::vec3(inputs.directions[j]));
-        const glm::dvec3 d(glm::dot(glm::vec3(to.worldFromFrame0), s), glm::dot(glm::vec3(to.worldFromFrame1), s),
-                           glm::dot(glm::vec3(to.worldFromFrame2), s));
-        double from = -band;
-        reference::Tracer::Hit hit;
-        for (int k = 0; k < 8 && tracer.nearest(glm::dvec3(glm::vec3(tv.origin)), d, band, hit, from) && hit.t <= band; ++k) {
-            if (std::abs(hit.t * hit.facing) < 0.05 * inputs.epsilon) return true;
-            from = hit.t + 1e-6 * band;
-        }
-    }
-    return false;
+    return anyBandHit(tracer, inputs, v, samples, [&](const reference::Tracer::Hit& h) {
+        return std::abs(h.t * h.facing) < 0.05 * inputs.epsilon;
+    });
 }
 
 std::string statsJson(const Stats& s) {
@@ -299,8 +302,7 @@ int main(int argc, char** argv) {
             });
             for (int k = 0; k < opt.worst && k < int(order.size()); ++k) {
                 const uint32_t v = order[k];
-                uint32_t object = 0;
-                while (object + 1 < inputs.objects.size() && inputs.objects[object + 1].info.x <= v) ++object;
+                const uint32_t object = objectOf(inputs, v);
                 const glm::vec4 o = inputs.vertices[v].origin;
                 std::printf("  vertex %u (object %u %s, local %u) at (%.4f, %.4f, %.4f): vkprt %.3f, contact %.3f, "
                             "free %.3f, shown %.3f\n",

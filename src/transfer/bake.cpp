@@ -40,9 +40,7 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     uint64_t key = 0;
     if (!request.cacheDir.empty()) {
         key = cacheKey(scene, request.settings);
-        out.cacheFile = cachePath(request.cacheDir, request.scenePath, request.settings);
-        if (!request.variant.empty()) // loaded otherwise (another scene, welded, refined): another file
-            out.cacheFile.insert(out.cacheFile.rfind('.'), request.variant);
+        out.cacheFile = cachePath(request.cacheDir, request.scenePath, request.settings, request.variant);
         CacheLoad load = loadCache(out.cacheFile, key, request.settings, vertices, objects);
         switch (load.state) {
         case CacheState::Loaded:

@@ -313,7 +313,8 @@ std::string cacheScenePath(const std::string& scenePath) {
     return resolved.lexically_normal().string();
 }
 
-std::string cachePath(const std::string& dir, const std::string& scenePath, const Settings& settings) {
+std::string cachePath(const std::string& dir, const std::string& scenePath, const Settings& settings,
+                      const std::string& variant) {
     std::string stem = std::filesystem::path(scenePath).stem().string();
     if (stem.size() > 64) {
         size_t n = 64;
@@ -328,7 +329,7 @@ std::string cachePath(const std::string& dir, const std::string& scenePath, cons
     std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash.h));
     std::string name = stem + "-" + hex + ".b" + std::to_string(settings.bands) + ".s" +
                        std::to_string(settings.samples) + ".seed" + std::to_string(settings.seed) +
-                       (settings.halfPrecision ? ".fp16" : "") + ".prtcache";
+                       (settings.halfPrecision ? ".fp16" : "") + variant + ".prtcache";
     return (std::filesystem::path(dir) / name).string();
 }
 

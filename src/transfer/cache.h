@@ -55,13 +55,15 @@ uint64_t cacheKey(const Scene& scene, const Settings& settings);
 // so that every spelling of one file is one string. "" for "".
 std::string cacheScenePath(const std::string& scenePath);
 
-// "<dir>/<stem>-<hash>.b<bands>.s<samples>.seed<seed>[.fp16].prtcache", where <stem> is the scene file's stem
+// "<dir>/<stem>-<hash>.b<bands>.s<samples>.seed<seed>[.fp16]<variant>.prtcache", where <stem> is the scene file's stem
 // (at most its first 64 bytes; "scene" when it has none) and <hash> the 16 lower-case hex digits of FNV-1a 64
 // over the bytes of cacheScenePath(scenePath) (UTF-8 on Linux; no terminator). Two scene files never share a
 // name (but for a 64-bit hash collision), whatever their file names, nor do two settings; a file's content key
 // still decides whether it is that bake. E.g. scenes/sphere_cube.gltf, 64 samples:
-// "sphere_cube-<16 hex>.b5.s64.seed1.prtcache".
-std::string cachePath(const std::string& dir, const std::string& scenePath, const Settings& settings);
+// "sphere_cube-<16 hex>.b5.s64.seed1.prtcache". `variant` (loadVariant: ".scene1.weld60", "" for the defaults)
+// names a scene loaded otherwise from the same file.
+std::string cachePath(const std::string& dir, const std::string& scenePath, const Settings& settings,
+                      const std::string& variant = "");
 
 // Writes `result` (baked with `settings` from the scene file `scenePath`, recorded as cacheScenePath spells it;
 // "" records none) atomically: temporary file, fsync, rename; creates missing folders. Fails, writing nothing,

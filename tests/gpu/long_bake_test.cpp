@@ -24,21 +24,6 @@ using vkprt::test::GpuTest;
 namespace {
 using test::loadDefault;
 
-// Every step-th vertex of the inputs, each object's range renumbered (as in transfer_test.cpp): a bake of many
-// samples over a few hundred vertices.
-transfer::Inputs subset(const transfer::Inputs& in, uint32_t step) {
-    transfer::Inputs out = in;
-    out.vertices.clear();
-    for (gpu::TransferObject& o : out.objects) o.info.x = o.info.y = 0;
-    for (size_t v = 0; v < in.vertices.size(); v += step) {
-        gpu::TransferObject& o = out.objects[glm::floatBitsToUint(in.vertices[v].origin.w)];
-        if (o.info.y == 0) o.info.x = uint32_t(out.vertices.size());
-        ++o.info.y;
-        out.vertices.push_back(in.vertices[v]);
-    }
-    return out;
-}
-
 // Bit for bit: the same coefficients, rays and visibility sets.
 void expectIdentical(const transfer::Result& a, const transfer::Result& b) {
     ASSERT_EQ(a.coefficients.size(), b.coefficients.size());
@@ -134,7 +119,7 @@ TEST_F(GpuTest, LoopBudgetRestartEndsInTheSameResult) {
     const Scene scene = loadDefault();
     const transfer::Settings settings{16384, 3, 5, false};
     bvh::BvhScene bvh = bvh::buildBvh(scene);
-    const transfer::Inputs inputs = subset(transfer::prepareInputs(scene, settings), 40);
+    const transfer::Inputs inputs = test::subset(transfer::prepareInputs(scene, settings), 40);
     TransferPass restarting(context(), bvh, inputs, settings);
     restarting.setSamplesPerDispatch(settings.samples);
     TransferPass::BakeOptions chunked;
@@ -212,7 +197,7 @@ TEST(GpuSyncValidation, ChunkedBakeReportsNothing) {
     const Scene scene = loadDefault();
     const transfer::Settings settings{512, 3, 2, false};
     bvh::BvhScene bvh = bvh::buildBvh(scene);
-    const transfer::Inputs inputs = subset(transfer::prepareInputs(scene, settings), 8);
+    const transfer::Inputs inputs = test::subset(transfer::prepareInputs(scene, settings), 8);
     TransferPass pass(*ctx, bvh, inputs, settings);
     TransferPass::BakeOptions chunked;
     chunked.maxChunkJobs = 3;

@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "../cpu/reference_data.h"
+#include "scene_helpers.h"
 #include "math/sh.h"
 #include "math/sh_rotation.h"
 #include "transfer/transfer_pass.h"
@@ -264,21 +265,6 @@ TEST_F(GpuTest, DefaultSceneVisibilitySetsFollowItsGeometry) {
 }
 
 namespace {
-// Every `step`-th vertex of the bake's inputs: the estimator needs only each vertex's own record.
-// Every step-th vertex, each object's range renumbered (vertices stay grouped by object, in order). With step a
-// multiple of TRANSFER_ROTATION_CHUNK no two of them share a rotation.
-transfer::Inputs subset(const transfer::Inputs& in, uint32_t step) {
-    transfer::Inputs out = in;
-    out.vertices.clear();
-    for (gpu::TransferObject& o : out.objects) o.info.x = o.info.y = 0;
-    for (size_t v = 0; v < in.vertices.size(); v += step) {
-        gpu::TransferObject& o = out.objects[glm::floatBitsToUint(in.vertices[v].origin.w)];
-        if (o.info.y == 0) o.info.x = uint32_t(out.vertices.size());
-        ++o.info.y;
-        out.vertices.push_back(in.vertices[v]);
-    }
-    return out;
-}
 
 // A stratified set: one jittered point per cell of an n x n grid over (u, v), mapped to the sphere by the
 // area-preserving z = 1 - 2u, phi = 2 pi v.
@@ -315,7 +301,7 @@ TEST_F(GpuTest, EstimatorIsUnbiasedAndBeatsARotatedStratifiedSet) {
     bvh::BvhScene bvh = bvh::buildBvh(*scene);
     transfer::Settings reference{65536, 1, 11, false}, coarse{1024, 1, 11, false};
     transfer::Inputs all = transfer::prepareInputs(*scene, reference);
-    transfer::Inputs inputs = subset(all, 40);
+    transfer::Inputs inputs = test::subset(all, 40);
     std::vector<double> truth = constantLightValues(context(), bvh, inputs, reference);
     inputs.directions = transfer::baseDirections(1024); // what a 1,024-sample bake uses (not a prefix of 65,536)
     std::vector<double> ours = constantLightValues(context(), bvh, inputs, coarse);
