@@ -68,8 +68,8 @@ float coefficient(uint v, int i) {
 }
 
 void main() {
-    uint v = gl_GlobalInvocationID.x;
-    if (v >= push.vertexCount) return;
+    if (gl_GlobalInvocationID.x >= push.vertexCount) return;
+    uint v = push.firstVertex + gl_GlobalInvocationID.x;
     uint object = vertexObjects[v];
     uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);

@@ -189,6 +189,9 @@ void main() {
         uint todo = 0u;
         for (uint j = lo; j < hi; ++j) {
             vec3 b = baseDirection(j);
+            // outside both cones (two dot products): no box can be entered, the bits keep the answer; this skips
+            // the sample's rotation for most samples of a vertex far from the boxes (the test below repeats it)
+            if (dot(b, coneOld) < cosOld && dot(b, coneNew) < cosNew) continue;
             TransferSample ts = transferSample(tv, to, b);
             float c = ts.c;
             vec3 d = ts.d;

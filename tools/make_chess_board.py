@@ -6,7 +6,7 @@ The board's mesh is re-tessellated: every edge longer than MAX_EDGE metres is sp
 red-green style, as vkprt's `--max-edge` does (src/scene/scene.cpp, refineMesh): each pass marks the long edges,
 and a triangle with one, two or three marked edges becomes two, three or four with its winding, a marked edge's
 one midpoint shared by both its triangles (no cracks); midpoints take the mean position and texture coordinate
-and the normalized mean normal. The pieces keep their meshes (2,000-2,700 vertices each, fine enough). Everything
+and the normalized mean normal. The board's vertices are then renumbered along a Morton curve (local_order). The pieces keep their meshes (2,000-2,700 vertices each, fine enough). Everything
 else of the file is kept; the pieces' data and the textures are read from ../chess_set/ (its .bin and JPEGs), the
 new board from chess_board.bin. Deterministic output.
 
@@ -97,6 +97,38 @@ def refine(pos, nor, uv, idx, limit):
 
 
 refine(pos, nor, uv, idx, max_edge)
+
+
+def spread(x):  # the 10 bits of x, two zero bits after each
+    x &= 0x3FF
+    x = (x | (x << 16)) & 0x030000FF
+    x = (x | (x << 8)) & 0x0300F00F
+    x = (x | (x << 4)) & 0x030C30C3
+    return (x | (x << 2)) & 0x09249249
+
+
+def local_order(pos, nor, uv, idx):
+    """Renumbers the vertices along a Morton curve of their positions and sorts the triangles by their first new
+    vertex: consecutive vertices then lie together, so that each 64-vertex chunk of vkprt's updates (and of its
+    convergence filter's neighbourhoods) covers one patch of the board, not a scatter of the refinement's passes."""
+    lo = [min(p[c] for p in pos) for c in range(3)]
+    size = [max(max(p[c] for p in pos) - lo[c], 1e-12) for c in range(3)]
+    def code(i):
+        q = [min(1023, int((pos[i][c] - lo[c]) / size[c] * 1024)) for c in range(3)]
+        return spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2
+    order = sorted(range(len(pos)), key=lambda i: (code(i), i))
+    new_index = [0] * len(pos)
+    for n, i in enumerate(order):
+        new_index[i] = n
+    pos[:] = [pos[i] for i in order]
+    nor[:] = [nor[i] for i in order]
+    uv[:] = [uv[i] for i in order]
+    tris = [[new_index[v] for v in idx[t:t + 3]] for t in range(0, len(idx), 3)]
+    tris.sort(key=lambda t: (min(t), t))
+    idx[:] = [v for t in tris for v in t]
+
+
+local_order(pos, nor, uv, idx)
 
 # The new board's data: positions, normals, uvs (float) and 32-bit indices, one bufferView each.
 blob = bytearray()

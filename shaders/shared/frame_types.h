@@ -72,6 +72,7 @@ struct DrawPush {
 
 // compute/prt_radiance.comp's push constants.
 struct RadiancePush {
+    uint firstVertex; // the dispatch shades vertices [firstVertex, firstVertex + vertexCount)
     uint vertexCount;
     uint visualize; // DISPLAY_FLAG_* to show (its VISUALIZE pipelines)
     float ambient;  // weight of the unshadowed term (its AMBIENT pipelines)
@@ -85,6 +86,6 @@ static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
 static_assert(sizeof(vkprt::gpu::DrawPush) == 64);
-static_assert(sizeof(vkprt::gpu::RadiancePush) == 12);
+static_assert(sizeof(vkprt::gpu::RadiancePush) == 16);
 #endif
 #endif

@@ -458,7 +458,17 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
     return p;
 }
 
-bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
+void ScenePass::transferWritten(std::span<const glm::uvec2> ranges) {
+    ++transferRevision_;
+    if (!dirtyAll_) dirtyRanges_.insert(dirtyRanges_.end(), ranges.begin(), ranges.end());
+    if (dirtyRanges_.size() > 65536) { // frames that never shade (the unshadowed display) do not pile them up
+        dirtyRanges_.clear();
+        dirtyAll_ = true;
+    }
+}
+
+ScenePass::RadianceWork ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads,
+                                                  const GpuScene& scene) {
     const int n = transfer_.bands * transfer_.bands;
     const size_t objects = scene.worldFromFrame().size();
     VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
@@ -483,8 +493,15 @@ bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
             for (int i = shownBands_ * shownBands_; i < n; ++i) rotated[o * n + i] = glm::vec3(0.0f);
     const RadianceKey key{bindings_->id, scene.revision(), transferRevision_, radiancePipelineIndex(),
                           scene.vertexCount(), radianceHighlights() ? displayFlags_ : 0u, ambient_};
-    if (key == radianceKey_ && rotated == radianceLighting_ && groupFlagValues_ == radianceGroupFlags_) return false;
+    const bool sameLighting = rotated == radianceLighting_ && groupFlagValues_ == radianceGroupFlags_;
+    if (key == radianceKey_ && sameLighting) return RadianceWork::None;
+    // Only the transfer changed, at known vertices: the lighting in the buffer is current, those vertices alone
+    // are shaded again.
+    RadianceKey onlyTransfer = radianceKey_;
+    onlyTransfer.transfer = key.transfer;
+    const bool partial = sameLighting && key == onlyTransfer && radianceKey_.bindings != 0 && !dirtyAll_;
     radianceKey_ = key;
+    if (partial) return RadianceWork::Partial;
     radianceLighting_ = rotated;
     radianceGroupFlags_ = groupFlagValues_;
     vk::UploadArena::Slice staged = uploads.allocate(bytes);
@@ -503,7 +520,7 @@ bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     // through its storage texel view)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
-    return true;
+    return RadianceWork::Full;
 }
 
 void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount) {
@@ -538,7 +555,7 @@ size_t ScenePass::radiancePipelineIndex() const {
     return (radianceTexels_ ? 12 : 0) + mode * 4 + (ambient_ > 0.0f ? 2 : 0) + (radianceHighlights() ? 1 : 0);
 }
 
-void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
+void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene, bool partial) {
     PRT_ASSERT(bindings_->radianceSet != VK_NULL_HANDLE, "radiance set bound with the transfer");
     PRT_ASSERT(bindings_->radiance->size() >= VkDeviceSize(scene.vertexCount()) * sizeof(glm::vec4),
                "the transfer covers the scene's vertices");
@@ -557,9 +574,25 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
     VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
-    gpu::RadiancePush push{count, visualize ? displayFlags_ : 0u, ambient_};
-    vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-    vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
+    std::vector<glm::uvec2> ranges;
+    if (partial) { // sorted, overlaps and neighbours merged, clipped to the scene
+        std::sort(dirtyRanges_.begin(), dirtyRanges_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
+        for (const glm::uvec2& r : dirtyRanges_) {
+            const uint32_t end = std::min(r.x + r.y, count);
+            if (r.x >= end) continue;
+            if (!ranges.empty() && r.x <= ranges.back().y) ranges.back().y = std::max(ranges.back().y, end);
+            else ranges.emplace_back(r.x, end);
+        }
+    } else {
+        ranges.emplace_back(0u, count);
+    }
+    dirtyRanges_.clear();
+    dirtyAll_ = false;
+    for (const glm::uvec2& r : ranges) { // [first, end)
+        gpu::RadiancePush push{r.x, r.y - r.x, visualize ? displayFlags_ : 0u, ambient_};
+        vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdDispatch(cmd, (r.y - r.x + 63) / 64, 1, 1);
+    }
     // the pass writes the radiance -> this frame's vertex fetches read it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
@@ -634,8 +667,9 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                        const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
                        const PassMarker& endPass) {
     const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
-    if (prt && recordLighting(cmd, uploads, scene)) {
-        recordRadiance(cmd, scene);
+    if (const RadianceWork work = prt ? recordLighting(cmd, uploads, scene) : RadianceWork::None;
+        work != RadianceWork::None) {
+        recordRadiance(cmd, scene, work == RadianceWork::Partial);
         if (endPass) endPass(FramePass::Radiance);
     }
     const gpu::FrameUniforms frame = frameUniforms(view);

@@ -206,7 +206,13 @@ public:
                 const vk::Image& color, const vk::Image& depth, const PassMarker& endPass = {});
     // The commands recorded since the last record() write into the transfer buffer (TransferView::buffer):
     // the next record() computes the radiance again. Whoever writes it outside setTransfer must say so.
-    void transferWritten() { ++transferRevision_; }
+    void transferWritten() {
+        ++transferRevision_;
+        dirtyAll_ = true;
+    }
+    // ... and wrote only the vertices of `ranges` (first, count): when nothing else changed, the next record()
+    // computes the radiance of those vertices alone (an update's frame changes a few chunks of a large scene).
+    void transferWritten(std::span<const glm::uvec2> ranges);
     uint64_t radiancePasses() const { return radiancePasses_; } // recorded so far (tests)
 
 private:
@@ -230,7 +236,8 @@ private:
                 std::shared_ptr<vk::Buffer> radiance);
     // Uploads the lighting in each object's frame (and the group flags) and returns true, or returns false and
     // records nothing when the radiance the last recorded pass computed is still current (RadianceKey).
-    bool recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
+    enum class RadianceWork { None, Partial, Full }; // what the radiance pass must compute this frame
+    RadianceWork recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
     struct BackgroundKey {
         glm::mat4 worldFromClip{0.0f}, probeFromWorld{0.0f};
         uint64_t probe = 0; // probesSet_ when its probe was set (0: none)
@@ -240,7 +247,8 @@ private:
     };
     void recordBackgroundCache(VkCommandBuffer cmd, const BackgroundKey& key, const vk::Image& color,
                                const vk::Image& depth);
-    void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
+    // Every vertex, or only dirtyRanges_ (merged and sorted first).
+    void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene, bool partial);
     gpu::FrameUniforms frameUniforms(const ViewSettings& view) const;
     void recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt);
     bool radianceHighlights() const;
@@ -286,6 +294,8 @@ private:
     uint64_t probesSet_ = 0;
     uint64_t bindingsMade_ = 0, transferRevision_ = 0, radiancePasses_ = 0;
     RadianceKey radianceKey_;                  // what the radiance buffer holds (bindings 0: nothing yet)
+    std::vector<glm::uvec2> dirtyRanges_;      // the transfer written since, where only that is known
+    bool dirtyAll_ = false;                    // ... or written anywhere
     std::vector<glm::vec3> radianceLighting_;  // ... with the lighting it was computed with
     std::vector<uint32_t> radianceGroupFlags_; // ... and the group flags
     vk::Buffer frameBuffer_;

@@ -548,8 +548,8 @@ void refineScene(Scene& scene, float maxEdge) {
         for (const Object& o : scene.objects)
             if (o.mesh == m)
                 for (int c = 0; c < 3; ++c) scale = std::max(scale, glm::length(glm::vec3(o.worldFromObject[c])));
-        if (scale > 0.0f) {
-            refineMesh(scene.meshes[m], limit / scale);
+        if (scale > 0.0f && refineMesh(scene.meshes[m], limit / scale) > 0) {
+            orderVerticesLocally(scene.meshes[m]);
             computeBounds(scene.meshes[m]);
         }
     }

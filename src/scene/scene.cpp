@@ -1,10 +1,12 @@
 // src/scene/scene.cpp: bounds, normals and lookups on the plain scene data.
 #include "scene/scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <type_traits>
 #include <unordered_map>
 
 namespace vkprt {
@@ -125,6 +127,50 @@ size_t refineMesh(Mesh& mesh, float maxLength) {
         mesh.indices = std::move(out);
     }
     return mesh.positions.size() - before;
+}
+
+namespace {
+uint32_t spreadBits(uint32_t x) { // the 10 bits of x, two zero bits after each
+    x &= 0x3FFu;
+    x = (x | (x << 16)) & 0x030000FFu;
+    x = (x | (x << 8)) & 0x0300F00Fu;
+    x = (x | (x << 4)) & 0x030C30C3u;
+    return (x | (x << 2)) & 0x09249249u;
+}
+} // namespace
+
+void orderVerticesLocally(Mesh& mesh) {
+    const size_t n = mesh.positions.size();
+    if (n == 0) return;
+    glm::vec3 lo = mesh.positions[0], hi = mesh.positions[0];
+    for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const glm::vec3 size = glm::max(hi - lo, glm::vec3(1e-12f));
+    std::vector<std::pair<uint32_t, uint32_t>> keyed(n); // (Morton code, old index)
+    for (size_t i = 0; i < n; ++i) {
+        const glm::vec3 q = glm::min((mesh.positions[i] - lo) / size * 1024.0f, glm::vec3(1023.0f));
+        keyed[i] = {spreadBits(uint32_t(q.x)) | spreadBits(uint32_t(q.y)) << 1 | spreadBits(uint32_t(q.z)) << 2,
+                    uint32_t(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<uint32_t> newIndex(n);
+    for (size_t k = 0; k < n; ++k) newIndex[keyed[k].second] = uint32_t(k);
+    auto permute = [&](auto& values) {
+        if (values.size() != n) return;
+        std::remove_reference_t<decltype(values)> out(n);
+        for (size_t k = 0; k < n; ++k) out[k] = values[keyed[k].second];
+        values = std::move(out);
+    };
+    permute(mesh.positions);
+    permute(mesh.normals);
+    permute(mesh.uvs);
+    std::vector<std::array<uint32_t, 3>> triangles(mesh.indices.size() / 3);
+    for (size_t t = 0; t < triangles.size(); ++t)
+        triangles[t] = {newIndex[mesh.indices[3 * t]], newIndex[mesh.indices[3 * t + 1]], newIndex[mesh.indices[3 * t + 2]]};
+    std::stable_sort(triangles.begin(), triangles.end(), [](const auto& a, const auto& b) {
+        return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
+    });
+    for (size_t t = 0; t < triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) mesh.indices[3 * t + k] = triangles[t][k];
 }
 
 Bounds Bounds::transformed(const glm::mat4& m) const {

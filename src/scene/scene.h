@@ -123,6 +123,12 @@ size_t weldVertices(Mesh& mesh, float maxDegrees);
 // normalized mean normal. Returns the vertices added.
 size_t refineMesh(Mesh& mesh, float maxLength);
 
+// Renumbers the vertices along a Morton curve of their positions (in the mesh's bounds, 10 bits an axis; ties
+// keep their order) and sorts the triangles by their lowest new vertex, keeping each one's winding: consecutive
+// vertices then lie together, so that an update's 64-vertex chunks and the convergence filter's neighbourhoods
+// cover patches, not the scatter that refineMesh's passes append. tools/make_chess_board.py does the same.
+void orderVerticesLocally(Mesh& mesh);
+
 // Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): one scene's node tree (the default,
 // or LoadOptions::scene), its camera nodes, and the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
 // is wrong in one line; unsupported features become Scene::warnings, and so does a texture that is missing or

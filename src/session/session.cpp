@@ -561,12 +561,18 @@ Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const Slo
     transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
     endPass(FramePass::Show);
     for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
+    // What the scene pass shades with changed there: its radiance pass shades those vertices again.
+    std::vector<glm::uvec2> written;
     if (filter_) {
-        filter_->recordShow(graphics, slotIndex, shownJobs, filterRanges(shownChunks));
+        written = filterRanges(shownChunks);
+        filter_->recordShow(graphics, slotIndex, shownJobs, written);
         if (shown.ending) filter_->recordSettle(graphics);
         endPass(FramePass::Filter);
+    } else {
+        for (const gpu::TransferJob& j : shownJobs) written.emplace_back(j.firstVertex, j.vertexCount);
     }
-    pass_.transferWritten(); // what the scene pass shades with changed: its radiance pass runs
+    if (shown.ending) pass_.transferWritten(); // the settled transfer, everywhere
+    else pass_.transferWritten(written);
     if (update_ && !update_->firstVisibleFrame) {
         update_->firstVisibleFrame = record.frame;
         update_->firstVisible = t;

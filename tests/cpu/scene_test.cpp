@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <map>
+#include <set>
+#include <tuple>
 
 #include "scene/scene.h"
 
@@ -140,4 +144,55 @@ TEST(Scene, RefinementSplitsLongEdgesWithoutCracks) {
         EXPECT_NEAR(tri.uvs[v].y, p.y / 2.0f, 1e-6f);
     }
     EXPECT_EQ(refineMesh(tri, 10.0f), 0u) << "nothing longer than the limit";
+}
+
+// orderVerticesLocally: the same triangles (corners, attributes, winding), renumbered so that each 64-vertex
+// chunk's triangles reach few other chunks (a compact patch of a grid has 8 neighbours; the refinement's order
+// scatters them).
+TEST(Scene, LocalVertexOrderKeepsTheTrianglesAndGroupsNeighbours) {
+    Mesh plane;
+    plane.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    plane.normals.assign(4, glm::vec3(0, 0, 1));
+    plane.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    plane.indices = {0, 1, 2, 0, 2, 3};
+    refineMesh(plane, 0.01f);
+    ASSERT_GT(plane.positions.size(), 10000u);
+    // each triangle as its corners' attributes, from its lowest-position corner on (the winding kept)
+    auto corners = [](const Mesh& m) {
+        std::vector<std::array<float, 24>> out;
+        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            int first = 0;
+            for (int k = 1; k < 3; ++k) {
+                const glm::vec3 a = m.positions[m.indices[t + k]], b = m.positions[m.indices[t + first]];
+                if (std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z)) first = k;
+            }
+            std::array<float, 24> c{};
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t v = m.indices[t + (first + k) % 3];
+                const float row[8] = {m.positions[v].x, m.positions[v].y, m.positions[v].z, m.normals[v].x,
+                                      m.normals[v].y, m.normals[v].z, m.uvs[v].x, m.uvs[v].y};
+                std::copy(row, row + 8, c.begin() + 8 * k);
+            }
+            out.push_back(c);
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    // the mean count of distinct chunks that one chunk's triangles touch (itself included)
+    auto halo = [](const Mesh& m) {
+        std::map<uint32_t, std::set<uint32_t>> reach;
+        for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) reach[m.indices[t + a] / 64].insert(m.indices[t + b] / 64);
+        double sum = 0.0;
+        for (const auto& [chunk, others] : reach) sum += double(others.size());
+        return sum / double(reach.size());
+    };
+    const auto before = corners(plane);
+    const double scattered = halo(plane);
+    orderVerticesLocally(plane);
+    EXPECT_EQ(corners(plane), before);
+    const double grouped = halo(plane);
+    EXPECT_LT(grouped, 11.0);
+    EXPECT_GT(scattered, 2.0 * grouped) << "the refinement's own order was already local: the test shows nothing";
 }

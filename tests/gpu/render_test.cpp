@@ -585,5 +585,21 @@ TEST_F(GpuTest, RadianceIsComputedAgainOnlyWhenWhatItReadsChanges) {
     EXPECT_EQ(render(pass), turnedCube) << "an unreported write: the radiance kept";
     EXPECT_EQ(pass.radiancePasses(), passes);
     pass.transferWritten();
-    EXPECT_NE(expectFrame("the write reported", true), turnedCube);
+    const std::vector<float> black = expectFrame("the write reported", true);
+    EXPECT_NE(black, turnedCube);
+    // A write reported with its vertex range: those vertices alone are shaded again. The first half of the
+    // vertices gets 0.25 in every coefficient; reported as written elsewhere (the last vertex), the image keeps
+    // its old radiance there; reported where it was, it equals a fresh pass's.
+    const uint32_t half = d.gpuScene->vertexCount() / 2;
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        vkCmdFillBuffer(cmd, d.baked.pass->shownTransfer().handle(), 0,
+                        VkDeviceSize(half) * d.baked.pass->shownStrideBytes(), 0x3e800000u);
+    });
+    const glm::uvec2 elsewhere(d.gpuScene->vertexCount() - 1, 1), written(0, half);
+    pass.transferWritten(std::span(&elsewhere, 1));
+    configure(pass);
+    EXPECT_EQ(render(pass), black) << "only the reported range is shaded again";
+    EXPECT_EQ(pass.radiancePasses(), ++passes);
+    pass.transferWritten(std::span(&written, 1));
+    EXPECT_NE(expectFrame("a range's write reported", true), black);
 }

@@ -46,6 +46,7 @@ void main() {
     putU(tone.height);
     putF(tone.scale);
     putU(tone.curve);
+    putU(radiance.firstVertex);
     putU(radiance.vertexCount);
     putU(radiance.visualize);
     putF(radiance.ambient);
