@@ -667,9 +667,9 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                        const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
                        const PassMarker& endPass) {
     const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
-    if (const RadianceWork work = prt ? recordLighting(cmd, uploads, scene) : RadianceWork::None;
-        work != RadianceWork::None) {
-        recordRadiance(cmd, scene, work == RadianceWork::Partial);
+    lastRadianceWork_ = prt ? recordLighting(cmd, uploads, scene) : RadianceWork::None;
+    if (lastRadianceWork_ != RadianceWork::None) {
+        recordRadiance(cmd, scene, lastRadianceWork_ == RadianceWork::Partial);
         if (endPass) endPass(FramePass::Radiance);
     }
     const gpu::FrameUniforms frame = frameUniforms(view);

@@ -214,6 +214,8 @@ public:
     // computes the radiance of those vertices alone (an update's frame changes a few chunks of a large scene).
     void transferWritten(std::span<const glm::uvec2> ranges);
     uint64_t radiancePasses() const { return radiancePasses_; } // recorded so far (tests)
+    enum class RadianceWork { None, Partial, Full }; // what the radiance pass must compute in a frame
+    RadianceWork lastRadianceWork() const { return lastRadianceWork_; } // in the last record()
 
 private:
     struct ProbeTexture {
@@ -236,7 +238,6 @@ private:
                 std::shared_ptr<vk::Buffer> radiance);
     // Uploads the lighting in each object's frame (and the group flags) and returns true, or returns false and
     // records nothing when the radiance the last recorded pass computed is still current (RadianceKey).
-    enum class RadianceWork { None, Partial, Full }; // what the radiance pass must compute this frame
     RadianceWork recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
     struct BackgroundKey {
         glm::mat4 worldFromClip{0.0f}, probeFromWorld{0.0f};
@@ -296,6 +297,7 @@ private:
     RadianceKey radianceKey_;                  // what the radiance buffer holds (bindings 0: nothing yet)
     std::vector<glm::uvec2> dirtyRanges_;      // the transfer written since, where only that is known
     bool dirtyAll_ = false;                    // ... or written anywhere
+    RadianceWork lastRadianceWork_ = RadianceWork::None;
     std::vector<glm::vec3> radianceLighting_;  // ... with the lighting it was computed with
     std::vector<uint32_t> radianceGroupFlags_; // ... and the group flags
     vk::Buffer frameBuffer_;

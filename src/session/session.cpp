@@ -310,11 +310,12 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
         return planner_.plan(options_.samplesPerFrame, frame, &chunks);
     }
     const JobCosts& c = cost_.costs();
-    // at least kMinUpdateShare of every frame (of the target frame time, or of the frames' actual length when
-    // they run longer), so that an update advances even when rendering (and a window's presenting) already
-    // fill the frame: frames then run that much longer, no more
+    // at least kMinUpdateShare of every frame (of the target frame time, or of the drawing's device time when it
+    // takes longer), so that an update advances even when rendering (and a window's presenting) already fill the
+    // frame: frames then run that much longer, no more
     double fits = budgetMs();
-    const double minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, median(wallTimes_));
+    const double drawing = renderTimes_.empty() ? 0.0 : median(renderTimes_);
+    const double minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, drawing);
     // Until a frame of this update has been measured, its jobs' costs rest on guesses (the bake's cost per ray,
     // each trace mode's rays per sample from earlier updates or a prior); the first frame of an update planned
     // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
@@ -326,7 +327,7 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
             return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays) +
-                   (filter_ ? filterMsPerVertex_ * planner_.chunk(chunk).vertexCount : 0.0);
+                   showMsPerVertex_ * planner_.chunk(chunk).vertexCount;
         },
         frame, &chunks);
 }
@@ -492,6 +493,7 @@ void Session::frame(double t, const FrameOutput* output) {
     if (shown.showing) graphicsWaits.push_back(previous.compute);
     updateHighlights();
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
+    record.partialRadiance = pass_.lastRadianceWork() == ScenePass::RadianceWork::Partial;
     const VkImageLayout colorLayout = recordCapture(graphics, slot, t, endPass);
     // The caller's commands on the finished frame (a viewer: the copy to its swapchain image and an overlay).
     if (output && output->record) output->record(graphics, *color_, colorLayout);
@@ -524,10 +526,6 @@ FrameRecord Session::startFrame(double t, double startMs) {
     record.frame = scheduler_->frameIndex();
     record.t = t;
     record.wallMs = lastFrameStart_ > 0.0 ? startMs - lastFrameStart_ : 0.0;
-    if (record.wallMs > 0.0) {
-        wallTimes_.push_back(record.wallMs);
-        if (wallTimes_.size() > 15) wallTimes_.pop_front();
-    }
     lastFrameStart_ = startMs;
     return record;
 }
@@ -685,17 +683,23 @@ void Session::takeTimes() {
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
             r.passMs = ft.passMs;
             r.passMask = ft.passMask;
-            if ((ft.passMask >> uint32_t(FramePass::Filter)) & 1u && r.shownVertices > 0) {
-                const double perVertex = ft.passMs[uint32_t(FramePass::Filter)] / r.shownVertices;
-                filterMsPerVertex_ = filterMsPerVertex_ > 0.0 ? 0.9 * filterMsPerVertex_ + 0.1 * perVertex : perVertex;
+            // the showing of the update's estimates: their copy, the filter and (where it shaded only what
+            // those changed) the radiance pass; the rest of the graphics is the drawing
+            double showMs = 0.0;
+            for (FramePass p : {FramePass::Show, FramePass::Filter, FramePass::Radiance})
+                if ((ft.passMask >> uint32_t(p)) & 1u && (p != FramePass::Radiance || r.partialRadiance))
+                    showMs += ft.passMs[uint32_t(p)];
+            if (r.shownVertices > 0 && ft.passMask != 0) {
+                const double perVertex = showMs / r.shownVertices;
+                showMsPerVertex_ = showMsPerVertex_ > 0.0 ? 0.9 * showMsPerVertex_ + 0.1 * perVertex : perVertex;
+            }
+            if (ft.graphicsMs > 0.0) {
+                renderTimes_.push_back(std::max(ft.graphicsMs - showMs, 0.0));
+                if (renderTimes_.size() > 15) renderTimes_.pop_front();
             }
         }
         lastGraphicsEndMs_ = ft.graphicsEndMs;
         lastDeviceMs_ = ft.graphicsMs + ft.computeMs;
-        if (ft.graphicsMs > 0.0) {
-            renderTimes_.push_back(ft.graphicsMs);
-            if (renderTimes_.size() > 15) renderTimes_.pop_front();
-        }
     }
 }
 

@@ -110,6 +110,7 @@ struct FrameRecord {
     std::array<double, kFramePassCount> passMs{};
     uint32_t passMask = 0;
     uint32_t shownVertices = 0; // vertices whose new estimates this frame showed (and filtered, with the filter)
+    bool partialRadiance = false; // its radiance pass shaded only what the shown estimates changed
 };
 
 // One update: from the edit that started it to the frame that showed its last estimate. Edits made while it
@@ -123,9 +124,12 @@ struct UpdateRecord {
     uint64_t rays = 0;
 };
 
-// The share of each frame an update gets even when rendering leaves none (the 1-5% frame-rate cost the
-// thesis reports during updates; below it an update on a saturated device would take minutes).
-constexpr double kMinUpdateShare = 0.05;
+// The share of each frame an update gets even when rendering leaves none: of the drawing's device time (the
+// frame's graphics without the passes that show an update's estimates), all the update's work included (its jobs
+// and the showing of their estimates). The thesis reports a 1-5% frame-rate cost during updates; 4% keeps the
+// frames within 5% of the idle ones where the cost model's guess is a little short, and an update on a
+// saturated device still advances.
+constexpr double kMinUpdateShare = 0.04;
 
 class Session {
 public:
@@ -341,15 +345,15 @@ private:
     std::vector<UpdateRecord> updates_;
     uint64_t endingFrame_ = 0;              // the frame that shows the running update's last jobs
     std::deque<double> renderTimes_;        // the last frames' measured graphics times
-    std::deque<double> wallTimes_;          // the last frames' CPU intervals (FrameRecord::wallMs)
     double lastDeviceMs_ = 0.0;             // the last finished frame's graphics + compute device time
     double hostReserveMs_ = 0.0;
     UpdateBudget updateBudget_;
     CostModel cost_;                        // of update jobs, from their measured device times
-    // The convergence filter's device time per vertex a frame shows (its pass over the shown chunks and their
-    // neighbours' chunks, per shown vertex), a running mean of the measured frames: the timed budget charges
-    // each job for the filtering its estimates cost when the next frame shows them.
-    double filterMsPerVertex_ = 0.0;
+    // The graphics device time per vertex a frame shows (the copy into the shown transfer, the convergence
+    // filter's pass over the shown chunks and their neighbours' chunks, the radiance pass over what those
+    // changed), per shown vertex, a running mean of the measured frames: the timed budget charges each job for
+    // the showing its estimates cost in the next frame.
+    double showMsPerVertex_ = 0.0;
     uint64_t lastMeasuredFrame_ = 0; // the newest frame whose jobs' device time the cost model has seen
     double lastFrameStart_ = 0.0;
 };
