@@ -16,6 +16,10 @@ find_package(Vulkan 1.3 REQUIRED)
 find_package(glfw3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(draco CONFIG REQUIRED)         # KHR_draco_mesh_compression (libdraco-dev); libdraco.so exports a
+                                            # tinygltf of its own: link libtinygltf before it, so that ours wins
+find_package(meshoptimizer CONFIG REQUIRED) # EXT_meshopt_compression (libmeshoptimizer-dev)
+find_package(nlohmann_json CONFIG REQUIRED) # meshopt's fallback buffers rewritten before tinygltf parses them
 find_package(OpenEXR REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -133,6 +137,7 @@ add_library(prt_scene STATIC
   src/scene/probe_projection.cpp
   src/scene/scene.cpp
   src/scene/gltf_load.cpp
+  src/scene/gltf_decompress.cpp
   src/scene/probe.cpp
   src/scene/deform.cpp
   src/scene/neighbours.cpp)
@@ -200,7 +205,8 @@ target_compile_definitions(prt_core PUBLIC PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_
 target_link_libraries(prt_core PUBLIC glm::glm Threads::Threads)
 target_link_libraries(prt_image PUBLIC OpenEXR::OpenEXR)
 target_link_libraries(prt_vk PUBLIC Vulkan::Vulkan)
-target_link_libraries(prt_scene PUBLIC TinyGLTF::TinyGLTF)
+target_link_libraries(prt_scene PUBLIC TinyGLTF::TinyGLTF PRIVATE TinyGLTF::TinyGLTF draco::draco meshoptimizer::meshoptimizer
+  nlohmann_json::nlohmann_json)
 target_link_libraries(prt_viewer PUBLIC glfw PkgConfig::IMGUI)
 # The whole engine, for the CLI, the tests and the tools.
 add_library(vkprt_core INTERFACE)

@@ -1,6 +1,6 @@
 #version 460
 // prt_radiance.comp: precomputed radiance transfer shading, once per vertex per frame: radiance =
-// albedo * (max(sum_i L_i T_i, 0) + ambient * max(sum_i L_i U_i, 0)), T the vertex's shown transfer
+// albedo (the base colour times the vertex colour) * (max(sum_i L_i T_i, 0) + ambient * max(sum_i L_i U_i, 0)), T the vertex's shown transfer
 // (shaders/shared/transfer_types.h, global vertex order), L the lighting rotated into its object's frame, and
 // U the unshadowed transfer of the vertex's normal (first 3 bands: U_lm = A_l / pi Y_lm(n), A_l the clamped
 // cosine's zonal coefficients pi, 2pi/3, pi/4), for the optional ambient fill. The draw then only fetches a position and this
@@ -36,6 +36,7 @@ layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_VERTEX_OBJECTS, std430) re
     uint vertexObjects[];
 };
 layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_NORMALS, std430) readonly buffer Normals { float normals[]; };
+layout(set = SHADE_SET_SCENE, binding = SCENE_BINDING_COLORS, std430) readonly buffer Colors { uint colors[]; };
 layout(set = 0, binding = 6, rgba32f) uniform readonly restrict imageBuffer transferTexels; // [v * STRIDE / 4 + k]
 layout(set = 0, binding = 8, rgba16f) uniform readonly restrict imageBuffer transferHalfTexels; // HALF_TRANSFER
 layout(set = 0, binding = 7, rgba32f) uniform readonly restrict imageBuffer lightingTexels; // [object * COEFFS + i]
@@ -86,6 +87,10 @@ void main() {
     vec3 albedo = MODE == DISPLAY_MODE_TRANSFER   ? vec3(1.0)
                 : MODE == DISPLAY_MODE_TEXTURED ? objects[object].baseColorFactor.rgb
                                                 : objects[object].baseColor.rgb;
+    if (MODE != DISPLAY_MODE_TRANSFER) { // the vertex colour (COLOR_0) multiplies the base colour
+        const uint first = objects[object].colorFirstVertex, stride = objects[object].colorStride;
+        albedo *= unpackVertexColor(colors[first + stride * (v - objects[object].objectFirstVertex)]);
+    }
     vec3 c = max(r, vec3(0.0));
     if (AMBIENT) {
         ObjectData od = objects[object];

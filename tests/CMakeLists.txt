@@ -11,7 +11,7 @@ target_link_libraries(vkprt_reference PUBLIC vkprt_core embree)
 target_compile_options(vkprt_reference PRIVATE -Wall -Wextra)
 
 add_executable(vkprt_cpu_tests
-  cpu/gltf_test.cpp
+  cpu/gltf_test.cpp cpu/gltf_authored_test.cpp
   cpu/probe_test.cpp
   cpu/image_io_test.cpp
   cpu/sh_test.cpp
@@ -24,7 +24,9 @@ add_executable(vkprt_cpu_tests
   cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp cpu/controls_test.cpp
   cpu/chunk_sizer_test.cpp cpu/update_planner_test.cpp cpu/change_set_test.cpp cpu/runner_test.cpp
   cpu/reference_tracer_test.cpp cpu/direction_set_test.cpp cpu/neighbours_test.cpp)
-target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest_main)
+target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest_main
+  TinyGLTF::TinyGLTF draco::draco meshoptimizer::meshoptimizer) # the compressed-glTF tests encode their files
+                                                                # (tinygltf first: see draco in ../CMakeLists.txt)
 target_include_directories(vkprt_cpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}) # skip_rule.h
 target_compile_definitions(vkprt_cpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(vkprt_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
@@ -33,7 +35,7 @@ add_executable(vkprt_gpu_tests
   gpu/gpu_fixture.cpp
   gpu/validation_test.cpp
   gpu/layout_test.cpp
-  gpu/render_test.cpp
+  gpu/render_test.cpp gpu/authored_render_test.cpp
   gpu/render_reference_test.cpp gpu/prt_reference.cpp
   gpu/sh_project_test.cpp
   gpu/transfer_test.cpp

@@ -12,6 +12,8 @@ packages=(
   libglfw3-dev libglm-dev                   # window, maths
   libimgui-dev                              # the viewer's heads-up display (Dear ImGui with GLFW/Vulkan backends)
   libtinygltf-dev libopenexr-dev libstb-dev # glTF, EXR, PNG/HDR
+  libdraco-dev libmeshoptimizer-dev         # glTF's Draco and meshopt compressed meshes (and the tests' encoders)
+  nlohmann-json3-dev                        # JSON for meshopt files' fallback buffers (gltf_decompress.cpp)
   libgtest-dev                              # tests
   python3-numpy                             # tests: numpy reads the .npy export (NpyTest) and, with Pillow, images
   python3-pil                               # tests: the CLI tests read PNGs with Pillow (tests/cli/image_check.py)

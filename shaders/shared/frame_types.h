@@ -27,6 +27,8 @@
 #define DISPLAY_FLAG_AFFECTED 2u // its object is part of the running update: tinted amber
 #define SCENE_BINDING_VERTEX_OBJECTS 1 // per global (transfer) vertex, its object: compute/prt_radiance.comp
 #define SCENE_BINDING_NORMALS 2        // per mesh vertex, its object-space normal (3 floats): the ambient term
+#define SCENE_BINDING_COLORS 3         // vertex colours (COLOR_0) packed by packVertexColor: [0] white, then each
+                                       // coloured mesh's vertices (ObjectData::colorFirstVertex)
 
 // What the objects show (ScenePass::DisplayMode, whose values these are; compute/prt_radiance.comp's MODE).
 #define DISPLAY_MODE_DIFFUSE 0u    // albedo x sum L_i T_i
@@ -60,8 +62,20 @@ struct ObjectData {
                                              // multiplies it by the texture per fragment
     uint meshFirstVertex;                    // where its mesh's vertices start in GpuScene::normals()
     uint objectFirstVertex;                  // where its vertices start in the transfer's global numbering
-    uint pad0, pad1;
+    uint colorFirstVertex;                   // where its mesh's vertex colours start (SCENE_BINDING_COLORS) ...
+    uint colorStride;                        // ... and 1, or 0 when it has none: mesh vertex i's colour is
+                                             // colors[colorFirstVertex + colorStride * i], the white at 0 without
 };
+
+// A vertex colour (linear RGB in [0, 1]) as one uint: 10 bits a channel, red in the lowest bits; alpha is not
+// shown. Exact for 8-bit colours' 255ths to within 1/2046, a tenth of an 8-bit step.
+PRT_FN uint packVertexColor(vec4 c) {
+    vec3 q = clamp(vec3(c.x, c.y, c.z), vec3(0.0f), vec3(1.0f)) * 1023.0f + vec3(0.5f);
+    return uint(q.x) | (uint(q.y) << 10u) | (uint(q.z) << 20u);
+}
+PRT_FN vec3 unpackVertexColor(uint c) {
+    return vec3(float(c & 1023u), float((c >> 10u) & 1023u), float((c >> 20u) & 1023u)) * (1.0f / 1023.0f);
+}
 
 // The graphics pipelines' push constants (vertex stage), set per draw: the drawn object's transform, read once a
 // draw instead of from the object table once a vertex (a gathered storage-buffer load on lavapipe, whose vertex

@@ -29,6 +29,9 @@ void sceneOptions(cli::OptionSet& set, LoadOptions& load, std::string* cameraNod
                                   "that large receivers show the shadows cast on them",
                load.maxEdge, 0.0f, 1.0f)
         .defaultText = "no refinement";
+    set.flag("--double-sided-sheets", "bake and show each open double-sided surface as two sheets, so that its back "
+                                      "has transfer (and shadows) of its own; without it the back shows the front's",
+             load.doubleSidedSheets);
     if (cameraNode)
         set.text("--camera-node", "NAME", "start from the view of the file's camera node NAME", *cameraNode,
                  "the file's first perspective camera, else a view that frames the scene");

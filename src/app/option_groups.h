@@ -3,7 +3,7 @@
 // initialisers (transfer::Settings for bake and render, SessionOptions for bench and view, ...), or what a
 // command front sets before declaring. Fields a command does not take are null, and their options are left out.
 //   device:    --device, --validate (every command), with --verbose and --help under "general"
-//   scene:     --scene, --weld, --max-edge, --camera-node
+//   scene:     --scene, --weld, --max-edge, --double-sided-sheets, --camera-node
 //   probe:     --probe, --probe-layout
 //   transfer:  --samples, --bands, --seed; bake and render add --fp16, --cpu, --batch
 //   progress:  --progress, --quiet (bake, render)

@@ -30,6 +30,8 @@ std::vector<gpu::ObjectData> objectData(const Scene& scene, const std::vector<Gp
         if (draws[i].texture >= 0) d.baseColor *= glm::vec4(scene.textures[size_t(draws[i].texture)].meanLinear, 1.0f);
         d.meshFirstVertex = draws[i].meshFirstVertex;
         d.objectFirstVertex = draws[i].objectFirstVertex;
+        d.colorFirstVertex = draws[i].colorFirstVertex;
+        d.colorStride = draws[i].colorStride;
         out.push_back(d);
     }
     return out;
@@ -38,6 +40,7 @@ const vk::Binding kSceneBindings[] = {
     {SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+    {SCENE_BINDING_COLORS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
 };
 const vk::Binding kMaterialBindings[] = {
     {MATERIAL_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
@@ -154,11 +157,15 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     std::vector<glm::vec3> positions, normals;
     std::vector<glm::vec2> uvs;
     std::vector<uint32_t> indices;
-    struct Range { uint32_t firstIndex, indexCount, firstVertex; bool closed; };
+    std::vector<uint32_t> colors{gpu::packVertexColor(glm::vec4(1.0f))}; // [0]: white, for meshes without
+    struct Range { uint32_t firstIndex, indexCount, firstVertex; bool closed; uint32_t colorFirst, colorStride; };
     std::vector<Range> ranges;
     for (const Mesh& m : scene.meshes) {
+        const bool colored = m.colors.size() == m.positions.size() && !m.colors.empty();
         ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size()),
-                          isOutwardClosedSurface(m)});
+                          !m.doubleSided || m.backSheet || isOutwardClosedSurface(m), colored ? uint32_t(colors.size()) : 0u, colored ? 1u : 0u});
+        if (colored)
+            for (const glm::vec4& c : m.colors) colors.push_back(gpu::packVertexColor(c));
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
@@ -173,13 +180,14 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     indices_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(indices), VK_BUFFER_USAGE_INDEX_BUFFER_BIT |
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "indices");
     uvs_ = vk::uploadBuffer(ctx, std::span<const glm::vec2>(uvs), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "uvs");
+    colors_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(colors), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "colors");
     uint32_t objectFirstVertex = 0;
     std::vector<uint32_t> vertexObjects; // per global vertex, its object
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
         draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
-                          scene.objects[i].worldFromObject, r.closed});
+                          scene.objects[i].worldFromObject, r.closed, r.colorFirst, r.colorStride});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -198,6 +206,7 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
         .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
         .buffer(SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, vertexObjects_.handle())
         .buffer(SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, normals_.handle())
+        .buffer(SCENE_BINDING_COLORS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, colors_.handle())
         .update(ctx);
 }
 
@@ -695,7 +704,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
 }
 
 // The objects' draws, in the current render pass: each with its own ranges of the shared geometry and of the
-// per-vertex radiance (or normals), its transform, and back faces culled where its mesh is a closed solid.
+// per-vertex radiance (or normals), its transform, and back faces culled but for one-sheet double-sided meshes.
 void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt) {
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
@@ -720,8 +729,10 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
         }
         const gpu::DrawPush push{d.worldFromObject};
         vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
-        // A closed solid's back faces: hidden behind its front faces, and what lavapipe would set up and
-        // rasterise for nothing. A mirroring transform turns counter-clockwise triangles clockwise on screen.
+        // Back faces are culled unless the mesh is double-sided (glTF's doubleSided) and drawn as one sheet,
+        // both faces showing the front's radiance; a closed solid's are hidden behind its front faces anyway (and
+        // would cost lavapipe their set-up for nothing). A mirroring transform turns counter-clockwise triangles
+        // clockwise on screen.
         vkCmdSetCullMode(cmd, d.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
         vkCmdSetFrontFace(cmd, glm::determinant(glm::mat3(d.worldFromObject)) < 0.0f ? VK_FRONT_FACE_CLOCKWISE
                                                                                       : VK_FRONT_FACE_COUNTER_CLOCKWISE);

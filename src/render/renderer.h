@@ -78,7 +78,10 @@ public:
         uint32_t object;            // becomes gl_InstanceIndex
         int texture;                // Scene::textures index of its base colour, or -1
         glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
-        bool cullBackFaces;         // its mesh is isOutwardClosedSurface: back faces are never seen from outside
+        bool cullBackFaces;         // but for a double-sided mesh drawn as one sheet (not split by
+                                    // LoadOptions::doubleSidedSheets, not a closed solid): glTF's doubleSided false
+        uint32_t colorFirstVertex;  // its mesh's vertex colours (gpu::ObjectData::colorFirstVertex) ...
+        uint32_t colorStride;       // ... 1, or 0 without COLOR_0
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
@@ -96,6 +99,7 @@ private:
     vk::Context& ctx_;
     uint64_t revision_ = 0;
     vk::Buffer positions_, normals_, indices_, objects_, uvs_;
+    vk::Buffer colors_; // SCENE_BINDING_COLORS: one uint per vertex of the meshes with COLOR_0, white at [0]
     std::shared_ptr<const GpuMaterials> materials_;
     vk::Buffer vertexObjects_; // SCENE_BINDING_VERTEX_OBJECTS
     uint32_t vertexCount_ = 0;

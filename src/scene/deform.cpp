@@ -29,6 +29,8 @@ void applyDeformation(const Mesh& rest, const Deformation& d, Mesh& out) {
     const double amount = d.amount, frequency = d.frequency;
     out.name = rest.name;
     out.indices = rest.indices;
+    out.uvs = rest.uvs;
+    out.colors = rest.colors;
     out.positions.resize(rest.positions.size());
     for (size_t i = 0; i < rest.positions.size(); ++i) {
         const glm::vec3 p = rest.positions[i];

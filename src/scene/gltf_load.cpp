@@ -1,13 +1,15 @@
 // src/scene/gltf_load.cpp: glTF 2.0 -> Scene with tinygltf. Reads the default scene's node tree (matrix or
 // TRS transforms), every triangle primitive (lists, strips and fans; indexed or not), positions, normals
-// (computed when absent), baseColorFactor and the base-colour texture with its texture coordinates (PNG or
+// (computed when absent), vertex colours (COLOR_0), baseColorFactor and the base-colour texture with its texture coordinates (PNG or
 // JPEG through stb_image, decoded once per texture the objects use; KHR_texture_transform applied to them). Accessors are read with bounds checks, any component type,
-// byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
+// byteStride and sparse substitution, so a malformed file gives an Error, never a crash. Draco and meshopt
+// compressed geometry is decoded first (gltf_decompress.cpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -18,6 +20,7 @@
 
 #include "core/file_io.h"
 #include "image/image_io.h"
+#include "scene/gltf_decompress.h"
 #include "scene/scene.h"
 #include "shared/tonemap_types.h"
 
@@ -260,6 +263,7 @@ private:
     Status visit(int node, const glm::mat4& parentWorld, size_t depth);
     Result<uint32_t> meshFor(int mesh, int primitive, const std::string& where);
     int textureFor(int texture, const std::string& where);
+    Status readColors(int accessor, const std::string& where, Mesh& mesh);
     void warn(const std::string& w) {
         if (warned_.insert(w).second) scene_.warnings.push_back(w);
     }
@@ -326,6 +330,8 @@ Result<uint32_t> Loader::meshFor(int meshIndex, int primIndex, const std::string
     } else {
         computeNormals(mesh);
     }
+    if (auto color = prim.attributes.find("COLOR_0"); color != prim.attributes.end())
+        if (Status s = readColors(color->second, where, mesh); !s) return s.error();
     // The texture coordinates the primitive's base-colour texture reads (TEXCOORD_0 unless it names another set),
     // with its KHR_texture_transform applied.
     if (prim.material >= 0 && static_cast<size_t>(prim.material) < m_.materials.size()) {
@@ -348,12 +354,39 @@ Result<uint32_t> Loader::meshFor(int meshIndex, int primIndex, const std::string
                  "; drawn with the baseColorFactor alone");
         }
     }
+    if (prim.material >= 0 && static_cast<size_t>(prim.material) < m_.materials.size())
+        mesh.doubleSided = m_.materials[prim.material].doubleSided;
     if (!prim.targets.empty()) warn(where + ": morph targets are not supported; the base shape is used");
     computeBounds(mesh);
     uint32_t id = static_cast<uint32_t>(scene_.meshes.size());
     scene_.meshes.push_back(std::move(mesh));
     meshes_[{meshIndex, primIndex}] = id;
     return id;
+}
+
+// COLOR_0 (glTF 3.7.2.1): VEC3 or VEC4 of float or normalized unsigned byte or short, linear; it multiplies the
+// base colour. Values are clamped to [0, 1].
+Status Loader::readColors(int accessor, const std::string& where, Mesh& mesh) {
+    if (accessor < 0 || static_cast<size_t>(accessor) >= m_.accessors.size())
+        return Error{where + " COLOR_0: accessor " + std::to_string(accessor) + " does not exist"};
+    const Accessor& a = m_.accessors[accessor];
+    const bool typeOk = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                        (a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                          a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+    if ((a.type != TINYGLTF_TYPE_VEC3 && a.type != TINYGLTF_TYPE_VEC4) || !typeOk)
+        return Error{where + " COLOR_0: must be VEC3 or VEC4 of float or normalized unsigned byte or short"};
+    const int components = a.type == TINYGLTF_TYPE_VEC4 ? 4 : 3;
+    Result<std::vector<float>> c = readAccessor(m_, accessor, components, where + " COLOR_0");
+    if (!c) return c.error();
+    if (c->size() / components != mesh.positions.size()) return Error{where + ": COLOR_0 and POSITION counts differ"};
+    mesh.colors.assign(mesh.positions.size(), glm::vec4(1.0f));
+    for (size_t i = 0; i < mesh.colors.size(); ++i)
+        for (int k = 0; k < components; ++k) {
+            const float v = (*c)[i * components + k];
+            if (!std::isfinite(v)) return Error{where + ": COLOR_0 holds a NaN or infinite value"};
+            mesh.colors[i][k] = std::clamp(v, 0.0f, 1.0f);
+        }
+    return {};
 }
 
 // Decodes glTF texture `index` once; -1 (with a warning) when it cannot be used.
@@ -475,7 +508,8 @@ void Loader::addCamera(const tinygltf::Node& n, const std::string& nodeName, con
 
 void Loader::noteUnsupported() {
     static const std::set<std::string> kHandled = {"KHR_materials_emissive_strength", "KHR_mesh_quantization",
-                                                   "KHR_texture_transform"}; // the base colour's
+                                                   "KHR_texture_transform", // the base colour's
+                                                   "KHR_draco_mesh_compression", "EXT_meshopt_compression"};
     for (const std::string& e : m_.extensionsUsed)
         if (!kHandled.count(e)) warn("extension " + e + " is not supported; ignored");
     if (!m_.animations.empty()) warn(std::to_string(m_.animations.size()) + " animation(s) are not supported; ignored");
@@ -503,7 +537,8 @@ void Loader::noteUnsupported() {
 
 Status Loader::run() {
     static const std::set<std::string> kRequiredOk = {"KHR_mesh_quantization", "KHR_materials_emissive_strength",
-                                                      "KHR_texture_transform", "KHR_materials_unlit"};
+                                                      "KHR_texture_transform", "KHR_materials_unlit",
+                                                      "KHR_draco_mesh_compression", "EXT_meshopt_compression"};
     for (const std::string& e : m_.extensionsRequired)
         if (!kRequiredOk.count(e)) return Error{"requires extension " + e + ", which vkprt does not support"};
     noteUnsupported();
@@ -555,6 +590,23 @@ void refineScene(Scene& scene, float maxEdge) {
     }
 }
 
+// --double-sided-sheets: each open double-sided mesh split, its back sheet kBackSheetOffset times the scene's
+// diagonal behind in the smallest scale any of its objects gives it (so at least that far in every one).
+void splitDoubleSidedMeshes(Scene& scene) {
+    const float offset = kBackSheetOffset * std::max(glm::length(scene.worldBounds().extent()), 1e-6f);
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        Mesh& mesh = scene.meshes[m];
+        if (!mesh.doubleSided || isOutwardClosedSurface(mesh)) continue;
+        float scale = std::numeric_limits<float>::max();
+        for (const Object& o : scene.objects)
+            if (o.mesh == m)
+                for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(glm::vec3(o.worldFromObject[c])));
+        if (!(scale > 0.0f) || scale == std::numeric_limits<float>::max()) continue;
+        splitDoubleSided(mesh, offset / scale);
+        computeBounds(mesh);
+    }
+}
+
 } // namespace
 
 std::string loadVariant(const LoadOptions& o) {
@@ -569,6 +621,7 @@ std::string loadVariant(const LoadOptions& o) {
         std::snprintf(buffer, sizeof buffer, ".edge%g", double(o.maxEdge));
         out += buffer;
     }
+    if (o.doubleSidedSheets) out += ".sheets";
     return out;
 }
 
@@ -584,6 +637,7 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
     Model model;
     std::string err, warn;
     bool isBinary = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;
+    *bytes = prepareForTinygltf(std::move(*bytes), isBinary);
     std::string base = std::filesystem::path(path).parent_path().string();
     bool ok;
     try {
@@ -595,6 +649,7 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
         return fileError(path, std::string("malformed glTF: ") + oneLine(e.what()));
     }
     if (!ok) return fileError(path, "malformed glTF: " + oneLine(err.empty() ? warn : err));
+    if (Status s = decompressModel(model); !s) return fileError(path, s.error().message);
 
     Scene scene;
     scene.path = path;
@@ -607,6 +662,7 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
             computeBounds(mesh);
         }
     if (options.maxEdge > 0.0f) refineScene(scene, options.maxEdge);
+    if (options.doubleSidedSheets) splitDoubleSidedMeshes(scene);
     return scene;
 }
 

@@ -11,9 +11,10 @@ namespace vkprt {
 
 size_t weldVertices(Mesh& mesh, float maxDegrees) {
     const float cosLimit = std::cos(glm::radians(std::min(std::max(maxDegrees, 0.0f), 180.0f)));
-    const bool textured = !mesh.uvs.empty();
-    // The bits of a vertex's position and texture coordinate: equal keys, the same point of the same texel.
-    using Key = std::array<uint32_t, 5>;
+    const bool textured = !mesh.uvs.empty(), colored = !mesh.colors.empty();
+    // The bits of a vertex's position, texture coordinate and colour: equal keys, the same point of the same texel
+    // in the same colour.
+    using Key = std::array<uint32_t, 9>;
     struct KeyHash {
         size_t operator()(const Key& k) const {
             uint64_t h = 1469598103934665603ull;
@@ -25,10 +26,12 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
     std::vector<uint32_t> remap(mesh.positions.size());
     std::vector<glm::vec3> positions, normalSums, firstNormals;
     std::vector<glm::vec2> uvs;
+    std::vector<glm::vec4> colors;
     for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
         Key key{};
         std::memcpy(key.data(), &mesh.positions[v], 12);
         if (textured) std::memcpy(key.data() + 3, &mesh.uvs[v], 8);
+        if (colored) std::memcpy(key.data() + 5, &mesh.colors[v], 16);
         const glm::vec3 n = mesh.normals[v];
         std::vector<uint32_t>& group = groups[key];
         uint32_t target = UINT32_MAX;
@@ -44,6 +47,7 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
             normalSums.push_back(glm::vec3(0.0f));
             firstNormals.push_back(n);
             if (textured) uvs.push_back(mesh.uvs[v]);
+            if (colored) colors.push_back(mesh.colors[v]);
         }
         normalSums[target] += n;
         remap[v] = target;
@@ -63,6 +67,7 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
         mesh.normals[i] = len > 1e-12f ? normalSums[i] / len : firstNormals[i];
     }
     mesh.uvs = std::move(uvs);
+    mesh.colors = std::move(colors);
     mesh.indices = std::move(indices);
     return removed;
 }
@@ -70,7 +75,7 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
 size_t refineMesh(Mesh& mesh, float maxLength) {
     if (!(maxLength > 0.0f)) return 0;
     const size_t before = mesh.positions.size();
-    const bool textured = !mesh.uvs.empty();
+    const bool textured = !mesh.uvs.empty(), colored = !mesh.colors.empty();
     const float limit2 = maxLength * maxLength;
     for (int pass = 0; pass < 64; ++pass) {
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoints; // marked edge (lower, higher index) -> vertex
@@ -89,6 +94,7 @@ size_t refineMesh(Mesh& mesh, float maxLength) {
             const glm::vec3 n = mesh.normals[a] + mesh.normals[b];
             mesh.normals.push_back(glm::dot(n, n) > 1e-20f ? glm::normalize(n) : mesh.normals[a]);
             if (textured) mesh.uvs.push_back((mesh.uvs[a] + mesh.uvs[b]) * 0.5f);
+            if (colored) mesh.colors.push_back((mesh.colors[a] + mesh.colors[b]) * 0.5f);
         }
         std::vector<uint32_t> out;
         out.reserve(mesh.indices.size() * 2);
@@ -125,6 +131,23 @@ size_t refineMesh(Mesh& mesh, float maxLength) {
         mesh.indices = std::move(out);
     }
     return mesh.positions.size() - before;
+}
+
+size_t splitDoubleSided(Mesh& mesh, float offset) {
+    const size_t n = mesh.positions.size(), triangles = mesh.indices.size() / 3;
+    for (size_t v = 0; v < n; ++v) {
+        mesh.positions.push_back(mesh.positions[v] - offset * mesh.normals[v]);
+        mesh.normals.push_back(-mesh.normals[v]);
+    }
+    if (!mesh.uvs.empty()) mesh.uvs.insert(mesh.uvs.end(), mesh.uvs.begin(), mesh.uvs.begin() + std::ptrdiff_t(n));
+    if (!mesh.colors.empty())
+        mesh.colors.insert(mesh.colors.end(), mesh.colors.begin(), mesh.colors.begin() + std::ptrdiff_t(n));
+    for (size_t t = 0; t < triangles; ++t) {
+        const uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
+        mesh.indices.insert(mesh.indices.end(), {uint32_t(a + n), uint32_t(c + n), uint32_t(b + n)});
+    }
+    mesh.backSheet = true;
+    return n;
 }
 
 Bounds Bounds::transformed(const glm::mat4& m) const {

@@ -41,8 +41,12 @@ struct Mesh {
     std::vector<uint32_t> indices;    // triangle list, counter-clockwise seen from the front
     std::vector<glm::vec2> uvs;       // TEXCOORD_0, one per position, or empty; glTF's convention: (0, 0) is
                                       // the image's first (top-left) texel, v grows downwards
+    std::vector<glm::vec4> colors;    // COLOR_0, linear RGBA in [0, 1] (alpha 1 for a VEC3 one), one per position,
+                                      // or empty; it multiplies the base colour (Object::baseColor)
     Bounds bounds;
     bool normalsComputed = false;     // true when the file had none and they were derived from the triangles
+    bool doubleSided = false;         // its material's doubleSided: both faces are meant to be seen (and lit)
+    bool backSheet = false;           // splitDoubleSided made it two sheets: each face is its own vertices
     uint32_t triangleCount() const { return static_cast<uint32_t>(indices.size() / 3); }
 };
 
@@ -109,7 +113,7 @@ void computeBounds(Mesh& mesh);
 
 // Welds coincident vertices, as the thesis did (its default scene went from 10,450 to 5,612 vertices): vertices
 // with the same position (bit for bit: glTF splits a vertex at hard edges and seams at the same coordinates) and
-// the same texture coordinate become one when their normals lie within `maxDegrees` of each other, so that hard
+// the same texture coordinate and vertex colour become one when their normals lie within `maxDegrees` of each other, so that hard
 // edges (a cube's, at 90 degrees) stay hard. A vertex joins the first group of its position whose first
 // member's normal is within the angle; the group's normal is its members' normalized sum. Indices follow;
 // triangles keep their winding; degenerate ones (two corners welded into one) are dropped. Returns how many
@@ -119,9 +123,18 @@ size_t weldVertices(Mesh& mesh, float maxDegrees);
 // Splits every edge longer than `maxLength` (object units) at its midpoint until none is, red-green style: each
 // pass marks the long edges, and a triangle with one, two or three marked edges becomes two, three or four, all
 // with the winding they came from; a marked edge gets one midpoint vertex that both its triangles use, so the
-// mesh stays without cracks. Midpoints take the mean of the two ends' position and texture coordinate and their
+// mesh stays without cracks. Midpoints take the mean of the two ends' position, texture coordinate and colour and their
 // normalized mean normal. Returns the vertices added.
 size_t refineMesh(Mesh& mesh, float maxLength);
+
+// A double-sided surface as two single-sided sheets (LoadOptions::doubleSidedSheets): the mesh's vertices and
+// triangles, then a copy of each vertex with its normal negated, moved `offset` (object units) along that
+// negated normal, and each triangle again with its winding reversed (so the copy faces the other way). Texture
+// coordinates and colours are copied. Each face then has vertices (and transfer) of its own, lit from its side.
+// The offset keeps the back sheet off the front one's contact band: a ray from one sheet would otherwise meet
+// the other, coplanar, through its front face just behind the origin, and the contact rule
+// (shaders/shared/ray_intersect.h) would block it. Sets backSheet; returns the vertices added.
+size_t splitDoubleSided(Mesh& mesh, float offset);
 
 // Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): one scene's node tree (the default,
 // or LoadOptions::scene), its camera nodes, and the base-colour textures its objects use (PNG or JPEG, TEXCOORD_0). Errors name the file and say what
@@ -136,9 +149,16 @@ struct LoadOptions {
     int scene = -1;
     float weldDegrees = -1.0f; // < 0: no welding
     float maxEdge = 0.0f;      // of the scene's diagonal; 0: no refinement
+    // --double-sided-sheets: every double-sided mesh that is not a closed solid (isOutwardClosedSurface: its back
+    // faces are inside it) is split into two sheets (splitDoubleSided), last of all, the back one
+    // kBackSheetOffset times the scene's diagonal behind (in each object's smallest scale).
+    bool doubleSidedSheets = false;
 };
+// Three times the bake's ray-origin offset (1e-4 of the diagonal, transfer::prepareInputs): a ray leaving either
+// sheet meets the other at least 3 epsilon behind its origin, past the contact band's 2 epsilon.
+constexpr float kBackSheetOffset = 2e-4f;
 Result<Scene> loadScene(const std::string& path, const LoadOptions& options = {});
-// The load options as part of a file name: "" for the defaults, else ".scene<N>", ".weld<DEG>", ".edge<F>" for
+// The load options as part of a file name: "" for the defaults, else ".scene<N>", ".weld<DEG>", ".edge<F>", ".sheets" for
 // those given (a bake cache file of the same scene file loaded otherwise is another file).
 std::string loadVariant(const LoadOptions& options);
 

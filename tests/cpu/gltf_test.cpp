@@ -15,8 +15,10 @@
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "session/script.h"
+#include "gltf_builder.h"
 
 using namespace vkprt;
+using vkprt::test::GltfBuilder;
 namespace fs = std::filesystem;
 
 namespace {
@@ -29,63 +31,6 @@ fs::path tempDir(const std::string& name) {
 }
 
 void writeText(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
-
-std::string base64(const std::vector<uint8_t>& in) {
-    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < in.size(); i += 3) {
-        uint32_t v = uint32_t(in[i]) << 16 | (i + 1 < in.size() ? uint32_t(in[i + 1]) << 8 : 0) |
-                     (i + 2 < in.size() ? in[i + 2] : 0);
-        out += t[(v >> 18) & 63];
-        out += t[(v >> 12) & 63];
-        out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
-        out += i + 2 < in.size() ? t[v & 63] : '=';
-    }
-    return out;
-}
-
-// A glTF buffer under construction: each add() appends a bufferView + accessor and returns the accessor;
-// view() appends a bufferView alone (for sparse accessors) and accessor() an accessor given as JSON.
-struct GltfBuilder {
-    std::vector<uint8_t> bin;
-    std::string views, accessors;
-    int viewCount = 0, accessorCount = 0;
-
-    int view(const void* data, size_t bytes) {
-        while (bin.size() % 4) bin.push_back(0);
-        size_t offset = bin.size();
-        bin.insert(bin.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
-        views += std::string(viewCount ? "," : "") + "{\"buffer\":0,\"byteOffset\":" + std::to_string(offset) +
-                 ",\"byteLength\":" + std::to_string(bytes) + "}";
-        return viewCount++;
-    }
-    int accessor(const std::string& json) {
-        accessors += std::string(accessorCount ? "," : "") + json;
-        return accessorCount++;
-    }
-    int add(const void* data, size_t bytes, size_t elements, const char* type, int componentType,
-            const std::string& extra = "") {
-        const int v = view(data, bytes);
-        return accessor("{\"bufferView\":" + std::to_string(v) + ",\"componentType\":" + std::to_string(componentType) +
-                        ",\"count\":" + std::to_string(elements) + ",\"type\":\"" + type + "\"" + extra + "}");
-    }
-    int positions(const std::vector<glm::vec3>& p) {
-        glm::vec3 lo(1e30f), hi(-1e30f);
-        for (auto& v : p) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
-        std::string mm = ",\"min\":[" + std::to_string(lo.x) + "," + std::to_string(lo.y) + "," + std::to_string(lo.z) +
-                         "],\"max\":[" + std::to_string(hi.x) + "," + std::to_string(hi.y) + "," + std::to_string(hi.z) + "]";
-        return add(p.data(), p.size() * 12, p.size(), "VEC3", 5126, mm);
-    }
-    int uvs(const std::vector<glm::vec2>& t) { return add(t.data(), t.size() * 8, t.size(), "VEC2", 5126); }
-    int indices(const std::vector<uint16_t>& i) { return add(i.data(), i.size() * 2, i.size(), "SCALAR", 5123); }
-
-    // The document with `meshes`, `nodes`, `scenes` JSON given; buffer embedded as a data URI or at `binUri`.
-    std::string json(const std::string& body, const std::string& binUri = "") const {
-        std::string uri = binUri.empty() ? "data:application/octet-stream;base64," + base64(bin) : binUri;
-        return "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":" + std::to_string(bin.size()) +
-               ",\"uri\":\"" + uri + "\"}],\"bufferViews\":[" + views + "],\"accessors\":[" + accessors + "]," + body + "}";
-    }
-};
 
 const std::vector<glm::vec3> kTriangle = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
 
@@ -271,7 +216,7 @@ TEST(Gltf, MalformedFilesGiveOneLineErrors) {
         {"nomesh.gltf", b.json("\"nodes\":[{\"name\":\"A\"}]"), "no triangle meshes"},
         {"badindex.gltf", b.json(tri + ",\"indices\":" + std::to_string(b.indices({0, 1, 7})) + "}]}],\"nodes\":[{\"mesh\":0}]"), "past the last vertex"},
         {"cycle.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0,\"children\":[1]},{\"children\":[0]}],\"scenes\":[{\"nodes\":[0]}]"), "cycle"},
-        {"draco.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0}],\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],\"extensionsRequired\":[\"KHR_draco_mesh_compression\"]"), "KHR_draco_mesh_compression"},
+        {"required.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0}],\"extensionsUsed\":[\"EXT_lights_image_based\"],\"extensionsRequired\":[\"EXT_lights_image_based\"]"), "requires extension EXT_lights_image_based"},
         {"shortbin.gltf", b.json(tri + "}]}],\"nodes\":[{\"mesh\":0}]", "missing.bin"), "malformed"},
         {"badmesh.gltf", b.json("\"nodes\":[{\"mesh\":4}]"), "mesh 4"},
         {"wrong.obj", "v 0 0 0", "not a glTF file"},

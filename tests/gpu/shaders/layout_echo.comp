@@ -39,8 +39,8 @@ void main() {
         putV(objects[k].baseColorFactor);
         putU(objects[k].meshFirstVertex);
         putU(objects[k].objectFirstVertex);
-        putU(objects[k].pad0);
-        putU(objects[k].pad1);
+        putU(objects[k].colorFirstVertex);
+        putU(objects[k].colorStride);
     }
     putU(tone.width);
     putU(tone.height);
