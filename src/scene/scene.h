@@ -131,9 +131,10 @@ size_t refineMesh(Mesh& mesh, float maxLength);
 // triangles, then a copy of each vertex with its normal negated, moved `offset` (object units) along that
 // negated normal, and each triangle again with its winding reversed (so the copy faces the other way). Texture
 // coordinates and colours are copied. Each face then has vertices (and transfer) of its own, lit from its side.
-// The offset keeps the back sheet off the front one's contact band: a ray from one sheet would otherwise meet
-// the other, coplanar, through its front face just behind the origin, and the contact rule
-// (shaders/shared/ray_intersect.h) would block it. Sets backSheet; returns the vertices added.
+// The offset keeps the back sheet out of the front one's contact band (shaders/shared/ray_intersect.h looks
+// that far behind a ray's origin for front faces), a margin against the two coplanar sheets' rays meeting each
+// other; tests/cpu/gltf_authored_test.cpp checks that neither shadows the other. Sets backSheet; returns the
+// vertices added.
 size_t splitDoubleSided(Mesh& mesh, float offset);
 
 // Loads a glTF 2.0 scene (.gltf with external or embedded buffers, or .glb): one scene's node tree (the default,
@@ -154,7 +155,7 @@ struct LoadOptions {
     // kBackSheetOffset times the scene's diagonal behind (in each object's smallest scale).
     bool doubleSidedSheets = false;
 };
-// Three times the bake's ray-origin offset (1e-4 of the diagonal, transfer::prepareInputs): a ray leaving either
+// Twice the bake's ray-origin offset epsilon (1e-4 of the diagonal, transfer::prepareInputs): a ray leaving either
 // sheet meets the other at least 3 epsilon behind its origin, past the contact band's 2 epsilon.
 constexpr float kBackSheetOffset = 2e-4f;
 Result<Scene> loadScene(const std::string& path, const LoadOptions& options = {});

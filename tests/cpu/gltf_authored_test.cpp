@@ -443,13 +443,21 @@ TEST(GltfAuthored, DoubleSidedMeshesSplitIntoTwoSheetsOnRequest) {
     EXPECT_EQ(loadVariant(options), ".sheets");
 }
 
-// The two sheets of an isolated double-sided quad see the whole sky each, the back sheet as the front (the
-// offset keeps each out of the other's contact band: without it every ray within 60 degrees of the normal would
-// be blocked by the coplanar twin), equal to the single sheet's values within the estimator's noise; a box
-// under the quad shadows only the back sheet.
+// The two sheets of an isolated double-sided quad see the whole sky each, the back sheet as the front, equal to
+// the single sheet's values within the estimator's noise (neither shadows the other); a card under the quad
+// shadows only the back sheet.
 TEST(GltfAuthored, DoubleSidedSheetsAreUnshadowedByEachOther) {
     GltfBuilder b;
-    const int pos = b.positions(kQuad), idx = b.indices(kQuadIndices);
+    std::vector<glm::vec3> grid; // 3 x 3 vertices, so that some have the quad all around them
+    std::vector<uint16_t> gridIndices;
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x) grid.push_back(glm::vec3(0.5f * x, 0.5f * y, 0.0f));
+    for (uint16_t y = 0; y < 2; ++y)
+        for (uint16_t x = 0; x < 2; ++x) {
+            const uint16_t a = uint16_t(y * 3 + x), c = uint16_t(a + 3);
+            gridIndices.insert(gridIndices.end(), {a, uint16_t(a + 1), c, c, uint16_t(a + 1), uint16_t(c + 1)});
+        }
+    const int pos = b.positions(grid), idx = b.indices(gridIndices), cardIdx = b.indices(kQuadIndices);
     const std::vector<glm::vec3> box = {{-1.0f, -1.0f, -0.5f}, {2.0f, -1.0f, -0.5f}, {-1.0f, 2.0f, -0.5f},
                                         {2.0f, 2.0f, -0.5f}}; // a larger card under the quad, facing it
     const int boxPos = b.positions(box);
@@ -458,7 +466,7 @@ TEST(GltfAuthored, DoubleSidedSheetsAreUnshadowedByEachOther) {
         return b.json("\"materials\":[{\"doubleSided\":true}],\"meshes\":[{\"primitives\":[{\"attributes\":{"
                       "\"POSITION\":" + std::to_string(pos) + "},\"indices\":" + std::to_string(idx) +
                       ",\"material\":0}]},{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(boxPos) +
-                      "},\"indices\":" + std::to_string(idx) + "}]}],\"nodes\":[{\"mesh\":0},{\"mesh\":1}],"
+                      "},\"indices\":" + std::to_string(cardIdx) + "}]}],\"nodes\":[{\"mesh\":0},{\"mesh\":1}],"
                       "\"scenes\":[{\"nodes\":" + nodes + "}]");
     };
     LoadOptions sheets;
@@ -466,19 +474,19 @@ TEST(GltfAuthored, DoubleSidedSheetsAreUnshadowedByEachOther) {
     const Scene one = loadScene(writeGltf("sheets_one", file(false)).string()).value();
     const Scene two = loadScene(writeGltf("sheets_two", file(false)).string(), sheets).value();
     const Scene card = loadScene(writeGltf("sheets_card", file(true)).string(), sheets).value();
-    ASSERT_EQ(two.meshes[0].positions.size(), 8u);
+    ASSERT_EQ(two.meshes[0].positions.size(), 18u);
     transfer::BakeRequest request;
     request.settings = {1024, 1, 1, false};
     request.cpu = true;
     const transfer::Result a = transfer::bakeScene(nullptr, one, request).value().result;
     const transfer::Result s = transfer::bakeScene(nullptr, two, request).value().result;
     const transfer::Result c = transfer::bakeScene(nullptr, card, request).value().result;
-    const float open = a.coefficients[0]; // the unshadowed value (the same for the quad's 4 vertices)
+    const float open = a.coefficients[4]; // the unshadowed value (the same for every vertex of the quad)
     ASSERT_GT(open, 0.1f);
-    for (uint32_t v = 0; v < 8; ++v)
-        EXPECT_NEAR(s.coefficients[v], open, 0.03f * open) << (v < 4 ? "front" : "back") << " vertex " << v % 4;
-    for (uint32_t v = 0; v < 4; ++v) {
+    for (uint32_t v = 0; v < 18; ++v)
+        EXPECT_NEAR(s.coefficients[v], open, 0.03f * open) << (v < 9 ? "front" : "back") << " vertex " << v % 9;
+    for (uint32_t v = 0; v < 9; ++v) {
         EXPECT_NEAR(c.coefficients[v], open, 0.03f * open) << "the card is behind the front sheet";
-        EXPECT_LT(c.coefficients[4 + v], 0.9f * open) << "the card shadows the back sheet";
+        EXPECT_LT(c.coefficients[9 + v], 0.9f * open) << "the card shadows the back sheet";
     }
 }

@@ -112,7 +112,7 @@ const ScenePass::DisplayMode kColourModes[] = {ScenePass::DisplayMode::Diffuse, 
 } // namespace
 
 // A uniform COLOR_0 looks exactly like the same colour given as baseColorFactor, in every mode that shows colour
-// (to within the 10-bit packing of vertex colours); a COLOR_0 that runs from red (left) to blue (right) shows red
+// (to within the 10-bit packing of vertex colours and the half-float image); a COLOR_0 that runs from red (left) to blue (right) shows red
 // on the left and blue on the right.
 TEST_F(GpuTest, VertexColoursMultiplyTheBaseColour) {
     vk::Context& ctx = context();
@@ -127,7 +127,7 @@ TEST_F(GpuTest, VertexColoursMultiplyTheBaseColour) {
         size_t lit = 0;
         for (size_t i = 0; i < a.frame.hdr.rgba.size(); ++i) {
             const float x = a.frame.hdr.rgba[i], y = b.frame.hdr.rgba[i];
-            ASSERT_NEAR(x, y, 2e-3f * std::abs(y) + 1e-4f) << ScenePass::displayModeLabel(mode) << " at " << i;
+            ASSERT_NEAR(x, y, 3e-3f * std::abs(y) + 5e-4f) << ScenePass::displayModeLabel(mode) << " at " << i;
             lit += i % 4 != 3 && y > 0.05f;
         }
         EXPECT_GT(lit, a.frame.hdr.rgba.size() / 8) << "the quad covers the view";
