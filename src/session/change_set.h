@@ -30,6 +30,7 @@ public:
     void unite(std::span<const uint32_t> rows);                    // every row, from a readback
     void replace(uint32_t object, std::span<const uint32_t> rows); // `object`'s row from a readback
     uint32_t words() const { return words_; }
+    const std::vector<uint32_t>& rows() const { return rows_; } // [object * words + word], as Result::visibility
 
 private:
     uint32_t objects_, words_;

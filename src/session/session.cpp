@@ -7,6 +7,7 @@
 #include "core/check.h"
 #include "core/log.h"
 #include "image/image_io.h"
+#include "transfer/bake.h"
 
 namespace vkprt {
 
@@ -55,19 +56,40 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     for (uint32_t o = uint32_t(scene_.objects.size()); o-- > 0;)
         objectChunks_[o] = std::min(objectChunks_[o], objectChunks_[o + 1]);
 
-    transfer::Result initial = transfer_->bake();
-    transfer_->clearStatistics(); // frames count their own rays
-    known_ = KnownVisibility(uint32_t(scene_.objects.size()), initial.visibility);
-    // The first estimate of the cost of a sample, until frames measure it.
-    // The bake's cost per ray as the prior (its samples below the horizon are nearly free), until frames tell.
+    bitsKnown_.assign(planner_.size(), 1);
+    // The first estimate of the cost of a sample, until frames measure it: the bake's cost per ray (its samples
+    // below the horizon are nearly free), or without a bake a guess (lavapipe's on two cores), until frames tell.
     CostModel::Costs prior;
-    prior.msPerRay = initial.seconds * 1000.0 / std::max<double>(1.0, double(initial.raysTraced));
+    prior.msPerRay = 5e-4;
+    const bool progressive = !options.cached && options.progressiveStart;
+    if (options.cached) {
+        const transfer::Result& c = *options.cached;
+        PRT_ASSERT(c.vertexCount == inputs_.vertices.size() && c.bands == options.settings.bands &&
+                       c.samples == options.settings.samples && c.visibility.size() == known_.rows().size(),
+                   "the cached bake is of this scene and settings");
+        vk::Buffer staged = transfer::uploadShownTransfer(ctx, c, options.settings.halfPrecision,
+                                                          VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+        ctx.runOnce([&](VkCommandBuffer cmd) {
+            VkBufferCopy all{0, 0, staged.size()};
+            vkCmdCopyBuffer(cmd, staged.handle(), transfer_->shownTransfer().handle(), 1, &all);
+        });
+        known_ = KnownVisibility(uint32_t(scene_.objects.size()), c.visibility);
+        bitsKnown_.assign(planner_.size(), 0);
+    } else if (progressive) {
+        firstBake_ = firstBakeClean_ = true;
+        firstBakeStartMs_ = nowMs();
+    } else {
+        transfer::Result initial = transfer_->bake();
+        transfer_->clearStatistics(); // frames count their own rays
+        known_ = KnownVisibility(uint32_t(scene_.objects.size()), initial.visibility);
+        prior.msPerRay = initial.seconds * 1000.0 / std::max<double>(1.0, double(initial.raysTraced));
+    }
     prior.msPerSample = 0.1 * prior.msPerRay;
     cost_ = CostModel(prior);
 
     pass_.setRetire([this](std::shared_ptr<void> old) { scheduler_->retire(std::move(old)); });
     pass_.setProbe(probe);
-    createFilter();
+    createFilter(progressive ? ConvergeFilter::Start::Empty : ConvergeFilter::Start::Converged);
     pass_.setLightingWindow(options.window, options.windowStrength);
     pass_.setVertexGroups(vertexChunks(planner_, inputs_.vertices.size()), uint32_t(planner_.size()));
     pass_.setDisplayMode(options.display);
@@ -81,6 +103,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
                                  scene_.worldBounds());
     pass_.setToneMap(options.exposure, options.toneCurve);
     createTargets(options.width, options.height);
+    if (progressive) restartAll(0.0);
 }
 
 Session::~Session() {
@@ -192,6 +215,7 @@ float Session::deformationAmount(uint32_t object) const { return deformations_.a
 void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                          const Bounds& editBox) {
     if (chunks.empty()) return;
+    firstBakeClean_ = false; // a first bake this edit joins is not the file's
     endingFrame_ = 0; // whatever was about to end goes on
     if (!update_) {
         update_ = UpdateRecord{};
@@ -208,8 +232,10 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
     for (uint32_t c : chunks) {
         const bool own = planner_.chunk(c).object == edited;
         uint32_t mode = own ? (deformed ? TRANSFER_TRACE_ALL : TRANSFER_TRACE_UNLESS_SELF) : TRANSFER_TRACE_BOX;
-        if (options_.retrace == RetraceRule::Full || (own && options_.retrace == RetraceRule::NoSelfBits))
+        if (options_.retrace == RetraceRule::Full || (own && options_.retrace == RetraceRule::NoSelfBits) ||
+            !bitsKnown_[c])
             mode = TRANSFER_TRACE_ALL;
+        bitsKnown_[c] = 1; // every ray of it is traced again where they were not known
         planner_.invalidate(c, mode, before, editBox);
         restarted_.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
@@ -315,7 +341,7 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
     // frame: frames then run that much longer, no more
     double fits = budgetMs();
     const double drawing = renderTimes_.empty() ? 0.0 : median(renderTimes_);
-    const double minimum = kMinUpdateShare * std::max(1000.0 / options_.targetHz, drawing);
+    const double minimum = (firstBake_ ? kFirstBakeShare : kMinUpdateShare) * std::max(1000.0 / options_.targetHz, drawing);
     // Until a frame of this update has been measured, its jobs' costs rest on guesses (the bake's cost per ray,
     // each trace mode's rays per sample from earlier updates or a prior); the first frame of an update planned
     // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
@@ -418,6 +444,7 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
         settings.halfPrecision == old.halfPrecision)
         return;
     // A user's change, not a frame: the frames in flight finish first (their jobs belong to the old pass).
+    firstBakeClean_ = false;
     scheduler_->waitAll();
     for (uint32_t k = 1; k <= Scheduler::kMaxFramesInFlight; ++k)
         collectFinished((scheduler_->slot() + k) % Scheduler::kMaxFramesInFlight);
@@ -445,6 +472,10 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
     restarted_.clear();
     createFilter(sameLayout ? ConvergeFilter::Start::Restarting : ConvergeFilter::Start::Empty);
     planner_ = UpdatePlanner(makeChunks(objectRanges(inputs_)), plannerSettings(options_, transfer_->samplesPerDispatch()));
+    restartAll(t);
+}
+
+void Session::restartAll(double t) {
     // Everything is recomputed, every ray traced, every visibility row rebuilt: an update like any other.
     endingFrame_ = 0;
     if (!update_) {
@@ -464,6 +495,7 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
         }
     }
     for (uint32_t o = 0; o < scene_.objects.size(); ++o) rebuilding_[o] = 1;
+    bitsKnown_.assign(planner_.size(), 1);
 }
 
 // One frame, in the steps below: start it (settings, finished frames, the record), apply the edits, show the
@@ -663,6 +695,10 @@ void Session::countWork(const SlotState& slot, FrameRecord& record) {
 // The update ends with the frame that shows its last jobs (the next one, when this frame completed it).
 void Session::endUpdateIfDone(uint64_t frame, double t, bool ending, bool plannedJobs) {
     if (ending) {
+        if (firstBake_) {
+            firstBake_ = false;
+            firstBakeDone_ = firstBakeClean_;
+        }
         update_->endFrame = frame;
         update_->end = t;
         updates_.push_back(*update_);
@@ -740,6 +776,16 @@ std::vector<FrameRecord> Session::takeFrames() {
 transfer::Result Session::readShown() {
     scheduler_->waitAll();
     return transfer_->readBack();
+}
+
+std::optional<transfer::Result> Session::takeFirstBake() {
+    if (!firstBakeDone_) return std::nullopt;
+    firstBakeDone_ = false;
+    transfer::Result r = readShown();
+    r.visibility = known_.rows(); // every object's every ray traced: the rows are exact
+    r.raysTraced = updates_.empty() ? 0 : updates_.back().rays;
+    r.seconds = (nowMs() - firstBakeStartMs_) / 1000.0;
+    return r;
 }
 
 std::vector<float> Session::readDisplayed() {

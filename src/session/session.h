@@ -87,6 +87,16 @@ struct SessionOptions {
     bool convergeFilter = true;
     // The first view: this camera (the scene file's, fileCamera), or when unset one that frames the whole scene.
     std::optional<Camera> camera;
+    // How the session starts (a viewer that must not block on its bake):
+    //  - `cached`: a bake of this scene with these settings (the bake cache): shown from the first frame, no bake.
+    //    Its per-sample bits are not in the cache, so each chunk's first update traces all its rays (TRACE_ALL);
+    //  - else with `progressiveStart`: no bake before the first frame either: the bake runs as a progressive
+    //    update of every vertex (coarse estimates everywhere first, the chunks on screen first, then refined), at
+    //    least kFirstBakeShare of each frame, while frames, edits and the HUD go on; the objects are black until
+    //    their first estimates land. takeFirstBake() hands its result over once it settles;
+    //  - else the session bakes in its constructor (bench: every update then starts from a converged bake).
+    std::shared_ptr<const transfer::Result> cached;
+    bool progressiveStart = false;
 };
 
 // One frame, once the device has finished it.
@@ -130,6 +140,9 @@ struct UpdateRecord {
 // frames within 5% of the idle ones where the cost model's guess is a little short, and an update on a
 // saturated device still advances.
 constexpr double kMinUpdateShare = 0.04;
+// ... and while the first bake of a progressive start runs (nothing converged on screen yet): half the drawing's
+// time, so that a scene whose drawing fills the frame bakes in tens of seconds while the window stays responsive.
+constexpr double kFirstBakeShare = 0.5;
 
 class Session {
 public:
@@ -248,6 +261,11 @@ public:
     vk::Context& context() { return ctx_; }
     // Waits for every frame and reads back the shown transfer (and the visibility sets, ray count).
     transfer::Result readShown();
+    // A progressive start's bake: running (no frame has shown it settled yet); and, once, when it has settled with
+    // no edit and no settings change during it, its result (the shown transfer and the visibility rows, as
+    // TransferPass::bake gives them) for the bake cache. Waits for every frame when it returns one.
+    bool firstBakeRunning() const { return firstBake_; }
+    std::optional<transfer::Result> takeFirstBake();
     // Waits for every frame and reads back what the shading pass shows: the convergence filter's output, or the
     // shown transfer when the filter is off ([v * bands^2 + i], as transfer::Result::coefficients).
     std::vector<float> readDisplayed();
@@ -290,6 +308,8 @@ private:
     void endUpdateIfDone(uint64_t frame, double t, bool ending, bool plannedJobs);
     void createTargets(uint32_t width, uint32_t height);
     void applyTransferSettings(const transfer::Settings& settings, double t);
+    // Every chunk recomputed from scratch, every ray traced, every visibility row rebuilt: an update like any other.
+    void restartAll(double t);
     // For transfer_, and the shading pass's transfer (filtered or not).
     void createFilter(ConvergeFilter::Start start = ConvergeFilter::Start::Converged);
     // The ranges the filter recomputes after `chunks` were shown: those chunks and the chunks their vertices'
@@ -355,6 +375,13 @@ private:
     // the showing its estimates cost in the next frame.
     double showMsPerVertex_ = 0.0;
     uint64_t lastMeasuredFrame_ = 0; // the newest frame whose jobs' device time the cost model has seen
+    // Per chunk: its per-sample bits and sums describe its transfer (false after a cached start until the chunk's
+    // first update, which then traces every ray).
+    std::vector<uint8_t> bitsKnown_;
+    bool firstBake_ = false;      // a progressive start's bake is running
+    bool firstBakeClean_ = false; // ... and no edit or settings change joined it
+    bool firstBakeDone_ = false;  // ... it settled clean; takeFirstBake has not handed it over yet
+    double firstBakeStartMs_ = 0.0;
     double lastFrameStart_ = 0.0;
 };
 

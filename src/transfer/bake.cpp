@@ -85,11 +85,13 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     return out;
 }
 
-vk::Buffer uploadShownTransfer(vk::Context& ctx, const Result& result, bool halfPrecision) {
+vk::Buffer uploadShownTransfer(vk::Context& ctx, const Result& result, bool halfPrecision,
+                               VkBufferUsageFlags extraUsage) {
     const uint32_t n = uint32_t(result.bands * result.bands), stride = coefficientStride(result.bands);
     const size_t bytes = size_t(result.vertexCount) * stride * (halfPrecision ? 2 : 4);
     const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
-                                     VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // renderer.h's TransferView
+                                     VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT | // renderer.h's TransferView
+                                     extraUsage;
     return vk::uploadBuffer(ctx, bytes, usage,
                             "shown transfer", [&](void* mapped) {
                                 std::memset(mapped, 0, bytes);

@@ -42,7 +42,8 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
 
 // The shown-transfer layout (coefficientStride per vertex, fp32 or fp16) filled from a Result, for shading a
 // cached or CPU bake.
-vk::Buffer uploadShownTransfer(vk::Context& ctx, const Result& result, bool halfPrecision);
+vk::Buffer uploadShownTransfer(vk::Context& ctx, const Result& result, bool halfPrecision,
+                               VkBufferUsageFlags extraUsage = 0);
 
 // World-space export: PREFIX.transfer.npy (float32, vertices x bands^2, each vertex's transfer rotated into
 // world space, so that sum L_i T_i with world lighting is its shaded value) and PREFIX.positions.npy

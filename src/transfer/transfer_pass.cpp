@@ -169,6 +169,8 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     // not baking. Its one job has no vertices.
     static_cast<gpu::TransferJob*>(d_->jobs.mapped())[0] = gpu::TransferJob{0, 0, 0, 1, TRANSFER_TRACE_ALL};
     ctx.runOnce([&](VkCommandBuffer cmd) {
+        // the shown transfer starts at zero (black objects), what a session shows before its first estimates land
+        vkCmdFillBuffer(cmd, shown_.handle(), 0, VK_WHOLE_SIZE, 0); // nothing here reads it; the submit's wait orders the rest
         recordClearStatistics(cmd);
         recordDispatch(cmd, 0, 1, 0, 0, 0);
         recordClearStatistics(cmd);

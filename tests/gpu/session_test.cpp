@@ -542,3 +542,77 @@ TEST_F(GpuTest, SessionTimesEachPassOrNoneWithoutTimestamps) {
     }
     std::remove(capture.c_str());
 }
+
+// A progressive start: no bake before the first frame, which shows black objects (the background's colour
+// aside: none here) while every vertex is queued; the frames then bake it as an update, and once it settles
+// its result equals a from-scratch bake and is handed over once (the viewer's cache).
+TEST_F(GpuTest, SessionProgressiveStartShowsFramesBeforeItsBakeAndEndsAsTheBake) {
+    SessionOptions o = smallSession();
+    o.progressiveStart = true;
+    Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), o);
+    ASSERT_TRUE(s.firstBakeRunning());
+    const std::vector<float> none = s.readShown().coefficients;
+    EXPECT_TRUE(std::all_of(none.begin(), none.end(), [](float c) { return c == 0.0f; })) << "nothing baked yet";
+    double t = 0.0;
+    s.frame(t);
+    EXPECT_FALSE(s.takeFirstBake()) << "not settled";
+    runUntilSettled(s, t);
+    EXPECT_FALSE(s.firstBakeRunning());
+    ASSERT_EQ(s.updates().size(), 1u);
+    const UpdateRecord& u = s.updates()[0];
+    EXPECT_EQ(u.vertices, uint32_t(s.inputs().vertices.size())) << "every vertex, once";
+    EXPECT_EQ(u.samples, uint64_t(u.vertices) * 128);
+    EXPECT_GT(u.endFrame, u.startFrame + 2) << "frames went on while it baked";
+    std::optional<transfer::Result> baked = s.takeFirstBake();
+    ASSERT_TRUE(baked);
+    EXPECT_FALSE(s.takeFirstBake()) << "handed over once";
+    const transfer::Result reference = s.bakeReference();
+    EXPECT_LE(maxDiff(*baked, reference), 1e-4);
+    EXPECT_EQ(baked->visibility, reference.visibility);
+    // what it shows now is the bake, and an edit after it updates incrementally, as after a blocking bake
+    const uint32_t cube = objectNamed(s.scene(), "Cube");
+    s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0, 0)) * s.scene().objects[cube].worldFromObject);
+    runUntilSettled(s, t);
+    EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+    ASSERT_EQ(s.updates().size(), 2u);
+    EXPECT_LT(s.updates()[1].vertices, u.vertices) << "the edit recomputes what it can change, not everything";
+}
+
+// An edit while the first bake runs joins it: the session still converges to the edited scene's bake, and
+// hands over no result (it is not the file's).
+TEST_F(GpuTest, SessionProgressiveStartWithAnEditHandsOverNothing) {
+    SessionOptions o = smallSession();
+    o.progressiveStart = true;
+    Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), o);
+    double t = 0.0;
+    s.frame(t += 1.0 / 60.0);
+    s.frame(t += 1.0 / 60.0);
+    const uint32_t cube = objectNamed(s.scene(), "Cube");
+    s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 0.5f)) * s.scene().objects[cube].worldFromObject);
+    runUntilSettled(s, t);
+    EXPECT_FALSE(s.takeFirstBake());
+    EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+}
+
+// A cached start: the cache's bake is shown from the first frame, with no bake; its per-sample bits are not
+// in the cache, so the first edit traces every ray of the chunks it changes, and still ends as a fresh bake.
+TEST_F(GpuTest, SessionCachedStartShowsTheCacheAndUpdatesFromIt) {
+    SessionOptions o = smallSession();
+    o.progressiveStart = true; // ignored: a cache is given
+    {
+        Session baker(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), smallSession());
+        o.cached = std::make_shared<transfer::Result>(baker.readShown());
+    }
+    Session s(context(), loadDefault(), makeConstantProbe(glm::vec3(1.0f)), o);
+    EXPECT_FALSE(s.firstBakeRunning());
+    EXPECT_EQ(s.readShown().coefficients, o.cached->coefficients) << "shown as cached";
+    double t = 0.0;
+    s.frame(t);
+    EXPECT_FALSE(s.updating()) << "nothing to bake";
+    const uint32_t cube = objectNamed(s.scene(), "Cube");
+    s.setTransform(cube, glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 40)) * s.scene().objects[cube].worldFromObject);
+    runUntilSettled(s, t);
+    EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
+    ASSERT_EQ(s.updates().size(), 1u);
+    EXPECT_EQ(s.updates()[0].samples, uint64_t(s.updates()[0].vertices) * 128);
+}
