@@ -225,8 +225,9 @@ void HudPanel::updateFigures(const Frame& frame, Session& session, const FrameRe
         compute += frames[i].computeMs;
     }
     const Session::ObjectProgress objects = session.updateObjectProgress();
-    ImGui::Text("updating: %u of %u objects, %u of %u vertices done, %.1f s since the edit", objects.done,
-                objects.queued, last.done, last.queued, frame.time - u->start);
+    ImGui::Text(session.firstBakeRunning() ? "first bake: %u of %u objects, %u of %u vertices done, %.1f s so far"
+                                           : "updating: %u of %u objects, %u of %u vertices done, %.1f s since the edit",
+                objects.done, objects.queued, last.done, last.queued, frame.time - u->start);
     ImGui::ProgressBar(last.queued ? float(last.done) / float(last.queued) : 0.0f, ImVec2(300, 0));
     ImGui::Text("%.2f M rays/s of update time, %u edit(s)", compute > 0 ? rays / compute * 1e-3 : 0.0, u->edits);
     const Session::UpdateBudget& budget = session.updateBudget();

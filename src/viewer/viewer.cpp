@@ -25,6 +25,7 @@
 #include "image/image_io.h"
 #include "math/sh.h"
 #include "session/runner.h"
+#include "transfer/cache.h"
 
 #include "viewer/controls.h"
 #include "viewer/hud.h"
@@ -51,6 +52,9 @@ int userError(const std::string& message) {
 //   drag started: NAME               a press on the selection began dragging it
 //   drag ended: NAME at (X, Y, Z)    the button was released; the object's origin, world space
 //   update settled: ...              no update runs any more: every edit so far is on screen at its full count
+//   first frame: T s after start, the first bake P% done   the first frame was presented (T: since run() began)
+//   first bake settled: ...          a progressive first bake is done (and the cache written, or why not)
+//   cache: ...                       the bake cache at start: loaded, none yet, or stale (rebaking)
 void printEvent(const std::string& line) {
     std::fputs((line + "\n").c_str(), stdout);
     std::fflush(stdout);
@@ -205,6 +209,7 @@ private:
     bool writeWindowShot();
     void updateTitle();
     void reportSettled();
+    void reportFirstBake();
     int finish();
     int writeReport();
 
@@ -219,6 +224,11 @@ private:
     std::map<std::string, Probe> scriptProbes_;
     Bounds bounds_;
     std::string scenePath_;
+    std::string cacheFile_; // the bake cache file, "" for none
+    uint64_t cacheKey_ = 0;
+    std::shared_ptr<const transfer::Result> cachedBake_; // the cache's bake, when it matched
+    Clock::time_point started_ = Clock::now();
+    bool firstFrameReported_ = false;
     // the window, the device and the session (destroyed in reverse)
     std::unique_ptr<Window> window_;
     std::unique_ptr<vk::Context> ctx_;
@@ -287,6 +297,21 @@ int Viewer::load() {
     }
     bounds_ = scene->worldBounds();
     scenePath_ = scene->path;
+    if (!options_.cacheDir.empty() && !script_) { // a script's replay starts from its own bake, as bench does
+        const transfer::Settings& settings = options_.session.settings;
+        cacheKey_ = transfer::cacheKey(*scene, settings);
+        cacheFile_ = transfer::cachePath(options_.cacheDir, scenePath_, settings, loadVariant(options_.load));
+        transfer::CacheLoad cached = transfer::loadCache(cacheFile_, cacheKey_, settings, uint32_t(scene->vertexCount()),
+                                                         uint32_t(scene->objects.size()));
+        if (cached.state == transfer::CacheState::Loaded) {
+            cachedBake_ = std::make_shared<transfer::Result>(std::move(cached.result));
+            printEvent("cache: loaded " + cacheFile_);
+        } else if (cached.state == transfer::CacheState::Missing) {
+            printEvent("cache: none yet at " + cacheFile_);
+        } else {
+            log::warning(cached.message);
+        }
+    }
     scene_ = std::move(scene.value());
     return kExitOk;
 }
@@ -329,6 +354,8 @@ void Viewer::startSession() {
         so_.colorFormat = swapchain.format(); // presenting is then a copy
     so_.width = std::max(swapchain.extent().width, 1u);
     so_.height = std::max(swapchain.extent().height, 1u);
+    so_.cached = std::move(cachedBake_);
+    so_.progressiveStart = !script_; // a script replays a bench: it starts from the bake
     session_ = std::make_unique<Session>(*ctx_, std::move(*scene_), *probe_, so_);
     scene_.reset();
     session_->setDisplayMode(options_.display);
@@ -347,7 +374,7 @@ void Viewer::startSession() {
     windowShotArmed_ = options_.windowScreenshot.empty();
     std::printf("vkprt view: %s on %s, present mode %s (press H for the controls)\n", scenePath_.c_str(),
                 ctx_->deviceInfo().name.c_str(), presentModeName(swapchain.mode()));
-    std::fflush(stdout); // the line says the bake is done and frames begin (tests wait for it)
+    std::fflush(stdout); // the line says frames begin, the bake done or running behind them (tests wait for it)
 }
 
 // Frames until the window closes (a key, the script's end, the screenshot or a failure closes it).
@@ -507,9 +534,10 @@ bool Viewer::afterFrame() {
         return false;
     }
     captures_.reportWritten();
+    reportFirstBake();
     reportSettled();
     if (options_.screenshotAfter >= 0.0 && screenshotTaken_ && !script_) window_->requestClose();
-    if (options_.exitAfterScript && runner_->scriptFinished() && !session_->updating())
+    if (options_.exitAfterScript && (!script_ || runner_->scriptFinished()) && !session_->updating())
         window_->requestClose();
     return true;
 }
@@ -533,6 +561,33 @@ void Viewer::updateTitle() {
                   dt_ > 0 ? 1.0 / dt_ : 0.0, session_->currentUpdate() ? " - updating" : "",
                   selected ? " - selected: " : "", name.c_str());
     window_->setTitle(title);
+}
+
+// The first presented frame (how long after start, how much of the first bake it shows), and a progressive first
+// bake that settled: written to the cache.
+void Viewer::reportFirstBake() {
+    if (!firstFrameReported_) {
+        firstFrameReported_ = true;
+        const double total = double(session_->inputs().vertices.size()) * session_->transferSettings().samples;
+        const double left = session_->firstBakeRunning() ? double(session_->planner().remainingSamples()) : 0.0;
+        char line[160];
+        std::snprintf(line, sizeof line, "first frame: %.2f s after start, the first bake %.0f%% done",
+                      std::chrono::duration<double>(Clock::now() - started_).count(),
+                      total > 0.0 ? 100.0 * (1.0 - left / total) : 100.0);
+        printEvent(line);
+    }
+    std::optional<transfer::Result> baked = session_->takeFirstBake();
+    if (!baked) return;
+    char line[160];
+    std::snprintf(line, sizeof line, "first bake settled: %u vertices in %.2f s", baked->vertexCount, baked->seconds);
+    std::string text = line;
+    if (!cacheFile_.empty()) {
+        baked->device = ctx_->deviceInfo().name;
+        Status st = transfer::saveCache(cacheFile_, cacheKey_, session_->transferSettings(), *baked, scenePath_);
+        text += st ? "; wrote " + cacheFile_ : "; " + st.error().message;
+        if (!st) log::warning(st.error().message);
+    }
+    printEvent(text);
 }
 
 // Edits are applied by session->frame(), so when no update runs after it, every edit made so far is shown at

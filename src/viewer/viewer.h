@@ -38,6 +38,11 @@ struct ViewerOptions {
     std::string windowScreenshot;   // with --screenshot-after: also the window (HUD included) to this PNG
     double frameCapHz = 0.0;        // > 0: start frames at most this often (besides the present mode's pacing)
     double fixedStep = 0.0;         // > 0: session time advances by exactly this per frame instead of the clock
+    // The bake cache folder ("": none): a bake of the scene with these settings found there is shown from the
+    // first frame; else the first bake runs progressively behind the frames and is written there once it
+    // settles unedited. With a script neither: the session bakes before its first frame, as bench does, so that
+    // a replay's updates do the same work whatever the cache holds.
+    std::string cacheDir;
     SessionOptions session;
     ScenePass::DisplayMode display = ScenePass::DisplayMode::Diffuse;
     uint32_t displayFlags = 0;      // DISPLAY_FLAG_*

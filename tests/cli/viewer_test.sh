@@ -243,5 +243,37 @@ assert rep["updates"] and sum(u["edits"] for u in rep["updates"]) >= 1, rep["upd
 PY
   fail "the drag did not move the cube"
 
+# No script: the window's first frame comes before the bake, which runs behind the frames. On the chessboard
+# (143,778 vertices) the first frame shows the bake not yet done; how long it took is printed, not asserted.
+timeout 600 "$vkprt" view "$src/scenes/chess/chess.gltf" --no-cache --validate --screenshot-after 0.2 \
+  --screenshot "$tmp/chess.png" --width 640 --height 360 >"$tmp/chess.out" 2>"$tmp/chess.err"
+status=$?
+[[ $status -eq 0 && ! -s "$tmp/chess.err" ]] || fail "view on the chessboard: exit $status: $(head -3 "$tmp/chess.err")"
+first=$(grep -E -m1 "^first frame: [0-9.]+ s after start, the first bake [0-9]+% done$" "$tmp/chess.out")
+if [[ $first =~ first\ frame:\ ([0-9.]+)\ s.*bake\ ([0-9]+)% ]]; then
+  echo "viewer_test: the chessboard's first frame ${BASH_REMATCH[1]} s after start, its bake ${BASH_REMATCH[2]}% done"
+  ((BASH_REMATCH[2] < 100)) || fail "the chessboard's first frame waited for its bake: $first"
+else
+  fail "no first-frame line on the chessboard: $(cat "$tmp/chess.out")"
+fi
+[[ -s "$tmp/chess.png" ]] || fail "no screenshot of the chessboard before its bake"
+
+# The bake cache: the first run bakes behind its frames and writes the cache once the bake settles; the second
+# loads it and shows the whole bake from its first frame.
+for run in 1 2; do
+  timeout 600 "$vkprt" view "$scene" --validate --exit-after-script --samples 128 --width 320 --height 240 \
+    >"$tmp/cache$run.out" 2>"$tmp/cache$run.err"
+  status=$?
+  [[ $status -eq 0 && ! -s "$tmp/cache$run.err" ]] || fail "view, cache run $run: exit $status: $(head -3 "$tmp/cache$run.err")"
+done
+grep -q "^cache: none yet at $XDG_CACHE_HOME/vkprt/sphere_cube-" "$tmp/cache1.out" || fail "run 1 found a cache: $(cat "$tmp/cache1.out")"
+grep -q "^first frame: .*, the first bake [0-9]% done$" "$tmp/cache1.out" ||
+  fail "run 1's first frame did not come before its bake: $(cat "$tmp/cache1.out")"
+grep -q "^first bake settled: 10450 vertices in .* s; wrote $XDG_CACHE_HOME/vkprt/sphere_cube-.*\.prtcache$" "$tmp/cache1.out" ||
+  fail "run 1 did not write the cache: $(cat "$tmp/cache1.out")"
+grep -q "^cache: loaded $XDG_CACHE_HOME/vkprt/sphere_cube-" "$tmp/cache2.out" || fail "run 2 did not load the cache: $(cat "$tmp/cache2.out")"
+grep -q "^first frame: .*, the first bake 100% done$" "$tmp/cache2.out" || fail "run 2's first frame lacked the bake: $(cat "$tmp/cache2.out")"
+grep -q "^first bake settled" "$tmp/cache2.out" && fail "run 2 baked again"
+
 [[ $failures -eq 0 ]] && echo "viewer_test: all passed"
 exit $((failures > 0))
