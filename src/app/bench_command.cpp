@@ -5,8 +5,10 @@
 #include <cstdio>
 
 #include "core/file_io.h"
+#include "core/log.h"
 #include "session/bench.h"
 #include "session/runner.h"
+#include "transfer/cache.h"
 
 namespace vkprt::app {
 
@@ -37,6 +39,9 @@ public:
         options_.flag("--image-error", "play the script twice, the convergence filter on and off, and report each "
                                        "shown frame's RMSE against the converged image (\"image_error\")",
                       bench_.imageError);
+        options_.text("--cache", "DIR", "start from the bake cached in DIR when it matches, else bake and save it "
+                                        "there (updates then retrace each changed chunk in full once)",
+                      cacheDir_, "no cache");
         sceneOptions(options_, load_, &cameraNode_);
         probeOptions(options_, probe_);
         transferOptions(options_, s.settings);
@@ -50,6 +55,7 @@ public:
 
 private:
     BenchOptions bench_;
+    std::string cacheDir_;
     std::string script_, report_;
     ProbeArgs probe_;
     LoadOptions load_;
@@ -126,6 +132,20 @@ int BenchFront::run(const std::vector<std::string>& positional) {
     if (!ctx) return userError(ctx.error());
     vk::Context& context = **ctx;
     const std::string scenePath = scene->path;
+    if (!cacheDir_.empty()) {
+        const transfer::Settings& settings = bench_.session.settings;
+        bench_.cacheKey = transfer::cacheKey(*scene, settings);
+        bench_.cacheFile = transfer::cachePath(cacheDir_, scenePath, settings, loadVariant(load_));
+        bench_.cacheScene = scenePath;
+        transfer::CacheLoad cached = transfer::loadCache(bench_.cacheFile, bench_.cacheKey, settings,
+                                                         uint32_t(scene->vertexCount()), uint32_t(scene->objects.size()));
+        if (cached.state == transfer::CacheState::Loaded) {
+            bench_.session.cached = std::make_shared<transfer::Result>(std::move(cached.result));
+            std::printf("cache: loaded %s\n", bench_.cacheFile.c_str());
+        } else if (cached.state != transfer::CacheState::Missing) {
+            log::warning(cached.message);
+        }
+    }
     Result<BenchReport> report = playBench(context, std::move(scene.value()), *probe, *script, options);
     if (!report) return userError(report.error());
     if (!report_.empty()) {

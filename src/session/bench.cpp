@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -14,6 +15,7 @@
 #include "core/version.h"
 #include "core/log.h"
 #include "session/runner.h"
+#include "transfer/cache.h"
 
 namespace vkprt {
 
@@ -191,6 +193,14 @@ Result<BenchReport> playBench(vk::Context& ctx, Scene scene, const Probe& probe,
     std::optional<Scene> second;
     if (options.imageError) second = scene; // the run with the filter switched starts from the same scene
     Session session(ctx, std::move(scene), probe, options.session);
+    if (!options.cacheFile.empty() && !options.session.cached) {
+        transfer::Result baked = session.readStartBake();
+        baked.device = ctx.deviceInfo().name;
+        Status st = transfer::saveCache(options.cacheFile, options.cacheKey, options.session.settings, baked,
+                                        options.cacheScene);
+        if (st) std::printf("cache: wrote %s\n", options.cacheFile.c_str());
+        else log::warning(st.error().message);
+    }
     // The bench's session time follows the clock unlimited: a stall shows in its times as it happened.
     SessionRunner runner(session, ScriptDriver(script, probes.value(), bounds, options.captureDir),
                          RunnerOptions{options.frameCapHz, options.fixedStep});

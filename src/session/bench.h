@@ -37,6 +37,11 @@ struct BenchOptions {
     // frames are the same only in the deterministic budget with a fixed step; with the clock, a drag's steps
     // (and so the last bits of the final transform) can differ, and its converged frames by a level or two.
     bool imageError = false;
+    // The bake cache (--cache): the bench's session starts from session.cached when set (its updates then trace
+    // every ray of each chunk they change the first time, so their figures are not those of a bench that baked),
+    // else when cacheFile is set it writes its starting bake there (key cacheKey, scene file cacheScene).
+    std::string cacheFile, cacheScene;
+    uint64_t cacheKey = 0;
 };
 
 struct FrameSummary {

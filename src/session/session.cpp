@@ -82,6 +82,8 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
         transfer::Result initial = transfer_->bake();
         transfer_->clearStatistics(); // frames count their own rays
         known_ = KnownVisibility(uint32_t(scene_.objects.size()), initial.visibility);
+        startBakeRays_ = initial.raysTraced;
+        startBakeSeconds_ = initial.seconds;
         prior.msPerRay = initial.seconds * 1000.0 / std::max<double>(1.0, double(initial.raysTraced));
     }
     prior.msPerSample = 0.1 * prior.msPerRay;
@@ -776,6 +778,15 @@ std::vector<FrameRecord> Session::takeFrames() {
 transfer::Result Session::readShown() {
     scheduler_->waitAll();
     return transfer_->readBack();
+}
+
+transfer::Result Session::readStartBake() {
+    PRT_ASSERT(scheduler_->frameIndex() == 0 && !options_.cached && !options_.progressiveStart, "a bake, no frames");
+    transfer::Result r = readShown();
+    r.visibility = known_.rows();
+    r.raysTraced = startBakeRays_;
+    r.seconds = startBakeSeconds_;
+    return r;
 }
 
 std::optional<transfer::Result> Session::takeFirstBake() {

@@ -265,6 +265,9 @@ public:
     // no edit and no settings change during it, its result (the shown transfer and the visibility rows, as
     // TransferPass::bake gives them) for the bake cache. Waits for every frame when it returns one.
     bool firstBakeRunning() const { return firstBake_; }
+    // Before the first frame of a session that baked in its constructor: that bake (the shown transfer and the
+    // visibility rows), for the bake cache.
+    transfer::Result readStartBake();
     std::optional<transfer::Result> takeFirstBake();
     // Waits for every frame and reads back what the shading pass shows: the convergence filter's output, or the
     // shown transfer when the filter is off ([v * bands^2 + i], as transfer::Result::coefficients).
@@ -382,6 +385,8 @@ private:
     bool firstBakeClean_ = false; // ... and no edit or settings change joined it
     bool firstBakeDone_ = false;  // ... it settled clean; takeFirstBake has not handed it over yet
     double firstBakeStartMs_ = 0.0;
+    uint64_t startBakeRays_ = 0;   // the constructor's bake, for readStartBake
+    double startBakeSeconds_ = 0.0;
     double lastFrameStart_ = 0.0;
 };
 

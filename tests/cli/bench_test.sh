@@ -249,5 +249,22 @@ for kind in frames convergence passes; do
     fail "plot-bench's $kind plot of the real report does not shade the update alone"
 done
 
+# --cache: the first run bakes and writes the cache, the second starts from it; both end as a fresh bake (the
+# second's update traces every ray of the chunks it changes: the cache holds no per-sample bits).
+for run in 1 2; do
+  "$vkprt" bench "$scene" --script "$src/scenes/scripts/move_cube.json" --samples 128 --width 160 --height 90 \
+    --samples-per-frame 32768 --frame-cap 0 --fixed-step 0.05 --verify --cache "$tmp/cache" --report "$tmp/cache$run.json" \
+    >"$tmp/cache$run.out" 2>"$tmp/cache$run.err" || fail "bench --cache run $run: $(tail -3 "$tmp/cache$run.err")"
+done
+grep -q "^cache: wrote $tmp/cache/sphere_cube-.*\.prtcache$" "$tmp/cache1.out" || fail "bench did not write the cache: $(cat "$tmp/cache1.out")"
+grep -q "^cache: loaded $tmp/cache/sphere_cube-" "$tmp/cache2.out" || fail "bench did not load the cache: $(cat "$tmp/cache2.out")"
+grep -q "^cache: wrote" "$tmp/cache2.out" && fail "bench baked again with a matching cache"
+"$python" - "$tmp/cache1.json" "$tmp/cache2.json" <<'PY' || fail "the cached bench's update is not the full retrace it must be"
+import json, sys
+a, b = (json.load(open(p))["updates"][0] for p in sys.argv[1:3])
+assert a["vertices"] == b["vertices"] and a["samples"] == b["samples"], (a, b)
+assert b["rays"] > a["rays"], (a["rays"], b["rays"])  # no bits from the cache: every ray of the changed chunks
+PY
+
 [[ $failures -eq 0 ]] && echo "bench_test: all passed"
 exit $((failures > 0))
