@@ -140,7 +140,8 @@ add_library(prt_bvh STATIC
   src/bvh/blas_build.cpp
   src/bvh/tlas_build.cpp
   src/bvh/traverse_cpu.cpp
-  src/bvh/convexity.cpp)
+  src/bvh/convexity.cpp
+  src/bvh/alpha_mask.cpp)
 add_library(prt_schedule STATIC
   src/schedule/scheduler.cpp)
 add_library(prt_transfer STATIC

@@ -9,6 +9,7 @@
 // leaves every loop: the sentinel loop at the end detects that (it cannot run twice once the budget is
 // spent) and raises TRANSFER_BUDGET_FLAG, and the host re-runs with fewer samples per dispatch.
 #extension GL_GOOGLE_include_directive : require
+#include "shared/alpha_mask.h"
 #include "shared/bvh_types.h"
 #include "shared/sh_basis.h"
 #include "shared/transfer_types.h"
@@ -16,6 +17,7 @@
 layout(local_size_x = TRANSFER_THREADS) in;
 layout(constant_id = 0) const int BANDS = 5;
 layout(constant_id = 1) const bool HALF_OUTPUT = false;
+layout(constant_id = 2) const bool ALPHA_MASK = false; // some object has a cut-out: the alpha test is compiled in
 const int COEFFS = BANDS * BANDS;
 const int STRIDE = (COEFFS + 3) / 4 * 4; // coefficients per vertex in the shown-transfer buffer
 
@@ -24,6 +26,7 @@ const int STRIDE = (COEFFS + 3) / 4 * 4; // coefficients per vertex in the shown
 // calls a pass). Measured against texelFetch (BVH) and a storage buffer (directions): see the README.
 layout(set = 0, binding = 0, rgba32f) uniform readonly restrict imageBuffer bvh; // nodes of both levels, instances,
                                                                                 // triangles (bvh_types.h)
+layout(set = 0, binding = 1, std430) readonly buffer AlphaWords { uint alphaWords[]; }; // shared/alpha_mask.h
 layout(set = 0, binding = 4, rgba32f) uniform readonly restrict imageBuffer directionSet; // the base directions b_j
 layout(set = 0, binding = 5, std430) readonly buffer Vertices { TransferVertex vertices[]; };
 layout(set = 0, binding = 6, std430) readonly buffer Objects { TransferObject objects[]; };
@@ -98,6 +101,18 @@ bool hitsTriangle(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2, float tContact) {
     return inside && det < 0.0 && t > 0.0 && behindPlane(t, d, e1, e2, tContact);
 }
 
+// The alpha test of a hit on triangle (v0, e1, e2) of a cut-out with record `record` (shared/alpha_mask.h): true
+// where the texel is opaque. v0.w is the triangle's index in its mesh.
+bool alphaOpaque(uint record, vec4 v0, vec3 e1, vec3 e2, vec3 o, vec3 d) {
+    uint width = alphaWords[record], height = alphaWords[record + 1u], wrap = alphaWords[record + 2u];
+    uint at = alphaWords[record + 4u] + floatBitsToUint(v0.w) * ALPHA_TRIANGLE_WORDS;
+    vec2 uv0 = uintBitsToFloat(uvec2(alphaWords[at], alphaWords[at + 1u]));
+    vec2 du1 = uintBitsToFloat(uvec2(alphaWords[at + 2u], alphaWords[at + 3u]));
+    vec2 du2 = uintBitsToFloat(uvec2(alphaWords[at + 4u], alphaWords[at + 5u]));
+    uint texel = alphaTexel(uv0, du1, du2, rayTriangleBarycentrics(o, d, v0.xyz, e1, e2), width, height, wrap);
+    return ((alphaWords[alphaWords[record + 3u] + texel / 32u] >> (texel % 32u)) & 1u) != 0u;
+}
+
 vec3 baseDirection(uint j) { return imageLoad(directionSet, int(j)).xyz; }
 
 uint childEntry(vec4 lo, vec4 hi) {
@@ -169,6 +184,7 @@ void main() {
     int sp = 0, blasBase = -1; // blasBase >= 0 while inside an instance
     uint cur = 0u;             // in hand: an inner node, or a leaf entry (the primitives not yet tested)
     uint hit = 0u;             // the object whose triangle stopped the ray
+    uint alphaRecord = NONE;   // ALPHA_MASK: the current instance's cut-out record, NONE when it has none
     // The samples go in words of 32, those of one bit word: first which of them need a ray (a short pass per
     // sample: the horizon, the update modes' tests), then those rays, one per lane at a time, then the SH terms
     // the answers add (or, in the update modes, remove), in sample order, so the sums are the CPU reference's.
@@ -239,6 +255,9 @@ void main() {
                 vec3 o = inBlas ? oLocal : oWorld, d = inBlas ? dLocal : dWorld, invD = inBlas ? invDLocal : invDWorld;
                 // A triangle.
                 bool hitTriangle = leaf && inBlas && hitsTriangle(o, d, t0.xyz, t1.xyz, t2.xyz, contact);
+                // A cut-out's transparent texel lets the ray on (the traversal goes on as after a miss).
+                if (ALPHA_MASK && hitTriangle && alphaRecord != NONE)
+                    hitTriangle = alphaOpaque(alphaRecord, t0, t1.xyz, t2.xyz, o, d);
                 uint rest = count > 1u ? LEAF_BIT | ((count - 1u) << 28) | (first + 1u) : NONE;
                 // An instance: the ray goes into its object space, the rest of its leaf waits.
                 uvec4 info = floatBitsToUint(t3);
@@ -248,6 +267,7 @@ void main() {
                     dLocal = transformVector3x4(t0, t1, t2, dWorld);
                     invDLocal = safeInverse(dLocal);
                     hit = info.y;
+                    if (ALPHA_MASK) alphaRecord = (info.w & BVH_INSTANCE_ALPHA_MASK) != 0u ? info.z : NONE;
                 }
                 // A node: both children's boxes, the nearer hit one next, the other on the stack.
                 float tA = boxEntry(o, invD, t0.xyz, t1.xyz, -contact);

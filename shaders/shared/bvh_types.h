@@ -44,12 +44,14 @@ struct BvhInstance {
     vec4 objectFromWorld0; // rows of the 3x4 matrix taking world points into the instance's object space
     vec4 objectFromWorld1;
     vec4 objectFromWorld2;
-    vec4 info;             // uint bits: x = root node of its bottom level, y = object index, z = 0,
-                           // w = flags (BVH_INSTANCE_CONVEX)
+    vec4 info;             // uint bits: x = root node of its bottom level, y = object index, z = its cut-out's
+                           // record (alpha_mask.h) or 0, w = flags (BVH_INSTANCE_*)
 };
 
 // The instance's mesh cannot shadow itself (bvh::cannotShadowItself): rays from its own vertices skip it.
 #define BVH_INSTANCE_CONVEX 1u
+// The instance has a cut-out (alphaMode MASK): its hits count only where the alpha test finds an opaque texel.
+#define BVH_INSTANCE_ALPHA_MASK 2u
 
 PRT_NAMESPACE_END
 

@@ -63,11 +63,13 @@ struct ObjectData {
     uint pad0, pad1;
 };
 
-// The graphics pipelines' push constants (vertex stage), set per draw: the drawn object's transform, read once a
-// draw instead of from the object table once a vertex (a gathered storage-buffer load on lavapipe, whose vertex
-// stage runs on one thread).
+// The graphics pipelines' push constants (vertex and fragment stages), set per draw: the drawn object's transform
+// and cut-out, read once a draw instead of from the object table once a vertex (a gathered storage-buffer load on
+// lavapipe, whose vertex stage runs on one thread).
 struct DrawPush {
     mat4 worldFromObject;
+    vec4 alphaMask; // x: the alpha cutoff of a cut-out (alphaMode MASK; 0 for the others), y: baseColorFactor's
+                    // alpha: prt_textured.frag discards fragments whose alpha (texture x factor) is below the cutoff
 };
 
 // compute/prt_radiance.comp's push constants.
@@ -84,7 +86,7 @@ PRT_NAMESPACE_END
 static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS + 16);
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
-static_assert(sizeof(vkprt::gpu::DrawPush) == 64);
+static_assert(sizeof(vkprt::gpu::DrawPush) == 80);
 static_assert(sizeof(vkprt::gpu::RadiancePush) == 12);
 #endif
 #endif

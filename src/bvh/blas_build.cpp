@@ -538,6 +538,7 @@ BvhScene buildBvh(const Scene& scene, const BuildOptions& options) {
     bvh.stats.blasNodeCount = static_cast<uint32_t>(bvh.blasNodes.size());
     bvh.stats.blasSahCost = triangleCount ? static_cast<float>(weightedSah / triangleCount) : 0.0f;
     bvh.stats.trianglesPerSecond = bvh.stats.blasSeconds > 0.0 ? triangleCount / bvh.stats.blasSeconds : 0.0;
+    buildAlphaMasks(scene, bvh);
     rebuildTopLevel(bvh, scene);
     return bvh;
 }

@@ -119,7 +119,21 @@ struct BvhScene {
     float padding = 0.0f; // world-space padding of the TLAS boxes: boxPadding's formula on the instance boxes
     BuildOptions options;
     BuildStats stats;
+    // Cut-outs (alphaMode MASK): the words of shaders/shared/alpha_mask.h, and per Scene::objects entry its
+    // record's first word, or kNoAlphaMask (opaque: OPAQUE and BLEND objects, and masks opaque everywhere).
+    // Empty when no object has a cut-out, and then the device leaves the alpha test out of its pipeline.
+    std::vector<uint32_t> alphaWords;
+    std::vector<uint32_t> alphaRecords;
+    bool hasAlphaMasks() const { return !alphaWords.empty(); }
 };
+inline constexpr uint32_t kNoAlphaMask = 0xFFFFFFFFu;
+
+// Fills alphaWords and alphaRecords from the scene's MASK objects (alpha_mask.cpp; buildBvh calls it): one
+// thresholded bit mask per (texture, factor alpha, cutoff), one set of per-triangle texture coordinates per mesh.
+void buildAlphaMasks(const Scene& scene, BvhScene& bvh);
+// The alpha test: whether the ray o + t d (the instance's object space) that hit `triangle` of the object with
+// `record` meets an opaque texel there (shaders/shared/alpha_mask.h).
+bool alphaOpaque(const BvhScene& bvh, uint32_t record, const gpu::BvhTriangle& triangle, glm::vec3 o, glm::vec3 d);
 
 // World-space box padding: kBoxPaddingRelative * (the scene's world-space diagonal, or its largest coordinate
 // magnitude when that is larger, so that the padding never drowns in the rounding of far-off coordinates).
@@ -196,6 +210,8 @@ inline bool isAbsent(const ChildSlot& child) { return child.lo.x == kInf && chil
 // (strictly: its miss value tMax + 1 rounds to tMax once tMax >= 2^24, and is +inf for tMax = +inf; a box entered
 // only at tMax cannot hold a hit below tMax, padding included). Nearer child first; ties: child A.
 
+// Hits on triangles of an instance with a cut-out (BVH_INSTANCE_ALPHA_MASK) count only where alphaOpaque says so;
+// the others go on as if the triangle were not there.
 // Any hit, with early exit. `hitObject` (if given) receives the Scene::objects index of the object hit. A ray
 // from a vertex of object `selfObject` (above that vertex's horizon) skips that object when it cannot shadow
 // itself (BlasInfo::convex); pass kNoObject for rays from elsewhere.

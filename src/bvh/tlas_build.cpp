@@ -32,14 +32,16 @@ BuildPrimitive instancePrimitive(const Object& object, const BlasInfo& blas, uin
     return {glm::vec4(lo, 0.0f), glm::vec4(hi, 0.0f), 0.5f * (lo + hi), index};
 }
 
-gpu::BvhInstance makeInstance(const Object& object, const BlasInfo& blas, uint32_t objectIndex) {
+gpu::BvhInstance makeInstance(const Object& object, const BlasInfo& blas, uint32_t objectIndex, uint32_t alphaRecord) {
     std::array<glm::vec4, 3> rows = objectFromWorldRows(object.worldFromObject);
     gpu::BvhInstance instance;
     instance.objectFromWorld0 = rows[0];
     instance.objectFromWorld1 = rows[1];
     instance.objectFromWorld2 = rows[2];
+    const bool masked = alphaRecord != kNoAlphaMask;
+    const uint32_t flags = (blas.convex ? BVH_INSTANCE_CONVEX : 0u) | (masked ? BVH_INSTANCE_ALPHA_MASK : 0u);
     instance.info = glm::vec4(std::bit_cast<float>(blas.rootNode), std::bit_cast<float>(objectIndex),
-                              std::bit_cast<float>(0u), std::bit_cast<float>(blas.convex ? BVH_INSTANCE_CONVEX : 0u));
+                              std::bit_cast<float>(masked ? alphaRecord : 0u), std::bit_cast<float>(flags));
     return instance;
 }
 
@@ -97,7 +99,8 @@ void rebuildTopLevel(BvhScene& bvh, const Scene& scene) {
     bvh.instances.resize(n);
     for (uint32_t k = 0; k < n; ++k) {
         const Object& object = scene.objects[prims[k].index];
-        bvh.instances[k] = makeInstance(object, bvh.blases[object.mesh], prims[k].index);
+        const uint32_t record = prims[k].index < bvh.alphaRecords.size() ? bvh.alphaRecords[prims[k].index] : kNoAlphaMask;
+        bvh.instances[k] = makeInstance(object, bvh.blases[object.mesh], prims[k].index, record);
     }
     bvh.tlasDepth = tree.depth;
     bvh.stats.tlasNodeCount = tree.nodeCount;

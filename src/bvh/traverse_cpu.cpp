@@ -1,6 +1,7 @@
 // src/bvh/traverse_cpu.cpp: the CPU traversal of the two-level BVH, the reference for the GPU's: the same box and
 // triangle tests and the same world-to-object ray transform (shaders/shared/ray_intersect.h), the same visit
-// order. Any-hit (occluded) for shadow rays, closest hit for picking.
+// order, the same alpha test on cut-outs (shared/alpha_mask.h). Any-hit (occluded) for shadow rays, closest hit for
+// picking.
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -62,12 +63,20 @@ bool walk(const gpu::BvhNode* nodes, uint32_t root, const Ray& ray, float& tMax,
     return false;
 }
 
-bool anyTriangle(const gpu::BvhTriangle* triangles, uint32_t first, uint32_t count, const Ray& r, float tMax) {
-    for (uint32_t i = first; i < first + count; ++i) {
-        const gpu::BvhTriangle& t = triangles[i];
-        if (gpu::rayHitsTriangle(r.o, r.d, glm::vec3(t.v0), glm::vec3(t.e1), glm::vec3(t.e2), r.tMin, tMax))
-            return true;
-    }
+// The instance's cut-out record, or kNoAlphaMask.
+uint32_t alphaRecordOf(const gpu::BvhInstance& instance) {
+    return bitsOf(instance.info.w) & BVH_INSTANCE_ALPHA_MASK ? bitsOf(instance.info.z) : kNoAlphaMask;
+}
+
+// Whether `t` blocks the ray: rayHitsTriangle, then on a cut-out the alpha test (a transparent texel lets it on).
+bool blocks(const BvhScene& bvh, const gpu::BvhTriangle& t, const Ray& r, float tMax, uint32_t alphaRecord) {
+    if (!gpu::rayHitsTriangle(r.o, r.d, glm::vec3(t.v0), glm::vec3(t.e1), glm::vec3(t.e2), r.tMin, tMax)) return false;
+    return alphaRecord == kNoAlphaMask || alphaOpaque(bvh, alphaRecord, t, r.o, r.d);
+}
+
+bool anyTriangle(const BvhScene& bvh, uint32_t first, uint32_t count, const Ray& r, float tMax, uint32_t alphaRecord) {
+    for (uint32_t i = first; i < first + count; ++i)
+        if (blocks(bvh, bvh.triangles[i], r, tMax, alphaRecord)) return true;
     return false;
 }
 
@@ -87,12 +96,11 @@ struct Closest {
 // Tests a leaf's triangles against the ray's own (tMin, tMax), exactly as occluded() decides hits, and keeps the
 // nearest by exact distance. Only the box culling distance `tCull` follows the nearest hit (rounded up): the
 // division-free t can differ from the exact one by more than an ulp on grazing rays, so it must not decide order.
-void nearestTriangle(const gpu::BvhTriangle* triangles, uint32_t first, uint32_t count, const Ray& r, float tMax,
-                     float& tCull, uint32_t object, Closest& best) {
+void nearestTriangle(const BvhScene& bvh, uint32_t first, uint32_t count, const Ray& r, float tMax, float& tCull,
+                     uint32_t object, uint32_t alphaRecord, Closest& best) {
     for (uint32_t i = first; i < first + count; ++i) {
-        const gpu::BvhTriangle& t = triangles[i];
-        if (!gpu::rayHitsTriangle(r.o, r.d, glm::vec3(t.v0), glm::vec3(t.e1), glm::vec3(t.e2), r.tMin, tMax))
-            continue;
+        const gpu::BvhTriangle& t = bvh.triangles[i];
+        if (!blocks(bvh, t, r, tMax, alphaRecord)) continue;
         double exact = exactDistance(r, t);
         if (best.found && !(exact < best.t)) continue;
         best.t = exact;
@@ -118,7 +126,7 @@ bool occluded(const BvhScene& bvh, glm::vec3 originWorld, glm::vec3 directionWor
             float tLocal = t;
             bool hit = walk(bvh.blasNodes.data(), bitsOf(instance.info.x), local, tLocal,
                             [&](uint32_t f, uint32_t c, float& tt) {
-                                return anyTriangle(bvh.triangles.data(), f, c, local, tt);
+                                return anyTriangle(bvh, f, c, local, tt, alphaRecordOf(instance));
                             });
             if (hit) {
                 if (hitObject) *hitObject = bitsOf(instance.info.y);
@@ -142,7 +150,7 @@ std::optional<RayHit> closestHit(const BvhScene& bvh, glm::vec3 originWorld, glm
             Ray local = toObject(instance, ray);
             uint32_t object = bitsOf(instance.info.y);
             walk(bvh.blasNodes.data(), bitsOf(instance.info.x), local, t, [&](uint32_t f, uint32_t c, float& tt) {
-                nearestTriangle(bvh.triangles.data(), f, c, local, tMax, tt, object, best);
+                nearestTriangle(bvh, f, c, local, tMax, tt, object, alphaRecordOf(instance), best);
                 return false;
             });
         }

@@ -178,8 +178,10 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
+        const Object& object = scene.objects[i];
         draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
-                          scene.objects[i].worldFromObject, r.closed});
+                          object.worldFromObject, r.closed && !object.alphaMask,
+                          object.alphaMask ? object.alphaCutoff : 0.0f, object.baseColor.a});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -280,7 +282,8 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     materialSetLayout_ = createMaterialSetLayout(ctx);
     // SHADE_SET_FRAME, SHADE_SET_SCENE, SHADE_SET_MATERIAL
     VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle(), materialSetLayout_.handle()};
-    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush), VK_SHADER_STAGE_VERTEX_BIT);
+    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush),
+                                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
     radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(gpu::RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
@@ -718,8 +721,9 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), SHADE_SET_MATERIAL, 1,
                                     &boundMaterial, 0, nullptr);
         }
-        const gpu::DrawPush push{d.worldFromObject};
-        vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
+        const gpu::DrawPush push{d.worldFromObject, glm::vec4(d.alphaCutoff, d.alphaFactor, 0.0f, 0.0f)};
+        vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                           sizeof(push), &push);
         // A closed solid's back faces: hidden behind its front faces, and what lavapipe would set up and
         // rasterise for nothing. A mirroring transform turns counter-clockwise triangles clockwise on screen.
         vkCmdSetCullMode(cmd, d.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);

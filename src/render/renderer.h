@@ -78,7 +78,10 @@ public:
         uint32_t object;            // becomes gl_InstanceIndex
         int texture;                // Scene::textures index of its base colour, or -1
         glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
-        bool cullBackFaces;         // its mesh is isOutwardClosedSurface: back faces are never seen from outside
+        bool cullBackFaces;         // its mesh is isOutwardClosedSurface (back faces are never seen from outside)
+                                    // and it has no cut-out (through which they are)
+        float alphaCutoff;          // Object::alphaCutoff for a cut-out (alphaMode MASK), else 0: nothing is cut
+        float alphaFactor;          // baseColorFactor's alpha
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }

@@ -1,7 +1,7 @@
 // src/scene/gltf_load.cpp: glTF 2.0 -> Scene with tinygltf. Reads the default scene's node tree (matrix or
 // TRS transforms), every triangle primitive (lists, strips and fans; indexed or not), positions, normals
 // (computed when absent), baseColorFactor and the base-colour texture with its texture coordinates (PNG or
-// JPEG through stb_image, decoded once per texture the objects use; KHR_texture_transform applied to them). Accessors are read with bounds checks, any component type,
+// JPEG through stb_image, decoded once per texture the objects use; KHR_texture_transform applied to them), alphaMode MASK with its alphaCutoff. Accessors are read with bounds checks, any component type,
 // byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
 #include <algorithm>
 #include <cmath>
@@ -441,6 +441,8 @@ Status Loader::visit(int nodeIndex, const glm::mat4& parentWorld, size_t depth) 
                 const std::vector<double>& f = mat.pbrMetallicRoughness.baseColorFactor;
                 if (f.size() == 4) o.baseColor = glm::vec4(f[0], f[1], f[2], f[3]);
                 o.material = mat.name;
+                o.alphaMask = mat.alphaMode == "MASK";
+                o.alphaCutoff = float(mat.alphaCutoff);
                 if (mat.pbrMetallicRoughness.baseColorTexture.index >= 0 && !scene_.meshes[*mesh].uvs.empty())
                     o.baseColorTexture = textureFor(mat.pbrMetallicRoughness.baseColorTexture.index,
                                                     "material '" + mat.name + "'");
@@ -496,8 +498,8 @@ void Loader::noteUnsupported() {
     }
     for (const tinygltf::Material& mat : m_.materials) {
         std::string name = "material '" + mat.name + "'";
-        if (mat.alphaMode != "OPAQUE" && !mat.alphaMode.empty())
-            warn(name + ": alphaMode " + mat.alphaMode + " is treated as OPAQUE");
+        if (mat.alphaMode != "OPAQUE" && mat.alphaMode != "MASK" && !mat.alphaMode.empty())
+            warn(name + ": alphaMode " + mat.alphaMode + " is treated as OPAQUE (MASK cut-outs are supported)");
     }
 }
 

@@ -55,6 +55,11 @@ struct Object {
     glm::vec4 baseColor{1.0f}; // linear RGBA, glTF baseColorFactor
     int baseColorTexture = -1; // index into Scene::textures (multiplies baseColor), or -1; only when the mesh has uvs
     std::string material;
+    // glTF alphaMode MASK: where the base colour's alpha (the texture's times baseColor.a) is below alphaCutoff,
+    // rays pass through (shaders/shared/alpha_mask.h) and the textured display shows nothing. OPAQUE and BLEND
+    // objects (BLEND with a warning) are opaque.
+    bool alphaMask = false;
+    float alphaCutoff = 0.5f;  // glTF's default
 };
 
 // A decoded base-colour texture (glTF texture = image + sampler).

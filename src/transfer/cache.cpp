@@ -12,6 +12,7 @@
 
 #include <glm/gtc/packing.hpp>
 
+#include "bvh/bvh.h"
 #include "core/check.h"
 #include "core/file_io.h"
 #include "core/version.h"
@@ -294,6 +295,14 @@ uint64_t cacheKey(const Scene& scene, const Settings& settings) {
         hash.u32(object.mesh);
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r) hash.f32(object.worldFromObject[c][r]);
+    }
+    // Cut-outs: what the rays' alpha test reads (nothing for a scene without them, whose key stays as it was).
+    bvh::BvhScene masks;
+    bvh::buildAlphaMasks(scene, masks);
+    if (masks.hasAlphaMasks()) {
+        hash.u64(masks.alphaWords.size());
+        for (uint32_t w : masks.alphaWords) hash.u32(w);
+        for (uint32_t r : masks.alphaRecords) hash.u32(r);
     }
     hash.u32(uint32_t(settings.bands));
     hash.u32(settings.samples);

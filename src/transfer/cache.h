@@ -46,7 +46,8 @@ constexpr uint32_t kCacheMaxSceneBytes = 4096; // PATH_MAX on Linux
 // FNV-1a 64 (Fowler, Noll, Vo; offset basis 0xcbf29ce484222325, prime 0x100000001b3) over, in order:
 // kCacheFormatVersion; the mesh count and per mesh the position, normal and index counts and their raw
 // little-endian bytes; the object count and per object its mesh index and worldFromObject (16 floats, column
-// major); bands, samples, seed and halfPrecision. Floats are hashed as their bit patterns, so the key is the
+// major); when some object has a cut-out (alphaMode MASK), the count and words of bvh::buildAlphaMasks and its
+// per-object records (what the rays' alpha test reads); bands, samples, seed and halfPrecision. Floats are hashed as their bit patterns, so the key is the
 // same on every run and machine and changes when any value moves by one ulp (0.0 and -0.0 differ too).
 uint64_t cacheKey(const Scene& scene, const Settings& settings);
 

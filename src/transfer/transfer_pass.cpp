@@ -15,18 +15,18 @@ namespace vkprt {
 
 namespace {
 enum Binding : uint32_t {
-    kBvh, kUnused1, kUnused2, kUnused3, kDirections, kVertices, kObjects, kSums, kOutput, kOutputHalf,
+    kBvh, kAlpha, kUnused2, kUnused3, kDirections, kVertices, kObjects, kSums, kOutput, kOutputHalf,
     kVisibility, kCounters, kJobs, kBits, kJobRays, kBindingCount
 };
 
 std::vector<vk::Binding> bindings() {
     std::vector<vk::Binding> b;
     for (uint32_t i = 0; i < kBindingCount; ++i) {
-        if (i == kUnused1 || i == kUnused2 || i == kUnused3) continue;
+        if (i == kUnused2 || i == kUnused3) continue;
         // The BVH and the directions as storage texel buffers: lavapipe inlines their loads (imageLoad), a
         // uniform texel buffer's texelFetch is a call (see compute/transfer_batch.comp).
-        VkDescriptorType type = i <= kDirections ? VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
-                                                  : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        VkDescriptorType type = i == kBvh || i == kDirections ? VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
+                                                               : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         b.push_back({i, type, VK_SHADER_STAGE_COMPUTE_BIT});
     }
     return b;
@@ -82,6 +82,7 @@ struct TransferPass::BvhBinding {
     TexelArray bvh;
     uint32_t blasNodeCount = 0, tlasCapacity = 0, tlasRoot = 0; // nodes: bottom levels, then the top level
     uint32_t instanceTexel = 0, triangleTexel = 0;              // where the instances and the triangles begin
+    vk::Buffer alpha; // the cut-outs' words (shared/alpha_mask.h; one unused word when there are none)
     vk::DescriptorPool pool;
     VkDescriptorSet set = VK_NULL_HANDLE;
 };
@@ -162,7 +163,9 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     d_->setLayout = vk::createDescriptorSetLayout(ctx, b);
     VkDescriptorSetLayout sets[] = {d_->setLayout.handle()};
     d_->layout = vk::createPipelineLayout(ctx, sets, sizeof(gpu::TransferParams), VK_SHADER_STAGE_COMPUTE_BIT);
-    const uint32_t spec[] = {uint32_t(settings.bands), settings.halfPrecision ? 1u : 0u};
+    // With no cut-out in the scene the alpha test is not compiled in: opaque scenes trace as fast as before it.
+    hasAlphaMasks_ = bvh.hasAlphaMasks();
+    const uint32_t spec[] = {uint32_t(settings.bands), settings.halfPrecision ? 1u : 0u, hasAlphaMasks_ ? 1u : 0u};
     d_->pipeline = vk::createComputePipeline(ctx, "transfer_batch.comp", d_->layout.handle(), spec);
     bvh_ = createBvhBinding(bvh);
     // One empty dispatch: lavapipe compiles a pipeline's machine code at its first dispatch, which is set-up,
@@ -231,6 +234,13 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
     std::memcpy(all.data() + b->instanceTexel, bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance));
     std::memcpy(all.data() + b->triangleTexel, bvh.triangles.data(), bvh.triangles.size() * sizeof(gpu::BvhTriangle));
     b->bvh.upload(ctx_, all.data(), all.size() * sizeof(glm::vec4), "bvh", families_);
+    PRT_ASSERT(bvh.hasAlphaMasks() == hasAlphaMasks_, "a new BVH keeps whether the scene has cut-outs (the pipeline's)");
+    PRT_ASSERT(bvh.alphaWords.size() * 4 <= ctx_.properties().limits.maxStorageBufferRange,
+               "the cut-outs exceed the device's storage buffer size");
+    const uint32_t noWords = 0;
+    b->alpha = vk::uploadBuffer(ctx_, bvh.hasAlphaMasks() ? static_cast<const void*>(bvh.alphaWords.data()) : &noWords,
+                                std::max<size_t>(bvh.alphaWords.size() * 4, 4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                "cut-outs", families_);
 
     std::vector<vk::Binding> layout = bindings();
     b->pool = vk::createDescriptorPool(ctx_, layout, 1);
@@ -239,6 +249,7 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
     vk::DescriptorWriter(b->set)
         .texelBuffer(kBvh, texel, b->bvh.view.handle())
         .texelBuffer(kDirections, texel, d_->directions.view.handle())
+        .buffer(kAlpha, storage, b->alpha.handle())
         .buffer(kVertices, storage, d_->vertices.handle())
         .buffer(kObjects, storage, d_->objects.handle())
         .buffer(kSums, storage, d_->sums.handle())

@@ -111,6 +111,7 @@ private:
     uint32_t samplesPerDispatch_ = 0;
     uint32_t jobCount_[kSlots] = {};
     float contact_ = 0.0f;
+    bool hasAlphaMasks_ = false; // the pipeline has the alpha test (shared/alpha_mask.h)
     std::vector<uint32_t> families_;
     std::vector<glm::uvec2> objectVertices_; // per object: its first global vertex and its vertex count
     std::unique_ptr<Device> d_;

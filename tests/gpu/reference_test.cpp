@@ -25,6 +25,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reference/cutout_scene.h"
 #include "reference/hard_scenes.h"
 #include "reference/reference_tracer.h"
 #include "core/npy.h"
@@ -353,4 +354,50 @@ TEST_F(GpuTest, WorldSpaceExportIsTheReferenceWorldSpaceTransfer) {
     double differ = 0.0;
     for (size_t i = 0; i < frame.size(); ++i) differ = std::max(differ, std::abs(frame[i] - double(world->data[i])));
     EXPECT_GT(differ, 0.1);
+}
+
+// Cut-outs (alphaMode MASK): a quad with a checker of alpha 0 and 255 over a floor. The device bake equals the
+// reference (an Embree filter with its own alpha test) and the CPU bake (the same alpha test as the device's,
+// shared/alpha_mask.h) vertex by vertex; the floor under the clear cells sees the sky, under the opaque ones not;
+// and with the file's material OPAQUE the shadow is solid.
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceAndTheCpuThroughACutOut) {
+    const std::filesystem::path dir =
+        std::filesystem::path(::testing::TempDir()) / ("vkprt_cutout_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const transfer::Settings settings{256, 3, 19, false};
+    const double l0 = 2.0 * std::sqrt(3.14159265358979); // constant radiance 1: the value is L_0 T_0
+    const int n = settings.bands * settings.bands;
+    for (const std::string mode : {"MASK", "OPAQUE"}) {
+        Result<Scene> scene = loadScene(test::writeCutoutScene(dir, mode), test::cutoutLoadOptions());
+        ASSERT_TRUE(scene.ok()) << scene.error().message;
+        if (mode == "MASK") bakeAndCompare(context(), *scene, settings, "cut-out");
+        const bvh::BvhScene bvh = bvh::buildBvh(*scene);
+        const transfer::Inputs inputs = transfer::prepareInputs(*scene, settings);
+        TransferPass pass(context(), bvh, inputs, settings);
+        const transfer::Result device = pass.bake(1024);
+        const transfer::Result cpu = transfer::bakeCpu(inputs, bvh, settings, 2);
+        ASSERT_EQ(device.coefficients.size(), cpu.coefficients.size());
+        size_t differ = 0;
+        for (size_t i = 0; i < cpu.coefficients.size(); ++i) differ += std::abs(device.coefficients[i] - cpu.coefficients[i]) > 1e-4f;
+        EXPECT_EQ(differ, 0u) << mode << ": device and CPU bakes differ";
+        double opaqueMax = 0.0, clearMin = 1e9;
+        int cells = 0;
+        for (const test::CellVertex& v : test::cutoutCellVertices(*scene)) {
+            const double value = l0 * device.coefficients[size_t(v.vertex) * n];
+            if (v.opaque) opaqueMax = std::max(opaqueMax, value);
+            else clearMin = std::min(clearMin, value);
+            ++cells;
+        }
+        EXPECT_EQ(cells, 16);
+        std::printf("%s: floor under opaque cells at most %.3f, under clear cells at least %.3f\n", mode.c_str(),
+                    opaqueMax, clearMin);
+        if (mode == "MASK") {
+            EXPECT_GT(clearMin, 0.5) << "a clear cell's floor sees the sky above it";
+            EXPECT_LT(opaqueMax, 0.4) << "an opaque cell shades the floor under it";
+        } else {
+            EXPECT_LT(std::max(opaqueMax, clearMin), 0.25) << "a solid quad shades every cell (the outer cells' "
+                                                              "floor sees some sky past its edges)";
+        }
+    }
+    std::filesystem::remove_all(dir);
 }

@@ -4,6 +4,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -40,7 +41,62 @@ struct ObjectGeometry {
     uint32_t object = 0;
     std::vector<glm::dvec3> vertices; // world space
     std::vector<glm::uvec3> triangles; // wound so that (v1 - v0) x (v2 - v0) points out of the front face
+    // A cut-out (alphaMode MASK): its base-colour texture (or none: the factor alone), the factor's alpha, the
+    // cutoff, and per triangle its world corners as loaded (before any resize) and their texture coordinates.
+    bool cutout = false;
+    const Texture* texture = nullptr;
+    double factor = 1.0, cutoff = 0.5;
+    std::vector<std::array<glm::dvec3, 3>> corners;
+    std::vector<std::array<glm::dvec2, 3>> uvs;
 };
+
+constexpr double kTexelTolerance = 1e-4; // of a texel: Loose and Tight look this far around the hit's texel
+
+// A wrap mode on an integer texel coordinate (glTF's sampler, as Vulkan defines the modes), written apart from the
+// product's alpha_mask.h.
+int64_t wrapTexel(int64_t i, int64_t n, Texture::Wrap mode) {
+    switch (mode) {
+    case Texture::Wrap::ClampToEdge: return std::clamp<int64_t>(i, 0, n - 1);
+    case Texture::Wrap::MirroredRepeat: {
+        const int64_t m = ((i % (2 * n)) + 2 * n) % (2 * n);
+        return m < n ? m : 2 * n - 1 - m;
+    }
+    default: return ((i % n) + n) % n;
+    }
+}
+
+bool opaqueTexel(const ObjectGeometry& g, double x, double y) {
+    if (!g.texture) return g.factor >= g.cutoff;
+    const Texture& t = *g.texture;
+    const int64_t i = wrapTexel(int64_t(std::floor(x)), t.width, t.wrapS);
+    const int64_t j = wrapTexel(int64_t(std::floor(y)), t.height, t.wrapT);
+    return double(t.rgba[size_t(j * t.width + i) * 4 + 3]) / 255.0 * g.factor >= g.cutoff;
+}
+
+// The cut-out's answer at world point p on triangle `tri`: its barycentrics on the triangle as loaded (in double),
+// the texture coordinates they interpolate, the nearest texel of mip 0 (texel floor(u w), floor(v h)). Loose: opaque
+// when any texel within kTexelTolerance is; Tight: when all are.
+bool cutoutOpaque(const ObjectGeometry& g, uint32_t tri, const glm::dvec3& p, int looseness) {
+    const std::array<glm::dvec3, 3>& c = g.corners[tri];
+    const glm::dvec3 e1 = c[1] - c[0], e2 = c[2] - c[0], q = p - c[0];
+    const double d00 = glm::dot(e1, e1), d01 = glm::dot(e1, e2), d11 = glm::dot(e2, e2);
+    const double d20 = glm::dot(q, e1), d21 = glm::dot(q, e2), denom = d00 * d11 - d01 * d01;
+    const double b1 = denom != 0.0 ? (d11 * d20 - d01 * d21) / denom : 0.0;
+    const double b2 = denom != 0.0 ? (d00 * d21 - d01 * d20) / denom : 0.0;
+    const std::array<glm::dvec2, 3>& uv = g.uvs[tri];
+    const glm::dvec2 at = uv[0] + b1 * (uv[1] - uv[0]) + b2 * (uv[2] - uv[0]);
+    const double w = g.texture ? g.texture->width : 1, h = g.texture ? g.texture->height : 1;
+    const double x = at.x * w, y = at.y * h;
+    if (looseness == 0) return opaqueTexel(g, x, y);
+    bool any = false, all = true;
+    for (double dx : {-kTexelTolerance, kTexelTolerance})
+        for (double dy : {-kTexelTolerance, kTexelTolerance}) {
+            const bool o = opaqueTexel(g, x + dx, y + dy);
+            any = any || o;
+            all = all && o;
+        }
+    return looseness > 0 ? any : all;
+}
 
 struct PolicyContext {
     RTCIntersectContext embree; // first: Embree hands the filter a pointer to it
@@ -81,6 +137,12 @@ void policyFilter(const RTCFilterFunctionNArguments* args) {
             const double depthSlack = k * glm::length(d); // the edge tolerance as a distance
             blocks = t > context->band - k || (t >= -context->band - k && facing < f) ||
                      (t > -k && facing > -f && depthBehind > kContactInsideDepth * context->band - depthSlack);
+        }
+        if (blocks && geometry->cutout) {
+            const double tEmbree = RTCRayN_tfar(args->ray, args->N, i);
+            const glm::dvec3 o(RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
+                               RTCRayN_org_z(args->ray, args->N, i));
+            blocks = cutoutOpaque(*geometry, RTCHitN_primID(args->hit, args->N, i), o + tEmbree * d, context->looseness);
         }
         if (blocks && context->blockers) {
             if (std::find(context->blockers->begin(), context->blockers->end(), geometry->object) == context->blockers->end())
@@ -205,6 +267,17 @@ Tracer::Tracer(const Scene& scene, Tolerance tolerance, Policy policy) : s_(std:
         for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
             glm::uvec3 tri(mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]);
             g.triangles.push_back(mirrored ? glm::uvec3(tri.x, tri.z, tri.y) : tri);
+        }
+        if (object.alphaMask) {
+            g.cutout = true;
+            g.texture = object.baseColorTexture >= 0 && !mesh.uvs.empty() ? &scene.textures[object.baseColorTexture] : nullptr;
+            g.factor = object.baseColor.a;
+            g.cutoff = object.alphaCutoff;
+            for (const glm::uvec3& t : g.triangles) {
+                g.corners.push_back({g.vertices[t.x], g.vertices[t.y], g.vertices[t.z]});
+                const auto uv = [&](uint32_t k) { return mesh.uvs.empty() ? glm::dvec2(0.0) : glm::dvec2(mesh.uvs[k]); };
+                g.uvs.push_back({uv(t.x), uv(t.y), uv(t.z)});
+            }
         }
         if (tolerance != Tolerance::Exact) resize(g.vertices, g.triangles, tolerance == Tolerance::Loose ? delta : -delta);
         RTCGeometry geom = rtcNewGeometry(s_->device, RTC_GEOMETRY_TYPE_TRIANGLE);

@@ -15,7 +15,12 @@
 //  - the estimate after k samples: T_i = (4/k) sum_j<k [c > 0] c V_j Y_i(s_j), Y the real SH basis of
 //    shaders/shared/sh_basis.h (Condon-Shortley phase, polar axis +z), evaluated here by its own recurrence in
 //    double precision;
-//  - the contact policy, contactPolicyBlocks() below.
+//  - the contact policy, contactPolicyBlocks() below;
+//  - cut-outs (alphaMode MASK): a hit that blocks under the policy blocks only where the base colour's alpha
+//    (texture alpha / 255 x baseColorFactor alpha) is at least the cutoff, at the nearest texel of mip 0 to the hit's
+//    texture coordinates (interpolated in double from the hit point; the sampler's wrap modes), an Embree filter
+//    written apart from the product's shaders/shared/alpha_mask.h. Loose and Tight count a hit within 1e-4 texel of
+//    another texel as opaque when either (all) of them is.
 // Rays whose answer depends on rounding: a vertex that lies exactly on the line where two surfaces meet sends
 // rays that touch a triangle's edge at t = 0, and there the answer depends on how an intersection test rounds
 // (and on whether it counts edges in). The reference marks such rays ambiguous: it traces each ray three times,
