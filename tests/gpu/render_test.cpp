@@ -6,10 +6,14 @@
 #include "prt_reference.h"
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
+
+#include <unistd.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reference/cutout_scene.h"
 #include "render/renderer.h"
 #include "transfer/bake.h"
 
@@ -491,6 +495,48 @@ TEST_F(GpuTest, TexturedModeMultipliesTheBaseColourTexture) {
     glm::vec3 ds = pixel(diffuse, glm::vec3(0.0f, 0.0f, 0.5f)), xs = pixel(textured, glm::vec3(0.0f, 0.0f, 0.5f));
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(xs[c], ds[c], 1e-3f) << "an untextured object is drawn as in diffuse";
     EXPECT_GT(ds.b, 1.2f * ds.r) << "and that pixel is the side plane's bluish colour";
+}
+
+// A cut-out (alphaMode MASK) in the textured display mode: seen from above, the checker quad's opaque cells show its
+// texture's colour and its clear cells the grey floor beneath (fragments below the cutoff are discarded), as the
+// rays see it; with the same file's material OPAQUE every cell shows the texture's colour.
+TEST_F(GpuTest, TexturedModeCutsOutMaskSurfaces) {
+    vk::Context& ctx = context();
+    const std::filesystem::path dir =
+        std::filesystem::path(::testing::TempDir()) / ("vkprt_cutout_view_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    for (const std::string mode : {"MASK", "OPAQUE"}) {
+        Result<Scene> scene = loadScene(test::writeCutoutScene(dir, mode));
+        ASSERT_TRUE(scene.ok()) << scene.error().message;
+        transfer::BakeRequest request;
+        request.settings = {64, 3, 1, false};
+        Result<transfer::Baked> baked = transfer::bakeScene(&ctx, *scene, request);
+        ASSERT_TRUE(baked.ok()) << baked.error().message;
+        GpuScene gpuScene(ctx, *scene);
+        ScenePass pass(ctx);
+        pass.setProbe(makeConstantProbe(glm::vec3(1.0f), 64, 32));
+        pass.setTransfer({&baked->pass->shownTransfer(), 3, false, baked->pass->shownStrideBytes()});
+        pass.setDisplayMode(ScenePass::DisplayMode::Textured);
+        ToneMapPass toneMap(ctx);
+        ViewSettings view = facing(glm::vec3(0, 1, 0), 96);
+        view.background = false;
+        RenderedFrame frame = renderOffscreen(ctx, gpuScene, pass, toneMap, view, 0.0f, TONEMAP_CLAMP);
+        for (int j = 0; j < test::kCutoutCells; ++j)
+            for (int i = 0; i < test::kCutoutCells; ++i) {
+                const glm::vec3 centre((i + 0.5f) / test::kCutoutCells - 0.5f, test::kCutoutHeight,
+                                       (j + 0.5f) / test::kCutoutCells - 0.5f);
+                glm::vec4 c = view.camera.clipFromWorld(1.0f) * glm::vec4(centre, 1.0f);
+                glm::vec2 ndc = glm::vec2(c) / c.w;
+                uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * view.width), y = uint32_t((ndc.y * 0.5f + 0.5f) * view.height);
+                const float* p = &frame.hdr.rgba[4 * (size_t(y) * view.width + x)];
+                const bool quad = mode == "OPAQUE" || test::cutoutCellOpaque(i, j);
+                const std::string where = mode + " cell " + std::to_string(i) + "," + std::to_string(j);
+                ASSERT_GT(p[0], 0.01f) << where;
+                if (quad) EXPECT_GT(p[0], 2.0f * p[2]) << where << ": the texture's colour (sRGB 200, 180, 120)";
+                else EXPECT_NEAR(p[2] / p[0], 1.0f, 0.05f) << where << ": the grey floor through the clear texel";
+            }
+    }
+    std::filesystem::remove_all(dir);
 }
 
 // The ambient fill adds strength x the unshadowed term: (diffuse with ambient a) - (diffuse) = a x (the
