@@ -9,6 +9,7 @@
 
 layout(constant_id = 1) const int OUTPUT = SHADE_OUTPUT_HDR;
 layout(constant_id = 2) const uint CURVE = TONEMAP_CLAMP; // the tone curve (TONEMAP_*) of display output
+layout(constant_id = 3) const bool CUTOUT = false;         // the object is a cut-out: fragments may be discarded
 layout(set = SHADE_SET_FRAME, binding = SHADE_BINDING_FRAME, std140) uniform Frame { FrameUniforms frame; };
 layout(set = SHADE_SET_MATERIAL, binding = MATERIAL_BINDING_BASE_COLOR) uniform sampler2D baseColor;
 layout(location = 0) in vec3 inRadiance;
@@ -18,6 +19,6 @@ layout(location = 0) out vec4 outColor;
 
 void main() {
     vec4 texel = texture(baseColor, inUv);
-    if (texel.a * draw.alphaMask.y < draw.alphaMask.x) discard;
+    if (CUTOUT && texel.a * draw.alphaMask.y < draw.alphaMask.x) discard;
     outColor = shadeOutput(inRadiance * texel.rgb, OUTPUT, frame.exposureScale, CURVE);
 }

@@ -389,6 +389,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
     retirePipeline(pipelines_[size_t(Draw::Prt)]);
     retirePipeline(pipelines_[size_t(Draw::PrtTextured)]);
+    retirePipeline(pipelines_[size_t(Draw::PrtCutout)]);
     for (vk::Pipeline& p : radiancePipelines_) retirePipeline(p);
     if (!transfer.buffer) {
         rebind(bindings_->probe, bindings_->lighting, nullptr);
@@ -442,8 +443,9 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
         d.depthWrite = false;
         break;
     case Draw::Prt:
-    case Draw::PrtTextured: {
-        const bool textured = kind == Draw::PrtTextured;
+    case Draw::PrtTextured:
+    case Draw::PrtCutout: {
+        const bool textured = kind != Draw::Prt;
         d.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
         d.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
         d.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
@@ -454,6 +456,7 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
             d.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
         }
         d.specialization = {uint32_t(transfer_.bands), output_, curve};
+        if (textured) d.specialization.push_back(kind == Draw::PrtCutout ? 1u : 0u);
         break;
     }
     }
@@ -703,8 +706,8 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     const bool textured = prt && displayMode_ == DisplayMode::Textured;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                      pipeline(textured ? Draw::PrtTextured : prt ? Draw::Prt : Draw::Unshadowed).handle());
+    VkPipeline bound = pipeline(textured ? Draw::PrtTextured : prt ? Draw::Prt : Draw::Unshadowed).handle();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound);
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
     VkDescriptorSet boundMaterial = VK_NULL_HANDLE;
     for (const GpuScene::Draw& d : scene.draws()) {
@@ -716,6 +719,10 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
                                       : VkDeviceSize(d.meshFirstVertex) * 12,
                                   VkDeviceSize(d.meshFirstVertex) * sizeof(glm::vec2)};
         vkCmdBindVertexBuffers(cmd, 0, textured ? 3 : 2, buffers, offsets);
+        if (textured) { // a cut-out's draws discard fragments (Draw::PrtCutout), the others' do not
+            VkPipeline wanted = pipeline(d.alphaCutoff > 0.0f ? Draw::PrtCutout : Draw::PrtTextured).handle();
+            if (wanted != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = wanted);
+        }
         if (textured && scene.materials()->set(d.texture) != boundMaterial) {
             boundMaterial = scene.materials()->set(d.texture);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), SHADE_SET_MATERIAL, 1,

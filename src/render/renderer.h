@@ -257,7 +257,9 @@ private:
         bool operator==(const RadianceKey&) const = default;
     };
     // The graphics pipelines, made when first used for the current transfer's bands, output and tone curve.
-    enum class Draw { Unshadowed, Background, Prt, PrtTextured };
+    // PrtCutout: PrtTextured for cut-outs (alphaMode MASK), with the fragment shader's discard; kept apart so that
+    // the other objects' fragments keep their early depth test.
+    enum class Draw { Unshadowed, Background, Prt, PrtTextured, PrtCutout };
     const vk::Pipeline& pipeline(Draw kind);
     void retirePipeline(vk::Pipeline& pipeline); // to retire_, leaving `pipeline` empty
 
@@ -268,7 +270,7 @@ private:
     uint32_t curve_ = TONEMAP_CLAMP;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_, materialSetLayout_;
     vk::PipelineLayout layout_, radianceLayout_;
-    vk::Pipeline pipelines_[4];          // by Draw
+    vk::Pipeline pipelines_[5];          // by Draw
     uint32_t pipelineCurve_ = TONEMAP_CLAMP; // the tone curve pipelines_ were made for
     vk::Pipeline radiancePipelines_[24]; // made when first used: recordRadiance's variants
     bool radianceTexels_ = true;         // its reads go through the texel views (they cover the buffers)
