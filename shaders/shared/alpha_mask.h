@@ -12,7 +12,8 @@
 //    (rayTriangleBarycentrics), and the texel is chosen with multiplications and comparisons only (alphaTexel),
 //    so the CPU and every device pick the same texel bit for bit, as they agree on hits.
 // The host thresholds each (texture, factor alpha, cutoff) once into one bit per texel (1: opaque), so the
-// device compares nothing but bits. Layout of the word array (a storage buffer of uints):
+// device compares nothing but bits. The word array (a storage buffer of uints) holds three kinds of block, in the
+// order bvh::buildAlphaMasks meets them, each found by the word offset that names it:
 //  - a record per masked object (ALPHA_RECORD_WORDS): width, height, wrap (wrapS | wrapT << 8), the word where
 //    its bits start, the word where its mesh's per-triangle texture coordinates start, three words of padding;
 //  - per triangle of a masked mesh, in mesh order (BvhTriangle::v0.w), ALPHA_TRIANGLE_WORDS floats (as bits):

@@ -98,7 +98,8 @@ public:
     bool occluded(const glm::dvec3& origin, const glm::dvec3& direction, double band, uint32_t* hitObject,
                   std::vector<uint32_t>* blockers = nullptr) const;
 
-    // The nearest surface along origin + t direction, t > tMin >= -2 band (for analysis: no policy applies): whether
+    // The nearest surface along origin + t direction, t > tMin >= -2 band (for analysis: no policy and no cut-out
+    // applies): whether
     // there is one, its t, the cosine between the ray and the face's front normal (< 0: the ray enters the front
     // face), and its object and triangle.
     struct Hit {
