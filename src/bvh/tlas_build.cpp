@@ -99,7 +99,8 @@ void rebuildTopLevel(BvhScene& bvh, const Scene& scene) {
     bvh.instances.resize(n);
     for (uint32_t k = 0; k < n; ++k) {
         const Object& object = scene.objects[prims[k].index];
-        const uint32_t record = prims[k].index < bvh.alphaRecords.size() ? bvh.alphaRecords[prims[k].index] : kNoAlphaMask;
+        const uint32_t i = prims[k].index;
+        const uint32_t record = i < bvh.alphaRecords.size() ? bvh.alphaRecords[i] : kNoAlphaMask;
         bvh.instances[k] = makeInstance(object, bvh.blases[object.mesh], prims[k].index, record);
     }
     bvh.tlasDepth = tree.depth;

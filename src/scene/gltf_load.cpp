@@ -1,8 +1,8 @@
 // src/scene/gltf_load.cpp: glTF 2.0 -> Scene with tinygltf. Reads the default scene's node tree (matrix or
 // TRS transforms), every triangle primitive (lists, strips and fans; indexed or not), positions, normals
 // (computed when absent), baseColorFactor and the base-colour texture with its texture coordinates (PNG or
-// JPEG through stb_image, decoded once per texture the objects use; KHR_texture_transform applied to them), alphaMode MASK with its alphaCutoff. Accessors are read with bounds checks, any component type,
-// byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
+// JPEG through stb_image, decoded once per texture the objects use; KHR_texture_transform applied to them),
+// alphaMode MASK with its alphaCutoff. Accessors are read with bounds checks, any component type, byteStride and sparse substitution, so a malformed file gives an Error, never a crash.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

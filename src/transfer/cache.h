@@ -47,7 +47,8 @@ constexpr uint32_t kCacheMaxSceneBytes = 4096; // PATH_MAX on Linux
 // kCacheFormatVersion; the mesh count and per mesh the position, normal and index counts and their raw
 // little-endian bytes; the object count and per object its mesh index and worldFromObject (16 floats, column
 // major); when some object has a cut-out (alphaMode MASK), the count and words of bvh::buildAlphaMasks and its
-// per-object records (what the rays' alpha test reads); bands, samples, seed and halfPrecision. Floats are hashed as their bit patterns, so the key is the
+// per-object records (what the rays' alpha test reads; nothing otherwise, so the keys of scenes without one are
+// as before); bands, samples, seed and halfPrecision. Floats are hashed as their bit patterns, so the key is the
 // same on every run and machine and changes when any value moves by one ulp (0.0 and -0.0 differ too).
 uint64_t cacheKey(const Scene& scene, const Settings& settings);
 

@@ -234,7 +234,8 @@ std::shared_ptr<TransferPass::BvhBinding> TransferPass::createBvhBinding(const b
     std::memcpy(all.data() + b->instanceTexel, bvh.instances.data(), bvh.instances.size() * sizeof(gpu::BvhInstance));
     std::memcpy(all.data() + b->triangleTexel, bvh.triangles.data(), bvh.triangles.size() * sizeof(gpu::BvhTriangle));
     b->bvh.upload(ctx_, all.data(), all.size() * sizeof(glm::vec4), "bvh", families_);
-    PRT_ASSERT(bvh.hasAlphaMasks() == hasAlphaMasks_, "a new BVH keeps whether the scene has cut-outs (the pipeline's)");
+    PRT_ASSERT(bvh.hasAlphaMasks() == hasAlphaMasks_,
+               "a new BVH keeps whether the scene has cut-outs (the pipeline's)");
     PRT_ASSERT(bvh.alphaWords.size() * 4 <= ctx_.properties().limits.maxStorageBufferRange,
                "the cut-outs exceed the device's storage buffer size");
     const uint32_t noWords = 0;

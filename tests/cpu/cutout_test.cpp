@@ -84,8 +84,8 @@ TEST(Cutout, TexelRuleIsNearestWithTheWrapModes) {
     const gpu::vec3 b(0.3f * 2.0f, 0.6f * 2.0f, 2.0f);
     EXPECT_EQ(gpu::alphaTexel({0, 0}, {1, 0}, {0, 1}, b, 4, 2, ALPHA_WRAP_REPEAT), 1u * 4 + 1);
     EXPECT_EQ(gpu::alphaTexel({-1, 2}, {1, 0}, {0, 1}, b, 4, 2, ALPHA_WRAP_REPEAT), 1u * 4 + 1);
-    EXPECT_EQ(gpu::alphaTexel({-1, 2}, {1, 0}, {0, 1}, b, 4, 2, ALPHA_WRAP_CLAMP_TO_EDGE | ALPHA_WRAP_CLAMP_TO_EDGE << 8),
-              1u * 4 + 0);
+    const uint32_t clamped = ALPHA_WRAP_CLAMP_TO_EDGE | ALPHA_WRAP_CLAMP_TO_EDGE << 8;
+    EXPECT_EQ(gpu::alphaTexel({-1, 2}, {1, 0}, {0, 1}, b, 4, 2, clamped), 1u * 4 + 0);
 }
 
 // The CPU bake: floor vertices under the checker's clear cells see the sky through them, those under opaque cells

@@ -378,7 +378,8 @@ TEST_F(GpuTest, DeviceBakeEqualsTheReferenceAndTheCpuThroughACutOut) {
         const transfer::Result cpu = transfer::bakeCpu(inputs, bvh, settings, 2);
         ASSERT_EQ(device.coefficients.size(), cpu.coefficients.size());
         size_t differ = 0;
-        for (size_t i = 0; i < cpu.coefficients.size(); ++i) differ += std::abs(device.coefficients[i] - cpu.coefficients[i]) > 1e-4f;
+        for (size_t i = 0; i < cpu.coefficients.size(); ++i)
+            differ += std::abs(device.coefficients[i] - cpu.coefficients[i]) > 1e-4f;
         EXPECT_EQ(differ, 0u) << mode << ": device and CPU bakes differ";
         double opaqueMax = 0.0, clearMin = 1e9;
         int cells = 0;

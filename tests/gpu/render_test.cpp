@@ -527,7 +527,8 @@ TEST_F(GpuTest, TexturedModeCutsOutMaskSurfaces) {
                                        (j + 0.5f) / test::kCutoutCells - 0.5f);
                 glm::vec4 c = view.camera.clipFromWorld(1.0f) * glm::vec4(centre, 1.0f);
                 glm::vec2 ndc = glm::vec2(c) / c.w;
-                uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * view.width), y = uint32_t((ndc.y * 0.5f + 0.5f) * view.height);
+                const uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * view.width);
+                const uint32_t y = uint32_t((ndc.y * 0.5f + 0.5f) * view.height);
                 const float* p = &frame.hdr.rgba[4 * (size_t(y) * view.width + x)];
                 const bool quad = mode == "OPAQUE" || test::cutoutCellOpaque(i, j);
                 const std::string where = mode + " cell " + std::to_string(i) + "," + std::to_string(j);

@@ -142,7 +142,8 @@ void policyFilter(const RTCFilterFunctionNArguments* args) {
             const double tEmbree = RTCRayN_tfar(args->ray, args->N, i);
             const glm::dvec3 o(RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
                                RTCRayN_org_z(args->ray, args->N, i));
-            blocks = cutoutOpaque(*geometry, RTCHitN_primID(args->hit, args->N, i), o + tEmbree * d, context->looseness);
+            const uint32_t tri = RTCHitN_primID(args->hit, args->N, i);
+            blocks = cutoutOpaque(*geometry, tri, o + tEmbree * d, context->looseness);
         }
         if (blocks && context->blockers) {
             if (std::find(context->blockers->begin(), context->blockers->end(), geometry->object) == context->blockers->end())
