@@ -30,6 +30,8 @@ std::vector<gpu::ObjectData> objectData(const Scene& scene, const std::vector<Gp
         if (draws[i].texture >= 0) d.baseColor *= glm::vec4(scene.textures[size_t(draws[i].texture)].meanLinear, 1.0f);
         d.meshFirstVertex = draws[i].meshFirstVertex;
         d.objectFirstVertex = draws[i].objectFirstVertex;
+        d.colorFirstVertex = draws[i].colorFirstVertex;
+        d.colorStride = draws[i].colorStride;
         out.push_back(d);
     }
     return out;
@@ -38,6 +40,7 @@ const vk::Binding kSceneBindings[] = {
     {SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
     {SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT},
+    {SCENE_BINDING_COLORS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT},
 };
 const vk::Binding kMaterialBindings[] = {
     {MATERIAL_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT},
@@ -154,11 +157,15 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     std::vector<glm::vec3> positions, normals;
     std::vector<glm::vec2> uvs;
     std::vector<uint32_t> indices;
-    struct Range { uint32_t firstIndex, indexCount, firstVertex; bool closed; };
+    std::vector<uint32_t> colors{gpu::packVertexColor(glm::vec4(1.0f))}; // [0]: white, for meshes without
+    struct Range { uint32_t firstIndex, indexCount, firstVertex; bool closed; uint32_t colorFirst, colorStride; };
     std::vector<Range> ranges;
     for (const Mesh& m : scene.meshes) {
+        const bool colored = m.colors.size() == m.positions.size() && !m.colors.empty();
         ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size()),
-                          isOutwardClosedSurface(m)});
+                          !m.doubleSided || m.backSheet || isOutwardClosedSurface(m), colored ? uint32_t(colors.size()) : 0u, colored ? 1u : 0u});
+        if (colored)
+            for (const glm::vec4& c : m.colors) colors.push_back(gpu::packVertexColor(c));
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
@@ -173,14 +180,18 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     indices_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(indices), VK_BUFFER_USAGE_INDEX_BUFFER_BIT |
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "indices");
     uvs_ = vk::uploadBuffer(ctx, std::span<const glm::vec2>(uvs), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "uvs");
+    colors_ = vk::uploadBuffer(ctx, std::span<const uint32_t>(colors), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "colors");
     uint32_t objectFirstVertex = 0;
     std::vector<uint32_t> vertexObjects; // per global vertex, its object
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
         const Object& object = scene.objects[i];
+        const Mesh& mesh = scene.meshes[object.mesh];
+        // A cut-out's back faces show through its holes, closed or not: culled only where glTF says single-sided.
+        const bool cull = object.alphaMask ? !mesh.doubleSided || mesh.backSheet : r.closed;
         draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
-                          object.worldFromObject, r.closed && !object.alphaMask,
+                          object.worldFromObject, cull, r.colorFirst, r.colorStride,
                           object.alphaMask ? object.alphaCutoff : 0.0f, object.baseColor.a});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
@@ -200,6 +211,7 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
         .buffer(SCENE_BINDING_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, objects_.handle())
         .buffer(SCENE_BINDING_VERTEX_OBJECTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, vertexObjects_.handle())
         .buffer(SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, normals_.handle())
+        .buffer(SCENE_BINDING_COLORS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, colors_.handle())
         .update(ctx);
 }
 
@@ -464,7 +476,17 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
     return p;
 }
 
-bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene) {
+void ScenePass::transferWritten(std::span<const glm::uvec2> ranges) {
+    ++transferRevision_;
+    if (!dirtyAll_) dirtyRanges_.insert(dirtyRanges_.end(), ranges.begin(), ranges.end());
+    if (dirtyRanges_.size() > 65536) { // frames that never shade (the unshadowed display) do not pile them up
+        dirtyRanges_.clear();
+        dirtyAll_ = true;
+    }
+}
+
+ScenePass::RadianceWork ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads,
+                                                  const GpuScene& scene) {
     const int n = transfer_.bands * transfer_.bands;
     const size_t objects = scene.worldFromFrame().size();
     VkDeviceSize bytes = VkDeviceSize(objects) * n * 16;
@@ -489,8 +511,15 @@ bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
             for (int i = shownBands_ * shownBands_; i < n; ++i) rotated[o * n + i] = glm::vec3(0.0f);
     const RadianceKey key{bindings_->id, scene.revision(), transferRevision_, radiancePipelineIndex(),
                           scene.vertexCount(), radianceHighlights() ? displayFlags_ : 0u, ambient_};
-    if (key == radianceKey_ && rotated == radianceLighting_ && groupFlagValues_ == radianceGroupFlags_) return false;
+    const bool sameLighting = rotated == radianceLighting_ && groupFlagValues_ == radianceGroupFlags_;
+    if (key == radianceKey_ && sameLighting) return RadianceWork::None;
+    // Only the transfer changed, at known vertices: the lighting in the buffer is current, those vertices alone
+    // are shaded again.
+    RadianceKey onlyTransfer = radianceKey_;
+    onlyTransfer.transfer = key.transfer;
+    const bool partial = sameLighting && key == onlyTransfer && radianceKey_.bindings != 0 && !dirtyAll_;
     radianceKey_ = key;
+    if (partial) return RadianceWork::Partial;
     radianceLighting_ = rotated;
     radianceGroupFlags_ = groupFlagValues_;
     vk::UploadArena::Slice staged = uploads.allocate(bytes);
@@ -509,7 +538,7 @@ bool ScenePass::recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, co
     // through its storage texel view)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
-    return true;
+    return RadianceWork::Full;
 }
 
 void ScenePass::setVertexGroups(std::span<const uint32_t> vertexGroup, uint32_t groupCount) {
@@ -544,7 +573,7 @@ size_t ScenePass::radiancePipelineIndex() const {
     return (radianceTexels_ ? 12 : 0) + mode * 4 + (ambient_ > 0.0f ? 2 : 0) + (radianceHighlights() ? 1 : 0);
 }
 
-void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
+void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene, bool partial) {
     PRT_ASSERT(bindings_->radianceSet != VK_NULL_HANDLE, "radiance set bound with the transfer");
     PRT_ASSERT(bindings_->radiance->size() >= VkDeviceSize(scene.vertexCount()) * sizeof(glm::vec4),
                "the transfer covers the scene's vertices");
@@ -563,9 +592,25 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
     VkDescriptorSet sets[] = {bindings_->radianceSet, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, radianceLayout_.handle(), 0, 2, sets, 0, nullptr);
-    gpu::RadiancePush push{count, visualize ? displayFlags_ : 0u, ambient_};
-    vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-    vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
+    std::vector<glm::uvec2> ranges;
+    if (partial) { // sorted, overlaps and neighbours merged, clipped to the scene
+        std::sort(dirtyRanges_.begin(), dirtyRanges_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
+        for (const glm::uvec2& r : dirtyRanges_) {
+            const uint32_t end = std::min(r.x + r.y, count);
+            if (r.x >= end) continue;
+            if (!ranges.empty() && r.x <= ranges.back().y) ranges.back().y = std::max(ranges.back().y, end);
+            else ranges.emplace_back(r.x, end);
+        }
+    } else {
+        ranges.emplace_back(0u, count);
+    }
+    dirtyRanges_.clear();
+    dirtyAll_ = false;
+    for (const glm::uvec2& r : ranges) { // [first, end)
+        gpu::RadiancePush push{r.x, r.y - r.x, visualize ? displayFlags_ : 0u, ambient_};
+        vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdDispatch(cmd, (r.y - r.x + 63) / 64, 1, 1);
+    }
     // the pass writes the radiance -> this frame's vertex fetches read it
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT);
@@ -640,8 +685,9 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
                        const ViewSettings& view, const vk::Image& color, const vk::Image& depth,
                        const PassMarker& endPass) {
     const bool prt = transfer_.buffer != nullptr && displayMode_ != DisplayMode::Unshadowed;
-    if (prt && recordLighting(cmd, uploads, scene)) {
-        recordRadiance(cmd, scene);
+    lastRadianceWork_ = prt ? recordLighting(cmd, uploads, scene) : RadianceWork::None;
+    if (lastRadianceWork_ != RadianceWork::None) {
+        recordRadiance(cmd, scene, lastRadianceWork_ == RadianceWork::Partial);
         if (endPass) endPass(FramePass::Radiance);
     }
     const gpu::FrameUniforms frame = frameUniforms(view);
@@ -701,7 +747,7 @@ void ScenePass::record(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuS
 }
 
 // The objects' draws, in the current render pass: each with its own ranges of the shared geometry and of the
-// per-vertex radiance (or normals), its transform, and back faces culled where its mesh is a closed solid.
+// per-vertex radiance (or normals), its transform, and back faces culled but for one-sheet double-sided meshes.
 void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt) {
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
@@ -731,8 +777,10 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
         const gpu::DrawPush push{d.worldFromObject, glm::vec4(d.alphaCutoff, d.alphaFactor, 0.0f, 0.0f)};
         vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                            sizeof(push), &push);
-        // A closed solid's back faces: hidden behind its front faces, and what lavapipe would set up and
-        // rasterise for nothing. A mirroring transform turns counter-clockwise triangles clockwise on screen.
+        // Back faces are culled unless the mesh is double-sided (glTF's doubleSided) and drawn as one sheet,
+        // both faces showing the front's radiance; a closed solid's are hidden behind its front faces anyway (and
+        // would cost lavapipe their set-up for nothing) unless it is a cut-out. A mirroring transform turns
+        // counter-clockwise triangles clockwise on screen.
         vkCmdSetCullMode(cmd, d.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
         vkCmdSetFrontFace(cmd, glm::determinant(glm::mat3(d.worldFromObject)) < 0.0f ? VK_FRONT_FACE_CLOCKWISE
                                                                                       : VK_FRONT_FACE_COUNTER_CLOCKWISE);

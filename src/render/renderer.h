@@ -78,8 +78,11 @@ public:
         uint32_t object;            // becomes gl_InstanceIndex
         int texture;                // Scene::textures index of its base colour, or -1
         glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
-        bool cullBackFaces;         // its mesh is isOutwardClosedSurface (back faces are never seen from outside)
-                                    // and it has no cut-out (through which they are)
+        bool cullBackFaces;         // but for a double-sided mesh drawn as one sheet (not split by
+                                    // LoadOptions::doubleSidedSheets, not a closed solid without a cut-out, whose
+                                    // back faces show through its holes): glTF's doubleSided false
+        uint32_t colorFirstVertex;  // its mesh's vertex colours (gpu::ObjectData::colorFirstVertex) ...
+        uint32_t colorStride;       // ... 1, or 0 without COLOR_0
         float alphaCutoff;          // Object::alphaCutoff for a cut-out (alphaMode MASK), else 0: nothing is cut
         float alphaFactor;          // baseColorFactor's alpha
     };
@@ -99,6 +102,7 @@ private:
     vk::Context& ctx_;
     uint64_t revision_ = 0;
     vk::Buffer positions_, normals_, indices_, objects_, uvs_;
+    vk::Buffer colors_; // SCENE_BINDING_COLORS: one uint per vertex of the meshes with COLOR_0, white at [0]
     std::shared_ptr<const GpuMaterials> materials_;
     vk::Buffer vertexObjects_; // SCENE_BINDING_VERTEX_OBJECTS
     uint32_t vertexCount_ = 0;
@@ -209,8 +213,16 @@ public:
                 const vk::Image& color, const vk::Image& depth, const PassMarker& endPass = {});
     // The commands recorded since the last record() write into the transfer buffer (TransferView::buffer):
     // the next record() computes the radiance again. Whoever writes it outside setTransfer must say so.
-    void transferWritten() { ++transferRevision_; }
+    void transferWritten() {
+        ++transferRevision_;
+        dirtyAll_ = true;
+    }
+    // ... and wrote only the vertices of `ranges` (first, count): when nothing else changed, the next record()
+    // computes the radiance of those vertices alone (an update's frame changes a few chunks of a large scene).
+    void transferWritten(std::span<const glm::uvec2> ranges);
     uint64_t radiancePasses() const { return radiancePasses_; } // recorded so far (tests)
+    enum class RadianceWork { None, Partial, Full }; // what the radiance pass must compute in a frame
+    RadianceWork lastRadianceWork() const { return lastRadianceWork_; } // in the last record()
 
 private:
     struct ProbeTexture {
@@ -233,7 +245,7 @@ private:
                 std::shared_ptr<vk::Buffer> radiance);
     // Uploads the lighting in each object's frame (and the group flags) and returns true, or returns false and
     // records nothing when the radiance the last recorded pass computed is still current (RadianceKey).
-    bool recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
+    RadianceWork recordLighting(VkCommandBuffer cmd, vk::UploadArena& uploads, const GpuScene& scene);
     struct BackgroundKey {
         glm::mat4 worldFromClip{0.0f}, probeFromWorld{0.0f};
         uint64_t probe = 0; // probesSet_ when its probe was set (0: none)
@@ -243,7 +255,8 @@ private:
     };
     void recordBackgroundCache(VkCommandBuffer cmd, const BackgroundKey& key, const vk::Image& color,
                                const vk::Image& depth);
-    void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene);
+    // Every vertex, or only dirtyRanges_ (merged and sorted first).
+    void recordRadiance(VkCommandBuffer cmd, const GpuScene& scene, bool partial);
     gpu::FrameUniforms frameUniforms(const ViewSettings& view) const;
     void recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt);
     bool radianceHighlights() const;
@@ -291,6 +304,9 @@ private:
     uint64_t probesSet_ = 0;
     uint64_t bindingsMade_ = 0, transferRevision_ = 0, radiancePasses_ = 0;
     RadianceKey radianceKey_;                  // what the radiance buffer holds (bindings 0: nothing yet)
+    std::vector<glm::uvec2> dirtyRanges_;      // the transfer written since, where only that is known
+    bool dirtyAll_ = false;                    // ... or written anywhere
+    RadianceWork lastRadianceWork_ = RadianceWork::None;
     std::vector<glm::vec3> radianceLighting_;  // ... with the lighting it was computed with
     std::vector<uint32_t> radianceGroupFlags_; // ... and the group flags
     vk::Buffer frameBuffer_;

@@ -1,19 +1,22 @@
 // src/scene/scene.cpp: bounds, normals and lookups on the plain scene data.
 #include "scene/scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <type_traits>
 #include <unordered_map>
 
 namespace vkprt {
 
 size_t weldVertices(Mesh& mesh, float maxDegrees) {
     const float cosLimit = std::cos(glm::radians(std::min(std::max(maxDegrees, 0.0f), 180.0f)));
-    const bool textured = !mesh.uvs.empty();
-    // The bits of a vertex's position and texture coordinate: equal keys, the same point of the same texel.
-    using Key = std::array<uint32_t, 5>;
+    const bool textured = !mesh.uvs.empty(), colored = !mesh.colors.empty();
+    // The bits of a vertex's position, texture coordinate and colour: equal keys, the same point of the same texel
+    // in the same colour.
+    using Key = std::array<uint32_t, 9>;
     struct KeyHash {
         size_t operator()(const Key& k) const {
             uint64_t h = 1469598103934665603ull;
@@ -25,10 +28,12 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
     std::vector<uint32_t> remap(mesh.positions.size());
     std::vector<glm::vec3> positions, normalSums, firstNormals;
     std::vector<glm::vec2> uvs;
+    std::vector<glm::vec4> colors;
     for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
         Key key{};
         std::memcpy(key.data(), &mesh.positions[v], 12);
         if (textured) std::memcpy(key.data() + 3, &mesh.uvs[v], 8);
+        if (colored) std::memcpy(key.data() + 5, &mesh.colors[v], 16);
         const glm::vec3 n = mesh.normals[v];
         std::vector<uint32_t>& group = groups[key];
         uint32_t target = UINT32_MAX;
@@ -44,6 +49,7 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
             normalSums.push_back(glm::vec3(0.0f));
             firstNormals.push_back(n);
             if (textured) uvs.push_back(mesh.uvs[v]);
+            if (colored) colors.push_back(mesh.colors[v]);
         }
         normalSums[target] += n;
         remap[v] = target;
@@ -63,6 +69,7 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
         mesh.normals[i] = len > 1e-12f ? normalSums[i] / len : firstNormals[i];
     }
     mesh.uvs = std::move(uvs);
+    mesh.colors = std::move(colors);
     mesh.indices = std::move(indices);
     return removed;
 }
@@ -70,7 +77,7 @@ size_t weldVertices(Mesh& mesh, float maxDegrees) {
 size_t refineMesh(Mesh& mesh, float maxLength) {
     if (!(maxLength > 0.0f)) return 0;
     const size_t before = mesh.positions.size();
-    const bool textured = !mesh.uvs.empty();
+    const bool textured = !mesh.uvs.empty(), colored = !mesh.colors.empty();
     const float limit2 = maxLength * maxLength;
     for (int pass = 0; pass < 64; ++pass) {
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoints; // marked edge (lower, higher index) -> vertex
@@ -89,6 +96,7 @@ size_t refineMesh(Mesh& mesh, float maxLength) {
             const glm::vec3 n = mesh.normals[a] + mesh.normals[b];
             mesh.normals.push_back(glm::dot(n, n) > 1e-20f ? glm::normalize(n) : mesh.normals[a]);
             if (textured) mesh.uvs.push_back((mesh.uvs[a] + mesh.uvs[b]) * 0.5f);
+            if (colored) mesh.colors.push_back((mesh.colors[a] + mesh.colors[b]) * 0.5f);
         }
         std::vector<uint32_t> out;
         out.reserve(mesh.indices.size() * 2);
@@ -125,6 +133,68 @@ size_t refineMesh(Mesh& mesh, float maxLength) {
         mesh.indices = std::move(out);
     }
     return mesh.positions.size() - before;
+}
+
+namespace {
+uint32_t spreadBits(uint32_t x) { // the 10 bits of x, two zero bits after each
+    x &= 0x3FFu;
+    x = (x | (x << 16)) & 0x030000FFu;
+    x = (x | (x << 8)) & 0x0300F00Fu;
+    x = (x | (x << 4)) & 0x030C30C3u;
+    return (x | (x << 2)) & 0x09249249u;
+}
+} // namespace
+
+void orderVerticesLocally(Mesh& mesh) {
+    const size_t n = mesh.positions.size();
+    if (n == 0) return;
+    glm::vec3 lo = mesh.positions[0], hi = mesh.positions[0];
+    for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const glm::vec3 size = glm::max(hi - lo, glm::vec3(1e-12f));
+    std::vector<std::pair<uint32_t, uint32_t>> keyed(n); // (Morton code, old index)
+    for (size_t i = 0; i < n; ++i) {
+        const glm::vec3 q = glm::min((mesh.positions[i] - lo) / size * 1024.0f, glm::vec3(1023.0f));
+        keyed[i] = {spreadBits(uint32_t(q.x)) | spreadBits(uint32_t(q.y)) << 1 | spreadBits(uint32_t(q.z)) << 2,
+                    uint32_t(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<uint32_t> newIndex(n);
+    for (size_t k = 0; k < n; ++k) newIndex[keyed[k].second] = uint32_t(k);
+    auto permute = [&](auto& values) {
+        if (values.size() != n) return;
+        std::remove_reference_t<decltype(values)> out(n);
+        for (size_t k = 0; k < n; ++k) out[k] = values[keyed[k].second];
+        values = std::move(out);
+    };
+    permute(mesh.positions);
+    permute(mesh.normals);
+    permute(mesh.uvs);
+    permute(mesh.colors);
+    std::vector<std::array<uint32_t, 3>> triangles(mesh.indices.size() / 3);
+    for (size_t t = 0; t < triangles.size(); ++t)
+        triangles[t] = {newIndex[mesh.indices[3 * t]], newIndex[mesh.indices[3 * t + 1]], newIndex[mesh.indices[3 * t + 2]]};
+    std::stable_sort(triangles.begin(), triangles.end(), [](const auto& a, const auto& b) {
+        return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
+    });
+    for (size_t t = 0; t < triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) mesh.indices[3 * t + k] = triangles[t][k];
+}
+
+size_t splitDoubleSided(Mesh& mesh, float offset) {
+    const size_t n = mesh.positions.size(), triangles = mesh.indices.size() / 3;
+    for (size_t v = 0; v < n; ++v) {
+        mesh.positions.push_back(mesh.positions[v] - offset * mesh.normals[v]);
+        mesh.normals.push_back(-mesh.normals[v]);
+    }
+    if (!mesh.uvs.empty()) mesh.uvs.insert(mesh.uvs.end(), mesh.uvs.begin(), mesh.uvs.begin() + std::ptrdiff_t(n));
+    if (!mesh.colors.empty())
+        mesh.colors.insert(mesh.colors.end(), mesh.colors.begin(), mesh.colors.begin() + std::ptrdiff_t(n));
+    for (size_t t = 0; t < triangles; ++t) {
+        const uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
+        mesh.indices.insert(mesh.indices.end(), {uint32_t(a + n), uint32_t(c + n), uint32_t(b + n)});
+    }
+    mesh.backSheet = true;
+    return n;
 }
 
 Bounds Bounds::transformed(const glm::mat4& m) const {

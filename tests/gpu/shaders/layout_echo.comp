@@ -39,13 +39,14 @@ void main() {
         putV(objects[k].baseColorFactor);
         putU(objects[k].meshFirstVertex);
         putU(objects[k].objectFirstVertex);
-        putU(objects[k].pad0);
-        putU(objects[k].pad1);
+        putU(objects[k].colorFirstVertex);
+        putU(objects[k].colorStride);
     }
     putU(tone.width);
     putU(tone.height);
     putF(tone.scale);
     putU(tone.curve);
+    putU(radiance.firstVertex);
     putU(radiance.vertexCount);
     putU(radiance.visualize);
     putF(radiance.ambient);
