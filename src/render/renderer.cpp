@@ -186,8 +186,13 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     for (uint32_t i = 0; i < scene.objects.size(); ++i) {
         const Range& r = ranges[scene.objects[i].mesh];
         const int texture = scene.meshes[scene.objects[i].mesh].uvs.empty() ? -1 : scene.objects[i].baseColorTexture;
+        const Object& object = scene.objects[i];
+        const Mesh& mesh = scene.meshes[object.mesh];
+        // A cut-out's back faces show through its holes, closed or not: culled only where glTF says single-sided.
+        const bool cull = object.alphaMask ? !mesh.doubleSided || mesh.backSheet : r.closed;
         draws_.push_back({r.indexCount, r.firstIndex, r.firstVertex, objectFirstVertex, i, texture,
-                          scene.objects[i].worldFromObject, r.closed, r.colorFirst, r.colorStride});
+                          object.worldFromObject, cull, r.colorFirst, r.colorStride,
+                          object.alphaMask ? object.alphaCutoff : 0.0f, object.baseColor.a});
         uint32_t n = uint32_t(scene.meshes[scene.objects[i].mesh].positions.size());
         objectFirstVertex += n;
         vertexObjects.insert(vertexObjects.end(), n, i);
@@ -289,7 +294,8 @@ ScenePass::ScenePass(vk::Context& ctx, VkFormat colorFormat)
     materialSetLayout_ = createMaterialSetLayout(ctx);
     // SHADE_SET_FRAME, SHADE_SET_SCENE, SHADE_SET_MATERIAL
     VkDescriptorSetLayout sets[] = {setLayout_.handle(), sceneSetLayout_.handle(), materialSetLayout_.handle()};
-    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush), VK_SHADER_STAGE_VERTEX_BIT);
+    layout_ = vk::createPipelineLayout(ctx, sets, sizeof(gpu::DrawPush),
+                                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT);
     radianceSetLayout_ = vk::createDescriptorSetLayout(ctx, kRadianceBindings);
     VkDescriptorSetLayout radianceSets[] = {radianceSetLayout_.handle(), sceneSetLayout_.handle()};
     radianceLayout_ = vk::createPipelineLayout(ctx, radianceSets, sizeof(gpu::RadiancePush), VK_SHADER_STAGE_COMPUTE_BIT);
@@ -395,6 +401,7 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     transfer_ = transfer;
     retirePipeline(pipelines_[size_t(Draw::Prt)]);
     retirePipeline(pipelines_[size_t(Draw::PrtTextured)]);
+    retirePipeline(pipelines_[size_t(Draw::PrtCutout)]);
     for (vk::Pipeline& p : radiancePipelines_) retirePipeline(p);
     if (!transfer.buffer) {
         rebind(bindings_->probe, bindings_->lighting, nullptr);
@@ -448,8 +455,9 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
         d.depthWrite = false;
         break;
     case Draw::Prt:
-    case Draw::PrtTextured: {
-        const bool textured = kind == Draw::PrtTextured;
+    case Draw::PrtTextured:
+    case Draw::PrtCutout: {
+        const bool textured = kind != Draw::Prt;
         d.vertexShader = textured ? "prt_textured.vert" : "prt_shade.vert";
         d.fragmentShader = textured ? "prt_textured.frag" : "sh_shade.frag";
         d.vertexBindings = {{0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
@@ -460,6 +468,7 @@ const vk::Pipeline& ScenePass::pipeline(Draw kind) {
             d.vertexAttributes.push_back({2, 2, VK_FORMAT_R32G32_SFLOAT, 0});
         }
         d.specialization = {uint32_t(transfer_.bands), output_, curve};
+        if (textured) d.specialization.push_back(kind == Draw::PrtCutout ? 1u : 0u);
         break;
     }
     }
@@ -743,8 +752,8 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
     VkDescriptorSet sets[] = {bindings_->set, scene.descriptorSet()};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), 0, 2, sets, 0, nullptr);
     const bool textured = prt && displayMode_ == DisplayMode::Textured;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                      pipeline(textured ? Draw::PrtTextured : prt ? Draw::Prt : Draw::Unshadowed).handle());
+    VkPipeline bound = pipeline(textured ? Draw::PrtTextured : prt ? Draw::Prt : Draw::Unshadowed).handle();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound);
     vkCmdBindIndexBuffer(cmd, scene.indices().handle(), 0, VK_INDEX_TYPE_UINT32);
     VkDescriptorSet boundMaterial = VK_NULL_HANDLE;
     for (const GpuScene::Draw& d : scene.draws()) {
@@ -756,17 +765,22 @@ void ScenePass::recordDraws(VkCommandBuffer cmd, const GpuScene& scene, bool prt
                                       : VkDeviceSize(d.meshFirstVertex) * 12,
                                   VkDeviceSize(d.meshFirstVertex) * sizeof(glm::vec2)};
         vkCmdBindVertexBuffers(cmd, 0, textured ? 3 : 2, buffers, offsets);
+        if (textured) { // a cut-out's draws discard fragments (Draw::PrtCutout), the others' do not
+            VkPipeline wanted = pipeline(d.alphaCutoff > 0.0f ? Draw::PrtCutout : Draw::PrtTextured).handle();
+            if (wanted != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = wanted);
+        }
         if (textured && scene.materials()->set(d.texture) != boundMaterial) {
             boundMaterial = scene.materials()->set(d.texture);
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.handle(), SHADE_SET_MATERIAL, 1,
                                     &boundMaterial, 0, nullptr);
         }
-        const gpu::DrawPush push{d.worldFromObject};
-        vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
+        const gpu::DrawPush push{d.worldFromObject, glm::vec4(d.alphaCutoff, d.alphaFactor, 0.0f, 0.0f)};
+        vkCmdPushConstants(cmd, layout_.handle(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                           sizeof(push), &push);
         // Back faces are culled unless the mesh is double-sided (glTF's doubleSided) and drawn as one sheet,
         // both faces showing the front's radiance; a closed solid's are hidden behind its front faces anyway (and
-        // would cost lavapipe their set-up for nothing). A mirroring transform turns counter-clockwise triangles
-        // clockwise on screen.
+        // would cost lavapipe their set-up for nothing) unless it is a cut-out. A mirroring transform turns
+        // counter-clockwise triangles clockwise on screen.
         vkCmdSetCullMode(cmd, d.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
         vkCmdSetFrontFace(cmd, glm::determinant(glm::mat3(d.worldFromObject)) < 0.0f ? VK_FRONT_FACE_CLOCKWISE
                                                                                       : VK_FRONT_FACE_COUNTER_CLOCKWISE);

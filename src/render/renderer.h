@@ -79,9 +79,12 @@ public:
         int texture;                // Scene::textures index of its base colour, or -1
         glm::mat4 worldFromObject;  // as in the object table (gpu::DrawPush)
         bool cullBackFaces;         // but for a double-sided mesh drawn as one sheet (not split by
-                                    // LoadOptions::doubleSidedSheets, not a closed solid): glTF's doubleSided false
+                                    // LoadOptions::doubleSidedSheets, not a closed solid without a cut-out, whose
+                                    // back faces show through its holes): glTF's doubleSided false
         uint32_t colorFirstVertex;  // its mesh's vertex colours (gpu::ObjectData::colorFirstVertex) ...
         uint32_t colorStride;       // ... 1, or 0 without COLOR_0
+        float alphaCutoff;          // Object::alphaCutoff for a cut-out (alphaMode MASK), else 0: nothing is cut
+        float alphaFactor;          // baseColorFactor's alpha
     };
     const std::vector<Draw>& draws() const { return draws_; }
     const vk::Buffer& positions() const { return positions_; }
@@ -267,7 +270,9 @@ private:
         bool operator==(const RadianceKey&) const = default;
     };
     // The graphics pipelines, made when first used for the current transfer's bands, output and tone curve.
-    enum class Draw { Unshadowed, Background, Prt, PrtTextured };
+    // PrtCutout: PrtTextured for cut-outs (alphaMode MASK), with the fragment shader's discard; kept apart so that
+    // the other objects' fragments keep their early depth test.
+    enum class Draw { Unshadowed, Background, Prt, PrtTextured, PrtCutout };
     const vk::Pipeline& pipeline(Draw kind);
     void retirePipeline(vk::Pipeline& pipeline); // to retire_, leaving `pipeline` empty
 
@@ -278,7 +283,7 @@ private:
     uint32_t curve_ = TONEMAP_CLAMP;
     vk::DescriptorSetLayout setLayout_, sceneSetLayout_, radianceSetLayout_, materialSetLayout_;
     vk::PipelineLayout layout_, radianceLayout_;
-    vk::Pipeline pipelines_[4];          // by Draw
+    vk::Pipeline pipelines_[5];          // by Draw
     uint32_t pipelineCurve_ = TONEMAP_CLAMP; // the tone curve pipelines_ were made for
     vk::Pipeline radiancePipelines_[24]; // made when first used: recordRadiance's variants
     bool radianceTexels_ = true;         // its reads go through the texel views (they cover the buffers)
