@@ -349,13 +349,14 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
     // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
     if (update_ && lastMeasuredFrame_ < update_->startFrame) fits *= 0.5;
     updateBudget_ = {std::max(fits, minimum), fits < minimum, 0};
+    const JobCosts& show = showCost_.costs();
     return planner_.plan(
-        updateBudget_.ms - c.fixedMs,
+        updateBudget_.ms - c.fixedMs - show.fixedMs,
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
             return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays) +
-                   showMsPerVertex_ * planner_.chunk(chunk).vertexCount;
+                   show.msPerSample * planner_.chunk(chunk).vertexCount;
         },
         frame, &chunks);
 }
@@ -727,10 +728,7 @@ void Session::takeTimes() {
             for (FramePass p : {FramePass::Show, FramePass::Filter, FramePass::Radiance})
                 if ((ft.passMask >> uint32_t(p)) & 1u && (p != FramePass::Radiance || r.partialRadiance))
                     showMs += ft.passMs[uint32_t(p)];
-            if (r.shownVertices > 0 && ft.passMask != 0) {
-                const double perVertex = showMs / r.shownVertices;
-                showMsPerVertex_ = showMsPerVertex_ > 0.0 ? 0.9 * showMsPerVertex_ + 0.1 * perVertex : perVertex;
-            }
+            if (r.shownVertices > 0 && ft.passMask != 0) showCost_.observe(r.shownVertices, 0, showMs);
             if (ft.graphicsMs > 0.0) {
                 renderTimes_.push_back(std::max(ft.graphicsMs - showMs, 0.0));
                 if (renderTimes_.size() > 15) renderTimes_.pop_front();

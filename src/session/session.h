@@ -372,11 +372,12 @@ private:
     double hostReserveMs_ = 0.0;
     UpdateBudget updateBudget_;
     CostModel cost_;                        // of update jobs, from their measured device times
-    // The graphics device time per vertex a frame shows (the copy into the shown transfer, the convergence
+    // The graphics device time of showing a frame's estimates (the copy into the shown transfer, the convergence
     // filter's pass over the shown chunks and their neighbours' chunks, the radiance pass over what those
-    // changed), per shown vertex, a running mean of the measured frames: the timed budget charges each job for
-    // the showing its estimates cost in the next frame.
-    double showMsPerVertex_ = 0.0;
+    // changed), fitted as fixed + per shown vertex over the measured frames (CostModel, its "samples" the shown
+    // vertices, no rays): the timed budget sets the fixed part aside and charges each job for its vertices'.
+    // A mean per vertex instead charged a frame's fixed cost to its one job, which then never had company.
+    CostModel showCost_{JobCosts{0.3, 1e-3, 0.0}};
     uint64_t lastMeasuredFrame_ = 0; // the newest frame whose jobs' device time the cost model has seen
     // Per chunk: its per-sample bits and sums describe its transfer (false after a cached start until the chunk's
     // first update, which then traces every ray).

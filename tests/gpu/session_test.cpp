@@ -559,7 +559,7 @@ TEST_F(GpuTest, SessionProgressiveStartShowsFramesBeforeItsBakeAndEndsAsTheBake)
     runUntilSettled(s, t);
     EXPECT_FALSE(s.firstBakeRunning());
     ASSERT_EQ(s.updates().size(), 1u);
-    const UpdateRecord& u = s.updates()[0];
+    const UpdateRecord u = s.updates()[0]; // a copy: the next update grows the vector
     EXPECT_EQ(u.vertices, uint32_t(s.inputs().vertices.size())) << "every vertex, once";
     EXPECT_EQ(u.samples, uint64_t(u.vertices) * 128);
     EXPECT_GT(u.endFrame, u.startFrame + 2) << "frames went on while it baked";
@@ -575,7 +575,7 @@ TEST_F(GpuTest, SessionProgressiveStartShowsFramesBeforeItsBakeAndEndsAsTheBake)
     runUntilSettled(s, t);
     EXPECT_LE(maxDiff(s.readShown(), s.bakeReference()), 1e-4);
     ASSERT_EQ(s.updates().size(), 2u);
-    EXPECT_LT(s.updates()[1].vertices, u.vertices) << "the edit recomputes what it can change, not everything";
+    EXPECT_LT(s.updates()[1].rays, u.rays / 2) << "the edit retraces what it can change (the bake's bits kept)";
 }
 
 // An edit while the first bake runs joins it: the session still converges to the edited scene's bake, and
