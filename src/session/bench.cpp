@@ -180,6 +180,8 @@ ImageErrorRun switchedRun(vk::Context& ctx, Scene scene, const Probe& probe, con
 Result<BenchReport> playBench(vk::Context& ctx, Scene scene, const Probe& probe, const Script& script,
                               const BenchOptions& options) {
     if (Status s = checkObjects(script, scene); !s) return s.error();
+    if (Status s = checkTransferLimits(ctx, uint32_t(scene.vertexCount()), options.session.settings); !s)
+        return Error{scene.path + ": " + s.error().message};
     Result<std::map<std::string, Probe>> probes = loadScriptProbes(script);
     if (!probes) return probes.error();
     if (!options.captureDir.empty()) {

@@ -71,6 +71,8 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     if (request.cpu) {
         out.result = bakeCpu(inputs, out.bvh, request.settings, 0, progress);
     } else {
+        if (Status st = checkTransferLimits(*ctx, vertices, request.settings); !st)
+            return Error{request.scenePath + ": " + st.error().message};
         out.pass = std::make_unique<TransferPass>(*ctx, out.bvh, inputs, request.settings);
         out.result = out.pass->bake({.batchVertices = request.batchVertices, .chunkSeconds = request.chunkSeconds,
                                      .maxChunkJobs = request.maxChunkJobs, .progress = progress});

@@ -96,6 +96,18 @@ struct TransferPass::Device {
     vk::Pipeline pipeline;
 };
 
+Status checkTransferLimits(const vk::Context& ctx, uint32_t vertices, const transfer::Settings& settings) {
+    const uint64_t range = ctx.properties().limits.maxStorageBufferRange;
+    const uint64_t perWord = uint64_t(std::max(vertices, 1u)) * 2 * 4; // two words a vertex per 32 samples
+    const uint64_t bitsBytes = perWord * ((uint64_t(settings.samples) + 31) / 32);
+    if (bitsBytes <= range) return {};
+    const uint64_t most = range / perWord * 32;
+    return Error{std::to_string(vertices) + " vertices at " + std::to_string(settings.samples) + " samples need " +
+                 std::to_string(bitsBytes >> 20) + " MiB of per-sample bits, beyond the device's " +
+                 std::to_string(range >> 20) + " MiB storage-buffer range: at most " + std::to_string(most) +
+                 " samples on this scene"};
+}
+
 TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const transfer::Inputs& inputs,
                            const transfer::Settings& settings)
     : ctx_(ctx), settings_(settings), d_(std::make_unique<Device>()) {

@@ -29,6 +29,11 @@
 
 namespace vkprt {
 
+// Whether `ctx`'s device can hold a TransferPass of `vertices` vertices at `settings`: its per-sample bits (two
+// bits a vertex and sample, one storage buffer) within maxStorageBufferRange (lavapipe: 128 MiB, e.g. 143,778
+// vertices at 3,712 samples). An Error naming the sizes and the most samples that fit, for the caller to print.
+Status checkTransferLimits(const vk::Context& ctx, uint32_t vertices, const transfer::Settings& settings);
+
 class TransferPass {
 public:
     static constexpr uint32_t kSlots = 2; // output areas and job lists: one per frame in flight

@@ -263,6 +263,8 @@ private:
 int Viewer::run() {
     if (int status = load(); status != kExitOk) return status;
     if (int status = open(); status != kExitOk) return status;
+    if (Status st = checkTransferLimits(*ctx_, uint32_t(scene_->vertexCount()), options_.session.settings); !st)
+        return userError(scenePath_ + ": " + st.error().message);
     startSession();
     loop();
     return finish();
