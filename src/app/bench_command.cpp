@@ -133,12 +133,12 @@ int BenchFront::run(const std::vector<std::string>& positional) {
     vk::Context& context = **ctx;
     const std::string scenePath = scene->path;
     if (!cacheDir_.empty()) {
-        const transfer::Settings& settings = bench_.session.settings;
-        bench_.cacheKey = transfer::cacheKey(*scene, settings);
-        bench_.cacheFile = transfer::cachePath(cacheDir_, scenePath, settings, loadVariant(load_));
+        transfer::CacheLookup found =
+            transfer::lookUpCache(cacheDir_, *scene, scenePath, bench_.session.settings, loadVariant(load_));
+        bench_.cacheKey = found.key;
+        bench_.cacheFile = found.file;
         bench_.cacheScene = scenePath;
-        transfer::CacheLoad cached = transfer::loadCache(bench_.cacheFile, bench_.cacheKey, settings,
-                                                         uint32_t(scene->vertexCount()), uint32_t(scene->objects.size()));
+        transfer::CacheLoad& cached = found.load;
         if (cached.state == transfer::CacheState::Loaded) {
             bench_.session.cached = std::make_shared<transfer::Result>(std::move(cached.result));
             std::printf("cache: loaded %s\n", bench_.cacheFile.c_str());

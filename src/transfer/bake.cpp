@@ -36,12 +36,13 @@ Error interrupted(const BakeRequest& request, const std::string& cacheFile, cons
 vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeRequest& request) {
     PRT_ASSERT(ctx || request.cpu, "a device bake needs a Vulkan context");
     Baked out;
-    const uint32_t vertices = uint32_t(scene.vertexCount()), objects = uint32_t(scene.objects.size());
+    const uint32_t vertices = uint32_t(scene.vertexCount());
     uint64_t key = 0;
     if (!request.cacheDir.empty()) {
-        key = cacheKey(scene, request.settings);
-        out.cacheFile = cachePath(request.cacheDir, request.scenePath, request.settings, request.variant);
-        CacheLoad load = loadCache(out.cacheFile, key, request.settings, vertices, objects);
+        CacheLookup found = lookUpCache(request.cacheDir, scene, request.scenePath, request.settings, request.variant);
+        key = found.key;
+        out.cacheFile = found.file;
+        CacheLoad& load = found.load;
         switch (load.state) {
         case CacheState::Loaded:
             out.result = std::move(load.result);

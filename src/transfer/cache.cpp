@@ -391,6 +391,15 @@ CacheLoad loadCache(const std::string& path, uint64_t key, const Settings& expec
     }
 }
 
+CacheLookup lookUpCache(const std::string& dir, const Scene& scene, const std::string& scenePath,
+                        const Settings& settings, const std::string& variant) {
+    CacheLookup out;
+    out.key = cacheKey(scene, settings);
+    out.file = cachePath(dir, scenePath, settings, variant);
+    out.load = loadCache(out.file, out.key, settings, uint32_t(scene.vertexCount()), uint32_t(scene.objects.size()));
+    return out;
+}
+
 CacheFileInfo inspectCache(const std::string& path) {
     namespace fs = std::filesystem;
     CacheFileInfo info;

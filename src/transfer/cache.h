@@ -95,6 +95,16 @@ struct CacheLoad {
 CacheLoad loadCache(const std::string& path, uint64_t key, const Settings& expected, uint32_t expectedVertices,
                     uint32_t expectedObjects);
 
+// The cache file of `scene` (loaded from `scenePath` as `variant` says) at `settings` in the folder `dir`, its
+// key, and what loading it found: cachePath, cacheKey and loadCache together, as every command looks one up.
+struct CacheLookup {
+    std::string file;
+    uint64_t key = 0;
+    CacheLoad load;
+};
+CacheLookup lookUpCache(const std::string& dir, const Scene& scene, const std::string& scenePath,
+                        const Settings& settings, const std::string& variant);
+
 // What a file in a cache folder is, for `vkprt cache list` and `clear`.
 enum class CacheFileKind {
     Sound,      // a cache of this format: every field of CacheFileInfo is set

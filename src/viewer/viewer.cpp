@@ -300,11 +300,11 @@ int Viewer::load() {
     bounds_ = scene->worldBounds();
     scenePath_ = scene->path;
     if (!options_.cacheDir.empty() && !script_) { // a script's replay starts from its own bake, as bench does
-        const transfer::Settings& settings = options_.session.settings;
-        cacheKey_ = transfer::cacheKey(*scene, settings);
-        cacheFile_ = transfer::cachePath(options_.cacheDir, scenePath_, settings, loadVariant(options_.load));
-        transfer::CacheLoad cached = transfer::loadCache(cacheFile_, cacheKey_, settings, uint32_t(scene->vertexCount()),
-                                                         uint32_t(scene->objects.size()));
+        transfer::CacheLookup found = transfer::lookUpCache(options_.cacheDir, *scene, scenePath_,
+                                                            options_.session.settings, loadVariant(options_.load));
+        cacheKey_ = found.key;
+        cacheFile_ = found.file;
+        transfer::CacheLoad& cached = found.load;
         if (cached.state == transfer::CacheState::Loaded) {
             cachedBake_ = std::make_shared<transfer::Result>(std::move(cached.result));
             printEvent("cache: loaded " + cacheFile_);
