@@ -42,6 +42,7 @@ layout(set = 0, binding = 8, rgba16f) uniform readonly restrict imageBuffer tran
 layout(set = 0, binding = 7, rgba32f) uniform readonly restrict imageBuffer lightingTexels; // [object * COEFFS + i]
 layout(set = 0, binding = 4, std430) readonly buffer Groups { uint vertexGroup[]; };  // [v]
 layout(set = 0, binding = 5, std430) readonly buffer GroupFlags { uint groupFlags[]; }; // DISPLAY_FLAG_*
+layout(set = 0, binding = 9, std430) readonly buffer Ranges { uvec2 ranges[]; }; // push.ranged: (first, count)
 layout(push_constant) uniform Push { RadiancePush push; };
 
 // The rotation from an object's frame to world: transfer::frameRotation (src/transfer/transfer.cpp), the
@@ -69,8 +70,15 @@ float coefficient(uint v, int i) {
 }
 
 void main() {
-    if (gl_GlobalInvocationID.x >= push.vertexCount) return;
-    uint v = push.firstVertex + gl_GlobalInvocationID.x;
+    uint v;
+    if (push.ranged != 0u) {
+        uvec2 range = ranges[gl_WorkGroupID.x];
+        if (gl_LocalInvocationID.x >= range.y) return;
+        v = range.x + gl_LocalInvocationID.x;
+    } else {
+        if (gl_GlobalInvocationID.x >= push.vertexCount) return;
+        v = push.firstVertex + gl_GlobalInvocationID.x;
+    }
     uint object = vertexObjects[v];
     uint base = object * uint(COEFFS);
     vec3 r = vec3(0.0);

@@ -88,10 +88,13 @@ struct DrawPush {
 
 // compute/prt_radiance.comp's push constants.
 struct RadiancePush {
-    uint firstVertex; // the dispatch shades vertices [firstVertex, firstVertex + vertexCount)
+    uint firstVertex; // ranged 0: the dispatch shades vertices [firstVertex, firstVertex + vertexCount)
     uint vertexCount;
     uint visualize; // DISPLAY_FLAG_* to show (its VISUALIZE pipelines)
     float ambient;  // weight of the unshadowed term (its AMBIENT pipelines)
+    uint ranged;    // 1: workgroup i shades the range ranges[i] (binding 9: first vertex, count <= 64) instead,
+                    // so that a frame's scattered chunks cost one dispatch (~0.1 ms each on lavapipe)
+    uint pad0, pad1, pad2;
 };
 
 PRT_NAMESPACE_END
@@ -102,6 +105,6 @@ static_assert(sizeof(vkprt::gpu::FrameUniforms) == 192 + 16 * SHADE_LIGHT_COEFFS
 static_assert(offsetof(vkprt::gpu::FrameUniforms, probeLayout) == 192 + 16 * SHADE_LIGHT_COEFFS);
 static_assert(sizeof(vkprt::gpu::ObjectData) == 176);
 static_assert(sizeof(vkprt::gpu::DrawPush) == 80);
-static_assert(sizeof(vkprt::gpu::RadiancePush) == 16);
+static_assert(sizeof(vkprt::gpu::RadiancePush) == 32);
 #endif
 #endif

@@ -259,6 +259,7 @@ const vk::Binding kRadianceBindings[] = {
     {6, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, RGBA32F texels
     {7, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // per object lighting, texels
     {8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // shown transfer, RGBA16F texels
+    {9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT}, // a partial pass's ranges (uvec2)
 };
 
 // RGBA32F keeps the full range of a sunny probe; RGBA16F (max 65504) where 32-bit texels cannot be filtered.
@@ -391,6 +392,7 @@ void ScenePass::rebind(std::shared_ptr<ProbeTexture> probe, std::shared_ptr<vk::
             .texelBuffer(6, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->transferView.handle())
             .texelBuffer(7, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->lightingView.handle())
             .texelBuffer(8, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, b->transferHalfView.handle())
+            .buffer(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, radianceRanges_->handle())
             .update(ctx_);
     }
     if (bindings_) retire_(std::move(bindings_));
@@ -410,6 +412,12 @@ void ScenePass::setTransfer(const TransferView& transfer) {
     PRT_ASSERT(transfer.bands >= 1 && transfer.bands <= sh::kMaxBands, "transfer band count out of range");
     PRT_ASSERT(transfer.strideBytes > 0, "a transfer view has its stride");
     const VkDeviceSize vertices = transfer.buffer->size() / transfer.strideBytes;
+    // a partial pass's 64-vertex ranges: every vertex's, and as many again for ranges cut short
+    const VkDeviceSize ranges = 2 * ((vertices + 63) / 64) + 64;
+    if (radianceRanges_) retire_(std::move(radianceRanges_));
+    radianceRanges_ = std::make_shared<vk::Buffer>(ctx_, ranges * sizeof(glm::uvec2),
+                                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                   vk::MemoryKind::DeviceLocal, "radiance ranges");
     auto radiance = std::make_shared<vk::Buffer>(ctx_, std::max<VkDeviceSize>(vertices, 1) * sizeof(glm::vec4),
                                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                                  vk::MemoryKind::DeviceLocal, "vertex radiance");
@@ -606,8 +614,31 @@ void ScenePass::recordRadiance(VkCommandBuffer cmd, const GpuScene& scene, bool 
     }
     dirtyRanges_.clear();
     dirtyAll_ = false;
+    // A partial pass: its ranges cut into workgroups of up to 64 vertices, one dispatch for all of them (an
+    // update's frame writes chunks scattered over the scene; on lavapipe each dispatch costs ~0.1 ms).
+    std::vector<glm::uvec2> groups;
+    if (partial)
+        for (const glm::uvec2& r : ranges)
+            for (uint32_t v = r.x; v < r.y; v += 64) groups.emplace_back(v, std::min(r.y - v, 64u));
+    if (partial && groups.size() > 1 && groups.size() * sizeof(glm::uvec2) <= radianceRanges_->size()) {
+        // earlier passes read the ranges -> the updates overwrite them
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, 0, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, 0);
+        const size_t perUpdate = 65536 / sizeof(glm::uvec2); // vkCmdUpdateBuffer's limit
+        for (size_t at = 0; at < groups.size(); at += perUpdate) {
+            const size_t n = std::min(perUpdate, groups.size() - at);
+            vkCmdUpdateBuffer(cmd, radianceRanges_->handle(), at * sizeof(glm::uvec2), n * sizeof(glm::uvec2),
+                              groups.data() + at);
+        }
+        // the updates write the ranges -> the pass reads them
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT);
+        gpu::RadiancePush push{0, 0, visualize ? displayFlags_ : 0u, ambient_, 1u};
+        vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdDispatch(cmd, uint32_t(groups.size()), 1, 1);
+        ranges.clear();
+    }
     for (const glm::uvec2& r : ranges) { // [first, end)
-        gpu::RadiancePush push{r.x, r.y - r.x, visualize ? displayFlags_ : 0u, ambient_};
+        gpu::RadiancePush push{r.x, r.y - r.x, visualize ? displayFlags_ : 0u, ambient_, 0u};
         vkCmdPushConstants(cmd, radianceLayout_.handle(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
         vkCmdDispatch(cmd, (r.y - r.x + 63) / 64, 1, 1);
     }

@@ -296,6 +296,7 @@ private:
     std::shared_ptr<vk::Image> backgroundCache_; // TRANSFER_SRC_OPTIMAL between frames
     DisplayMode displayMode_ = DisplayMode::Diffuse;
     vk::Buffer groups_, groupFlags_;
+    std::shared_ptr<vk::Buffer> radianceRanges_; // a partial radiance pass's ranges (binding 9), made with the transfer
     uint32_t groupCount_ = 0, displayFlags_ = 0;
     int shownBands_ = 0;
     std::vector<uint32_t> groupFlagValues_;

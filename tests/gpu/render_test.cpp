@@ -648,5 +648,17 @@ TEST_F(GpuTest, RadianceIsComputedAgainOnlyWhenWhatItReadsChanges) {
     EXPECT_EQ(render(pass), black) << "only the reported range is shaded again";
     EXPECT_EQ(pass.radiancePasses(), ++passes);
     pass.transferWritten(std::span(&written, 1));
-    EXPECT_NE(expectFrame("a range's write reported", true), black);
+    const std::vector<float> halfWritten = expectFrame("a range's write reported", true);
+    EXPECT_NE(halfWritten, black);
+    // Scattered ranges, one of them not a multiple of 64 long and one across a 64-vertex boundary, are shaded in
+    // one dispatch over their 64-vertex pieces (RadiancePush::ranged): the image equals a fresh pass's.
+    const glm::uvec2 scattered[] = {{3, 70}, {half + 100, 130}, {d.gpuScene->vertexCount() - 5, 5}};
+    ctx.runOnce([&](VkCommandBuffer cmd) {
+        for (const glm::uvec2& r : scattered)
+            vkCmdFillBuffer(cmd, d.baked.pass->shownTransfer().handle(),
+                            VkDeviceSize(r.x) * d.baked.pass->shownStrideBytes(),
+                            VkDeviceSize(r.y) * d.baked.pass->shownStrideBytes(), 0x3f000000u);
+    });
+    pass.transferWritten(scattered);
+    EXPECT_NE(expectFrame("scattered ranges' writes reported", true), halfWritten);
 }
