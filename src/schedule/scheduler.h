@@ -78,9 +78,11 @@ public:
     // Waits, as beginFrame will, for the frame that last used the next frame's slot: after it, whatever that
     // frame's submissions waited for (a swapchain's acquire semaphore) is free to be used again.
     void waitForNextSlot();
+    // `computeAfterGraphics`: the compute commands also wait for this frame's graphics (they overwrite what it
+    // reads; on one queue the submission order already gives that).
     Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {}, std::span<const GpuTicket> computeWaits = {},
                        std::span<const VkSemaphoreSubmitInfo> presentWaits = {},
-                       std::span<const VkSemaphoreSubmitInfo> presentSignals = {});
+                       std::span<const VkSemaphoreSubmitInfo> presentSignals = {}, bool computeAfterGraphics = false);
     uint64_t frameIndex() const { return frame_; } // of the frame begun last
 
     // Frames that finished since the last call, oldest first.
