@@ -104,10 +104,17 @@ void Scheduler::beginFrame() {
     VK_CHECK(vkResetCommandPool(ctx_.device(), s.computePool, 0));
     begin(s.compute);
     begin(s.graphics);
-    vkCmdResetQueryPool(s.compute, s.queries, 0, 2);
-    vkCmdResetQueryPool(s.graphics, s.queries, 2, 2 + kMaxPassMarks);
     s.marks.clear();
-    if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits) writeTimestampNow(s.compute, s.queries, 0);
+    if (oneQueue()) {
+        // The compute commands run right after the graphics ones (submitted together, endFrame): they start when
+        // the graphics end (query 3), and take no start timestamp of their own (on lavapipe a timestamp and its
+        // flush cost ~0.1 ms, a tenth of an update frame's share on the chessboard).
+        vkCmdResetQueryPool(s.graphics, s.queries, 0, 4 + kMaxPassMarks);
+    } else {
+        vkCmdResetQueryPool(s.compute, s.queries, 0, 2);
+        vkCmdResetQueryPool(s.graphics, s.queries, 2, 2 + kMaxPassMarks);
+        if (ctx_.queue(ctx_.computeQueueIndex()).timestampValidBits) writeTimestampNow(s.compute, s.queries, 0);
+    }
     if (ctx_.queue(vk::Context::kGraphicsQueue).timestampValidBits) writeTimestampNow(s.graphics, s.queries, 2);
     s.frame = frame_;
     s.used = true;
@@ -191,10 +198,12 @@ void Scheduler::readTimes(Slot& s) {
     t.frame = s.frame;
     uint64_t ticks[4 + kMaxPassMarks] = {};
     const uint32_t compute = ctx_.computeQueueIndex(), graphics = vk::Context::kGraphicsQueue;
-    if (s.computeSubmitted && ctx_.queue(compute).timestampValidBits && readQueries(s, 0, 2, ticks))
+    if (s.computeSubmitted && ctx_.queue(compute).timestampValidBits && !oneQueue() && readQueries(s, 0, 2, ticks))
         t.computeMs = ticksToMs(ticks[0], ticks[1], compute);
     const uint32_t marks = uint32_t(s.marks.size());
     if (ctx_.queue(graphics).timestampValidBits && readQueries(s, 2, 2 + marks, ticks + 2)) {
+        if (s.computeSubmitted && oneQueue() && readQueries(s, 1, 1, ticks + 1))
+            t.computeMs = ticksToMs(ticks[3], ticks[1], graphics); // from the graphics' end (beginFrame)
         t.graphicsMs = ticksToMs(ticks[2], ticks[3], graphics);
         t.graphicsEndMs = ticksToMs(0, ticks[3], graphics);
         for (uint32_t i = 0; i < marks; ++i) {

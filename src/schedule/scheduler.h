@@ -113,6 +113,7 @@ private:
         bool computeSubmitted = false; // its frame's compute commands were submitted (their timestamps exist)
         bool timesPending = false; // its frame's timestamps are still to be read
     };
+    bool oneQueue() const { return ctx_.computeQueueIndex() == vk::Context::kGraphicsQueue; }
     void collect();
     void readTimes(Slot& slot);
     bool readQueries(const Slot& slot, uint32_t first, uint32_t count, uint64_t* ticks) const;

@@ -74,6 +74,26 @@ std::vector<uint32_t> affectedChunks(std::span<const Chunk> chunks, const transf
     return out;
 }
 
+float boxRaysPerSampleBound(const transfer::Inputs& inputs, const Chunk& chunk, const Bounds& oldBox,
+                            const Bounds& newBox) {
+    Bounds b;
+    for (uint32_t v = chunk.firstVertex; v < chunk.firstVertex + chunk.vertexCount; ++v)
+        b.extend(glm::vec3(inputs.vertices[v].origin));
+    const glm::vec3 centre = b.center();
+    const float reach = 0.5f * glm::length(b.extent());
+    const float band = 2.0f * transfer::contactBand(inputs);
+    // a cone of half-angle asin(R / d) holds (1 - cos) / 2 of the sphere; the nearest vertex is d - reach away
+    auto share = [&](const Bounds& box) {
+        if (box.empty()) return 0.0f;
+        const float radius = 0.5f * glm::length(box.extent()) + band;
+        const float d = glm::length(box.center() - centre) - reach;
+        if (d <= radius) return 1.0f;
+        const float sine = radius / d;
+        return 0.5f * (1.0f - std::sqrt(1.0f - sine * sine));
+    };
+    return std::min(share(oldBox) + share(newBox), 1.0f);
+}
+
 float chunkPriority(const transfer::Inputs& inputs, const Chunk& chunk, const Bounds& editBox,
                     const glm::mat4& clipFromWorld) {
     Bounds b;

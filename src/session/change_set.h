@@ -48,6 +48,12 @@ std::vector<uint32_t> affectedChunks(std::span<const Chunk> chunks, const transf
 
 // A chunk's place in the queue: larger first. Chunks near the edit (distance to `editBox` against its size)
 // and large on screen (radius over view depth; behind the camera or outside the view: a tenth) come first.
+// A TRANSFER_TRACE_BOX job's rays per sample over `chunk`, at most: the share of the sphere of directions from
+// its vertices that the two boxes' bounding spheres cover (what the bake shader's cones let through; the exact
+// box test and the horizon leave out more). The cost of a chunk's first job after an edit, before any of its
+// rays has been counted.
+float boxRaysPerSampleBound(const transfer::Inputs& inputs, const Chunk& chunk, const Bounds& oldBox,
+                            const Bounds& newBox);
 float chunkPriority(const transfer::Inputs& inputs, const Chunk& chunk, const Bounds& editBox,
                     const glm::mat4& clipFromWorld);
 

@@ -51,6 +51,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     deformations_.assign(scene_.objects.size(), Deformation{DeformKind::Bend, 0.0f, 1.0f});
     rebuilding_.assign(scene_.objects.size(), 0);
     inUpdate_.assign(planner_.size(), 0);
+    boxRays_.assign(planner_.size(), 1.0f);
     objectChunks_.assign(scene_.objects.size() + 1, uint32_t(planner_.size()));
     for (uint32_t i = planner_.size(); i-- > 0;) objectChunks_[planner_.chunk(i).object] = i;
     for (uint32_t o = uint32_t(scene_.objects.size()); o-- > 0;)
@@ -239,6 +240,8 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
             mode = TRANSFER_TRACE_ALL;
         bitsKnown_[c] = 1; // every ray of it is traced again where they were not known
         planner_.invalidate(c, mode, before, editBox);
+        if (planner_.mode(c) == TRANSFER_TRACE_BOX)
+            boxRays_[c] = boxRaysPerSampleBound(inputs_, planner_.chunk(c), planner_.oldBox(c), planner_.newBox(c));
         restarted_.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
         ++perObject[planner_.chunk(c).object];
@@ -349,15 +352,20 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
     // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
     if (update_ && lastMeasuredFrame_ < update_->startFrame) fits *= 0.5;
     updateBudget_ = {std::max(fits, minimum), fits < minimum, 0};
-    budgetSinceShowMs_ += updateBudget_.ms;
-    // This frame's show (recorded before: its cost known) and the jobs' fixed cost come first; each job's own
-    // showing is charged to the frame that will show it.
+    // The jobs' fixed cost, and this frame's show's (recorded before) come first; each job pays for its own
+    // vertices' showing, in whatever frame that comes (showDue: a show waits until what it shows costs about as
+    // much as its fixed part, so a show frame runs over its share by about that fixed part at most).
+    const JobCosts& show = showCost_.costs();
     return planner_.plan(
-        updateBudget_.ms - c.fixedMs - shownPredictedMs_,
+        updateBudget_.ms - c.fixedMs - (showingNow_ ? show.fixedMs : 0.0),
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
-            if (rays < 0.0) rays = cost_.raysPerSample(planner_.mode(chunk));
-            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays);
+            if (rays < 0.0) { // nothing counted since its invalidation: its mode's running mean, or a box's bound
+                rays = cost_.raysPerSample(planner_.mode(chunk));
+                if (planner_.mode(chunk) == TRANSFER_TRACE_BOX) rays = std::min(rays, double(boxRays_[chunk]));
+            }
+            return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays) +
+                   show.msPerSample * planner_.chunk(chunk).vertexCount;
         },
         frame, &chunks);
 }
@@ -371,14 +379,20 @@ void Session::collectFinished(uint32_t slotIndex) {
         TransferPass::Statistics stats = transfer_->readStatistics(slotIndex);
         for (FrameRecord& r : pending_)
             if (r.frame == slot.frame) r.rays = stats.rays;
-        // Each job's rays per sample: the cost of its chunk's next step, unless the chunk started over since.
-        for (size_t i = 0; i < slot.jobs.size() && i < stats.jobRays.size(); ++i) {
-            const gpu::TransferJob& j = slot.jobs[i];
-            const uint64_t samples = uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
-            cost_.observeJob(j.mode, samples, stats.jobRays[i]);
+        // Each chunk's rays per sample (over its jobs: splitJobs puts a chunk's halves side by side): the cost of
+        // its next step, unless the chunk started over since.
+        for (size_t i = 0; i < slot.jobs.size() && i < stats.jobRays.size();) {
             const uint32_t chunk = slot.chunks[i];
-            if (planner_.generation(chunk) == slot.generations[i])
-                planner_.setRaysPerSample(chunk, float(double(stats.jobRays[i]) / double(samples)));
+            uint64_t samples = 0, rays = 0;
+            const uint32_t mode = slot.jobs[i].mode;
+            const bool current = planner_.generation(chunk) == slot.generations[i];
+            for (; i < slot.jobs.size() && i < stats.jobRays.size() && slot.chunks[i] == chunk; ++i) {
+                const gpu::TransferJob& j = slot.jobs[i];
+                samples += uint64_t(j.vertexCount) * (j.sampleEnd - j.firstSample);
+                rays += stats.jobRays[i];
+            }
+            cost_.observeJob(mode, samples, rays);
+            if (current) planner_.setRaysPerSample(chunk, float(double(rays) / double(samples)));
         }
         if (stats.loopBudgetExceeded) {
             // lavapipe cut the dispatch short: its sums and those built on them are garbage. Start those
@@ -476,7 +490,6 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
     restarted_.clear();
     unshown_.clear(); // estimates of the old pass
     unshownAt_.assign(planner_.size(), kNoUnshown);
-    budgetSinceShowMs_ = 0.0;
     createFilter(sameLayout ? ConvergeFilter::Start::Restarting : ConvergeFilter::Start::Empty);
     planner_ = UpdatePlanner(makeChunks(objectRanges(inputs_)), plannerSettings(options_, transfer_->samplesPerDispatch()));
     restartAll(t);
@@ -531,7 +544,7 @@ void Session::frame(double t, const FrameOutput* output) {
     std::fill(std::begin(slot.showRead), std::end(slot.showRead), false);
     const Shown shown = recordShownEstimates(graphics, previous, slotIndex, record, t, endPass);
     if (shown.showing) graphicsWaits.push_back(previous.compute); // the newest compute: every earlier one too
-    shownPredictedMs_ = shown.predictedMs;
+    showingNow_ = shown.showing;
     updateHighlights();
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
     record.partialRadiance = pass_.lastRadianceWork() == ScenePass::RadianceWork::Partial;
@@ -573,15 +586,6 @@ FrameRecord Session::startFrame(double t, double startMs) {
     return record;
 }
 
-// Whether this frame shows the estimates that have landed and wait (kShowFixedShare, kMaxShowDelay).
-bool Session::showDue(uint64_t frame) const {
-    if (unshown_.empty()) return false;
-    if (options_.samplesPerFrame > 0) return true;
-    uint64_t oldest = frame;
-    for (const Unshown& u : unshown_) oldest = std::min(oldest, u.frame);
-    return frame - oldest > kMaxShowDelay || kShowFixedShare * budgetSinceShowMs_ >= showCost_.costs().fixedMs;
-}
-
 // The previous frame's estimates join those waiting to be shown; when due (showDue), or when they are the running
 // update's last, they go into the shown transfer (and through the convergence filter), the restarted chunks'
 // filter counts reset first.
@@ -602,14 +606,25 @@ Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const Slo
             if (unshownAt_[c] == kNoUnshown) {
                 unshownAt_[c] = uint32_t(unshown_.size());
                 unshown_.push_back(u);
+            } else if (Unshown& e = unshown_[unshownAt_[c]]; e.frame == previous.frame) {
+                // the other half of the chunk's job (splitJobs): the two cover the chunk's range together
+                const uint32_t end = std::max(e.job.firstVertex + e.job.vertexCount, u.job.firstVertex + u.job.vertexCount);
+                e.job.firstVertex = std::min(e.job.firstVertex, u.job.firstVertex);
+                e.job.vertexCount = end - e.job.firstVertex;
             } else {
-                unshown_[unshownAt_[c]] = u;
+                e = u;
             }
         }
     Shown shown;
     // this frame shows the running update's last estimates (the update ends with it)
     shown.ending = update_ && !unshown_.empty() && previous.frame == endingFrame_ && endingFrame_ != 0;
-    shown.showing = shown.ending || showDue(record.frame);
+    uint64_t oldest = record.frame;
+    for (const Unshown& u : unshown_) oldest = std::min(oldest, u.frame);
+    uint64_t waiting = 0;
+    for (const Unshown& u : unshown_) waiting += u.job.vertexCount;
+    shown.showing = shown.ending || showDue(!unshown_.empty(), options_.samplesPerFrame > 0, record.frame, oldest,
+                                            showCost_.costs().msPerSample * double(waiting),
+                                            showCost_.costs().fixedMs, kMaxShowDelay);
     if (filter_ && !restarted_.empty()) { // a chunk invalidated twice (two edits in a frame) is filled once
         std::sort(restarted_.begin(), restarted_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
         restarted_.erase(std::unique(restarted_.begin(), restarted_.end()), restarted_.end());
@@ -633,10 +648,8 @@ Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const Slo
     }
     for (const Unshown& u : unshown_) unshownAt_[u.chunk] = kNoUnshown;
     unshown_.clear();
-    budgetSinceShowMs_ = 0.0;
     endPass(FramePass::Show);
     for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
-    shown.predictedMs = showCost_.costs().fixedMs + showCost_.costs().msPerSample * double(record.shownVertices);
     // What the scene pass shades with changed there: its radiance pass shades those vertices again.
     std::vector<glm::uvec2> written;
     if (filter_) {
@@ -704,7 +717,7 @@ void Session::recordCompute(SlotState& slot, uint32_t slotIndex, uint64_t frame)
     clearRows_.erase(std::unique(clearRows_.begin(), clearRows_.end()), clearRows_.end());
     if (!clearRows_.empty()) transfer_->recordClearVisibility(scheduler_->computeCommands(), clearRows_);
     clearRows_.clear();
-    slot.jobs = planJobs(frame, slot.chunks);
+    slot.jobs = splitJobs(planJobs(frame, slot.chunks), slot.chunks, 4, transfer_->jobCapacity());
     slot.generations.clear();
     for (uint32_t c : slot.chunks) slot.generations.push_back(planner_.generation(c));
     slot.frame = frame;

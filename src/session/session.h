@@ -144,11 +144,10 @@ constexpr double kMinUpdateShare = 0.04;
 // time, so that a scene whose drawing fills the frame bakes in tens of seconds while the window stays responsive.
 constexpr double kFirstBakeShare = 0.5;
 // Showing landed estimates (the copy into the shown transfer, the convergence filter, the radiance of what they
-// changed) has a fixed cost a frame (on lavapipe ~0.4 ms of dispatches, a third of an update frame's share on
-// the chessboard): estimates wait until that fixed cost is at most kShowFixedShare of the update budgets of the
-// frames since the last show, and at most kMaxShowDelay frames (with SessionOptions::samplesPerFrame, none: the
-// same frames on any machine). The update's last estimates go on screen at once.
-constexpr double kShowFixedShare = 0.1;
+// changed) has a fixed cost a frame besides its cost per shown vertex (on lavapipe ~0.45 ms of dispatches, 40% of
+// an update frame's share on the chessboard, where a frame's jobs add ~0.08 ms of showing): estimates wait until
+// their showing costs about its fixed part (showDue), at most kMaxShowDelay frames; the update's last go on
+// screen at once.
 constexpr uint64_t kMaxShowDelay = 6;
 
 class Session {
@@ -316,9 +315,7 @@ private:
     struct Shown {
         bool showing = false; // the estimates not yet shown go on screen in this frame
         bool ending = false;  // they are the running update's last
-        double predictedMs = 0.0; // the showing's device time, as showCost_ predicts it
     };
-    bool showDue(uint64_t frame) const;
     Shown recordShownEstimates(VkCommandBuffer graphics, const SlotState& previous, uint32_t slotIndex,
                                FrameRecord& record, double t, const PassMarker& endPass);
     void updateHighlights();
@@ -360,8 +357,7 @@ private:
     std::vector<Unshown> unshown_;             // at most one per chunk
     std::vector<uint32_t> unshownAt_;          // per chunk, its index in unshown_ (kNoUnshown: none)
     static constexpr uint32_t kNoUnshown = ~0u;
-    double budgetSinceShowMs_ = 0.0;           // the update budgets of the frames since the last show
-    double shownPredictedMs_ = 0.0;            // this frame's show, as showCost_ predicts it
+    bool showingNow_ = false;                  // the frame being recorded shows estimates
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
     std::shared_ptr<vk::Image> color_, depth_; // the frame (SessionOptions::colorFormat) and its depth
@@ -372,6 +368,7 @@ private:
     std::vector<uint8_t> inUpdate_;         // per chunk: part of the running update
     std::vector<uint32_t> objectChunks_;    // per object, its first chunk (chunks are in object order)
     std::vector<uint32_t> clearRows_;       // visibility rows to clear before this frame's jobs
+    std::vector<float> boxRays_;            // per chunk in TRANSFER_TRACE_BOX: boxRaysPerSampleBound of its boxes
 
     std::vector<uint32_t> moved_, deformed_; // edits waiting for the next frame
     std::optional<std::string> captureRequest_;

@@ -136,15 +136,53 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(double budget, const JobCost& 
     return jobs;
 }
 
+std::vector<gpu::TransferJob> splitJobs(std::vector<gpu::TransferJob> jobs, std::vector<uint32_t>& chunks,
+                                        size_t minJobs, size_t capacity) {
+    PRT_ASSERT(chunks.size() == jobs.size(), "a chunk per job");
+    constexpr uint32_t kLanes = 8, kMinHalf = 8;
+    while (!jobs.empty() && jobs.size() < std::min(minJobs, capacity)) {
+        size_t widest = 0;
+        auto work = [&](size_t i) { return uint64_t(jobs[i].vertexCount) * (jobs[i].sampleEnd - jobs[i].firstSample); };
+        for (size_t i = 1; i < jobs.size(); ++i)
+            if (work(i) > work(widest)) widest = i;
+        gpu::TransferJob& j = jobs[widest];
+        const uint32_t front = (j.vertexCount / 2 + kLanes - 1) / kLanes * kLanes;
+        if (j.vertexCount < front + kMinHalf) break;
+        gpu::TransferJob back = j;
+        j.vertexCount = front;
+        back.firstVertex += front;
+        back.vertexCount -= front;
+        jobs.insert(jobs.begin() + std::ptrdiff_t(widest) + 1, back);
+        chunks.insert(chunks.begin() + std::ptrdiff_t(widest) + 1, chunks[widest]);
+    }
+    return jobs;
+}
+
+bool showDue(bool anyWaiting, bool deterministic, uint64_t frame, uint64_t oldestWaiting, double waitingMs,
+             double fixedMs, uint64_t maxDelay) {
+    if (!anyWaiting) return false;
+    if (deterministic) return true;
+    return frame - std::min(oldestWaiting, frame) > maxDelay || waitingMs >= fixedMs;
+}
+
 // ---- CostModel -------------------------------------------------------------------------------------------
 
 CostModel::CostModel(const Costs& prior, double decay) : prior_(prior), fit_(prior), decay_(decay) {}
 
 void CostModel::observe(uint64_t samples, uint64_t rays, double ms) {
     const double x[3] = {1.0, double(samples), double(rays)};
+    // Huber weights: a frame far off the fit (lavapipe's share of two cores makes one in twenty take 3-5x its
+    // time) counts as if it were kHuber of the prediction off, so that a few such frames do not lift the fixed
+    // cost (seen: 0.94 ms fitted where the frames' own line gave 0.4), which starves every later frame's jobs;
+    // a lasting change of speed still moves the fit, more slowly.
+    constexpr double kHuber = 0.25;
+    const double predicted = fit_.fixedMs + fit_.msPerSample * x[1] + fit_.msPerRay * x[2];
+    const double limit = std::max(kHuber * predicted, 0.05), off = std::abs(ms - predicted);
+    const double w = observed_ >= 3 && off > limit ? limit / off : 1.0;
+    ++observed_;
     for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) ata_[i][j] = decay_ * ata_[i][j] + x[i] * x[j];
-        atb_[i] = decay_ * atb_[i] + x[i] * ms;
+        for (int j = 0; j < 3; ++j) ata_[i][j] = decay_ * ata_[i][j] + w * x[i] * x[j];
+        atb_[i] = decay_ * atb_[i] + w * x[i] * ms;
         scale_[i] = i == 0 ? 1.0 : 0.9 * scale_[i] + 0.1 * std::max(x[i], 1.0);
     }
     if (samples > 0) raysPerSample_ = 0.8 * raysPerSample_ + 0.2 * double(rays) / double(samples);

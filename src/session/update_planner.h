@@ -67,11 +67,27 @@ private:
     void solve();
     Costs prior_, fit_;
     double decay_;
-    double ata_[3][3] = {}, atb_[3] = {}; // decayed normal equations over (1, samples, rays) -> ms
+    double ata_[3][3] = {}, atb_[3] = {}; // decayed, Huber-weighted normal equations over (1, samples, rays) -> ms
+    uint64_t observed_ = 0;               // frames observed (the first few weigh fully: the prior is a guess)
     double raysPerSample_ = 0.5;
     double modeRaysPerSample_[3] = {0.5, 0.05, 0.5}; // ALL, BOX, UNLESS_SELF: about half above the horizon
     double scale_[3] = {1.0, 1e4, 1e3};   // a typical frame's (1, samples, rays): the prior's weights
 };
+
+// One workgroup (a job) runs on one thread of lavapipe's pool: a frame of fewer than `minJobs` jobs (an update's
+// frames mostly have one, whose rays then cost 2x a bake's) has its largest jobs' vertex ranges split in halves
+// (at whole subgroups of 8 lanes, halves of at least 8 vertices, `capacity` jobs at most), so that the device's
+// threads share them; `chunks` (each job's chunk) gets the halves' too, side by side. The sums are the same:
+// each vertex's samples run in the same order in either half.
+std::vector<gpu::TransferJob> splitJobs(std::vector<gpu::TransferJob> jobs, std::vector<uint32_t>& chunks,
+                                        size_t minJobs = 4, size_t capacity = ~size_t(0));
+
+// Whether a frame shows the estimates that have landed and wait (Session): at once where `deterministic`
+// (SessionOptions::samplesPerFrame: the same frames on any machine); else once their showing's cost per vertex
+// (`waitingMs`) reaches its fixed cost `fixedMs` (the fixed part then is at most half the showing's), or the
+// oldest waiting estimate is more than `maxDelay` frames old.
+bool showDue(bool anyWaiting, bool deterministic, uint64_t frame, uint64_t oldestWaiting, double waitingMs,
+             double fixedMs, uint64_t maxDelay);
 
 class UpdatePlanner {
 public:

@@ -162,12 +162,13 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     jobCapacity_ = (vertexCount_ + TRANSFER_THREADS - 1) / TRANSFER_THREADS + objectCount_;
     d_->jobs = vk::Buffer(ctx, VkDeviceSize(kSlots) * jobCapacity_ * sizeof(gpu::TransferJob),
                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryKind::Upload, "transfer jobs", families);
-    d_->jobRays = vk::Buffer(ctx, VkDeviceSize(kSlots) * jobCapacity_ * 4,
-                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-                                 VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                             vk::MemoryKind::DeviceLocal, "transfer job rays", families);
+    // Per slot, zeroed by the host before the slot's dispatch and read by it after: on lavapipe a fill in front
+    // of the dispatch cost the update's frame ~0.5 ms (the dispatch waits for the fill behind the frame's
+    // rasterisation), a third of its share on the chessboard.
+    d_->jobRays = vk::Buffer(ctx, VkDeviceSize(kSlots) * jobCapacity_ * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                             vk::MemoryKind::Readback, "transfer job rays", families);
     for (vk::Buffer& b : d_->statistics)
-        b = vk::Buffer(ctx, d_->counters.size() + visibilityBytes + VkDeviceSize(jobCapacity_) * 4,
+        b = vk::Buffer(ctx, d_->counters.size() + visibilityBytes,
                        VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                        vk::MemoryKind::Readback, "transfer statistics", families);
 
@@ -381,16 +382,14 @@ void TransferPass::recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<cons
         PRT_ASSERT(j.sampleEnd - j.firstSample <= samplesPerDispatch_, "job longer than a dispatch may be");
         PRT_ASSERT(j.mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown job mode");
     }
-    // The slot's per-job ray counts start at 0 (the last dispatch and statistics copy of this slot came before).
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
-                      VK_ACCESS_2_TRANSFER_WRITE_BIT);
-    vkCmdFillBuffer(cmd, d_->jobRays.handle(), VkDeviceSize(slot) * jobCapacity_ * 4, VkDeviceSize(jobCapacity_) * 4, 0);
     jobCount_[slot] = uint32_t(jobs.size());
-    // The slot's list was last read by the dispatch of kSlots frames ago, which has finished (Scheduler).
+    // The slot's list and per-job ray counts were last used by the dispatch of kSlots frames ago, which has
+    // finished (Scheduler), and read by the host since (readStatistics): the counts start at 0.
     gpu::TransferJob* list = static_cast<gpu::TransferJob*>(d_->jobs.mapped()) + size_t(slot) * jobCapacity_;
     std::memcpy(list, jobs.data(), jobs.size_bytes());
     d_->jobs.flush();
+    std::memset(static_cast<uint32_t*>(d_->jobRays.mapped()) + size_t(slot) * jobCapacity_, 0, jobs.size() * 4);
+    d_->jobRays.flush();
     // Uploads and earlier dispatches (sums, atomics) -> this dispatch. On one queue the barrier also orders the
     // output writes after the graphics copies that read this slot before (write after read).
     vk::memoryBarrier(cmd,
@@ -412,15 +411,13 @@ void TransferPass::recordStatistics(VkCommandBuffer cmd, uint32_t slot) {
     vkCmdCopyBuffer(cmd, d_->counters.handle(), d_->statistics[slot].handle(), 1, &counters);
     VkBufferCopy visibility{0, d_->counters.size(), d_->visibility.size()};
     vkCmdCopyBuffer(cmd, d_->visibility.handle(), d_->statistics[slot].handle(), 1, &visibility);
-    VkBufferCopy jobRays{VkDeviceSize(slot) * jobCapacity_ * 4, d_->counters.size() + d_->visibility.size(),
-                         VkDeviceSize(jobCapacity_) * 4};
-    vkCmdCopyBuffer(cmd, d_->jobRays.handle(), d_->statistics[slot].handle(), 1, &jobRays);
     // the copy read the counters -> the clear overwrites them (a fill counts as a copy-stage write to the
     // synchronisation validation layer: all transfer stages)
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, 0);
     vkCmdFillBuffer(cmd, d_->counters.handle(), 0, VK_WHOLE_SIZE, 0);
-    // the copies write -> the host reads, after the submission's ticket
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+    // the copies and the dispatches' per-job counts write -> the host reads, after the submission's ticket
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
                       VK_ACCESS_2_HOST_READ_BIT);
 }
 
@@ -434,7 +431,8 @@ TransferPass::Statistics TransferPass::readStatistics(uint32_t slot) const {
     s.loopBudgetExceeded = words[TRANSFER_BUDGET_FLAG] != 0;
     const uint32_t* vis = words + TRANSFER_RAY_COUNTERS + 1;
     s.visibility.assign(vis, vis + size_t(objectCount_) * visibilityWords_);
-    const uint32_t* rays = words + (d_->counters.size() + d_->visibility.size()) / 4;
+    d_->jobRays.invalidate();
+    const uint32_t* rays = static_cast<const uint32_t*>(d_->jobRays.mapped()) + size_t(slot) * jobCapacity_;
     s.jobRays.assign(rays, rays + jobCount_[slot]);
     return s;
 }

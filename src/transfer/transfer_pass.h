@@ -103,6 +103,7 @@ public:
     // the loop budget).
     void setSamplesPerDispatch(uint32_t samples);
     uint32_t vertexCount() const { return vertexCount_; }
+    uint32_t jobCapacity() const { return jobCapacity_; } // jobs one recordJobs takes at most
     const vk::Buffer& shownTransfer() const { return shown_; }
     uint32_t shownStrideBytes() const; // per vertex, in the shown-transfer buffer
     const transfer::Settings& settings() const { return settings_; }

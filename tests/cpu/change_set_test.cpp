@@ -326,3 +326,50 @@ TEST(ChangeSetTest, PriorityFallsWithDepthAndIsATenthOutOfView) {
     EXPECT_NEAR(chunkPriority(b.in, c[2], edit, clip), 0.1f * front, 1e-6f);
     EXPECT_NEAR(chunkPriority(b.in, c[3], edit, clip), 0.1f * front, 1e-6f);
 }
+
+// The rays per sample of a box-mode job, at most: at least the share of directions from each of the chunk's
+// vertices whose rays enter either box (counted over a dense Fibonacci sphere), and within 3x of it for a cube
+// (its bounding sphere's cone against its silhouette); 1 where a vertex is within reach of a box, 0 without boxes.
+TEST(ChangeSetTest, BoxRaysPerSampleBoundCoversTheRaysThatEnterTheBoxes) {
+    InputsBuilder b(1e-4f);
+    b.add(row(16, -0.3f, 0.3f, 0.0f, 0.0f, {0, 1, 0}));
+    const std::vector<Chunk> chunks = b.chunks();
+    ASSERT_EQ(chunks.size(), 1u);
+    auto entered = [&](const Bounds& box) { // the largest share over the vertices, by ray-box slabs
+        constexpr int kDirections = 20000;
+        double most = 0.0;
+        for (uint32_t v = 0; v < 16; ++v) {
+            const glm::vec3 o(b.in.vertices[v].origin);
+            int hits = 0;
+            for (int i = 0; i < kDirections; ++i) {
+                const float z = 1.0f - 2.0f * (float(i) + 0.5f) / float(kDirections);
+                const float r = std::sqrt(1.0f - z * z), phi = 2.39996323f * float(i);
+                const glm::vec3 d(r * std::cos(phi), r * std::sin(phi), z);
+                float t0 = 0.0f, t1 = 1e30f;
+                for (int k = 0; k < 3; ++k) {
+                    const float inv = 1.0f / d[k];
+                    float a = (box.min[k] - o[k]) * inv, c = (box.max[k] - o[k]) * inv;
+                    if (a > c) std::swap(a, c);
+                    t0 = std::max(t0, a);
+                    t1 = std::min(t1, c);
+                }
+                hits += t0 <= t1;
+            }
+            most = std::max(most, double(hits) / kDirections);
+        }
+        return most;
+    };
+    const Bounds none;
+    for (glm::vec3 at : {glm::vec3(0, 2, 0), glm::vec3(3, 1, -2), glm::vec3(0, 6, 1)}) {
+        SCOPED_TRACE(testing::Message() << "box at " << at.x << " " << at.y << " " << at.z);
+        const Bounds cube = box(at - glm::vec3(0.25f), at + glm::vec3(0.25f));
+        const double bound = boxRaysPerSampleBound(b.in, chunks[0], cube, none), share = entered(cube);
+        EXPECT_GE(bound, share);
+        EXPECT_LE(bound, 3.0 * share + 0.002);
+        EXPECT_EQ(boxRaysPerSampleBound(b.in, chunks[0], none, cube), float(bound)) << "old or new: the same";
+        EXPECT_NEAR(boxRaysPerSampleBound(b.in, chunks[0], cube, cube), std::min(2.0 * bound, 1.0), 1e-6);
+    }
+    EXPECT_EQ(boxRaysPerSampleBound(b.in, chunks[0], none, none), 0.0f);
+    EXPECT_EQ(boxRaysPerSampleBound(b.in, chunks[0], box({-0.1f, -0.1f, -0.1f}, {0.1f, 0.1f, 0.1f}), none), 1.0f);
+}
+

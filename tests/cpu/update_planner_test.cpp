@@ -557,3 +557,69 @@ TEST(CostModelTest, FollowsAChangeOfSpeed) {
             EXPECT_NEAR(predictedMs(m, samples, rays), slow.ms(samples, rays), 0.1 * slow.ms(samples, rays));
     }
 }
+
+// A frame's few jobs split into halves at whole subgroups until there are four (one workgroup is one thread of
+// lavapipe's pool): the halves cover each job's vertices in order, with its samples and mode, and their chunks
+// side by side; a job too small to halve, the capacity, or four jobs already, stop it.
+TEST(SplitJobsTest, HalvesTheWidestJobsUntilThereAreFour) {
+    gpu::TransferJob one{128, 64, 0, 100, TRANSFER_TRACE_BOX};
+    std::vector<uint32_t> chunks{2};
+    std::vector<gpu::TransferJob> jobs = splitJobs({one}, chunks);
+    ASSERT_EQ(jobs.size(), 4u);
+    EXPECT_EQ(chunks, (std::vector<uint32_t>{2, 2, 2, 2}));
+    uint32_t next = 128;
+    for (const gpu::TransferJob& j : jobs) {
+        EXPECT_EQ(j.firstVertex, next);
+        EXPECT_EQ(j.vertexCount, 16u);
+        EXPECT_EQ(j.firstSample, 0u);
+        EXPECT_EQ(j.sampleEnd, 100u);
+        EXPECT_EQ(j.mode, uint32_t(TRANSFER_TRACE_BOX));
+        next += j.vertexCount;
+    }
+    // Two jobs: the one with more vertex samples is halved first; a 20-vertex job would leave a half of 4 (< 8).
+    gpu::TransferJob wide{0, 64, 0, 256, TRANSFER_TRACE_ALL}, small{64, 20, 64, 128, TRANSFER_TRACE_ALL};
+    chunks = {0, 1};
+    jobs = splitJobs({wide, small}, chunks);
+    ASSERT_EQ(jobs.size(), 4u);
+    EXPECT_EQ(chunks, (std::vector<uint32_t>{0, 0, 0, 1}));
+    EXPECT_EQ(jobs[0].vertexCount + jobs[1].vertexCount + jobs[2].vertexCount, 64u);
+    EXPECT_EQ(jobs[3].firstVertex, 64u);
+    EXPECT_EQ(jobs[3].vertexCount, 20u);
+    chunks = {1};
+    EXPECT_EQ(splitJobs({small}, chunks).size(), 1u) << "no half under 8 vertices";
+    chunks = {0};
+    EXPECT_EQ(splitJobs({wide}, chunks, 4, 2).size(), 2u) << "at most the capacity";
+    chunks = {0, 0, 1, 1};
+    EXPECT_EQ(splitJobs({wide, wide, small, small}, chunks).size(), 4u) << "four already";
+    chunks.clear();
+    EXPECT_TRUE(splitJobs({}, chunks).empty());
+}
+
+// Landed estimates wait while their showing costs less per vertex than its fixed part, at most maxDelay frames; at
+// once in the deterministic mode; never without any waiting.
+TEST(ShowDueTest, WaitsUntilTheShowingCostsItsFixedPartOrTooLong) {
+    EXPECT_FALSE(showDue(false, true, 10, 10, 100.0, 0.1, 6));
+    EXPECT_TRUE(showDue(true, true, 10, 10, 0.0, 1.0, 6)) << "deterministic: every frame";
+    EXPECT_FALSE(showDue(true, false, 10, 9, 0.3, 0.4, 6)) << "0.3 ms of showing < its fixed 0.4 ms";
+    EXPECT_TRUE(showDue(true, false, 10, 9, 0.4, 0.4, 6));
+    EXPECT_FALSE(showDue(true, false, 16, 10, 0.1, 0.4, 6)) << "6 frames old: not more than maxDelay";
+    EXPECT_TRUE(showDue(true, false, 17, 10, 0.1, 0.4, 6)) << "7 frames old";
+}
+
+// Frames far off the fit (one in ten at 4x its cost, as lavapipe's share of two cores makes them) count as if they
+// were a quarter of the prediction off: the fit stays near the other frames' costs, where least squares puts the
+// fixed cost at several times its value.
+TEST(CostModelTest, OutlierFramesBarelyMoveTheFit) {
+    const Truth t{0.4, 5e-6, 6e-4};
+    CostModel m;
+    std::mt19937 rng(5);
+    for (int i = 0; i < 400; ++i) {
+        const uint64_t samples = 500 + rng() % 8000;
+        const uint64_t rays = samples * (5 + rng() % 50) / 100;
+        m.observe(samples, rays, t.ms(samples, rays) * (i % 10 == 9 ? 4.0 : 1.0));
+    }
+    EXPECT_NEAR(m.costs().fixedMs, t.fixedMs, 0.25 * t.fixedMs);
+    for (auto [samples, rays] : {std::pair<uint64_t, uint64_t>{512, 256}, {4096, 400}, {8000, 4000}})
+        EXPECT_NEAR(predictedMs(m, samples, rays), t.ms(samples, rays), 0.3 * t.ms(samples, rays));
+}
+

@@ -50,6 +50,10 @@ void main() {
     putU(radiance.vertexCount);
     putU(radiance.visualize);
     putF(radiance.ambient);
+    putU(radiance.ranged);
+    putU(radiance.pad0);
+    putU(radiance.pad1);
+    putU(radiance.pad2);
     putU(filterPush.samples);
     putU(filterPush.rangeBase);
 }
