@@ -288,7 +288,7 @@ std::string reportJson(const BenchReport& r) {
           << ", \"graphics_ms\": " << num(f.graphicsMs) << ", \"compute_ms\": " << num(f.computeMs)
           << ", \"updating\": " << (f.updating ? "true" : "false") << ", \"jobs\": " << f.jobs
           << ", \"samples\": " << f.samples << ", \"rays\": " << f.rays << ", \"queued\": " << f.queued
-          << ", \"done\": " << f.done << ", \"passes\": " << passesJson(f.passMs, f.passMask) << "}";
+          << ", \"done\": " << f.done << ", \"shown\": " << f.shownVertices << ", \"passes\": " << passesJson(f.passMs, f.passMask) << "}";
     }
     o << "],\n \"updates\": [";
     for (size_t i = 0; i < r.updates.size(); ++i) {

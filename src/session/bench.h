@@ -107,7 +107,8 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames);
 // {"scene", "script", "device", "objects", "vertices", "triangles", "width", "height", "samples", "bands", "seed", "target_hz", "frame_cap_hz",
 //  "fixed_step", "samples_per_frame" (0: the timed budget),
 //  "frames": [{"frame", "t", "wall_ms", "frame_ms", "cpu_ms", "gpu_ms" (graphics + compute),
-//  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done", "passes": {NAME: ms
+//  "graphics_ms", "compute_ms", "updating", "jobs", "samples", "rays", "queued", "done", "shown" (vertices whose
+//  estimates the frame put on screen), "passes": {NAME: ms
 //  for each FramePass the frame had, by framePassName: "show", "filter", "radiance", "background", "scene", "capture";
 //  device time from the end of the pass before it, so they add up to at most graphics_ms; {} where the queue has
 //  no timestamps}}],

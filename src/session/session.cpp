@@ -162,25 +162,7 @@ void Session::createFilter(ConvergeFilter::Start start) {
         filter_ = ConvergeFilter::create(ctx_, scene_, restMeshes_, first, settings, transfer_->shownTransfer(), start,
                                          &whyNot);
     }
-    if (filter_) {
-        if (haloOffsets_.empty()) { // chunks and neighbourhoods stay as they are for the whole session
-            const std::vector<uint32_t> vertexChunk = vertexChunks(planner_, inputs_.vertices.size());
-            const std::vector<uint32_t>& offsets = filter_->neighbourOffsets();
-            const std::vector<uint32_t>& indices = filter_->neighbourIndices();
-            haloOffsets_.push_back(0);
-            for (uint32_t c = 0; c < planner_.size(); ++c) {
-                std::vector<uint32_t> reach{c};
-                const Chunk& chunk = planner_.chunk(c);
-                for (uint32_t v = chunk.firstVertex; v < chunk.firstVertex + chunk.vertexCount; ++v)
-                    for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) reach.push_back(vertexChunk[indices[e]]);
-                std::sort(reach.begin(), reach.end());
-                reach.erase(std::unique(reach.begin(), reach.end()), reach.end());
-                halo_.insert(halo_.end(), reach.begin(), reach.end());
-                haloOffsets_.push_back(uint32_t(halo_.size()));
-            }
-            filterMark_.assign(planner_.size(), 0);
-        }
-    } else if (options_.convergeFilter) {
+    if (!filter_ && options_.convergeFilter) {
         log::warning("the convergence filter is off: " + whyNot);
     }
     pass_.setTransfer({filter_ ? &filter_->output() : &transfer_->shownTransfer(), settings.bands,
@@ -188,21 +170,46 @@ void Session::createFilter(ConvergeFilter::Start start) {
 }
 
 std::vector<glm::uvec2> Session::filterRanges(std::span<const uint32_t> chunks) {
-    // Neighbourhoods are symmetric: the vertices whose neighbourhood holds a shown vertex are the neighbours
-    // of the shown vertices, in the chunks those reach.
+    // Neighbourhoods are symmetric: the vertices whose neighbourhood holds a shown vertex are the shown vertices
+    // and their neighbours. Those alone, in runs of consecutive vertices (gaps of up to a subgroup's 8 lanes
+    // filled: filtering a vertex again that nothing changed gives what it shows), of up to a workgroup's 64: a
+    // shown chunk's neighbours lie in ~10 chunks (Morton order), mostly along its rim, and filtering those whole
+    // chunks cost ~5 us a shown vertex on lavapipe.
+    const std::vector<uint32_t>& offsets = filter_->neighbourOffsets();
+    const std::vector<uint32_t>& indices = filter_->neighbourIndices();
+    if (filterMark_.size() != inputs_.vertices.size()) filterMark_.assign(inputs_.vertices.size(), 0);
     std::vector<uint32_t> marked;
-    for (uint32_t c : chunks)
-        for (uint32_t k = haloOffsets_[c]; k < haloOffsets_[c + 1]; ++k)
-            if (!filterMark_[halo_[k]]) {
-                filterMark_[halo_[k]] = 1;
-                marked.push_back(halo_[k]);
-            }
+    auto mark = [&](uint32_t v) {
+        if (!filterMark_[v]) {
+            filterMark_[v] = 1;
+            marked.push_back(v);
+        }
+    };
+    for (uint32_t c : chunks) {
+        const Chunk& chunk = planner_.chunk(c);
+        for (uint32_t v = chunk.firstVertex; v < chunk.firstVertex + chunk.vertexCount; ++v) {
+            mark(v);
+            for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) mark(indices[e]);
+        }
+    }
     std::sort(marked.begin(), marked.end());
-    std::vector<glm::uvec2> ranges;
-    ranges.reserve(marked.size());
-    for (uint32_t c : marked) {
-        filterMark_[c] = 0;
-        ranges.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
+    constexpr uint32_t kGap = 8, kRun = ConvergeFilter::kRangeVertices;
+    std::vector<glm::uvec2> ranges; // (first, count)
+    for (uint32_t v : marked) {
+        filterMark_[v] = 0;
+        if (!ranges.empty() && v < ranges.back().x + ranges.back().y + kGap && v + 1 - ranges.back().x <= kRun)
+            ranges.back().y = v + 1 - ranges.back().x;
+        else
+            ranges.emplace_back(v, 1u);
+    }
+    if (ranges.size() > planner_.size()) { // scattered beyond the filter's lists (2 x chunks, with the jobs'):
+        // the chunks that hold them, whole
+        const std::vector<uint32_t> vertexChunk = vertexChunks(planner_, inputs_.vertices.size());
+        std::vector<uint32_t> whole;
+        for (uint32_t v : marked) whole.push_back(vertexChunk[v]);
+        whole.erase(std::unique(whole.begin(), whole.end()), whole.end()); // sorted with the vertices
+        ranges.clear();
+        for (uint32_t c : whole) ranges.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
     }
     return ranges;
 }
@@ -352,12 +359,13 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
     // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
     if (update_ && lastMeasuredFrame_ < update_->startFrame) fits *= 0.5;
     updateBudget_ = {std::max(fits, minimum), fits < minimum, 0};
-    // The jobs' fixed cost, and this frame's show's (recorded before) come first; each job pays for its own
-    // vertices' showing, in whatever frame that comes (showDue: a show waits until what it shows costs about as
-    // much as its fixed part, so a show frame runs over its share by about that fixed part at most).
+    // The jobs' fixed cost, and this frame's show (recorded before), come first. Each job also pays for its own
+    // vertices' showing, which bounds what a frame's jobs leave to show; a show frame pays for its show again in
+    // full, so that it too stays within the budget (a show waits until its vertices cost about its fixed part:
+    // showDue).
     const JobCosts& show = showCost_.costs();
     return planner_.plan(
-        updateBudget_.ms - c.fixedMs - (showingNow_ ? show.fixedMs : 0.0),
+        updateBudget_.ms - c.fixedMs - (showingNow_ ? show.fixedMs + show.msPerSample * double(showingVertices_) : 0.0),
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) { // nothing counted since its invalidation: its mode's running mean, or a box's bound
@@ -545,6 +553,7 @@ void Session::frame(double t, const FrameOutput* output) {
     const Shown shown = recordShownEstimates(graphics, previous, slotIndex, record, t, endPass);
     if (shown.showing) graphicsWaits.push_back(previous.compute); // the newest compute: every earlier one too
     showingNow_ = shown.showing;
+    showingVertices_ = record.shownVertices;
     updateHighlights();
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
     record.partialRadiance = pass_.lastRadianceWork() == ScenePass::RadianceWork::Partial;

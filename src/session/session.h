@@ -329,8 +329,7 @@ private:
     void restartAll(double t);
     // For transfer_, and the shading pass's transfer (filtered or not).
     void createFilter(ConvergeFilter::Start start = ConvergeFilter::Start::Converged);
-    // The ranges the filter recomputes after `chunks` were shown: those chunks and the chunks their vertices'
-    // neighbourhoods reach.
+    // The ranges the filter recomputes after `chunks` were shown: their vertices and those vertices' neighbours.
     std::vector<glm::uvec2> filterRanges(std::span<const uint32_t> chunks);
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                     const Bounds& after);
@@ -351,13 +350,13 @@ private:
     std::unique_ptr<Scheduler> scheduler_;
     std::unique_ptr<TransferPass> transfer_;
     std::unique_ptr<ConvergeFilter> filter_;
-    std::vector<uint32_t> haloOffsets_, halo_; // per chunk, the chunks its neighbourhoods reach (CSR), itself too
-    std::vector<uint8_t> filterMark_;          // per chunk: scratch for filterRanges
+    std::vector<uint8_t> filterMark_;          // per vertex: scratch for filterRanges
     std::vector<glm::uvec2> restarted_;        // vertex ranges of chunks invalidated since the last frame
     std::vector<Unshown> unshown_;             // at most one per chunk
     std::vector<uint32_t> unshownAt_;          // per chunk, its index in unshown_ (kNoUnshown: none)
     static constexpr uint32_t kNoUnshown = ~0u;
     bool showingNow_ = false;                  // the frame being recorded shows estimates
+    uint64_t showingVertices_ = 0;             // ... of this many vertices
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
     std::shared_ptr<vk::Image> color_, depth_; // the frame (SessionOptions::colorFormat) and its depth
