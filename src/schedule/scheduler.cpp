@@ -146,8 +146,7 @@ vk::UploadArena& Scheduler::uploads() { return *slots_[frame_ % kMaxFramesInFlig
 Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWaits,
                                          std::span<const GpuTicket> computeWaits,
                                          std::span<const VkSemaphoreSubmitInfo> presentWaits,
-                                         std::span<const VkSemaphoreSubmitInfo> presentSignals,
-                                         bool computeAfterGraphics) {
+                                         std::span<const VkSemaphoreSubmitInfo> presentSignals) {
     PRT_ASSERT(open_, "endFrame without beginFrame");
     open_ = false;
     Slot& s = slots_[frame_ % kMaxFramesInFlight];
@@ -160,11 +159,7 @@ Scheduler::Submitted Scheduler::endFrame(std::span<const GpuTicket> graphicsWait
     Submitted out;
     out.graphics = ctx_.submit(vk::Context::kGraphicsQueue, s.graphics, graphicsWaits, presentWaits, presentSignals);
     s.computeSubmitted = s.computeUsed;
-    if (s.computeUsed) {
-        std::vector<GpuTicket> waits(computeWaits.begin(), computeWaits.end());
-        if (computeAfterGraphics && ctx_.computeQueueIndex() != vk::Context::kGraphicsQueue) waits.push_back(out.graphics);
-        lastCompute_ = ctx_.submit(ctx_.computeQueueIndex(), s.compute, waits);
-    }
+    if (s.computeUsed) lastCompute_ = ctx_.submit(ctx_.computeQueueIndex(), s.compute, computeWaits);
     // Without compute commands the frame's compute ticket is the last one submitted: what was retired in it may
     // still be in use by those (on another queue they are not ordered with this frame's graphics).
     out.compute = lastCompute_;

@@ -5,8 +5,10 @@
 //  - kMaxFramesInFlight frame slots, each with a graphics command buffer, a compute command buffer (on the
 //    compute queue when the device has a separate one, else on the graphics queue, as on lavapipe) and
 //    timestamp queries, read back without waiting when the slot comes round again: the two submissions' times
-//    and, in the graphics one, each pass the recording code ends with endPass (schedule/frame_pass.h). A queue
-//    whose timestampValidBits is 0 writes none, and its times read 0.
+//    and, in the graphics one, each pass the recording code ends with endPass (schedule/frame_pass.h). On one
+//    queue the compute submission runs right after the graphics one and is timed from the graphics' end (one
+//    timestamp of its own: on lavapipe each costs ~0.05-0.1 ms). A queue whose timestampValidBits is 0 writes
+//    none, and its times read 0.
 //  - retire() keeps a resource alive until a ticket has passed; nothing else delays destruction.
 //  - Not thread-safe: use it from the thread that owns the Context.
 #pragma once
@@ -78,11 +80,9 @@ public:
     // Waits, as beginFrame will, for the frame that last used the next frame's slot: after it, whatever that
     // frame's submissions waited for (a swapchain's acquire semaphore) is free to be used again.
     void waitForNextSlot();
-    // `computeAfterGraphics`: the compute commands also wait for this frame's graphics (they overwrite what it
-    // reads; on one queue the submission order already gives that).
     Submitted endFrame(std::span<const GpuTicket> graphicsWaits = {}, std::span<const GpuTicket> computeWaits = {},
                        std::span<const VkSemaphoreSubmitInfo> presentWaits = {},
-                       std::span<const VkSemaphoreSubmitInfo> presentSignals = {}, bool computeAfterGraphics = false);
+                       std::span<const VkSemaphoreSubmitInfo> presentSignals = {});
     uint64_t frameIndex() const { return frame_; } // of the frame begun last
 
     // Frames that finished since the last call, oldest first.

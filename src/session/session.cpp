@@ -359,13 +359,9 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
     // against the whole budget ran 1.6x over it and made the update's slowest frame. Half the budget until then.
     if (update_ && lastMeasuredFrame_ < update_->startFrame) fits *= 0.5;
     updateBudget_ = {std::max(fits, minimum), fits < minimum, 0};
-    // The jobs' fixed cost, and this frame's show (recorded before), come first. Each job also pays for its own
-    // vertices' showing, which bounds what a frame's jobs leave to show; a show frame pays for its show again in
-    // full, so that it too stays within the budget (a show waits until its vertices cost about its fixed part:
-    // showDue).
     const JobCosts& show = showCost_.costs();
     return planner_.plan(
-        updateBudget_.ms - c.fixedMs - (showingNow_ ? show.fixedMs + show.msPerSample * double(showingVertices_) : 0.0),
+        updateBudget_.ms - c.fixedMs - show.fixedMs,
         [&](uint32_t chunk, uint64_t vertexSamples) {
             double rays = planner_.raysPerSample(chunk);
             if (rays < 0.0) { // nothing counted since its invalidation: its mode's running mean, or a box's bound
@@ -496,8 +492,6 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
     transfer_ = std::move(next);
     if (filter_) scheduler_->retire(std::shared_ptr<ConvergeFilter>(std::move(filter_)));
     restarted_.clear();
-    unshown_.clear(); // estimates of the old pass
-    unshownAt_.assign(planner_.size(), kNoUnshown);
     createFilter(sameLayout ? ConvergeFilter::Start::Restarting : ConvergeFilter::Start::Empty);
     planner_ = UpdatePlanner(makeChunks(objectRanges(inputs_)), plannerSettings(options_, transfer_->samplesPerDispatch()));
     restartAll(t);
@@ -549,11 +543,8 @@ void Session::frame(double t, const FrameOutput* output) {
     // Graphics: the previous frame's estimates into the shown transfer, then the frame.
     std::vector<GpuTicket> graphicsWaits, computeWaits;
     const PassMarker endPass = [this](FramePass p) { scheduler_->endPass(p); };
-    std::fill(std::begin(slot.showRead), std::end(slot.showRead), false);
     const Shown shown = recordShownEstimates(graphics, previous, slotIndex, record, t, endPass);
-    if (shown.showing) graphicsWaits.push_back(previous.compute); // the newest compute: every earlier one too
-    showingNow_ = shown.showing;
-    showingVertices_ = record.shownVertices;
+    if (shown.showing) graphicsWaits.push_back(previous.compute);
     updateHighlights();
     pass_.record(graphics, scheduler_->uploads(), *gpuScene_, view_, *color_, *depth_, endPass);
     record.partialRadiance = pass_.lastRadianceWork() == ScenePass::RadianceWork::Partial;
@@ -563,15 +554,13 @@ void Session::frame(double t, const FrameOutput* output) {
 
     // Compute: visibility rows that start over, this frame's jobs, their statistics.
     recordCompute(slot, slotIndex, record.frame);
-    // The dispatch overwrites the output area of this slot, which the previous frame's show, or this frame's, may
-    // have copied from.
-    if (previous.showRead[slotIndex]) computeWaits.push_back(previous.graphics);
-    const bool computeAfterGraphics = slot.showRead[slotIndex];
+    // The dispatch overwrites the output slot that the previous frame's graphics copied from.
+    if (shown.showing) computeWaits.push_back(previous.graphics);
     countWork(slot, record);
 
     Scheduler::Submitted submitted =
-        output ? scheduler_->endFrame(graphicsWaits, computeWaits, output->waits, output->signals, computeAfterGraphics)
-               : scheduler_->endFrame(graphicsWaits, computeWaits, {}, {}, computeAfterGraphics);
+        output ? scheduler_->endFrame(graphicsWaits, computeWaits, output->waits, output->signals)
+               : scheduler_->endFrame(graphicsWaits, computeWaits);
     slot.compute = submitted.compute;
     slot.graphics = submitted.graphics;
     lastGraphics_ = submitted.graphics;
@@ -595,45 +584,25 @@ FrameRecord Session::startFrame(double t, double startMs) {
     return record;
 }
 
-// The previous frame's estimates join those waiting to be shown; when due (showDue), or when they are the running
-// update's last, they go into the shown transfer (and through the convergence filter), the restarted chunks'
-// filter counts reset first.
+// The previous frame's estimates into the shown transfer (and through the convergence filter), when that frame
+// was the one before this and planned jobs worth showing; the restarted chunks' filter counts reset first.
 Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const SlotState& previous, uint32_t slotIndex,
                                              FrameRecord& record, double t, const PassMarker& endPass) {
     // An estimate goes on screen once its chunk has at least the coarse step's samples: the one small job an
     // overfull frame gets (UpdatePlanner::kMinStepSamples) would otherwise show S + (N/k) D with k = 8, a
-    // blotch; until then the old shading stays. One that an edit made stale (its chunk restarted since) still
-    // does: it is nearer the scene as it is than the shading on screen (a drag's chunks restart every frame).
+    // blotch; until then the old shading stays.
+    std::vector<gpu::TransferJob> shownJobs;
+    std::vector<uint32_t> shownChunks;
     const uint32_t showFrom = std::min(options_.coarseSamples, options_.settings.samples);
-    const uint32_t previousArea = (slotIndex + 1) % Scheduler::kMaxFramesInFlight;
-    if (unshownAt_.size() != planner_.size()) unshownAt_.assign(planner_.size(), kNoUnshown);
-    if (previous.frame + 1 == record.frame)
-        for (size_t i = 0; i < previous.jobs.size(); ++i) {
-            const uint32_t c = previous.chunks[i];
-            if (previous.jobs[i].sampleEnd < showFrom) continue;
-            const Unshown u{previous.jobs[i], c, previousArea, previous.frame};
-            if (unshownAt_[c] == kNoUnshown) {
-                unshownAt_[c] = uint32_t(unshown_.size());
-                unshown_.push_back(u);
-            } else if (Unshown& e = unshown_[unshownAt_[c]]; e.frame == previous.frame) {
-                // the other half of the chunk's job (splitJobs): the two cover the chunk's range together
-                const uint32_t end = std::max(e.job.firstVertex + e.job.vertexCount, u.job.firstVertex + u.job.vertexCount);
-                e.job.firstVertex = std::min(e.job.firstVertex, u.job.firstVertex);
-                e.job.vertexCount = end - e.job.firstVertex;
-            } else {
-                e = u;
-            }
+    for (size_t i = 0; i < previous.jobs.size(); ++i)
+        if (previous.jobs[i].sampleEnd >= showFrom) {
+            shownJobs.push_back(previous.jobs[i]);
+            shownChunks.push_back(previous.chunks[i]);
         }
     Shown shown;
+    shown.showing = !shownJobs.empty() && previous.frame + 1 == record.frame;
     // this frame shows the running update's last estimates (the update ends with it)
-    shown.ending = update_ && !unshown_.empty() && previous.frame == endingFrame_ && endingFrame_ != 0;
-    uint64_t oldest = record.frame;
-    for (const Unshown& u : unshown_) oldest = std::min(oldest, u.frame);
-    uint64_t waiting = 0;
-    for (const Unshown& u : unshown_) waiting += u.job.vertexCount;
-    shown.showing = shown.ending || showDue(!unshown_.empty(), options_.samplesPerFrame > 0, record.frame, oldest,
-                                            showCost_.costs().msPerSample * double(waiting),
-                                            showCost_.costs().fixedMs, kMaxShowDelay);
+    shown.ending = update_ && shown.showing && previous.frame == endingFrame_ && endingFrame_ != 0;
     if (filter_ && !restarted_.empty()) { // a chunk invalidated twice (two edits in a frame) is filled once
         std::sort(restarted_.begin(), restarted_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
         restarted_.erase(std::unique(restarted_.begin(), restarted_.end()), restarted_.end());
@@ -641,22 +610,7 @@ Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const Slo
     }
     restarted_.clear();
     if (!shown.showing) return shown;
-    std::vector<gpu::TransferJob> shownJobs;
-    std::vector<uint32_t> shownChunks;
-    SlotState& slot = slots_[slotIndex];
-    for (uint32_t area = 0; area < Scheduler::kMaxFramesInFlight; ++area) {
-        const size_t first = shownJobs.size();
-        for (const Unshown& u : unshown_)
-            if (u.area == area) {
-                shownJobs.push_back(u.job);
-                shownChunks.push_back(u.chunk);
-            }
-        if (shownJobs.size() == first) continue;
-        transfer_->recordShow(graphics, area, std::span(shownJobs).subspan(first));
-        slot.showRead[area] = true;
-    }
-    for (const Unshown& u : unshown_) unshownAt_[u.chunk] = kNoUnshown;
-    unshown_.clear();
+    transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
     endPass(FramePass::Show);
     for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
     // What the scene pass shades with changed there: its radiance pass shades those vertices again.
@@ -670,6 +624,7 @@ Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const Slo
         for (const gpu::TransferJob& j : shownJobs) written.emplace_back(j.firstVertex, j.vertexCount);
     }
     if (shown.ending) pass_.transferWritten(); // the settled transfer, everywhere
+
     else pass_.transferWritten(written);
     if (update_ && !update_->firstVisibleFrame) {
         update_->firstVisibleFrame = record.frame;

@@ -143,12 +143,6 @@ constexpr double kMinUpdateShare = 0.04;
 // ... and while the first bake of a progressive start runs (nothing converged on screen yet): half the drawing's
 // time, so that a scene whose drawing fills the frame bakes in tens of seconds while the window stays responsive.
 constexpr double kFirstBakeShare = 0.5;
-// Showing landed estimates (the copy into the shown transfer, the convergence filter, the radiance of what they
-// changed) has a fixed cost a frame besides its cost per shown vertex (on lavapipe ~0.45 ms of dispatches, 40% of
-// an update frame's share on the chessboard, where a frame's jobs add ~0.08 ms of showing): estimates wait until
-// their showing costs about its fixed part (showDue), at most kMaxShowDelay frames; the update's last go on
-// screen at once.
-constexpr uint64_t kMaxShowDelay = 6;
 
 class Session {
 public:
@@ -300,20 +294,12 @@ private:
         uint32_t captureWidth = 0, captureHeight = 0;
         vk::Buffer captureBuffer;
         bool collected = true;              // its statistics and capture have been taken
-        bool showRead[Scheduler::kMaxFramesInFlight] = {}; // its frame's show copied from these output areas
-    };
-    // An estimate that has landed but is not on screen yet: the latest job of its chunk (a later one replaces
-    // it), in the output area of the frame that ran it.
-    struct Unshown {
-        gpu::TransferJob job;
-        uint32_t chunk = 0, area = 0;
-        uint64_t frame = 0; // that ran the job
     };
     void applyEdits(VkCommandBuffer graphics); // and the compute commands, when there are edits
     // frame()'s steps, in order (session.cpp)
     FrameRecord startFrame(double t, double startMs);
     struct Shown {
-        bool showing = false; // the estimates not yet shown go on screen in this frame
+        bool showing = false; // the previous frame's estimates go on screen in this frame
         bool ending = false;  // they are the running update's last
     };
     Shown recordShownEstimates(VkCommandBuffer graphics, const SlotState& previous, uint32_t slotIndex,
@@ -352,11 +338,6 @@ private:
     std::unique_ptr<ConvergeFilter> filter_;
     std::vector<uint8_t> filterMark_;          // per vertex: scratch for filterRanges
     std::vector<glm::uvec2> restarted_;        // vertex ranges of chunks invalidated since the last frame
-    std::vector<Unshown> unshown_;             // at most one per chunk
-    std::vector<uint32_t> unshownAt_;          // per chunk, its index in unshown_ (kNoUnshown: none)
-    static constexpr uint32_t kNoUnshown = ~0u;
-    bool showingNow_ = false;                  // the frame being recorded shows estimates
-    uint64_t showingVertices_ = 0;             // ... of this many vertices
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
     std::shared_ptr<vk::Image> color_, depth_; // the frame (SessionOptions::colorFormat) and its depth

@@ -158,13 +158,6 @@ std::vector<gpu::TransferJob> splitJobs(std::vector<gpu::TransferJob> jobs, std:
     return jobs;
 }
 
-bool showDue(bool anyWaiting, bool deterministic, uint64_t frame, uint64_t oldestWaiting, double waitingMs,
-             double fixedMs, uint64_t maxDelay) {
-    if (!anyWaiting) return false;
-    if (deterministic) return true;
-    return frame - std::min(oldestWaiting, frame) > maxDelay || waitingMs >= fixedMs;
-}
-
 // ---- CostModel -------------------------------------------------------------------------------------------
 
 CostModel::CostModel(const Costs& prior, double decay) : prior_(prior), fit_(prior), decay_(decay) {}

@@ -82,13 +82,6 @@ private:
 std::vector<gpu::TransferJob> splitJobs(std::vector<gpu::TransferJob> jobs, std::vector<uint32_t>& chunks,
                                         size_t minJobs = 4, size_t capacity = ~size_t(0));
 
-// Whether a frame shows the estimates that have landed and wait (Session): at once where `deterministic`
-// (SessionOptions::samplesPerFrame: the same frames on any machine); else once their showing's cost per vertex
-// (`waitingMs`) reaches its fixed cost `fixedMs` (the fixed part then is at most half the showing's), or the
-// oldest waiting estimate is more than `maxDelay` frames old.
-bool showDue(bool anyWaiting, bool deterministic, uint64_t frame, uint64_t oldestWaiting, double waitingMs,
-             double fixedMs, uint64_t maxDelay);
-
 class UpdatePlanner {
 public:
     static constexpr uint32_t kMinStepSamples = 8;

@@ -595,17 +595,6 @@ TEST(SplitJobsTest, HalvesTheWidestJobsUntilThereAreFour) {
     EXPECT_TRUE(splitJobs({}, chunks).empty());
 }
 
-// Landed estimates wait while their showing costs less per vertex than its fixed part, at most maxDelay frames; at
-// once in the deterministic mode; never without any waiting.
-TEST(ShowDueTest, WaitsUntilTheShowingCostsItsFixedPartOrTooLong) {
-    EXPECT_FALSE(showDue(false, true, 10, 10, 100.0, 0.1, 6));
-    EXPECT_TRUE(showDue(true, true, 10, 10, 0.0, 1.0, 6)) << "deterministic: every frame";
-    EXPECT_FALSE(showDue(true, false, 10, 9, 0.3, 0.4, 6)) << "0.3 ms of showing < its fixed 0.4 ms";
-    EXPECT_TRUE(showDue(true, false, 10, 9, 0.4, 0.4, 6));
-    EXPECT_FALSE(showDue(true, false, 16, 10, 0.1, 0.4, 6)) << "6 frames old: not more than maxDelay";
-    EXPECT_TRUE(showDue(true, false, 17, 10, 0.1, 0.4, 6)) << "7 frames old";
-}
-
 // Frames far off the fit (one in ten at 4x its cost, as lavapipe's share of two cores makes them) count as if they
 // were a quarter of the prediction off: the fit stays near the other frames' costs, where least squares puts the
 // fixed cost at several times its value.
