@@ -189,6 +189,12 @@ TEST_F(GpuTest, ProgressiveSampleRangesAndFp16MatchTheFullBake) {
         TransferPass::Statistics stats = steps.readStatistics(f % 2);
         EXPECT_FALSE(stats.loopBudgetExceeded);
         rays += stats.rays;
+        // Each job's own count, what the planner prices its chunk's next step by: they add up to the frame's
+        // rays (frame 2 reuses frame 0's slot: its counts start at 0 again).
+        ASSERT_EQ(stats.jobRays.size(), frames[f].size());
+        uint64_t perJob = 0;
+        for (uint32_t r : stats.jobRays) perJob += r;
+        EXPECT_EQ(perJob, stats.rays) << "frame " << f;
         if (f == 0) { // after the first frame, the shown transfer holds the 32-sample estimates
             transfer::Result coarse = steps.readBack();
             double diff = 0.0;
