@@ -85,6 +85,11 @@ std::string printSummary(const BenchReport& r, const BenchOptions& options, cons
             }
         std::printf("device time, idle:  graphics %.2f ms: %s (medians, ms)\n", r.idleGraphics.median, passes.c_str());
     }
+    if (r.updateFrameRatio.count > 0)
+        std::printf("updating frames against their own drawing: the update adds %.2f ms (p95 %.2f), frame / drawing "
+                    "%.3f (p95 %.3f, mean %.3f) (device time, %zu frames)\n",
+                    r.updateAddedMs.median, r.updateAddedMs.p95, r.updateFrameRatio.median, r.updateFrameRatio.p95,
+                    r.updateFrameRatio.mean, size_t(r.updateFrameRatio.count));
     for (size_t i = 0; i < r.updates.size(); ++i) {
         const UpdateRecord& u = r.updates[i];
         std::printf("update %zu: %u vertices, %.3f s and %llu frames from t = %.3f s, first change visible %llu "

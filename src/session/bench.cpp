@@ -74,6 +74,17 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames) {
     report.idleGraphics = summarize(idleGraphics);
     report.idlePasses = summarizePasses(idleFrames);
     report.updatePasses = summarizePasses(busyFrames);
+    std::vector<double> added, ratio;
+    for (const FrameRecord* f : busyFrames) {
+        if (f->passMask == 0 || f->graphicsMs <= 0.0) continue;
+        const double showing = f->showingMs();
+        const double drawing = f->graphicsMs - showing;
+        if (drawing <= 0.0) continue;
+        added.push_back(f->computeMs + showing);
+        ratio.push_back((drawing + f->computeMs + showing) / drawing);
+    }
+    report.updateAddedMs = summarize(added);
+    report.updateFrameRatio = summarize(ratio);
 }
 
 namespace {
@@ -304,6 +315,8 @@ std::string reportJson(const BenchReport& r) {
     o << "],\n \"idle_ms\": " << summaryJson(r.idle) << ",\n \"update_ms\": " << summaryJson(r.update)
       << ",\n \"idle_wall_ms\": " << summaryJson(r.idleWall) << ",\n \"update_wall_ms\": " << summaryJson(r.updateWall)
       << ",\n \"idle_graphics_ms\": " << summaryJson(r.idleGraphics)
+      << ",\n \"update_added_ms\": " << summaryJson(r.updateAddedMs)
+      << ",\n \"update_frame_ratio\": " << summaryJson(r.updateFrameRatio)
       << ",\n \"idle_pass_ms\": " << passesJson(r.idlePasses.medianMs, r.idlePasses.mask)
       << ",\n \"update_pass_ms\": " << passesJson(r.updatePasses.medianMs, r.updatePasses.mask)
       << ",\n \"idle_pass_frames\": " << passFramesJson(r.idlePasses)

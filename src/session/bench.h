@@ -83,6 +83,11 @@ struct BenchReport {
     FrameSummary idleWall, updateWall; // the same for wall_ms
     FrameSummary idleGraphics;         // graphics_ms of the idle frames
     PassSummary idlePasses, updatePasses; // the per-pass device times of the same frames
+    // Of the updating frames with timestamps, each against its own drawing (so that the machine's drift over a
+    // long update does not count): the device time the update added (its compute, and the showing of its
+    // estimates: the show, filter and partial radiance passes), and (drawing + that) / drawing, the drawing
+    // being the rest of the frame's graphics.
+    FrameSummary updateAddedMs, updateFrameRatio;
     bool settled = true;               // every update finished before the bench stopped
     uint64_t settleFrames = 0;         // frames after the script's end, until then (or until the bench gave up)
     uint64_t remainingSamples = 0;     // vertex samples the running update had left to plan when it stopped

@@ -742,12 +742,7 @@ void Session::takeTimes() {
             r.frameMs = lastGraphicsEndMs_ > 0.0 ? ft.graphicsEndMs - lastGraphicsEndMs_ : 0.0;
             r.passMs = ft.passMs;
             r.passMask = ft.passMask;
-            // the showing of the update's estimates: their copy, the filter and (where it shaded only what
-            // those changed) the radiance pass; the rest of the graphics is the drawing
-            double showMs = 0.0;
-            for (FramePass p : {FramePass::Show, FramePass::Filter, FramePass::Radiance})
-                if ((ft.passMask >> uint32_t(p)) & 1u && (p != FramePass::Radiance || r.partialRadiance))
-                    showMs += ft.passMs[uint32_t(p)];
+            const double showMs = r.showingMs(); // the rest of the graphics is the drawing
             if (r.shownVertices > 0 && ft.passMask != 0) showCost_.observe(r.shownVertices, 0, showMs);
             if (ft.graphicsMs > 0.0) {
                 renderTimes_.push_back(std::max(ft.graphicsMs - showMs, 0.0));

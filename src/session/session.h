@@ -121,6 +121,15 @@ struct FrameRecord {
     uint32_t passMask = 0;
     uint32_t shownVertices = 0; // vertices whose new estimates this frame showed (and filtered, with the filter)
     bool partialRadiance = false; // its radiance pass shaded only what the shown estimates changed
+    // device: the showing of the update's estimates in it, from passMs: their copy, the filter and (where it
+    // shaded only what those changed) the radiance pass; the rest of the graphics is the drawing
+    double showingMs() const {
+        double ms = 0.0;
+        for (FramePass p : {FramePass::Show, FramePass::Filter, FramePass::Radiance})
+            if ((passMask >> uint32_t(p)) & 1u && (p != FramePass::Radiance || partialRadiance))
+                ms += passMs[uint32_t(p)];
+        return ms;
+    }
 };
 
 // One update: from the edit that started it to the frame that showed its last estimate. Edits made while it
