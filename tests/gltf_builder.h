@@ -2,13 +2,36 @@
 // that each test states the file it loads in a few lines.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdint>
+#include <filesystem>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 namespace vkprt::test {
+
+// The test process's own scratch folder for the files it writes (the system's temporary folder, `prefix` and the
+// process id), made on first use and removed with everything in it when the process exits: ctest runs each test
+// in a process of its own, and each used to leave its folder behind.
+inline const std::filesystem::path& scratchDir(const std::string& prefix) {
+    struct Scratch {
+        std::filesystem::path dir;
+        explicit Scratch(std::filesystem::path d) : dir(std::move(d)) {
+            std::filesystem::remove_all(dir);
+            std::filesystem::create_directories(dir);
+        }
+        ~Scratch() {
+            std::error_code ignored;
+            std::filesystem::remove_all(dir, ignored);
+        }
+    };
+    static Scratch scratch(std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid())));
+    return scratch.dir;
+}
 
 inline std::string base64(const std::vector<uint8_t>& in) {
     static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

@@ -29,8 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path writeGltf(const std::string& name, const std::string& text) {
-    fs::path dir = fs::temp_directory_path() / ("vkprt_authored_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const fs::path& dir = vkprt::test::scratchDir("vkprt_authored_");
     fs::path path = dir / (name + ".gltf");
     std::ofstream(path, std::ios::binary) << text;
     return path;

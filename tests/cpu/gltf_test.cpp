@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path tempDir(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("vkprt_gltf_" + name + "_" + std::to_string(::getpid()));
+    fs::path dir = vkprt::test::scratchDir("vkprt_gltf_") / name;
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;

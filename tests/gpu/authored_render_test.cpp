@@ -21,8 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 Scene loadWritten(const std::string& name, const std::string& text, const LoadOptions& options = {}) {
-    fs::path dir = fs::temp_directory_path() / ("vkprt_authored_gpu_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const fs::path& dir = vkprt::test::scratchDir("vkprt_authored_gpu_");
     fs::path path = dir / (name + ".gltf");
     std::ofstream(path, std::ios::binary) << text;
     Result<Scene> s = loadScene(path.string(), options);
