@@ -53,8 +53,12 @@ void UpdatePlanner::invalidate(uint32_t chunk, uint32_t mode, const Bounds& befo
     }
 }
 
-uint32_t UpdatePlanner::step(uint32_t from) const {
-    uint32_t want = from == 0 ? settings_.coarseSamples : std::max(settings_.coarseSamples, from); // doubling
+uint32_t UpdatePlanner::step(uint32_t from, uint32_t mode) const {
+    // doubling; a box-mode chunk after its coarse step takes the rest at once (its sums keep every sample's old
+    // answer, so each of its steps costs little but its showing: one show fewer per vertex)
+    uint32_t want = from == 0                       ? settings_.coarseSamples
+                    : mode == TRANSFER_TRACE_BOX ? settings_.samples - from
+                                                 : std::max(settings_.coarseSamples, from);
     return std::min({want, settings_.samples - from, settings_.maxStep});
 }
 
@@ -101,7 +105,7 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(double budget, const JobCost& 
     for (const std::vector<uint32_t>* list : {&coarse, &refine}) {
         for (uint32_t i : *list) {
             State& s = state_[i];
-            uint32_t n = step(s.nextSample);
+            uint32_t n = step(s.nextSample, s.mode);
             double cost = jobCost(i, uint64_t(chunks_[i].vertexCount) * n);
             if (!jobs.empty() && used + cost > budget) return jobs;
             if (jobs.empty() && cost > budget && n > kMinStepSamples) {

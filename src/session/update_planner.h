@@ -9,7 +9,9 @@
 //    and of the new boxes: bits written in any configuration since, and geometry anywhere it went since, are
 //    covered), and a complete chunk starts clean.
 //  - Each chunk advances in steps: a coarse first step (coarseSamples), then steps that double the count
-//    (64 -> 128 -> 256 -> 400 ...), each at most maxStep samples (the loop budget of a lavapipe dispatch).
+//    (64 -> 128 -> 256 -> 400 ...), each at most maxStep samples (the loop budget of a lavapipe dispatch); a
+//    chunk in TRANSFER_TRACE_BOX takes the rest after its coarse step (64 -> 320 -> 400 at maxStep 256): its
+//    steps cost little (most samples keep their answers), while showing each costs as much as any other's.
 //    Every step's estimate is unbiased (a prefix of the vertex's direction sequence), and after the last one the
 //    sums are exactly those of a full bake with the same seed.
 //  - plan() first gives coarse steps to chunks that have none, those that waited longest first (so that a
@@ -138,7 +140,7 @@ private:
         float raysPerSample = -1.0f;
         uint32_t generation = 0;
     };
-    uint32_t step(uint32_t from) const;
+    uint32_t step(uint32_t from, uint32_t mode) const;
     std::vector<Chunk> chunks_;
     std::vector<State> state_;
     Settings settings_;

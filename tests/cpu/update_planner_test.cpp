@@ -1,5 +1,5 @@
 // tests/cpu/update_planner_test.cpp: src/session/update_planner.h: makeChunks, UpdatePlanner's steps (coarse,
-// then doubling, capped by maxStep and the samples left), its order (coarse steps by wait, priority, index;
+// then doubling, capped by maxStep and the samples left; box mode: then the rest), its order (coarse steps by wait, priority, index;
 // refinement by fewest samples, priority), budgets, the merging of trace modes and boxes, and that any run
 // of invalidations ends with every chunk at exactly its full count in contiguous ranges from 0; and
 // CostModel's fit (prior, recovery of known linear costs, samplesFor, tracking a change of speed).
@@ -37,9 +37,13 @@ std::vector<std::pair<uint32_t, uint32_t>> ranges(const std::vector<gpu::Transfe
 }
 
 // Plans one job per frame for a single chunk until it completes; returns the sample ranges.
-std::vector<std::pair<uint32_t, uint32_t>> stepsOfOneChunk(const UpdatePlanner::Settings& settings) {
+std::vector<std::pair<uint32_t, uint32_t>> stepsOfOneChunk(const UpdatePlanner::Settings& settings,
+                                                            uint32_t mode = TRANSFER_TRACE_ALL) {
     UpdatePlanner p(uniformChunks(1), settings);
-    p.invalidate(0);
+    Bounds box;
+    box.extend(glm::vec3(0.0f));
+    box.extend(glm::vec3(1.0f));
+    p.invalidate(0, mode, box, box);
     std::vector<std::pair<uint32_t, uint32_t>> out;
     for (uint64_t frame = 1; !p.complete() && frame < 1000; ++frame) {
         std::vector<gpu::TransferJob> jobs = p.plan(std::numeric_limits<uint64_t>::max(), frame);
@@ -87,6 +91,16 @@ TEST(PlannerTest, StepsAreCoarseThenDoublingCappedByMaxStepAndTheRest) {
     // A coarse step larger than the cap is cut to it; one larger than the count, to the count.
     EXPECT_EQ(stepsOfOneChunk({300, 128, 100}), (R{{0, 100}, {100, 200}, {200, 300}}));
     EXPECT_EQ(stepsOfOneChunk({48, 64, 256}), (R{{0, 48}}));
+    EXPECT_EQ(stepsOfOneChunk({400, 64, 1000}, TRANSFER_TRACE_UNLESS_SELF), (R{{0, 64}, {64, 128}, {128, 256}, {256, 400}}));
+}
+
+// A box-mode chunk (its sums keep every sample's old answer: its steps cost little, their showing does not) takes
+// the rest after its coarse step, in steps of at most maxStep.
+TEST(PlannerTest, BoxModeStepsAreCoarseThenTheRest) {
+    using R = std::vector<std::pair<uint32_t, uint32_t>>;
+    EXPECT_EQ(stepsOfOneChunk({400, 64, 1000}, TRANSFER_TRACE_BOX), (R{{0, 64}, {64, 400}}));
+    EXPECT_EQ(stepsOfOneChunk({400, 64, 256}, TRANSFER_TRACE_BOX), (R{{0, 64}, {64, 320}, {320, 400}}));
+    EXPECT_EQ(stepsOfOneChunk({48, 64, 256}, TRANSFER_TRACE_BOX), (R{{0, 48}}));
 }
 
 TEST(PlannerTest, SetMaxStepCapsTheFollowingSteps) {
