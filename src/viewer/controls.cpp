@@ -133,6 +133,9 @@ void Controls::clicks(const ControlInput& in, ControlTarget& target, Requests& o
     for (int b : in.events.buttonsPressed) {
         if (b != GLFW_MOUSE_BUTTON_LEFT || !plainLeft) continue;
         const Ray ray = cursorRay(camera_, in.cursorPixels, in.framebuffer);
+        // A press while a drag goes on: its release came earlier in this poll (a poll's presses and releases
+        // lose their order), so that drag ends here, before this press begins anything.
+        if (drag_) moveDrag(in, target, true, out);
         std::optional<Pick> hit = target.pick(ray);
         if (hit && state_.selected && hit->object == *state_.selected) {
             Drag d;
@@ -155,12 +158,15 @@ void Controls::clicks(const ControlInput& in, ControlTarget& target, Requests& o
 
 void Controls::mouseMotion(const ControlInput& in, ControlTarget& target, Requests& out) {
     // A release ends the drag after this frame's motion: a move and the release polled together still move.
-    const bool leftReleased = has(in.events.buttonsReleased, GLFW_MOUSE_BUTTON_LEFT);
+    // A poll with a press and a release of the left button and the button held after it saw the release
+    // first (the previous click's, on a slow frame): it does not end the drag that the press began.
+    const bool leftHeld = in.buttonsDown.count(GLFW_MOUSE_BUTTON_LEFT) != 0;
+    const bool leftReleased = has(in.events.buttonsReleased, GLFW_MOUSE_BUTTON_LEFT) &&
+                              !(leftHeld && has(in.events.buttonsPressed, GLFW_MOUSE_BUTTON_LEFT));
     // The cursor's motion in a poll that also saw a button go down does not orbit, pan, zoom or turn
     // anything: part of it (all, for a click at a new place: the move there, then the press) came before the
     // press, and a click whose release came a poll later turned the camera by the jump to where it clicked.
     const glm::dvec2 motion = in.events.buttonsPressed.empty() ? in.events.cursorDelta : glm::dvec2(0.0);
-    const bool leftHeld = in.buttonsDown.count(GLFW_MOUSE_BUTTON_LEFT) != 0;
     const bool left = in.mouseFree && leftHeld;
     const bool middle = in.mouseFree && in.buttonsDown.count(GLFW_MOUSE_BUTTON_MIDDLE);
     const bool right = in.mouseFree && in.buttonsDown.count(GLFW_MOUSE_BUTTON_RIGHT);

@@ -253,6 +253,58 @@ TEST(ControlsTest, ClickSelectsThenADragOfTheSelectionMovesItOnTheGround) {
     expectNear(glm::vec3(t.objects[1].state.worldFromObject[3]), origin);
 }
 
+// A slow frame polls the select click's release with the next press: the button is held after the poll, so
+// the release came first and the drag that press begins goes on (the viewer test's flake of 2026-12-21: the
+// drag ended where it began before the cursor moved). A release, then a press during a drag: that drag ends,
+// one edit, and the press begins the next.
+TEST(ControlsTest, AReleaseBeforeAPressInOnePollDoesNotEndTheDragThePressBegins) {
+    FakeTarget t;
+    t.cam.eye = {0, 5, 0.001f};
+    Controls c(config());
+    t.pickResult = Pick{1, glm::vec3(0, 0.5f, 0)};
+    ControlInput press = poll();
+    press.events.buttonsPressed = {GLFW_MOUSE_BUTTON_LEFT};
+    press.buttonsDown = {GLFW_MOUSE_BUTTON_LEFT};
+    ASSERT_EQ(frame(c, t, press).events, std::vector<std::string>{"selected Cube"});
+
+    ControlInput both = press;
+    both.events.buttonsReleased = {GLFW_MOUSE_BUTTON_LEFT};
+    Controls::Requests r = frame(c, t, both);
+    ASSERT_EQ(r.events, std::vector<std::string>{"drag started: Cube"});
+    EXPECT_TRUE(c.dragging());
+
+    ControlInput held = poll();
+    held.cursorPixels = {420, 180};
+    held.buttonsDown = {GLFW_MOUSE_BUTTON_LEFT};
+    frame(c, t, held);
+    const float moved = t.objects[1].state.worldFromObject[3].x;
+    EXPECT_GT(moved, 0.1f);
+
+    both.cursorPixels = held.cursorPixels;
+    t.pickResult = Pick{1, glm::vec3(t.objects[1].state.worldFromObject[3])}; // under the cursor now
+    r = frame(c, t, both); // released, pressed again on the cube at its new place
+    ASSERT_EQ(r.events.size(), 2u);
+    EXPECT_EQ(r.events[0].rfind("drag ended: Cube at (", 0), 0u) << r.events[0];
+    EXPECT_EQ(r.events[1], "drag started: Cube");
+    EXPECT_EQ(c.state().history.undoable(), 1u);
+    EXPECT_FLOAT_EQ(t.objects[1].state.worldFromObject[3].x, moved);
+
+    ControlInput click = press; // a press and its release in one poll, the button up after it: a click
+    click.buttonsDown.clear();
+    click.events.buttonsReleased = {GLFW_MOUSE_BUTTON_LEFT};
+    frame(c, t, held);
+    ControlInput release = poll();
+    release.cursorPixels = held.cursorPixels;
+    release.events.buttonsReleased = {GLFW_MOUSE_BUTTON_LEFT};
+    frame(c, t, release);
+    EXPECT_FALSE(c.dragging());
+    r = frame(c, t, click);
+    ASSERT_EQ(r.events.size(), 2u);
+    EXPECT_EQ(r.events[0], "drag started: Cube");
+    EXPECT_EQ(r.events[1].rfind("drag ended: Cube at (", 0), 0u) << r.events[1];
+    EXPECT_FALSE(c.dragging());
+}
+
 TEST(ControlsTest, ClickingEmptySpaceClearsTheSelection) {
     FakeTarget t;
     Controls c(config());
