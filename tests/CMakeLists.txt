@@ -46,6 +46,7 @@ add_executable(vkprt_gpu_tests
   cpu/reference_data.cpp)
 target_link_libraries(vkprt_gpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest)
 target_include_directories(vkprt_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(vkprt_gpu_tests PRIVATE PRT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(vkprt_gpu_tests PROPERTIES LABELS gpu DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:vkprt>

@@ -402,3 +402,46 @@ TEST_F(GpuTest, DeviceBakeEqualsTheReferenceAndTheCpuThroughACutOut) {
     }
     std::filesystem::remove_all(dir);
 }
+
+// Mirrored nodes as authored: every node of the sample building (../shared/data; skipped without it) has a
+// negative scale in each axis (a mirror, det < 0). Its triangles face where their normals point once wound the
+// other way round (glTF's rule; wound as stored, almost none would), and the device bake of the file equals the
+// reference's vertex by vertex (the reference winds and frames mirrored objects by its own code). No file there
+// uses KHR_mesh_quantization; Gltf.QuantizedAttributesAndMirroredNodes covers it on a generated file.
+TEST_F(GpuTest, DeviceBakeEqualsTheReferenceOnTheSampleBuildingsMirroredNodes) {
+    const std::filesystem::path file =
+        std::filesystem::path(PRT_SHARED_DATA_DIR) / "scenes" / "sample_building" / "subpass_scene_opaque.gltf";
+    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent (../shared/data is not here)";
+    Result<Scene> scene = loadScene(file.string());
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    // Facing: per triangle, the world winding normal (reversed under a mirror) against the world vertex normals.
+    uint32_t mirroredObjects = 0;
+    size_t facing = 0, facingAsStored = 0, triangles = 0;
+    for (const Object& o : scene->objects) {
+        const glm::mat3 m(o.worldFromObject);
+        const bool mirrored = glm::determinant(m) < 0.0f;
+        mirroredObjects += mirrored;
+        const glm::mat3 normalMatrix = glm::transpose(glm::inverse(m));
+        const Mesh& mesh = scene->meshes[o.mesh];
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+            glm::vec3 p[3], n(0.0f);
+            for (int k = 0; k < 3; ++k) {
+                p[k] = glm::vec3(o.worldFromObject * glm::vec4(mesh.positions[mesh.indices[t + k]], 1.0f));
+                n += normalMatrix * mesh.normals[mesh.indices[t + k]];
+            }
+            const glm::vec3 winding = glm::cross(p[1] - p[0], p[2] - p[0]);
+            if (glm::length(winding) == 0.0f || glm::length(n) < 1e-6f) continue;
+            ++triangles;
+            const bool along = glm::dot(winding, n) > 0.0f;
+            facing += mirrored ? !along : along;
+            facingAsStored += along;
+        }
+    }
+    ASSERT_EQ(mirroredObjects, scene->objects.size()) << "the file is not the one this test was written for";
+    ASSERT_GT(triangles, 1000u);
+    std::printf("sample building: %u objects, all mirrored; of %zu triangles %.4f face their normals (%.4f wound as "
+                "stored)\n", mirroredObjects, triangles, double(facing) / triangles, double(facingAsStored) / triangles);
+    EXPECT_GT(double(facing) / triangles, 0.99);
+    EXPECT_LT(double(facingAsStored) / triangles, 0.01);
+    bakeAndCompare(context(), *scene, {32, 3, 23, false}, "sample building");
+}
