@@ -161,6 +161,7 @@ void main() {
     PRT_UNROLL for (int i = 0; i < COEFFS; ++i) acc[i] = 0.0;
     uint traced = 0u, lastHit = 0xFFFFFFFFu;
     const uint bitBase = v * 2u * params.bitWords;
+    const bool keepBits = params.bitWords != 0u; // 0: an offline bake's pass, TRANSFER_TRACE_ALL only (no bits)
 #define SH_ADD_WEIGHTED(i, value) acc[i] += c * (value);
     const bool delta = job.mode != TRANSFER_TRACE_ALL; // sums of every sample kept, changes added
     // TRANSFER_TRACE_BOX: a cone per box around the directions from the origin that can reach it, turned
@@ -198,7 +199,8 @@ void main() {
     // default scene's short rays.)
     for (uint word = job.firstSample / 32u; word * 32u < job.sampleEnd; ++word) {
         uint lo = max(job.firstSample, word * 32u), hi = min(job.sampleEnd, word * 32u + 32u);
-        uint blockedBits = bits[bitBase + word], selfBits = bits[bitBase + params.bitWords + word];
+        uint blockedBits = keepBits ? bits[bitBase + word] : 0u;
+        uint selfBits = keepBits ? bits[bitBase + params.bitWords + word] : 0u;
         const uint oldBlocked = blockedBits;
         // The word's samples to trace. On the way, directions below the horizon (samples, not rays) and, in the
         // update modes, those whose answer the bits keep.
@@ -306,8 +308,10 @@ void main() {
             float c = (blockedBits & (1u << k)) != 0u ? -ts.c : ts.c;
             SH_BASIS_BODY(s, BANDS, SH_ADD_WEIGHTED)
         }
-        bits[bitBase + word] = blockedBits;
-        bits[bitBase + params.bitWords + word] = selfBits;
+        if (keepBits) {
+            bits[bitBase + word] = blockedBits;
+            bits[bitBase + params.bitWords + word] = selfBits;
+        }
     }
     uint sumBase = v * 2u * uint(COEFFS);
     bool firstBatch = job.firstSample == 0u;

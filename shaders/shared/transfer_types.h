@@ -96,7 +96,8 @@ struct TransferParams {
     uint tlasRoot;
     uint sentinel;        // always 2: the trip count of the loop that detects lavapipe's loop budget running out
     float contact;        // rayHitsTriangle's contact band: 2 epsilon
-    uint bitWords;        // uints per vertex and kind in the bit buffer: ceil(samples / 32)
+    uint bitWords;        // uints per vertex and kind in the bit buffer: ceil(samples / 32); 0: none kept
+                          // (an offline bake's pass: TRANSFER_TRACE_ALL jobs only)
     uint samples;         // the full count per vertex
     uint instanceTexel;   // where the instances begin in the BVH array (bvh_types.h), in texels
     uint triangleTexel;   // where the triangles begin

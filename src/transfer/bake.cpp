@@ -36,7 +36,6 @@ Error interrupted(const BakeRequest& request, const std::string& cacheFile, cons
 vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeRequest& request) {
     PRT_ASSERT(ctx || request.cpu, "a device bake needs a Vulkan context");
     Baked out;
-    const uint32_t vertices = uint32_t(scene.vertexCount());
     uint64_t key = 0;
     if (!request.cacheDir.empty()) {
         CacheLookup found = lookUpCache(request.cacheDir, scene, request.scenePath, request.settings, request.variant);
@@ -72,9 +71,8 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     if (request.cpu) {
         out.result = bakeCpu(inputs, out.bvh, request.settings, 0, progress);
     } else {
-        if (Status st = checkTransferLimits(*ctx, vertices, request.settings); !st)
-            return Error{request.scenePath + ": " + st.error().message};
-        out.pass = std::make_unique<TransferPass>(*ctx, out.bvh, inputs, request.settings);
+        // No per-sample bits (nothing here updates): any sample count fits the device's buffer range.
+        out.pass = std::make_unique<TransferPass>(*ctx, out.bvh, inputs, request.settings, TransferPass::SampleBits::None);
         out.result = out.pass->bake({.batchVertices = request.batchVertices, .chunkSeconds = request.chunkSeconds,
                                      .maxChunkJobs = request.maxChunkJobs, .progress = progress});
     }

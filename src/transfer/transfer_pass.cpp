@@ -109,7 +109,7 @@ Status checkTransferLimits(const vk::Context& ctx, uint32_t vertices, const tran
 }
 
 TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const transfer::Inputs& inputs,
-                           const transfer::Settings& settings)
+                           const transfer::Settings& settings, SampleBits sampleBits)
     : ctx_(ctx), settings_(settings), d_(std::make_unique<Device>()) {
     vertexCount_ = uint32_t(inputs.vertices.size());
     contact_ = transfer::contactBand(inputs);
@@ -144,8 +144,9 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                 vk::MemoryKind::DeviceLocal, "visibility sets", families);
-    bitWords_ = (settings.samples + 31) / 32;
-    d_->bits = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * 2 * bitWords_ * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+    bitWords_ = sampleBits == SampleBits::Kept ? (settings.samples + 31) / 32 : 0; // 0: the shader keeps none
+    d_->bits = vk::Buffer(ctx, std::max<VkDeviceSize>(VkDeviceSize(vertexCount_) * 2 * bitWords_ * 4, 4),
+                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                           vk::MemoryKind::DeviceLocal, "transfer bits", families);
     // A loop budget only on llvmpipe; elsewhere one dispatch may take every sample.
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
@@ -371,6 +372,8 @@ void TransferPass::recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_
     vkCmdDispatch(cmd, jobCount, 1, 1);
 }
 
+uint64_t TransferPass::sampleBitsBytes() const { return d_->bits.size(); }
+
 void TransferPass::recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<const gpu::TransferJob> jobs) {
     PRT_ASSERT(slot < kSlots, "slot out of range");
     PRT_ASSERT(jobs.size() <= jobCapacity_, "more jobs than one list holds");
@@ -381,6 +384,7 @@ void TransferPass::recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<cons
         PRT_ASSERT(j.firstSample < j.sampleEnd && j.sampleEnd <= settings_.samples, "job sample range out of order");
         PRT_ASSERT(j.sampleEnd - j.firstSample <= samplesPerDispatch_, "job longer than a dispatch may be");
         PRT_ASSERT(j.mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown job mode");
+        PRT_ASSERT(j.mode == TRANSFER_TRACE_ALL || bitWords_ != 0, "an update job on a pass that keeps no sample bits");
     }
     jobCount_[slot] = uint32_t(jobs.size());
     // The slot's list and per-job ray counts were last used by the dispatch of kSlots frames ago, which has

@@ -38,8 +38,13 @@ class TransferPass {
 public:
     static constexpr uint32_t kSlots = 2; // output areas and job lists: one per frame in flight
 
+    // Kept: every traced ray leaves its answer in the per-sample bits (the frame loop's updates need them).
+    // None: the offline bake's pass (`vkprt bake`, `render`), which runs only TRANSFER_TRACE_ALL jobs and never
+    // reads them: the bits buffer is one word, so the sample count has no limit from maxStorageBufferRange
+    // (checkTransferLimits is for kept bits) and the result is the same bit for bit.
+    enum class SampleBits { Kept, None };
     TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const transfer::Inputs& inputs,
-                 const transfer::Settings& settings);
+                 const transfer::Settings& settings, SampleBits sampleBits = SampleBits::Kept);
     ~TransferPass();
 
     // ---- offline ----
@@ -103,6 +108,8 @@ public:
     // the loop budget).
     void setSamplesPerDispatch(uint32_t samples);
     uint32_t vertexCount() const { return vertexCount_; }
+    bool keepsSampleBits() const { return bitWords_ != 0; }
+    uint64_t sampleBitsBytes() const; // the per-sample bits buffer's size
     uint32_t jobCapacity() const { return jobCapacity_; } // jobs one recordJobs takes at most
     const vk::Buffer& shownTransfer() const { return shown_; }
     uint32_t shownStrideBytes() const; // per vertex, in the shown-transfer buffer

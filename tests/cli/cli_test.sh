@@ -199,15 +199,16 @@ grep -q '"from_cache": false' "$tmp/bake3" || fail "a corrupt cache was used"
 "$vkprt" bake "$scene" --samples 64 --bands 4 --json --cache "$tmp/cache" >"$tmp/bake4" 2>/dev/null
 grep -q '"from_cache": true' "$tmp/bake4" || fail "the corrupt cache was not rebuilt"
 
-# More samples than the device's storage buffers can hold per-sample bits for: one line naming the file and the
-# most samples that fit, exit 2, before any bake (lavapipe: 128 MiB; the chessboard fits 3,712).
-for args in "bake" "render --no-cache --out $tmp/limit.png"; do
-  "$vkprt" $args "$src/scenes/chess/chess.gltf" --samples 65536 --quiet >"$tmp/limit.out" 2>"$tmp/limit.err"
-  status=$?
-  [[ $status -eq 2 && $(wc -l <"$tmp/limit.err") -eq 1 ]] &&
-    grep -q "chess.gltf: 143778 vertices at 65536 samples need .* MiB of per-sample bits, beyond the device's .* storage-buffer range: at most [0-9]* samples on this scene" "$tmp/limit.err" ||
-    fail "${args%% *} past the storage-buffer range: exit $status: $(cat "$tmp/limit.err")"
-done
+# More samples than the device's storage buffers can hold per-sample bits for, where updates need them (bench;
+# view alike): one line naming the file and the most samples that fit, exit 2, before any bake (lavapipe:
+# 128 MiB; the chessboard fits 3,712). bake and render keep no bits and take any count
+# (GpuTest.OfflineBakeKeepsNoSampleBitsSoItsSampleCountHasNoBufferLimit).
+"$vkprt" bench "$src/scenes/chess/chess.gltf" --samples 65536 --script "$src/scenes/scripts/chess_knight.json" \
+  --report "$tmp/limit.json" >"$tmp/limit.out" 2>"$tmp/limit.err"
+status=$?
+[[ $status -eq 2 && $(wc -l <"$tmp/limit.err") -eq 1 && ! -e "$tmp/limit.json" ]] &&
+  grep -q "chess.gltf: 143778 vertices at 65536 samples need .* MiB of per-sample bits, beyond the device's .* storage-buffer range: at most [0-9]* samples on this scene" "$tmp/limit.err" ||
+  fail "bench past the storage-buffer range: exit $status: $(cat "$tmp/limit.err")"
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures CLI check(s) failed"

@@ -188,6 +188,47 @@ TEST_F(GpuTest, StoppedBakeLeavesTheCacheAsItWas) {
     std::filesystem::remove_all(dir);
 }
 
+// The offline bake keeps no per-sample bits (nothing it does reads them): a pass without them bakes the same
+// result bit for bit as one with them, in a one-word bits buffer; and bakeScene takes the chessboard at 65,536
+// samples, four times the samples its bits would have room for in a storage buffer on lavapipe (a bake of
+// 10^10 vertex samples: the test stops it after its first chunk; `vkprt bake` runs it to the end).
+TEST_F(GpuTest, OfflineBakeKeepsNoSampleBitsSoItsSampleCountHasNoBufferLimit) {
+    const Scene scene = loadDefault();
+    const transfer::Settings settings{512, 4, 9, false};
+    const bvh::BvhScene bvh = bvh::buildBvh(scene);
+    const transfer::Inputs inputs = transfer::prepareInputs(scene, settings);
+    TransferPass kept(context(), bvh, inputs, settings);
+    TransferPass none(context(), bvh, inputs, settings, TransferPass::SampleBits::None);
+    EXPECT_TRUE(kept.keepsSampleBits());
+    EXPECT_FALSE(none.keepsSampleBits());
+    EXPECT_EQ(kept.sampleBitsBytes(), uint64_t(inputs.vertices.size()) * 2 * (512 / 32) * 4);
+    EXPECT_EQ(none.sampleBitsBytes(), 4u);
+    TransferPass::BakeOptions chunked;
+    chunked.maxChunkJobs = 16;
+    expectIdentical(none.bake(chunked), kept.bake(chunked));
+
+    Result<Scene> chess = loadScene(PRT_SOURCE_DIR "/scenes/chess/chess.gltf");
+    ASSERT_TRUE(chess.ok()) << chess.error().message;
+    transfer::BakeRequest request;
+    request.settings = {65536, 3, 1, false};
+    request.scenePath = chess->path;
+    request.maxChunkJobs = 4;
+    Status limit = checkTransferLimits(context(), uint32_t(chess->vertexCount()), request.settings);
+    if (limit) GTEST_SKIP() << "this device's storage buffers would hold the bits too";
+    int calls = 0;
+    uint64_t done = 0;
+    request.progress = [&](const transfer::BakeProgress& p) {
+        done = p.doneVertexSamples;
+        return ++calls < 1;
+    };
+    Result<transfer::Baked> baked = transfer::bakeScene(&context(), *chess, request);
+    ASSERT_FALSE(baked);
+    EXPECT_NE(baked.error().message.find("bake interrupted at "), std::string::npos)
+        << "not refused by the bits' limit (" << limit.error().message << "), but " << baked.error().message;
+    EXPECT_EQ(calls, 1);
+    EXPECT_GT(done, 0u);
+}
+
 // A chunked bake (chunks that end inside dispatch groups and sample ranges) under synchronisation validation: the
 // barriers between chunks and around the counters' readback leave no hazard.
 TEST(GpuSyncValidation, ChunkedBakeReportsNothing) {
