@@ -84,11 +84,11 @@ void BakeFront::printSummary(const Scene& scene, const transfer::Baked& baked) c
     std::printf("{\"scene\": %s, \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
                 "\"samples_per_vertex\": %u, \"seed\": %u, \"rays_traced\": %llu, \"bvh_build_s\": %.6f, "
                 "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": %s, "
-                "\"from_cache\": %s, \"version\": %s, \"commit\": %s}\n",
+                "\"from_cache\": %s, \"resumed\": %s, \"version\": %s, \"commit\": %s}\n",
                 json::quote(scene.path).c_str(), scene.objects.size(), r.vertexCount, scene.triangleCount(), r.bands,
                 r.samples, request_.settings.seed, (unsigned long long)r.raysTraced, baked.bvhSeconds, r.seconds,
                 double(r.raysTraced) / seconds, samples / seconds, json::quote(r.device).c_str(),
-                baked.fromCache ? "true" : "false", json::quote(version()).c_str(), json::quote(commit()).c_str());
+                baked.fromCache ? "true" : "false", baked.resumed ? "true" : "false", json::quote(version()).c_str(), json::quote(commit()).c_str());
 }
 } // namespace
 

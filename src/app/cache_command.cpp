@@ -18,10 +18,12 @@ const cli::Command kCacheSpec = {
     "cache", "list|clear", 1, 1, "list the bake cache's files, or delete them",
     "list: one line per cache file (*.prtcache) in the cache folder: its name and size, the scene file it was\n"
     "baked from and whether that still exists, samples, bands and seed, which vkprt baked it on which device;\n"
-    "old-format, corrupt and foreign files are listed as such. The last line counts them.\n"
-    "clear: deletes the vkprt cache files there (those that start with the cache's magic: sound, old-format or\n"
-    "corrupt), or with --scene only those baked from SCENE, and prints each one it deleted; nothing else in the\n"
-    "folder is touched. A folder that does not exist or cannot be read is an error (exit status 2)."};
+    "and per partial bake (*.prtcache.partial: a stopped bake's finished part, which the next bake of the same\n"
+    "scene and settings resumes) its share of the bake; old-format, corrupt and foreign files are listed as\n"
+    "such. The last line counts them.\n"
+    "clear: deletes the vkprt cache files and partial bakes there (those that start with their magic: sound,\n"
+    "old-format or corrupt), or with --scene only those of SCENE, and prints each one it deleted; nothing else\n"
+    "in the folder is touched. A folder that does not exist or cannot be read is an error (exit status 2)."};
 
 namespace {
 namespace fs = std::filesystem;
@@ -41,6 +43,20 @@ std::string sizeText(uint64_t bytes) {
 
 // What a file is, after its name and size on the line `cache list` prints.
 std::string describe(const CacheFileInfo& info) {
+    if (info.partial && info.kind == CacheFileKind::Sound) {
+        std::error_code ec;
+        const bool exists = !info.scene.empty() && fs::exists(info.scene, ec);
+        char done[32];
+        std::snprintf(done, sizeof done, "%d%%", int(info.doneFraction * 100.0));
+        const transfer::Settings& s = info.settings;
+        return std::string("partial bake, ") + done + " done (the next bake resumes it), " +
+               (info.scene.empty() ? std::string("scene not recorded") :
+                                     "scene " + info.scene + (exists ? " (exists)" : " (missing)")) +
+               ", " + std::to_string(s.samples) + " samples, " + std::to_string(s.bands) + " bands, seed " +
+               std::to_string(s.seed) + (s.halfPrecision ? ", fp16" : "") + ", " + std::to_string(info.vertexCount) +
+               " vertices";
+    }
+    const std::string what = info.partial ? "partial bake" : "cache";
     switch (info.kind) {
     case CacheFileKind::Sound: {
         std::error_code ec;
@@ -53,8 +69,8 @@ std::string describe(const CacheFileInfo& info) {
                " vertices, baked by " + info.writer + " on " + info.device;
     }
     case CacheFileKind::OldFormat: return "stale: written by an older vkprt (" + info.problem + "), no longer read";
-    case CacheFileKind::Corrupt: return "corrupt (" + info.problem + ")";
-    case CacheFileKind::Foreign: return "not a vkprt cache (" + info.problem + ")";
+    case CacheFileKind::Corrupt: return (info.partial ? "corrupt partial bake (" : "corrupt (") + info.problem + ")";
+    case CacheFileKind::Foreign: return "not a vkprt " + what + " (" + info.problem + ")";
     case CacheFileKind::Unreadable: return "unreadable (" + info.problem + ")";
     }
     return "";
@@ -66,7 +82,14 @@ bool isVkprtCache(const CacheFileInfo& info) {
            info.kind == CacheFileKind::Corrupt;
 }
 
-// The *.prtcache files in `dir` (not its subfolders; not symbolic links, which may point anywhere), by name.
+// What a file of cacheFiles() is: a cache or a partial bake, by its name.
+CacheFileInfo inspect(const fs::path& file) {
+    return file.extension() == ".partial" ? transfer::inspectPartialBake(file.string())
+                                          : transfer::inspectCache(file.string());
+}
+
+// The *.prtcache and *.prtcache.partial files in `dir` (not its subfolders; not symbolic links, which may point
+// anywhere), by name.
 Result<std::vector<fs::path>> cacheFiles(const std::string& dir) {
     std::error_code ec;
     const fs::file_status status = fs::status(dir, ec);
@@ -76,8 +99,10 @@ Result<std::vector<fs::path>> cacheFiles(const std::string& dir) {
     std::vector<fs::path> files;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         std::error_code typeError;
-        if (it->path().extension() == ".prtcache" && it->is_regular_file(typeError) && !it->is_symlink(typeError))
-            files.push_back(it->path());
+        const fs::path& path = it->path();
+        const bool named = path.extension() == ".prtcache" ||
+                           (path.extension() == ".partial" && path.stem().extension() == ".prtcache");
+        if (named && it->is_regular_file(typeError) && !it->is_symlink(typeError)) files.push_back(path);
     }
     if (ec) return fileError(dir, "cannot read the cache folder: " + ec.message());
     std::sort(files.begin(), files.end());
@@ -122,7 +147,7 @@ int CacheFront::list(const std::vector<fs::path>& files) const {
     size_t count = 0;
     uint64_t totalBytes = 0;
     for (const fs::path& file : files) {
-        const CacheFileInfo info = transfer::inspectCache(file.string());
+        const CacheFileInfo info = inspect(file);
         if (!selected(info)) continue;
         std::printf("%s: %s, %s\n", file.filename().string().c_str(), sizeText(info.sizeBytes).c_str(),
                     describe(info).c_str());
@@ -138,7 +163,7 @@ int CacheFront::clear(const std::vector<fs::path>& files) const {
     uint64_t totalBytes = 0;
     int status = kExitOk;
     for (const fs::path& file : files) {
-        const CacheFileInfo info = transfer::inspectCache(file.string());
+        const CacheFileInfo info = inspect(file);
         const std::string name = file.filename().string();
         if (!isVkprtCache(info)) {
             if (scene_.empty()) std::printf("kept %s: %s\n", name.c_str(), describe(info).c_str());
@@ -153,7 +178,7 @@ int CacheFront::clear(const std::vector<fs::path>& files) const {
             continue;
         }
         const bool named = info.kind == CacheFileKind::Sound && !info.scene.empty();
-        const std::string what = named ? "scene " + info.scene : describe(info);
+        const std::string what = named ? (info.partial ? "partial bake of scene " : "scene ") + info.scene : describe(info);
         std::printf("deleted %s: %s\n", name.c_str(), what.c_str());
         ++count;
         totalBytes += info.sizeBytes;

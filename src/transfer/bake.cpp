@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include <glm/gtc/packing.hpp>
 
@@ -22,14 +23,15 @@ std::string millions(uint64_t n) {
     return text;
 }
 
-// The one line a stopped bake reports.
-Error interrupted(const BakeRequest& request, const std::string& cacheFile, const BakeProgress& last) {
+// The one line a stopped bake reports (`partial`: what became of its finished part, "" without a cache).
+Error interrupted(const BakeRequest& request, const std::string& cacheFile, const BakeProgress& last,
+                  const std::string& partial) {
     const double share = last.totalVertexSamples ? double(last.doneVertexSamples) / double(last.totalVertexSamples) : 0.0;
     char percent[16];
     std::snprintf(percent, sizeof percent, "%d%%", int(share * 100.0));
     return Error{request.scenePath + ": bake interrupted at " + percent + " (" + millions(last.doneVertexSamples) +
                  " of " + millions(last.totalVertexSamples) + " vertex samples)" +
-                 (cacheFile.empty() ? "" : "; the cache was not written")};
+                 (cacheFile.empty() ? "" : "; the cache was not written") + partial};
 }
 } // namespace
 
@@ -73,14 +75,49 @@ vkprt::Result<Baked> bakeScene(vk::Context* ctx, const Scene& scene, const BakeR
     } else {
         // No per-sample bits (nothing here updates): any sample count fits the device's buffer range.
         out.pass = std::make_unique<TransferPass>(*ctx, out.bvh, inputs, request.settings, TransferPass::SampleBits::None);
-        out.result = out.pass->bake({.batchVertices = request.batchVertices, .chunkSeconds = request.chunkSeconds,
-                                     .maxChunkJobs = request.maxChunkJobs, .progress = progress});
+        TransferPass::BakeOptions options{.batchVertices = request.batchVertices, .chunkSeconds = request.chunkSeconds,
+                                          .maxChunkJobs = request.maxChunkJobs, .progress = progress};
+        // With a cache: a partial bake beside it (one that Ctrl-C stopped) is resumed, and a stopped bake leaves one.
+        const std::string partial = out.cacheFile.empty() ? "" : partialBakePath(out.cacheFile);
+        const uint32_t vertices = uint32_t(scene.vertexCount()), objects = uint32_t(scene.objects.size());
+        const BakeStateShape shape = out.pass->bakeStateShape();
+        PartialLoad resume;
+        BakeState stopped;
+        if (!partial.empty()) {
+            resume = loadPartialBake(partial, key, request.settings, vertices, objects, shape);
+            if (resume.state == CacheState::Loaded) {
+                options.resume = &resume.bake;
+                log::info(resume.message);
+                const double total = double(vertices) * request.settings.samples;
+                out.cacheNote += "; resumed " + partial + " (stopped at " +
+                                 std::to_string(int(100.0 * double(resume.bake.doneVertexSamples) / total)) + "%)";
+            } else if (!resume.message.empty()) {
+                log::warning(resume.message);
+            }
+            options.stoppedState = &stopped;
+        }
+        out.result = out.pass->bake(options);
+        if (out.result.stopped) {
+            std::string kept;
+            if (!partial.empty()) {
+                Status saved = savePartialBake(partial, key, request.settings, vertices, objects, shape, stopped,
+                                               request.scenePath);
+                kept = saved ? "; its finished part is in " + partial + ", where the next bake resumes"
+                             : "; its finished part was not kept (" + saved.error().message + ")";
+            }
+            return interrupted(request, out.cacheFile, last, kept);
+        }
+        out.resumed = options.resume != nullptr;
     }
-    if (out.result.stopped) return interrupted(request, out.cacheFile, last);
+    if (out.result.stopped) return interrupted(request, out.cacheFile, last, "");
     if (!out.cacheFile.empty()) {
         // A cache that cannot be written costs the next run a bake, nothing more: a warning, not a failure.
         Status s = saveCache(out.cacheFile, key, request.settings, out.result, request.scenePath);
         if (!s) log::warning(s.error().message);
+        if (s) { // the partial bake, resumed or stale, is of no more use
+            std::error_code ec;
+            std::filesystem::remove(partialBakePath(out.cacheFile), ec);
+        }
         out.cacheNote += (out.cacheNote.empty() ? "" : "; ") + (s ? "wrote " + out.cacheFile : s.error().message);
     }
     return out;

@@ -32,6 +32,7 @@ struct Baked {
     std::string cacheFile;      // empty without a cache
     std::string cacheNote;      // what happened to the cache, one line ("loaded", "written", "stale: ...")
     bool fromCache = false;
+    bool resumed = false;       // the bake went on from a partial bake (a stopped one) beside the cache file
     std::unique_ptr<TransferPass> pass; // set when baked on the device: its shownTransfer() is ready to shade
 };
 

@@ -17,6 +17,7 @@
 #include "core/file_io.h"
 #include "core/version.h"
 #include "shared/sh_basis.h"
+#include "shared/transfer_types.h"
 
 namespace vkprt::transfer {
 
@@ -442,6 +443,206 @@ CacheFileInfo inspectCache(const std::string& path) {
         return info;
     } catch (const std::exception& e) { // as loadCache: out of memory reading a huge file
         return CacheFileInfo{.kind = CacheFileKind::Unreadable, .problem = std::string("cannot read: ") + e.what()};
+    }
+}
+
+namespace {
+
+constexpr uint8_t kPartialMagic[8] = {'V', 'K', 'P', 'R', 'T', 'R', 0, 1};
+
+struct PartialHeader {
+    uint32_t formatVersion, sceneBytes;
+    uint64_t key;
+    uint32_t bands, samples, seed, flags;
+    uint32_t vertexCount, objectCount, samplesPerDispatch, reserved;
+    uint64_t nextItem, doneVertexSamples;
+    double seconds;
+    uint32_t words[4]; // sums, outputs, visibility, counters
+};
+
+PartialHeader readPartialHeader(const uint8_t* p) {
+    PartialHeader h{le32(p + 8),  le32(p + 12), le64(p + 16), le32(p + 24), le32(p + 28), le32(p + 32),
+                    le32(p + 36), le32(p + 40), le32(p + 44), le32(p + 48), le32(p + 52), le64(p + 56),
+                    le64(p + 64), std::bit_cast<double>(le64(p + 72)), {}};
+    for (int i = 0; i < 4; ++i) h.words[i] = le32(p + 80 + 4 * i);
+    return h;
+}
+
+// Whether `bytes` are a sound partial bake of this format (then `h` is filled); else what and why.
+Verdict examinePartial(const std::vector<uint8_t>& bytes, PartialHeader& h) {
+    const uint8_t* p = bytes.data();
+    auto corruptBecause = [](std::string why) { return Verdict{CacheFileKind::Corrupt, std::move(why)}; };
+    if (bytes.size() < sizeof kPartialMagic || std::memcmp(p, kPartialMagic, sizeof kPartialMagic) != 0)
+        return {CacheFileKind::Foreign, bytes.empty() ? "empty file" : "wrong magic"};
+    if (bytes.size() < kPartialHeaderBytes + kChecksumBytes)
+        return corruptBecause("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header");
+    h = readPartialHeader(p);
+    if (h.formatVersion != kPartialFormatVersion)
+        return corruptBecause("format version " + std::to_string(h.formatVersion) + ", this build reads " +
+                              std::to_string(kPartialFormatVersion));
+    if (h.sceneBytes > kCacheMaxSceneBytes) return corruptBecause("scene path size " + std::to_string(h.sceneBytes));
+    uint64_t expectedBytes = uint64_t(kPartialHeaderBytes) + h.sceneBytes + kChecksumBytes;
+    for (uint32_t w : h.words) expectedBytes += uint64_t(w) * 4;
+    if (bytes.size() != expectedBytes)
+        return corruptBecause((bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") +
+                              std::to_string(bytes.size()) + " bytes, the header says " + std::to_string(expectedBytes));
+    Fnv1a64 checksum;
+    checksum.bytes(p, bytes.size() - kChecksumBytes);
+    if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return corruptBecause("checksum mismatch");
+    if (h.bands < 1 || h.bands > SH_MAX_BANDS) return corruptBecause("band count " + std::to_string(h.bands));
+    if ((h.flags & ~kFlagHalf) != 0) return corruptBecause("unknown flags");
+    if (h.reserved != 0) return corruptBecause("reserved field not zero");
+    if (h.samplesPerDispatch < 1 || h.samplesPerDispatch > h.samples) return corruptBecause("samples per dispatch");
+    if (h.doneVertexSamples > uint64_t(h.vertexCount) * h.samples) return corruptBecause("more work done than the bake has");
+    if (!std::isfinite(h.seconds) || h.seconds < 0.0) return corruptBecause("bake time");
+    if (vkprt::Result<std::string> sc = plainText(p + kPartialHeaderBytes, h.sceneBytes); !sc)
+        return corruptBecause("scene path field: " + sc.error().message);
+    return {CacheFileKind::Sound, ""};
+}
+
+PartialLoad partialProblem(CacheState state, const std::string& path, const std::string& what) {
+    PartialLoad out;
+    out.state = state;
+    out.message = fileError(path, what + "; baking from the start").message;
+    return out;
+}
+
+PartialLoad loadPartialUnguarded(const std::string& path, uint64_t key, const Settings& settings, uint32_t vertexCount,
+                                 uint32_t objectCount, const BakeStateShape& shape) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status status = fs::status(path, ec);
+    if (status.type() == fs::file_type::not_found) return PartialLoad{};
+    if (ec || !fs::is_regular_file(status))
+        return partialProblem(CacheState::Corrupt, path, "unusable partial bake (" + (ec ? ec.message() : "not a regular file") + ")");
+    vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
+    if (!read) return partialProblem(CacheState::Corrupt, path, "unusable partial bake (" + read.error().message + ")");
+    PartialHeader h{};
+    const Verdict verdict = examinePartial(read.value(), h);
+    if (verdict.kind != CacheFileKind::Sound)
+        return partialProblem(CacheState::Corrupt, path, "corrupt partial bake (" + verdict.problem + ")");
+    std::string why;
+    if (h.bands != uint32_t(settings.bands)) why = changed("bands", h.bands, uint32_t(settings.bands));
+    else if (h.samples != settings.samples) why = changed("samples", h.samples, settings.samples);
+    else if (h.seed != settings.seed) why = changed("seed", h.seed, settings.seed);
+    else if (((h.flags & kFlagHalf) != 0) != settings.halfPrecision) why = ": fp16 differs";
+    else if (h.vertexCount != vertexCount) why = changed("vertices", h.vertexCount, vertexCount);
+    else if (h.objectCount != objectCount) why = changed("objects", h.objectCount, objectCount);
+    else if (h.key != key) why = " ";
+    if (!why.empty())
+        return partialProblem(CacheState::Stale, path, "stale partial bake (the scene or the settings changed" +
+                                                          (why == " " ? std::string() : why) + ")");
+    const uint64_t want[4] = {shape.sumWords, shape.outputWords, shape.visibilityWords, shape.counterWords};
+    for (int i = 0; i < 4; ++i)
+        if (h.words[i] != want[i]) return partialProblem(CacheState::Corrupt, path, "corrupt partial bake (array sizes)");
+    const uint64_t items = uint64_t((h.samples + h.samplesPerDispatch - 1) / h.samplesPerDispatch) * shape.jobCount;
+    if (h.nextItem == 0 || h.nextItem >= items)
+        return partialProblem(CacheState::Corrupt, path, "corrupt partial bake (its place in the bake)");
+    PartialLoad out;
+    out.state = CacheState::Loaded;
+    out.bake.samplesPerDispatch = h.samplesPerDispatch;
+    out.bake.nextItem = h.nextItem;
+    out.bake.doneVertexSamples = h.doneVertexSamples;
+    out.bake.seconds = h.seconds;
+    const uint8_t* at = read.value().data() + kPartialHeaderBytes;
+    out.scene.assign(reinterpret_cast<const char*>(at), h.sceneBytes);
+    at += h.sceneBytes;
+    std::vector<uint32_t>* arrays[4] = {&out.bake.sums, &out.bake.outputs, &out.bake.visibility, &out.bake.counters};
+    for (int i = 0; i < 4; ++i) {
+        arrays[i]->resize(h.words[i]);
+        for (uint32_t& w : *arrays[i]) {
+            w = le32(at);
+            at += 4;
+        }
+    }
+    if (out.bake.counters.size() > TRANSFER_RAY_COUNTERS && out.bake.counters[TRANSFER_RAY_COUNTERS] != 0)
+        return partialProblem(CacheState::Corrupt, path, "corrupt partial bake (a dispatch ran out of its loop budget)");
+    out.message = fileError(path, "resuming the stopped bake at " +
+                                      std::to_string(int(100.0 * double(h.doneVertexSamples) /
+                                                         std::max(1.0, double(h.vertexCount) * h.samples))) +
+                                      "%").message;
+    return out;
+}
+
+} // namespace
+
+std::string partialBakePath(const std::string& cacheFile) { return cacheFile + ".partial"; }
+
+Status savePartialBake(const std::string& path, uint64_t key, const Settings& settings, uint32_t vertexCount,
+                       uint32_t objectCount, const BakeStateShape& shape, const BakeState& state,
+                       const std::string& scenePath) {
+    const std::vector<uint32_t>* arrays[4] = {&state.sums, &state.outputs, &state.visibility, &state.counters};
+    const uint64_t want[4] = {shape.sumWords, shape.outputWords, shape.visibilityWords, shape.counterWords};
+    for (int i = 0; i < 4; ++i)
+        if (arrays[i]->size() != want[i] || want[i] > UINT32_MAX)
+            return fileError(path, "cannot save the partial bake: its arrays do not fit the bake");
+    const std::string scene = cacheScenePath(scenePath);
+    if (scene.size() > kCacheMaxSceneBytes)
+        return fileError(path, "cannot save the partial bake: the scene's path is longer than " +
+                                   std::to_string(kCacheMaxSceneBytes) + " bytes");
+    ByteWriter w;
+    w.out.assign(std::begin(kPartialMagic), std::end(kPartialMagic));
+    w.u32(kPartialFormatVersion);
+    w.u32(uint32_t(scene.size()));
+    w.u64(key);
+    w.u32(uint32_t(settings.bands));
+    w.u32(settings.samples);
+    w.u32(settings.seed);
+    w.u32(settings.halfPrecision ? kFlagHalf : 0u);
+    w.u32(vertexCount);
+    w.u32(objectCount);
+    w.u32(state.samplesPerDispatch);
+    w.u32(0);
+    w.u64(state.nextItem);
+    w.u64(state.doneVertexSamples);
+    w.u64(std::bit_cast<uint64_t>(state.seconds));
+    for (const std::vector<uint32_t>* a : arrays) w.u32(uint32_t(a->size()));
+    PRT_ASSERT(w.out.size() == kPartialHeaderBytes, "the partial header's fields fill kPartialHeaderBytes");
+    for (char c : scene) w.out.push_back(uint8_t(c) < 0x20 || uint8_t(c) == 0x7f ? uint8_t('?') : uint8_t(c));
+    for (const std::vector<uint32_t>* a : arrays)
+        for (uint32_t word : *a) w.u32(word);
+    Fnv1a64 checksum;
+    checksum.bytes(w.out.data(), w.out.size());
+    w.u64(checksum.h);
+    return writeBytesAtomically(path, w.out.data(), w.out.size());
+}
+
+PartialLoad loadPartialBake(const std::string& path, uint64_t key, const Settings& settings, uint32_t vertexCount,
+                            uint32_t objectCount, const BakeStateShape& shape) {
+    try {
+        return loadPartialUnguarded(path, key, settings, vertexCount, objectCount, shape);
+    } catch (const std::exception& e) { // as loadCache: out of memory reading a huge file
+        return partialProblem(CacheState::Corrupt, path, std::string("unusable partial bake (cannot read: ") + e.what() + ")");
+    }
+}
+
+CacheFileInfo inspectPartialBake(const std::string& path) {
+    CacheFileInfo info;
+    info.partial = true;
+    try {
+        vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
+        if (!read) {
+            info.kind = CacheFileKind::Unreadable;
+            info.problem = read.error().message;
+            if (info.problem.starts_with(path + ": ")) info.problem.erase(0, path.size() + 2);
+            return info;
+        }
+        info.sizeBytes = read.value().size();
+        PartialHeader h{};
+        const Verdict verdict = examinePartial(read.value(), h);
+        info.kind = verdict.kind;
+        info.problem = verdict.problem;
+        if (verdict.kind != CacheFileKind::Sound) return info;
+        info.scene.assign(reinterpret_cast<const char*>(read.value().data() + kPartialHeaderBytes), h.sceneBytes);
+        info.settings = Settings{.samples = h.samples, .bands = int(h.bands), .seed = h.seed,
+                                 .halfPrecision = (h.flags & kFlagHalf) != 0};
+        info.vertexCount = h.vertexCount;
+        info.objectCount = h.objectCount;
+        info.doneFraction = double(h.doneVertexSamples) / std::max(1.0, double(h.vertexCount) * h.samples);
+        return info;
+    } catch (const std::exception& e) {
+        return CacheFileInfo{.kind = CacheFileKind::Unreadable, .problem = std::string("cannot read: ") + e.what(),
+                             .partial = true};
     }
 }
 

@@ -123,9 +123,62 @@ struct CacheFileInfo {
     Settings settings;          // Sound: bands, samples, seed, halfPrecision
     uint32_t vertexCount = 0, objectCount = 0;
     std::string writer, device; // Sound
+    bool partial = false;       // a partial bake (inspectPartialBake), not a cache
+    double doneFraction = 0.0;  // a sound partial bake: the share of its bake it holds
 };
 
 // Reads the file whole and checks it as loadCache does, without a scene to compare with. Never throws.
 CacheFileInfo inspectCache(const std::string& path);
+
+// ---- partial bakes: a stopped device bake's finished part, so that the next bake resumes it ----
+// "<cache file>.partial" beside the cache file it will become (partialBakePath). `vkprt bake` and `render` with
+// a cache write it when Ctrl-C stops a bake (the cache file itself stays as it was), resume from it when it is of
+// the same scene and settings (the cache key, vertex and object counts, the pass's sizes), and remove it once
+// the cache is written. Format, all integers little-endian, no padding:
+//
+//   offset  bytes  field
+//        0      8  magic "VKPRTR\0\1"
+//        8      4  formatVersion (kPartialFormatVersion)
+//       12      4  sceneBytes S (0 to kCacheMaxSceneBytes)
+//       16      8  key (cacheKey)
+//       24     16  bands, samples, seed, flags (as the cache's)
+//       40     16  vertexCount, objectCount, samplesPerDispatch, reserved (0)
+//       56      8  nextItem (BakeState)
+//       64      8  doneVertexSamples
+//       72      8  seconds (IEEE double)
+//       80     16  word counts: sums, outputs, visibility, counters
+//       96      S  scene: as the cache's scene field (informational)
+//     96+S         the words (uint32): sums, outputs, visibility, counters, in that order
+//    end-8      8  checksum: FNV-1a 64 of every byte before it
+// The estimates are kept as the device holds them (fp32 sums), so the resumed bake is the uninterrupted one bit
+// for bit. A partial file of another scene or settings, or an unsound one, is reported and baked over.
+constexpr uint32_t kPartialFormatVersion = 1;
+constexpr uint32_t kPartialHeaderBytes = 96; // before the scene path
+std::string partialBakePath(const std::string& cacheFile);
+
+// What a resumable state must look like for the bake at hand (TransferPass's sizes).
+struct BakeStateShape {
+    uint64_t sumWords = 0, outputWords = 0, visibilityWords = 0, counterWords = 0;
+    uint64_t jobCount = 0; // the bake's 64-vertex jobs (its items are sample ranges x jobs)
+};
+
+// Atomically (temporary file, fsync, rename). Fails, writing nothing, when `state` does not fit `shape`.
+Status savePartialBake(const std::string& path, uint64_t key, const Settings& settings, uint32_t vertexCount,
+                       uint32_t objectCount, const BakeStateShape& shape, const BakeState& state,
+                       const std::string& scenePath);
+
+struct PartialLoad {
+    CacheState state = CacheState::Missing; // Loaded, Missing, Stale (another bake's), Corrupt
+    std::string message;                    // one line, path first (Stale, Corrupt: what was wrong)
+    BakeState bake;                         // when Loaded
+    std::string scene;                      // when Loaded or inspected: the recorded scene path
+};
+// Never throws and never trusts the file: every size and place is checked before use.
+PartialLoad loadPartialBake(const std::string& path, uint64_t key, const Settings& settings, uint32_t vertexCount,
+                            uint32_t objectCount, const BakeStateShape& shape);
+
+// For `vkprt cache list|clear`: a file named *.prtcache.partial, as inspectCache reads a cache file (partial set;
+// kind Sound: settings, counts, scene and doneFraction set; Corrupt: it has the magic; or Foreign, Unreadable).
+CacheFileInfo inspectPartialBake(const std::string& path);
 
 } // namespace vkprt::transfer

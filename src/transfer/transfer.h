@@ -100,6 +100,20 @@ struct BakeProgress {
     uint64_t raysTraced = 0;         // so far
     double seconds = 0.0;            // since this bake began (after a restart: since the restart)
 };
+// A device bake stopped between two chunks, enough to resume it with the same result bit for bit
+// (TransferPass::BakeOptions::resume; saved beside the cache as a partial bake, transfer/partial_bake.h): where it
+// got to in the bake's order and, word for word, the device's running state then.
+struct BakeState {
+    uint32_t samplesPerDispatch = 0; // the bake's sample ranges (its order depends on them)
+    uint64_t nextItem = 0;           // the first item not done: sample range r of 64-vertex job j is r * jobs + j
+    uint64_t doneVertexSamples = 0;  // the work of the items before it
+    double seconds = 0.0;            // the bake's time so far
+    std::vector<uint32_t> sums;       // the running sums, vertexCount * 2 * bands^2 floats as bits
+    std::vector<uint32_t> outputs;    // the estimates written so far, vertexCount * the shown stride
+    std::vector<uint32_t> visibility; // objectCount * visibilityWords
+    std::vector<uint32_t> counters;   // the ray counters and the loop-budget flag (TRANSFER_RAY_COUNTERS + 1)
+};
+
 // Called on the thread that runs the bake, as the work goes on and once more at the end (done == total).
 // Returning false while work remains stops the bake: its Result has `stopped` set and nothing else to use.
 using BakeProgressFn = std::function<bool(const BakeProgress&)>;

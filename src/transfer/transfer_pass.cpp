@@ -129,10 +129,14 @@ TransferPass::TransferPass(vk::Context& ctx, const bvh::BvhScene& bvh, const tra
     d_->objects = vk::uploadBuffer(ctx, std::span<const gpu::TransferObject>(inputs.objects),
                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "transfer objects", families);
     const uint32_t n = uint32_t(settings.bands * settings.bands);
-    d_->sums = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * 2 * n * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+    // (transfer both ways: a stopped bake's state is read back and a resumed one's uploaded, BakeState)
+    d_->sums = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * 2 * n * 4,
+                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                              VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                           vk::MemoryKind::DeviceLocal, "transfer sums", families);
     d_->outputs = vk::Buffer(ctx, VkDeviceSize(kSlots) * vertexCount_ * shownStrideBytes(),
-                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                 VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                              vk::MemoryKind::DeviceLocal, "transfer outputs", families);
     shown_ = vk::Buffer(ctx, VkDeviceSize(vertexCount_) * shownStrideBytes(),
                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
@@ -481,10 +485,31 @@ transfer::Result TransferPass::bake(const BakeOptions& options) {
     std::memcpy(d_->jobs.mapped(), jobs.data(), jobs.size() * sizeof(gpu::TransferJob));
     d_->jobs.flush();
     auto start = std::chrono::steady_clock::now();
+    BakeCursor cursor;
+    cursor.progress.totalVertexSamples = uint64_t(vertexCount_) * settings_.samples;
+    if (const transfer::BakeState* resume = options.resume) {
+        samplesPerDispatch_ = resume->samplesPerDispatch;
+        const uint64_t ranges = (settings_.samples + samplesPerDispatch_ - 1) / samplesPerDispatch_;
+        PRT_ASSERT(samplesPerDispatch_ >= 1 && samplesPerDispatch_ <= settings_.samples &&
+                       resume->nextItem < ranges * jobs.size(),
+                   "a resumed bake's place is outside this bake");
+        restoreBakeState(*resume);
+        cursor.nextItem = resume->nextItem;
+        cursor.progress.doneVertexSamples = resume->doneVertexSamples;
+        cursor.secondsBefore = resume->seconds;
+    }
     BakeEnd end;
-    while ((end = bakeChunks(jobs, options)) == BakeEnd::LoopBudget) halveSamplesPerDispatch();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    while ((end = bakeChunks(jobs, options, cursor)) == BakeEnd::LoopBudget) {
+        halveSamplesPerDispatch();
+        cursor = BakeCursor{0, {0, cursor.progress.totalVertexSamples, 0, 0.0}, 0.0}; // from the start
+    }
+    const double seconds =
+        cursor.secondsBefore + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (end == BakeEnd::Stopped) {
+        if (options.stoppedState) {
+            *options.stoppedState = saveBakeState(cursor);
+            options.stoppedState->seconds = seconds;
+        }
         transfer::Result r;
         r.bands = settings_.bands;
         r.samples = settings_.samples;
@@ -514,18 +539,19 @@ transfer::Result TransferPass::bake(const BakeOptions& options) {
 
 // One pass of the bake: item r * jobs.size() + j is sample range r of job j, the order in which a single submit
 // would run them; each chunk takes the next items that fit the sizer's budget and is waited for before the next.
-TransferPass::BakeEnd TransferPass::bakeChunks(std::span<const gpu::TransferJob> jobs, const BakeOptions& options) {
+TransferPass::BakeEnd TransferPass::bakeChunks(std::span<const gpu::TransferJob> jobs, const BakeOptions& options,
+                                               BakeCursor& cursor) {
     const uint32_t jobCount = uint32_t(jobs.size()), perRange = samplesPerDispatch_;
     const uint64_t items = uint64_t((settings_.samples + perRange - 1) / perRange) * jobCount;
     auto cost = [&](uint64_t item) -> uint64_t { // vertex samples
         const uint32_t s0 = uint32_t(item / jobCount) * perRange;
         return uint64_t(jobs[item % jobCount].vertexCount) * (std::min(settings_.samples, s0 + perRange) - s0);
     };
-    transfer::ChunkSizer sizer(options.chunkSeconds, double(cost(0)));
-    transfer::BakeProgress progress{0, uint64_t(vertexCount_) * settings_.samples, 0, 0.0};
+    transfer::ChunkSizer sizer(options.chunkSeconds, double(cost(cursor.nextItem)));
+    transfer::BakeProgress& progress = cursor.progress;
     const auto start = std::chrono::steady_clock::now();
     uint32_t chunks = 0;
-    for (uint64_t first = 0; first < items; ++chunks) {
+    for (uint64_t first = cursor.nextItem; first < items; ++chunks) {
         uint64_t end = first, chunkCost = 0;
         while (end < items && (end == first || double(chunkCost + cost(end)) <= sizer.budget()) &&
                (options.maxChunkJobs == 0 || end - first < options.maxChunkJobs))
@@ -541,8 +567,8 @@ TransferPass::BakeEnd TransferPass::bakeChunks(std::span<const gpu::TransferJob>
         progress.doneVertexSamples += chunkCost;
         progress.raysTraced = 0;
         for (int i = 0; i < TRANSFER_RAY_COUNTERS; ++i) progress.raysTraced += counters[i];
-        progress.seconds = std::chrono::duration<double>(t1 - start).count();
-        first = end;
+        progress.seconds = cursor.secondsBefore + std::chrono::duration<double>(t1 - start).count();
+        first = cursor.nextItem = end;
         if (options.progress && !options.progress(progress) && first < items) return BakeEnd::Stopped;
     }
     log::info("baked in " + std::to_string(chunks) + " submits");
@@ -576,6 +602,95 @@ void TransferPass::recordChunk(VkCommandBuffer cmd, uint32_t jobCount, uint64_t 
     // the copy writes -> the host reads, after the submission's ticket
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
                       VK_ACCESS_2_HOST_READ_BIT);
+}
+
+transfer::BakeStateShape TransferPass::bakeStateShape() const {
+    transfer::BakeStateShape shape;
+    shape.sumWords = uint64_t(vertexCount_) * 2 * settings_.bands * settings_.bands;
+    shape.outputWords = uint64_t(vertexCount_) * shownStrideBytes() / 4;
+    shape.visibilityWords = uint64_t(objectCount_) * visibilityWords_;
+    shape.counterWords = TRANSFER_RAY_COUNTERS + 1;
+    for (const glm::uvec2& range : objectVertices_) shape.jobCount += (range.y + TRANSFER_THREADS - 1) / TRANSFER_THREADS;
+    return shape;
+}
+
+transfer::BakeState TransferPass::saveBakeState(const BakeCursor& cursor) const {
+    transfer::BakeState state;
+    state.samplesPerDispatch = samplesPerDispatch_;
+    state.nextItem = cursor.nextItem;
+    state.doneVertexSamples = cursor.progress.doneVertexSamples;
+    const transfer::BakeStateShape shape = bakeStateShape();
+    state.sums.resize(shape.sumWords);
+    state.outputs.resize(shape.outputWords); // slot 0, where the bake writes
+    state.visibility.resize(shape.visibilityWords);
+    state.counters.resize(shape.counterWords);
+    struct Part {
+        const vk::Buffer& from;
+        std::vector<uint32_t>& to;
+    } parts[] = {{d_->sums, state.sums}, {d_->outputs, state.outputs}, {d_->visibility, state.visibility},
+                 {d_->counters, state.counters}};
+    VkDeviceSize total = 0;
+    for (const Part& p : parts) total += p.to.size() * 4;
+    vk::Buffer readback(ctx_, std::max<VkDeviceSize>(total, 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                        vk::MemoryKind::Readback, "bake state readback");
+    ctx_.runOnce([&](VkCommandBuffer cmd) {
+        // the chunks' dispatches write -> the copies read
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+        VkDeviceSize at = 0;
+        for (const Part& p : parts) {
+            if (p.to.empty()) continue;
+            const VkBufferCopy copy{0, at, p.to.size() * 4};
+            vkCmdCopyBuffer(cmd, p.from.handle(), readback.handle(), 1, &copy);
+            at += copy.size;
+        }
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+    });
+    readback.invalidate();
+    const uint8_t* bytes = static_cast<const uint8_t*>(readback.mapped());
+    for (Part& p : parts) {
+        std::memcpy(p.to.data(), bytes, p.to.size() * 4);
+        bytes += p.to.size() * 4;
+    }
+    return state;
+}
+
+void TransferPass::restoreBakeState(const transfer::BakeState& state) {
+    const transfer::BakeStateShape shape = bakeStateShape();
+    PRT_ASSERT(state.sums.size() == shape.sumWords && state.outputs.size() == shape.outputWords &&
+                   state.visibility.size() == shape.visibilityWords && state.counters.size() == shape.counterWords,
+               "a resumed bake's state is not of this pass's size");
+    struct Part {
+        const std::vector<uint32_t>& from;
+        const vk::Buffer& to;
+    } parts[] = {{state.sums, d_->sums}, {state.outputs, d_->outputs}, {state.visibility, d_->visibility},
+                 {state.counters, d_->counters}};
+    VkDeviceSize total = 0;
+    for (const Part& p : parts) total += p.from.size() * 4;
+    vk::Buffer staging(ctx_, std::max<VkDeviceSize>(total, 4), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                       vk::MemoryKind::Upload, "bake state upload");
+    uint8_t* bytes = static_cast<uint8_t*>(staging.mapped());
+    for (const Part& p : parts) {
+        std::memcpy(bytes, p.from.data(), p.from.size() * 4);
+        bytes += p.from.size() * 4;
+    }
+    staging.flush();
+    ctx_.runOnce([&](VkCommandBuffer cmd) {
+        // earlier dispatches and copies -> the copies overwrite their buffers
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                          VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+        VkDeviceSize at = 0;
+        for (const Part& p : parts) {
+            if (p.from.empty()) continue;
+            const VkBufferCopy copy{at, 0, p.from.size() * 4};
+            vkCmdCopyBuffer(cmd, staging.handle(), p.to.handle(), 1, &copy);
+            at += copy.size;
+        }
+        computeAfterEverything(cmd); // the copies -> the chunks' dispatches
+    });
 }
 
 transfer::Result TransferPass::readBack() const {

@@ -23,6 +23,7 @@
 #include <span>
 
 #include "bvh/bvh.h"
+#include "transfer/cache.h"
 #include "transfer/transfer.h"
 #include "vk/pipeline.h"
 #include "vk/resources.h"
@@ -53,6 +54,10 @@ public:
         double chunkSeconds = 1.0;     // device time each submit aims at; infinity: one submit for everything
         uint32_t maxChunkJobs = 0;     // at most this many jobs (64 vertices, one dispatch's samples) a submit; 0: any
         transfer::BakeProgressFn progress; // after every submit; false stops the bake (Result::stopped)
+        // A stopped bake of this pass's scene and settings to go on from (its sizes must be this pass's; the
+        // caller checks them, e.g. transfer::loadPartialBake). Its progress counts and seconds go on from there.
+        const transfer::BakeState* resume = nullptr;
+        transfer::BakeState* stoppedState = nullptr; // when set and the bake stops: where it stopped
     };
     // Bakes every vertex with every sample and reads the result back. Jobs go in sample ranges of
     // samplesPerDispatch() (all samples, except on lavapipe, whose shader invocations may take only 65535 loop
@@ -109,6 +114,8 @@ public:
     void setSamplesPerDispatch(uint32_t samples);
     uint32_t vertexCount() const { return vertexCount_; }
     bool keepsSampleBits() const { return bitWords_ != 0; }
+    // What a BakeState of this pass holds: its arrays' sizes in words and the bake's job count.
+    transfer::BakeStateShape bakeStateShape() const;
     uint64_t sampleBitsBytes() const; // the per-sample bits buffer's size
     uint32_t jobCapacity() const { return jobCapacity_; } // jobs one recordJobs takes at most
     const vk::Buffer& shownTransfer() const { return shown_; }
@@ -133,7 +140,14 @@ private:
 
     std::shared_ptr<BvhBinding> createBvhBinding(const bvh::BvhScene& bvh);
     enum class BakeEnd { Done, LoopBudget, Stopped };
-    BakeEnd bakeChunks(std::span<const gpu::TransferJob> jobs, const BakeOptions& options);
+    struct BakeCursor { // where bakeChunks is: the next item, the progress so far
+        uint64_t nextItem = 0;
+        transfer::BakeProgress progress;
+        double secondsBefore = 0.0; // a resumed bake's time before this run
+    };
+    BakeEnd bakeChunks(std::span<const gpu::TransferJob> jobs, const BakeOptions& options, BakeCursor& cursor);
+    transfer::BakeState saveBakeState(const BakeCursor& cursor) const; // reads the device's state back (waits)
+    void restoreBakeState(const transfer::BakeState& state);           // uploads it (waits)
     void recordChunk(VkCommandBuffer cmd, uint32_t jobCount, uint64_t first, uint64_t end, uint32_t batchVertices);
     void recordDispatch(VkCommandBuffer cmd, uint32_t jobBase, uint32_t jobCount, uint32_t outputBase,
                         uint32_t firstSample, uint32_t sampleEnd);

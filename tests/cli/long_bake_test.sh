@@ -2,8 +2,9 @@
 # tests/cli/long_bake_test.sh VKPRT SOURCE_DIR: long bakes from the command line: the progress line (on a
 # terminal by default, anywhere with --progress, never with --quiet) ends at 100% with a newline; a bake stopped
 # by SIGINT exits 130 with one line saying so, and leaves the cache file an earlier bake wrote byte for byte as it
-# was, with no temporary file beside it, still loadable. Nothing here waits a fixed time: it polls for what the
-# bake reports, with a generous deadline against hangs.
+# was, with no temporary file beside it, still loadable; its finished part is kept beside it as a partial bake,
+# which `vkprt cache list` shows and the next bake of that scene resumes (and removes once it wrote the cache).
+# Nothing here waits a fixed time: it polls for what the bake reports, with a generous deadline against hangs.
 set -u
 set -m # job control: a background job keeps SIGINT's default disposition (a script's `&` would ignore it)
 vkprt=$1
@@ -99,17 +100,52 @@ wait "$pid"
 status=$?
 [[ $status -eq 130 ]] || fail "an interrupted bake exited $status, expected 130: $(cat "$tmp/err3")"
 [[ $(grep -c interrupted "$tmp/err3") -eq 1 ]] || fail "the interruption was not reported in one line: $(cat "$tmp/err3")"
-tail -n 1 "$tmp/err3" | grep -Eq "^vkprt: $scene: bake interrupted at [0-9]+% \([0-9.]+ M of [0-9.]+ M vertex samples\); the cache was not written$" ||
+partial=$cache.partial
+tail -n 1 "$tmp/err3" | grep -Fxq "vkprt: $scene: $(tail -n 1 "$tmp/err3" | grep -Eo 'bake interrupted at [0-9]+% \([0-9.]+ M of [0-9.]+ M vertex samples\)'); the cache was not written; its finished part is in $partial, where the next bake resumes" ||
   fail "the last line does not report the interruption: '$(tail -n 1 "$tmp/err3")'"
 [[ -s "$tmp/out3" ]] && fail "an interrupted bake printed a summary: $(cat "$tmp/out3")"
 [[ "$(sha256sum <"$cache")" == "$sum_before" ]] || fail "the interrupted bake changed the cache file"
-[[ $(ls -A "$tmp/cache" | wc -l) -eq 1 ]] || fail "the interrupted bake left files in the cache folder: $(ls -A "$tmp/cache")"
-# The scene as it was: its cache loads.
+[[ "$(ls -A "$tmp/cache")" == "$(basename "$cache")"$'\n'"$(basename "$partial")" ]] ||
+  fail "the interrupted bake left other files than the cache and its partial bake: $(ls -A "$tmp/cache")"
+"$vkprt" cache list --cache "$tmp/cache" >"$tmp/list" 2>&1
+grep -Eq "^$(basename "$partial"): [0-9.]+ (KiB|MiB), partial bake, [0-9]+% done \(the next bake resumes it\), scene $scene \(exists\), 256 samples, 5 bands, seed 1, 418000 vertices$" "$tmp/list" ||
+  fail "cache list does not show the partial bake: $(cat "$tmp/list")"
+cp "$partial" "$tmp/partial.copy"
+# The scene as it was: its cache loads (the edited scene's partial bake is not its own).
 cp "$tmp/original.gltf" "$scene"
 "$vkprt" bake "$scene" --samples 256 --cache "$tmp/cache" --json >"$tmp/out4" 2>"$tmp/err4" ||
   fail "the bake after the interruption failed: $(cat "$tmp/err4")"
 grep -q '"from_cache": true' "$tmp/out4" && grep -q "^loaded $cache" "$tmp/out4" ||
   fail "the cache did not load after the interrupted bake: $(cat "$tmp/out4" "$tmp/err4")"
+# The edited scene again: the bake resumes where it stopped, writes the cache, and the partial bake is gone.
+"$python" - "$tmp/original.gltf" "$scene" <<'PY' || fail "could not edit the scene again"
+import copy, json, sys
+g = json.load(open(sys.argv[1]))
+nodes = g["nodes"]
+for k in range(1, 40):
+    for n in nodes[:5]:
+        c = copy.deepcopy(n)
+        t = c.get("translation", [0.0, 0.0, 0.0])
+        c["translation"] = [t[0] + 8.0 * (k % 8), t[1], t[2] + 6.0 * (k // 8)]
+        c["name"] = "%s_%d" % (n["name"], k)
+        g["scenes"][0]["nodes"].append(len(g["nodes"]))
+        g["nodes"].append(c)
+json.dump(g, open(sys.argv[2], "w"))
+PY
+"$vkprt" bake "$scene" --samples 256 --cache "$tmp/cache" --json >"$tmp/out5" 2>"$tmp/err5" ||
+  fail "the resumed bake failed: $(cat "$tmp/err5")"
+grep -q '"resumed": true' "$tmp/out5" && grep -Eq "^cache: .*; resumed $partial \(stopped at [0-9]+%\); wrote $cache$" "$tmp/out5" ||
+  fail "the bake did not resume: $(cat "$tmp/out5" "$tmp/err5")"
+[[ -e $partial ]] && fail "the partial bake outlived the cache it became"
+"$vkprt" bake "$scene" --samples 256 --cache "$tmp/cache" --json >"$tmp/out6" 2>"$tmp/err6" &&
+  grep -q '"from_cache": true' "$tmp/out6" || fail "the resumed bake's cache did not load: $(cat "$tmp/out6" "$tmp/err6")"
+
+# cache clear deletes partial bakes with the caches, naming them.
+cp "$tmp/partial.copy" "$partial"
+"$vkprt" cache clear --cache "$tmp/cache" >"$tmp/clear" 2>&1
+grep -q "^deleted $(basename "$partial"): partial bake of scene $scene$" "$tmp/clear" &&
+  grep -q "^deleted $(basename "$cache"): scene $scene$" "$tmp/clear" && [[ -z "$(ls -A "$tmp/cache")" ]] ||
+  fail "cache clear did not delete the partial bake and the cache: $(cat "$tmp/clear"; ls -A "$tmp/cache")"
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures long-bake check(s) failed"

@@ -736,3 +736,156 @@ TEST(CacheKey, IsTheDocumentedFnv1aSequence) {
 
 } // namespace
 } // namespace vkprt::transfer
+
+namespace vkprt::transfer {
+namespace {
+
+// A stopped bake's state of 5 vertices at 3 bands, 2 objects, 40 jobs, 512 samples in ranges of 256.
+BakeState fakeState() {
+    BakeState s;
+    s.samplesPerDispatch = 256;
+    s.nextItem = 57;
+    s.doneVertexSamples = 1234;
+    s.seconds = 3.25;
+    uint32_t state = 99;
+    for (uint32_t i = 0; i < 5 * 2 * 9; ++i) s.sums.push_back(lcg(state));
+    for (uint32_t i = 0; i < 5 * 12; ++i) s.outputs.push_back(lcg(state));
+    s.visibility = {3u, 2u};
+    for (uint32_t i = 0; i < TRANSFER_RAY_COUNTERS; ++i) s.counters.push_back(i * 3);
+    s.counters.push_back(0); // the loop-budget flag
+    return s;
+}
+constexpr BakeStateShape kShape{5 * 2 * 9, 5 * 12, 2, TRANSFER_RAY_COUNTERS + 1, 40};
+const Settings kPartialSettings{.samples = 512, .bands = 3, .seed = 7, .halfPrecision = false};
+
+class PartialBakeTest : public test::TempDirTest {
+protected:
+    PartialLoad load(const std::string& name, uint64_t key = kKey, Settings settings = kPartialSettings,
+                     BakeStateShape shape = kShape) {
+        return loadPartialBake(path(name), key, settings, 5, 2, shape);
+    }
+};
+
+// The documented layout: header fields at their offsets, the scene path, the words in order, the checksum; and a
+// round trip gives the state back word for word.
+TEST_F(PartialBakeTest, LayoutIsTheDocumentedOneAndARoundTripIsExact) {
+    const BakeState s = fakeState();
+    ASSERT_TRUE(savePartialBake(path("p.partial"), kKey, kPartialSettings, 5, 2, kShape, s, "/x/scene.gltf").ok());
+    const Bytes b = readAll(path("p.partial"));
+    const std::string scene = cacheScenePath("/x/scene.gltf");
+    ASSERT_EQ(b.size(), 96 + scene.size() + 4 * (90 + 60 + 2 + TRANSFER_RAY_COUNTERS + 1) + 8);
+    EXPECT_EQ(std::string(b.begin(), b.begin() + 6), "VKPRTR");
+    EXPECT_EQ(b[6], 0);
+    EXPECT_EQ(b[7], 1);
+    EXPECT_EQ(get32(b, 8), kPartialFormatVersion);
+    EXPECT_EQ(get32(b, 12), scene.size());
+    EXPECT_EQ(get64(b, 16), kKey);
+    EXPECT_EQ(get32(b, 24), 3u);
+    EXPECT_EQ(get32(b, 28), 512u);
+    EXPECT_EQ(get32(b, 32), 7u);
+    EXPECT_EQ(get32(b, 36), 0u);
+    EXPECT_EQ(get32(b, 40), 5u);
+    EXPECT_EQ(get32(b, 44), 2u);
+    EXPECT_EQ(get32(b, 48), 256u);
+    EXPECT_EQ(get32(b, 52), 0u);
+    EXPECT_EQ(get64(b, 56), 57u);
+    EXPECT_EQ(get64(b, 64), 1234u);
+    EXPECT_EQ(std::bit_cast<double>(get64(b, 72)), 3.25);
+    EXPECT_EQ(get32(b, 80), 90u);
+    EXPECT_EQ(get32(b, 84), 60u);
+    EXPECT_EQ(get32(b, 88), 2u);
+    EXPECT_EQ(get32(b, 92), uint32_t(TRANSFER_RAY_COUNTERS + 1));
+    EXPECT_EQ(std::string(b.begin() + 96, b.begin() + 96 + scene.size()), scene);
+    const size_t words = 96 + scene.size();
+    EXPECT_EQ(get32(b, words), s.sums[0]);
+    EXPECT_EQ(get32(b, words + 4 * 90), s.outputs[0]);
+    EXPECT_EQ(get32(b, words + 4 * 150), 3u);
+    EXPECT_EQ(get64(b, b.size() - 8), fnv1a64(b.data(), b.size() - 8));
+
+    const PartialLoad l = load("p.partial");
+    ASSERT_EQ(l.state, CacheState::Loaded) << l.message;
+    EXPECT_EQ(l.bake.sums, s.sums);
+    EXPECT_EQ(l.bake.outputs, s.outputs);
+    EXPECT_EQ(l.bake.visibility, s.visibility);
+    EXPECT_EQ(l.bake.counters, s.counters);
+    EXPECT_EQ(l.bake.nextItem, 57u);
+    EXPECT_EQ(l.bake.samplesPerDispatch, 256u);
+    EXPECT_EQ(l.bake.doneVertexSamples, 1234u);
+    EXPECT_EQ(l.bake.seconds, 3.25);
+    EXPECT_EQ(l.scene, scene);
+    const CacheFileInfo info = inspectPartialBake(path("p.partial"));
+    EXPECT_EQ(info.kind, CacheFileKind::Sound);
+    EXPECT_TRUE(info.partial);
+    EXPECT_DOUBLE_EQ(info.doneFraction, 1234.0 / (5 * 512));
+    EXPECT_EQ(info.scene, scene);
+    EXPECT_EQ(partialBakePath("/c/a.prtcache"), "/c/a.prtcache.partial");
+    EXPECT_EQ(load("none.partial").state, CacheState::Missing);
+    EXPECT_TRUE(load("none.partial").message.empty());
+}
+
+// Another bake's partial file is Stale, an unsound one Corrupt, each in one line naming the file; never a crash
+// and never a state to resume: every truncation, every flipped byte, hostile fields under a valid checksum.
+TEST_F(PartialBakeTest, OtherBakesAreStaleAndUnsoundFilesCorrupt) {
+    const BakeState s = fakeState();
+    ASSERT_TRUE(savePartialBake(path("p.partial"), kKey, kPartialSettings, 5, 2, kShape, s, "").ok());
+    const Bytes whole = readAll(path("p.partial"));
+    auto expectLine = [&](const PartialLoad& l, CacheState state, const std::string& what) {
+        EXPECT_EQ(l.state, state) << what << ": " << l.message;
+        EXPECT_EQ(l.message.rfind(path("p.partial") + ": ", 0), 0u) << l.message;
+        EXPECT_EQ(l.message.find('\n'), std::string::npos) << l.message;
+        EXPECT_NE(l.message.find("; baking from the start"), std::string::npos) << l.message;
+        EXPECT_TRUE(l.bake.sums.empty()) << what;
+    };
+    expectLine(load("p.partial", kKey + 1), CacheState::Stale, "key");
+    Settings other = kPartialSettings;
+    other.seed = 8;
+    expectLine(load("p.partial", kKey, other), CacheState::Stale, "seed");
+    EXPECT_EQ(loadPartialBake(path("p.partial"), kKey, kPartialSettings, 6, 2, kShape).state, CacheState::Stale);
+    BakeStateShape shape = kShape;
+    shape.outputWords = 5 * 8; // fp16 outputs, say
+    expectLine(load("p.partial", kKey, kPartialSettings, shape), CacheState::Corrupt, "shape");
+    for (size_t length = 0; length < whole.size(); length += 7) {
+        writeAll(path("p.partial"), Bytes(whole.begin(), whole.begin() + length));
+        expectLine(load("p.partial"), CacheState::Corrupt, "length " + std::to_string(length));
+    }
+    for (size_t at = 0; at < whole.size(); ++at) {
+        Bytes flipped = whole;
+        flipped[at] ^= 0x10;
+        writeAll(path("p.partial"), flipped);
+        const PartialLoad l = load("p.partial");
+        ASSERT_TRUE(l.state == CacheState::Corrupt || l.state == CacheState::Stale) << "byte " << at << ": " << l.message;
+    }
+    struct Hostile {
+        size_t at;
+        uint64_t value;
+        int bytes;
+        const char* what;
+    } hostile[] = {{48, 0, 4, "no samples per dispatch"},     {48, 1024, 4, "more per dispatch than samples"},
+                   {56, 0, 8, "at the start"},                {56, 80, 8, "past the last item (2 ranges x 40 jobs)"},
+                   {64, 5 * 512 + 1, 8, "more work done"},   {52, 1, 4, "reserved"},
+                   {36, 2, 4, "unknown flags"},               {24, 0, 4, "no bands"},
+                   {80, 91, 4, "a word count off"},           {72, std::bit_cast<uint64_t>(-1.0), 8, "negative time"}};
+    for (const Hostile& h : hostile) {
+        Bytes b = whole;
+        if (h.bytes == 4) put32(b, h.at, uint32_t(h.value));
+        else put64(b, h.at, h.value);
+        writeAll(path("p.partial"), resealed(b));
+        expectLine(load("p.partial"), CacheState::Corrupt, h.what);
+    }
+    Bytes budget = whole; // the loop-budget flag set: that state is not one to go on from
+    put32(budget, budget.size() - 8 - 4, 1);
+    writeAll(path("p.partial"), resealed(budget));
+    expectLine(load("p.partial"), CacheState::Corrupt, "loop budget");
+    writeAll(path("p.partial"), Bytes{'V', 'K', 'P', 'R', 'T', 'C', 0, 1}); // a cache's magic
+    expectLine(load("p.partial"), CacheState::Corrupt, "a cache's magic");
+    EXPECT_EQ(inspectPartialBake(path("p.partial")).kind, CacheFileKind::Foreign);
+    fs::create_directories(path("folder.partial"));
+    EXPECT_EQ(loadPartialBake(path("folder.partial"), kKey, kPartialSettings, 5, 2, kShape).state, CacheState::Corrupt);
+    BakeState wrong = s;
+    wrong.sums.pop_back();
+    EXPECT_FALSE(savePartialBake(path("w.partial"), kKey, kPartialSettings, 5, 2, kShape, wrong, "").ok());
+    EXPECT_FALSE(fs::exists(path("w.partial")));
+}
+
+} // namespace
+} // namespace vkprt::transfer

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "transfer/bake.h"
+#include "transfer/cache.h"
 #include "transfer/transfer_pass.h"
 
 using namespace vkprt;
@@ -148,7 +149,7 @@ TEST_F(GpuTest, LoopBudgetRestartEndsInTheSameResult) {
 
 // A bake that its progress callback stops after two chunks is an Error naming the interruption; it writes no
 // cache, so the cache of the scene before the edit stays byte for byte as it was, with no temporary file beside
-// it, and still loads for that scene.
+// it (only the partial bake), and still loads for that scene.
 TEST_F(GpuTest, StoppedBakeLeavesTheCacheAsItWas) {
     const std::filesystem::path dir =
         std::filesystem::temp_directory_path() / ("vkprt_stopped_bake_" + std::to_string(::getpid()));
@@ -178,13 +179,126 @@ TEST_F(GpuTest, StoppedBakeLeavesTheCacheAsItWas) {
     EXPECT_NE(stopped.error().message.find("the cache was not written"), std::string::npos) << stopped.error().message;
     EXPECT_EQ(calls, 2);
     EXPECT_EQ(fileBytes(cacheFile), before) << "the stopped bake changed the cache";
-    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1)
-        << "files other than the cache were left in its folder";
+    // beside it only the stopped bake's finished part (for the next bake of the edited scene to resume)
+    EXPECT_TRUE(std::filesystem::exists(transfer::partialBakePath(cacheFile)));
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 2)
+        << "files other than the cache and the partial bake were left in its folder";
 
     request.progress = nullptr;
     Result<transfer::Baked> again = transfer::bakeScene(&context(), scene, request);
     ASSERT_TRUE(again) << again.error().message;
     EXPECT_TRUE(again->fromCache) << again->cacheNote;
+    std::filesystem::remove_all(dir);
+}
+
+// A bake stopped between chunks and resumed from its state (in a new pass, as a new process would) ends with
+// the uninterrupted bake's bits, stopped inside the first sample range or a later one; its progress goes on
+// from where it stopped.
+TEST_F(GpuTest, StoppedBakeResumesToTheUninterruptedResult) {
+    const Scene scene = loadDefault();
+    const transfer::Settings settings{768, 4, 5, false};
+    const bvh::BvhScene bvh = bvh::buildBvh(scene);
+    const transfer::Inputs inputs = transfer::prepareInputs(scene, settings);
+    TransferPass whole(context(), bvh, inputs, settings, TransferPass::SampleBits::None);
+    TransferPass::BakeOptions chunked;
+    chunked.chunkSeconds = std::numeric_limits<double>::infinity(); // chunks of exactly 40 jobs, whatever the speed
+    chunked.maxChunkJobs = 40;
+    const transfer::Result once = whole.bake(chunked);
+    const uint64_t total = uint64_t(once.vertexCount) * settings.samples;
+    const uint64_t ranges = (settings.samples + whole.samplesPerDispatch() - 1) / whole.samplesPerDispatch();
+    const int chunks = int(ranges * whole.bakeStateShape().jobCount / 40); // whole chunks of 40 jobs
+    ASSERT_GE(chunks, 3);
+    for (int stopAfter : {2, chunks - 1}) { // in the first sample range, and in the last (lavapipe: the third)
+        TransferPass first(context(), bvh, inputs, settings, TransferPass::SampleBits::None);
+        transfer::BakeState state;
+        TransferPass::BakeOptions stopping = chunked;
+        int calls = 0;
+        stopping.progress = [&](const transfer::BakeProgress&) { return ++calls < stopAfter; };
+        stopping.stoppedState = &state;
+        const transfer::Result stopped = first.bake(stopping);
+        ASSERT_TRUE(stopped.stopped);
+        EXPECT_EQ(state.nextItem, uint64_t(stopAfter) * 40);
+        EXPECT_EQ(state.samplesPerDispatch, first.samplesPerDispatch());
+        EXPECT_GT(state.doneVertexSamples, 0u);
+        EXPECT_LT(state.doneVertexSamples, total);
+        EXPECT_GT(state.seconds, 0.0);
+        const transfer::BakeStateShape shape = first.bakeStateShape();
+        EXPECT_EQ(state.sums.size(), shape.sumWords);
+        EXPECT_EQ(state.outputs.size(), shape.outputWords);
+
+        TransferPass second(context(), bvh, inputs, settings, TransferPass::SampleBits::None);
+        TransferPass::BakeOptions resuming = chunked;
+        resuming.resume = &state;
+        std::vector<transfer::BakeProgress> calls2;
+        resuming.progress = [&](const transfer::BakeProgress& p) {
+            calls2.push_back(p);
+            return true;
+        };
+        const transfer::Result resumed = second.bake(resuming);
+        ASSERT_FALSE(resumed.stopped);
+        expectIdentical(resumed, once);
+        ASSERT_FALSE(calls2.empty());
+        EXPECT_GT(calls2.front().doneVertexSamples, state.doneVertexSamples) << "the progress went on from the stop";
+        EXPECT_GE(calls2.front().seconds, state.seconds);
+        EXPECT_EQ(calls2.back().doneVertexSamples, total);
+        EXPECT_GE(resumed.seconds, state.seconds);
+    }
+}
+
+// With a cache folder: a stopped bake writes its finished part beside the cache file (which stays as it was), the
+// next bake of the same scene and settings resumes it and writes the cache of the uninterrupted bake, and removes
+// the partial file; a partial bake of other settings is reported stale and baked over.
+TEST_F(GpuTest, BakeSceneResumesAStoppedBakeFromItsPartialFile) {
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("vkprt_resume_bake_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    const Scene scene = loadDefault();
+    transfer::BakeRequest request;
+    request.settings = {512, 3, 4, false};
+    request.scenePath = scene.path;
+    request.maxChunkJobs = 16;
+    Result<transfer::Baked> plain = transfer::bakeScene(&context(), scene, request); // no cache: the reference
+    ASSERT_TRUE(plain) << plain.error().message;
+
+    request.cacheDir = dir.string();
+    int calls = 0;
+    request.progress = [&](const transfer::BakeProgress&) { return ++calls < 5; };
+    Result<transfer::Baked> stopped = transfer::bakeScene(&context(), scene, request);
+    ASSERT_FALSE(stopped);
+    const std::string cacheFile = transfer::cachePath(dir.string(), scene.path, request.settings);
+    const std::string partial = transfer::partialBakePath(cacheFile);
+    EXPECT_NE(stopped.error().message.find("its finished part is in " + partial + ", where the next bake resumes"),
+              std::string::npos)
+        << stopped.error().message;
+    EXPECT_FALSE(std::filesystem::exists(cacheFile));
+    ASSERT_TRUE(std::filesystem::exists(partial));
+    const transfer::CacheFileInfo info = transfer::inspectPartialBake(partial);
+    EXPECT_EQ(info.kind, transfer::CacheFileKind::Sound) << info.problem;
+    EXPECT_TRUE(info.partial);
+    EXPECT_GT(info.doneFraction, 0.0);
+    EXPECT_LT(info.doneFraction, 1.0);
+    EXPECT_EQ(info.scene, transfer::cacheScenePath(scene.path));
+
+    // Other settings: not this bake's partial file (a stale one is reported, and left until that bake ends).
+    transfer::BakeRequest other = request;
+    other.settings.seed = 5;
+    other.progress = nullptr;
+    std::filesystem::copy_file(partial, transfer::partialBakePath(transfer::cachePath(dir.string(), scene.path, other.settings)));
+    Result<transfer::Baked> otherBake = transfer::bakeScene(&context(), scene, other);
+    ASSERT_TRUE(otherBake) << otherBake.error().message;
+    EXPECT_FALSE(otherBake->resumed);
+    EXPECT_FALSE(std::filesystem::exists(transfer::partialBakePath(otherBake->cacheFile)));
+
+    request.progress = nullptr;
+    Result<transfer::Baked> resumed = transfer::bakeScene(&context(), scene, request);
+    ASSERT_TRUE(resumed) << resumed.error().message;
+    EXPECT_TRUE(resumed->resumed);
+    EXPECT_NE(resumed->cacheNote.find("resumed " + partial), std::string::npos) << resumed->cacheNote;
+    expectIdentical(resumed->result, plain->result);
+    EXPECT_FALSE(std::filesystem::exists(partial)) << "the partial bake outlived the cache it became";
+    Result<transfer::Baked> loaded = transfer::bakeScene(&context(), scene, request);
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    EXPECT_TRUE(loaded->fromCache);
     std::filesystem::remove_all(dir);
 }
 
