@@ -160,6 +160,17 @@ struct Verdict {
     std::string problem;
 };
 
+// Why a file whose header says it is `expectedBytes` long is unsound by its length or trailing checksum, or "".
+std::string sizeOrChecksumProblem(const std::vector<uint8_t>& bytes, uint64_t expectedBytes) {
+    if (bytes.size() != expectedBytes)
+        return (bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") + std::to_string(bytes.size()) +
+               " bytes, the header says " + std::to_string(expectedBytes);
+    Fnv1a64 checksum;
+    checksum.bytes(bytes.data(), bytes.size() - kChecksumBytes);
+    if (checksum.h != le64(bytes.data() + bytes.size() - kChecksumBytes)) return "checksum mismatch";
+    return "";
+}
+
 Verdict examine(const std::vector<uint8_t>& bytes, Header& h) {
     const uint8_t* p = bytes.data();
     auto corruptBecause = [](std::string why) { return Verdict{CacheFileKind::Corrupt, std::move(why)}; };
@@ -185,12 +196,7 @@ Verdict examine(const std::vector<uint8_t>& bytes, Header& h) {
     if (h.visibilityWords != wordsFor(h.objectCount)) return corruptBecause("visibility word count");
     const uint64_t expectedBytes = h.headerBytes + uint64_t(h.vertexCount) * h.bands * h.bands * 2 +
                                    uint64_t(h.objectCount) * h.visibilityWords * 4 + kChecksumBytes;
-    if (bytes.size() != expectedBytes)
-        return corruptBecause((bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") +
-                              std::to_string(bytes.size()) + " bytes, the header says " + std::to_string(expectedBytes));
-    Fnv1a64 checksum;
-    checksum.bytes(p, bytes.size() - kChecksumBytes);
-    if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return corruptBecause("checksum mismatch");
+    if (std::string why = sizeOrChecksumProblem(bytes, expectedBytes); !why.empty()) return corruptBecause(why);
     if (h.raysTraced > uint64_t(h.vertexCount) * h.samples) return corruptBecause("more rays traced than samples");
     if (!std::isfinite(h.bakeSeconds) || h.bakeSeconds < 0.0) return corruptBecause("bake time");
     if (vkprt::Result<std::string> w = textField(h.writer, kCacheWriterBytes); !w)
@@ -483,12 +489,7 @@ Verdict examinePartial(const std::vector<uint8_t>& bytes, PartialHeader& h) {
     if (h.sceneBytes > kCacheMaxSceneBytes) return corruptBecause("scene path size " + std::to_string(h.sceneBytes));
     uint64_t expectedBytes = uint64_t(kPartialHeaderBytes) + h.sceneBytes + kChecksumBytes;
     for (uint32_t w : h.words) expectedBytes += uint64_t(w) * 4;
-    if (bytes.size() != expectedBytes)
-        return corruptBecause((bytes.size() < expectedBytes ? "truncated: " : "size mismatch: ") +
-                              std::to_string(bytes.size()) + " bytes, the header says " + std::to_string(expectedBytes));
-    Fnv1a64 checksum;
-    checksum.bytes(p, bytes.size() - kChecksumBytes);
-    if (checksum.h != le64(p + bytes.size() - kChecksumBytes)) return corruptBecause("checksum mismatch");
+    if (std::string why = sizeOrChecksumProblem(bytes, expectedBytes); !why.empty()) return corruptBecause(why);
     if (h.bands < 1 || h.bands > SH_MAX_BANDS) return corruptBecause("band count " + std::to_string(h.bands));
     if ((h.flags & ~kFlagHalf) != 0) return corruptBecause("unknown flags");
     if (h.reserved != 0) return corruptBecause("reserved field not zero");

@@ -73,7 +73,9 @@ PY
 cache=$(ls "$tmp"/cache/*.prtcache)
 [[ $(ls -A "$tmp/cache" | wc -l) -eq 1 ]] || fail "the cache folder holds more than the cache: $(ls -A "$tmp/cache")"
 sum_before=$(sha256sum <"$cache")
-"$python" - "$tmp/original.gltf" "$scene" <<'PY' || fail "could not edit the scene"
+# edit_scene: the scene file becomes the original with every node copied 40 times, side by side.
+edit_scene() {
+  "$python" - "$tmp/original.gltf" "$scene" <<'PY'
 import copy, json, sys
 g = json.load(open(sys.argv[1]))
 nodes = g["nodes"]
@@ -87,6 +89,8 @@ for k in range(1, 40):
         g["nodes"].append(c)
 json.dump(g, open(sys.argv[2], "w"))
 PY
+}
+edit_scene || fail "could not edit the scene"
 "$vkprt" bake "$scene" --samples 256 --cache "$tmp/cache" --progress >"$tmp/out3" 2>"$tmp/err3" &
 pid=$!
 # Until a progress update shows that the bake is under way (120 s at most).
@@ -118,20 +122,7 @@ cp "$tmp/original.gltf" "$scene"
 grep -q '"from_cache": true' "$tmp/out4" && grep -q "^loaded $cache" "$tmp/out4" ||
   fail "the cache did not load after the interrupted bake: $(cat "$tmp/out4" "$tmp/err4")"
 # The edited scene again: the bake resumes where it stopped, writes the cache, and the partial bake is gone.
-"$python" - "$tmp/original.gltf" "$scene" <<'PY' || fail "could not edit the scene again"
-import copy, json, sys
-g = json.load(open(sys.argv[1]))
-nodes = g["nodes"]
-for k in range(1, 40):
-    for n in nodes[:5]:
-        c = copy.deepcopy(n)
-        t = c.get("translation", [0.0, 0.0, 0.0])
-        c["translation"] = [t[0] + 8.0 * (k % 8), t[1], t[2] + 6.0 * (k // 8)]
-        c["name"] = "%s_%d" % (n["name"], k)
-        g["scenes"][0]["nodes"].append(len(g["nodes"]))
-        g["nodes"].append(c)
-json.dump(g, open(sys.argv[2], "w"))
-PY
+edit_scene || fail "could not edit the scene again"
 "$vkprt" bake "$scene" --samples 256 --cache "$tmp/cache" --json >"$tmp/out5" 2>"$tmp/err5" ||
   fail "the resumed bake failed: $(cat "$tmp/err5")"
 grep -q '"resumed": true' "$tmp/out5" && grep -Eq "^cache: .*; resumed $partial \(stopped at [0-9]+%\); wrote $cache$" "$tmp/out5" ||
