@@ -49,13 +49,14 @@ void main() {
     }
     uint count = texelFetch(counts, int(v)).x;
     float own = float(count);
-    bool complete = count >= push.samples;
+    // complete, or not shown yet in this update: its own record (its estimate, or its old shading), no neighbour
+    bool complete = count >= push.samples || count == 0u;
     float fade = pow(1.0 - own / float(push.samples), 4.0);
     vec4 sum[TEXELS];
     PRT_UNROLL for (int k = 0; k < TEXELS; ++k) sum[k] = own * texelFetch(change, int(v) * TEXELS + k);
     float total = own;
-    // A complete vertex reads no neighbour (on lavapipe, whose lanes run in lockstep, a range of complete
-    // vertices then skips the loop).
+    // A complete vertex or one not shown yet reads no neighbour (on lavapipe, whose lanes run in lockstep, a
+    // range of them then skips the loop).
     uint first = texelFetch(offsets, int(v)).x;
     uint end = complete ? first : texelFetch(offsets, int(v) + 1).x;
     for (uint e = first; e < end; ++e) {
@@ -65,8 +66,8 @@ void main() {
         PRT_UNROLL for (int k = 0; k < TEXELS; ++k) sum[k] += w * texelFetch(change, int(u) * TEXELS + k);
         total += w;
     }
-    // A complete vertex, or one that knows nothing new yet (its own and its neighbours' counts all 0), shows its
-    // record's bits, copied: a conversion to float and back might flush fp16 denormals.
+    // A complete vertex, or one not shown yet, shows its record's bits, copied: a conversion to float and back
+    // might flush fp16 denormals.
     bool copy = complete || total <= 0.0;
     PRT_UNROLL for (int k = 0; k < TEXELS; ++k) {
         uint at = (v * uint(TEXELS) + uint(k)) * WORDS;

@@ -10,21 +10,23 @@
 // With T_u vertex u's shown estimate, c_u its samples, B_u its last converged value (the shown transfer when
 // the previous update ended, or the initial bake), D_u = T_u - B_u (as of u's last show), N the full count and
 // the neighbourhood of scene/neighbours.h (kRings rings, seams welded), vertex v shows
-//     c_v >= N, or all weights 0:  F_v = T_v
+//     c_v >= N, c_v = 0, or all weights 0:  F_v = T_v
 //     else:  F_v = B_v + (c_v D_v + sum_u w_u D_u) / (c_v + sum_u w_u),   w_u = c_u s(n_v, n_u) (1 - c_v / N)^4
 // s = normalWeight (normals of the object's current mesh, in the object's frame, where T lives too). Counts
 // weigh estimates by the inverse of their variance (an estimate of c samples has variance ~ 1/c); the last
 // factor fades the neighbours out as v's own estimate gets better (0.5 at 64 of 400 samples, 0.2 at 128,
 // 0.02 at 256), so the image sharpens without a jump at the end. One ring and the fourth power measured best
 // (vkprt bench --image-error on the cube move: mean RMSE 0.88x the raw estimates'; two rings, or the first or
-// second power, blur the new shadow's edge more than they remove noise once counts pass ~128). A vertex whose update has started over but whose new estimate has not been shown yet counts 0 (its
-// change is unknown; it shows its neighbours' change if they have one, else its old shading); one outside the
-// update counts N (it has not changed).
+// second power, blur the new shadow's edge more than they remove noise once counts pass ~128). A vertex whose update has started over but whose new estimate has not been shown yet counts 0 and
+// shows its old shading (T_v still holds it: its change is unknown, and lending it the neighbours' change made
+// every show refilter the whole neighbourhood of what it showed, 5x its own filtering, 2x the frames of the
+// chessboard's knight jump); one outside the update counts N (it has not changed). So a show changes what its
+// own vertices and the neighbours short of their full count (0 < c < N) show, no other vertex's.
 //
 // Queues and order (Session), all on the graphics queue: recordInvalidate when chunks start over;
 // recordShow after TransferPass::recordShow copied a frame's finished estimates into the shown transfer (it
-// sets their counts, writes their D, then filters the vertices whose value may have changed: the shown chunks
-// and the chunks their neighbourhoods reach); recordSettle in the frame that shows an update's last estimates.
+// sets their counts, writes their D, then filters the vertices whose value may have changed: the shown vertices
+// and their neighbours short of their full count, Session::filterRanges); recordSettle in the frame that shows an update's last estimates.
 // The shading pass reads output(). compute/converge_filter.comp is the GPU side; tests/gpu/converge_filter_test.cpp
 // checks it against a CPU version of the formula above.
 #pragma once

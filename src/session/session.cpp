@@ -89,6 +89,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
     }
     prior.msPerSample = 0.1 * prior.msPerRay;
     cost_ = CostModel(prior);
+    if (startBakeRays_ > 0) cost_.setMinMsPerRay(0.5 * prior.msPerRay); // a measured bake's cost per ray
 
     pass_.setRetire([this](std::shared_ptr<void> old) { scheduler_->retire(std::move(old)); });
     pass_.setProbe(probe);
@@ -152,9 +153,18 @@ void Session::createTargets(uint32_t width, uint32_t height) {
     view_.height = height;
 }
 
+uint32_t Session::chunkOf(uint32_t vertex) const {
+    const std::vector<Chunk>& chunks = planner_.chunks(); // consecutive, in vertex order
+    auto after = std::upper_bound(chunks.begin(), chunks.end(), vertex,
+                                  [](uint32_t v, const Chunk& c) { return v < c.firstVertex; });
+    return uint32_t(after - chunks.begin()) - 1;
+}
+
 void Session::createFilter(ConvergeFilter::Start start) {
     const transfer::Settings& settings = options_.settings;
     filter_.reset();
+    // the filter's counts, per chunk (every vertex of a chunk has its chunk's)
+    shownCounts_.assign(planner_.size(), start == ConvergeFilter::Start::Converged ? settings.samples : 0u);
     std::string whyNot;
     if (options_.convergeFilter) {
         std::vector<uint32_t> first;
@@ -170,11 +180,12 @@ void Session::createFilter(ConvergeFilter::Start start) {
 }
 
 std::vector<glm::uvec2> Session::filterRanges(std::span<const uint32_t> chunks) {
-    // Neighbourhoods are symmetric: the vertices whose neighbourhood holds a shown vertex are the shown vertices
-    // and their neighbours. Those alone, in runs of consecutive vertices (gaps of up to a subgroup's 8 lanes
-    // filled: filtering a vertex again that nothing changed gives what it shows), of up to a workgroup's 64: a
-    // shown chunk's neighbours lie in ~10 chunks (Morton order), mostly along its rim, and filtering those whole
-    // chunks cost ~5 us a shown vertex on lavapipe.
+    // The vertices whose shown value a show may change (converge_filter.h): the shown vertices, and their
+    // neighbours short of their full count (a vertex not shown yet in this update, or complete, shows its own
+    // record; neighbourhoods are symmetric). Those alone, in runs of consecutive vertices (gaps of up to a
+    // subgroup's 8 lanes filled: filtering a vertex again that nothing changed gives what it shows), of up to a
+    // workgroup's 64: a shown chunk's neighbours lie in ~10 chunks (Morton order), mostly along its rim, and
+    // filtering those whole chunks cost ~5 us a shown vertex on lavapipe.
     const std::vector<uint32_t>& offsets = filter_->neighbourOffsets();
     const std::vector<uint32_t>& indices = filter_->neighbourIndices();
     if (filterMark_.size() != inputs_.vertices.size()) filterMark_.assign(inputs_.vertices.size(), 0);
@@ -185,11 +196,15 @@ std::vector<glm::uvec2> Session::filterRanges(std::span<const uint32_t> chunks) 
             marked.push_back(v);
         }
     };
+    const uint32_t full = options_.settings.samples;
     for (uint32_t c : chunks) {
         const Chunk& chunk = planner_.chunk(c);
         for (uint32_t v = chunk.firstVertex; v < chunk.firstVertex + chunk.vertexCount; ++v) {
             mark(v);
-            for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) mark(indices[e]);
+            for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+                const uint32_t count = shownCounts_[chunkOf(indices[e])];
+                if (count > 0 && count < full) mark(indices[e]);
+            }
         }
     }
     std::sort(marked.begin(), marked.end());
@@ -247,8 +262,10 @@ void Session::invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, b
             mode = TRANSFER_TRACE_ALL;
         bitsKnown_[c] = 1; // every ray of it is traced again where they were not known
         planner_.invalidate(c, mode, before, editBox);
-        if (planner_.mode(c) == TRANSFER_TRACE_BOX)
+        if (planner_.mode(c) == TRANSFER_TRACE_BOX) {
             boxRays_[c] = boxRaysPerSampleBound(inputs_, planner_.chunk(c), planner_.oldBox(c), planner_.newBox(c));
+            planner_.setBoxRaysBound(c, boxRays_[c]);
+        }
         restarted_.emplace_back(planner_.chunk(c).firstVertex, planner_.chunk(c).vertexCount);
         planner_.setPriority(c, chunkPriority(inputs_, planner_.chunk(c), editBox, clip));
         ++perObject[planner_.chunk(c).object];
@@ -368,8 +385,12 @@ std::vector<gpu::TransferJob> Session::planJobs(uint64_t frame, std::vector<uint
                 rays = cost_.raysPerSample(planner_.mode(chunk));
                 if (planner_.mode(chunk) == TRANSFER_TRACE_BOX) rays = std::min(rays, double(boxRays_[chunk]));
             }
+            // showing it: a job that completes its chunk is filtered alone (filterRanges), one that does not
+            // with its neighbourhood (the show cost's second term)
+            const uint32_t vertices = planner_.chunk(chunk).vertexCount;
+            const bool completes = planner_.nextSample(chunk) + vertexSamples / vertices >= options_.settings.samples;
             return double(vertexSamples) * (c.msPerSample + c.msPerRay * rays) +
-                   show.msPerSample * planner_.chunk(chunk).vertexCount;
+                   (completes ? show.msPerSample : show.msPerRay) * vertices;
         },
         frame, &chunks);
 }
@@ -492,8 +513,8 @@ void Session::applyTransferSettings(const transfer::Settings& settings, double t
     transfer_ = std::move(next);
     if (filter_) scheduler_->retire(std::shared_ptr<ConvergeFilter>(std::move(filter_)));
     restarted_.clear();
-    createFilter(sameLayout ? ConvergeFilter::Start::Restarting : ConvergeFilter::Start::Empty);
     planner_ = UpdatePlanner(makeChunks(objectRanges(inputs_)), plannerSettings(options_, transfer_->samplesPerDispatch()));
+    createFilter(sameLayout ? ConvergeFilter::Start::Restarting : ConvergeFilter::Start::Empty);
     restartAll(t);
 }
 
@@ -607,15 +628,20 @@ Session::Shown Session::recordShownEstimates(VkCommandBuffer graphics, const Slo
         std::sort(restarted_.begin(), restarted_.end(), [](const glm::uvec2& a, const glm::uvec2& b) { return a.x < b.x; });
         restarted_.erase(std::unique(restarted_.begin(), restarted_.end()), restarted_.end());
         filter_->recordInvalidate(graphics, restarted_);
+        for (const glm::uvec2& r : restarted_) shownCounts_[chunkOf(r.x)] = 0;
     }
     restarted_.clear();
     if (!shown.showing) return shown;
     transfer_->recordShow(graphics, (slotIndex + 1) % Scheduler::kMaxFramesInFlight, shownJobs);
     endPass(FramePass::Show);
-    for (const gpu::TransferJob& j : shownJobs) record.shownVertices += j.vertexCount;
+    for (const gpu::TransferJob& j : shownJobs) {
+        record.shownVertices += j.vertexCount;
+        if (j.sampleEnd < options_.settings.samples) record.shownPartialVertices += j.vertexCount;
+    }
     // What the scene pass shades with changed there: its radiance pass shades those vertices again.
     std::vector<glm::uvec2> written;
     if (filter_) {
+        for (size_t i = 0; i < shownJobs.size(); ++i) shownCounts_[shownChunks[i]] = shownJobs[i].sampleEnd;
         written = filterRanges(shownChunks);
         filter_->recordShow(graphics, slotIndex, shownJobs, written);
         if (shown.ending) filter_->recordSettle(graphics);
@@ -743,7 +769,8 @@ void Session::takeTimes() {
             r.passMs = ft.passMs;
             r.passMask = ft.passMask;
             const double showMs = r.showingMs(); // the rest of the graphics is the drawing
-            if (r.shownVertices > 0 && ft.passMask != 0) showCost_.observe(r.shownVertices, 0, showMs);
+            if (r.shownVertices > 0 && ft.passMask != 0)
+                showCost_.observe(r.shownVertices - r.shownPartialVertices, r.shownPartialVertices, showMs);
             if (ft.graphicsMs > 0.0) {
                 renderTimes_.push_back(std::max(ft.graphicsMs - showMs, 0.0));
                 if (renderTimes_.size() > 15) renderTimes_.pop_front();

@@ -120,6 +120,7 @@ struct FrameRecord {
     std::array<double, kFramePassCount> passMs{};
     uint32_t passMask = 0;
     uint32_t shownVertices = 0; // vertices whose new estimates this frame showed (and filtered, with the filter)
+    uint32_t shownPartialVertices = 0; // of them, those short of the full count (filtered with their neighbours)
     bool partialRadiance = false; // its radiance pass shaded only what the shown estimates changed
     // device: the showing of the update's estimates in it, from passMs: their copy, the filter and (where it
     // shaded only what those changed) the radiance pass; the rest of the graphics is the drawing
@@ -324,8 +325,10 @@ private:
     void restartAll(double t);
     // For transfer_, and the shading pass's transfer (filtered or not).
     void createFilter(ConvergeFilter::Start start = ConvergeFilter::Start::Converged);
-    // The ranges the filter recomputes after `chunks` were shown: their vertices and those vertices' neighbours.
+    // The ranges the filter recomputes after `chunks` were shown (shownCounts_ already theirs): their vertices
+    // and those vertices' neighbours short of their full count.
     std::vector<glm::uvec2> filterRanges(std::span<const uint32_t> chunks);
+    uint32_t chunkOf(uint32_t vertex) const; // the planner's chunk that holds a global vertex
     void invalidate(const std::vector<uint32_t>& chunks, uint32_t edited, bool deformed, const Bounds& before,
                     const Bounds& after);
     void collectFinished(uint32_t slot);
@@ -346,6 +349,7 @@ private:
     std::unique_ptr<TransferPass> transfer_;
     std::unique_ptr<ConvergeFilter> filter_;
     std::vector<uint8_t> filterMark_;          // per vertex: scratch for filterRanges
+    std::vector<uint32_t> shownCounts_;        // per chunk: the convergence filter's count of its vertices
     std::vector<glm::uvec2> restarted_;        // vertex ranges of chunks invalidated since the last frame
     std::shared_ptr<GpuScene> gpuScene_;
     ScenePass pass_;                        // display output: tone-mapped sRGB straight from the shaders
@@ -381,11 +385,13 @@ private:
     UpdateBudget updateBudget_;
     CostModel cost_;                        // of update jobs, from their measured device times
     // The graphics device time of showing a frame's estimates (the copy into the shown transfer, the convergence
-    // filter's pass over the shown chunks and their neighbours' chunks, the radiance pass over what those
-    // changed), fitted as fixed + per shown vertex over the measured frames (CostModel, its "samples" the shown
-    // vertices, no rays): the timed budget sets the fixed part aside and charges each job for its vertices'.
-    // A mean per vertex instead charged a frame's fixed cost to its one job, which then never had company.
-    CostModel showCost_{JobCosts{0.3, 1e-3, 0.0}};
+    // filter's pass over the shown vertices and, for those short of their full count, their neighbours, the
+    // radiance pass over what those changed), fitted as fixed + per vertex shown with its full count + per
+    // vertex shown short of it (~5x: its neighbourhood too) over the measured frames (CostModel, its "samples"
+    // the first, its "rays" the second): the timed budget sets the fixed part aside and charges each job for
+    // its vertices'. A mean per vertex instead charged a frame's fixed cost to its one job, which then never had
+    // company.
+    CostModel showCost_{JobCosts{0.3, 1e-3, 5e-3}};
     uint64_t lastMeasuredFrame_ = 0; // the newest frame whose jobs' device time the cost model has seen
     // Per chunk: its per-sample bits and sums describe its transfer (false after a cached start until the chunk's
     // first update, which then traces every ray).

@@ -53,13 +53,25 @@ void UpdatePlanner::invalidate(uint32_t chunk, uint32_t mode, const Bounds& befo
     }
 }
 
-uint32_t UpdatePlanner::step(uint32_t from, uint32_t mode) const {
-    // doubling; a box-mode chunk after its coarse step takes the rest at once (its sums keep every sample's old
-    // answer, so each of its steps costs little but its showing: one show fewer per vertex)
-    uint32_t want = from == 0                       ? settings_.coarseSamples
-                    : mode == TRANSFER_TRACE_BOX ? settings_.samples - from
-                                                 : std::max(settings_.coarseSamples, from);
-    return std::min({want, settings_.samples - from, settings_.maxStep});
+uint32_t boxStepLimit(float raysPerSampleBound, uint32_t maxStep, uint32_t samples) {
+    const double bound = std::max(double(raysPerSampleBound), 1e-6);
+    const double fits = std::floor(0.5 * double(maxStep) / bound * (1.0 + 1e-6)); // (a float bound of 0.2 is 0.2000000030)
+    return uint32_t(std::clamp(fits, double(std::min(maxStep, samples)), double(samples)));
+}
+
+uint32_t UpdatePlanner::step(uint32_t from, const State& s) const {
+    // A box-mode chunk whose boxes take few of its rays takes every sample left at once, within its limit (its
+    // sums keep every sample's old answer, so a step costs little but its showing: one show per vertex); one
+    // that may trace as much as any chunk takes its coarse step and then the rest (64 -> 320 -> 400 at maxStep
+    // 256); the others double.
+    const uint32_t rest = settings_.samples - from;
+    if (s.mode == TRANSFER_TRACE_BOX) {
+        const uint32_t limit = boxStepLimit(s.boxRaysBound, settings_.maxStep, settings_.samples);
+        if (limit > settings_.maxStep) return std::min(rest, limit);
+        return std::min({from == 0 ? settings_.coarseSamples : rest, rest, settings_.maxStep});
+    }
+    const uint32_t want = from == 0 ? settings_.coarseSamples : std::max(settings_.coarseSamples, from);
+    return std::min({want, rest, settings_.maxStep});
 }
 
 uint64_t UpdatePlanner::remainingSamples() const {
@@ -105,7 +117,7 @@ std::vector<gpu::TransferJob> UpdatePlanner::plan(double budget, const JobCost& 
     for (const std::vector<uint32_t>* list : {&coarse, &refine}) {
         for (uint32_t i : *list) {
             State& s = state_[i];
-            uint32_t n = step(s.nextSample, s.mode);
+            uint32_t n = step(s.nextSample, s);
             double cost = jobCost(i, uint64_t(chunks_[i].vertexCount) * n);
             if (!jobs.empty() && used + cost > budget) return jobs;
             if (jobs.empty() && cost > budget && n > kMinStepSamples) {
@@ -215,7 +227,7 @@ void CostModel::solve() {
     // Costs are not negative: a noisy fit that says so falls back to the prior's share of that term.
     fit_.fixedMs = std::max(c[0], 0.0);
     fit_.msPerSample = c[1] > 0.0 ? c[1] : prior_.msPerSample * 0.1;
-    fit_.msPerRay = c[2] > 0.0 ? c[2] : prior_.msPerRay * 0.1;
+    fit_.msPerRay = std::max(c[2] > 0.0 ? c[2] : prior_.msPerRay * 0.1, minMsPerRay_);
 }
 
 uint64_t CostModel::samplesFor(double budgetMs) const {

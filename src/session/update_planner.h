@@ -10,8 +10,10 @@
 //    covered), and a complete chunk starts clean.
 //  - Each chunk advances in steps: a coarse first step (coarseSamples), then steps that double the count
 //    (64 -> 128 -> 256 -> 400 ...), each at most maxStep samples (the loop budget of a lavapipe dispatch); a
-//    chunk in TRANSFER_TRACE_BOX takes the rest after its coarse step (64 -> 320 -> 400 at maxStep 256): its
-//    steps cost little (most samples keep their answers), while showing each costs as much as any other's.
+//    chunk in TRANSFER_TRACE_BOX whose boxes few of its rays can reach takes every sample at once (0 -> 400) up
+//    to its own limit (setBoxRaysBound, boxStepLimit: its rays bound it, not its samples), one that may trace
+//    as much as any other takes its coarse step and then the rest (64 -> 320 -> 400 at maxStep 256): its steps
+//    cost little (most samples keep their answers), while showing each costs as much as any other's.
 //    Every step's estimate is unbiased (a prefix of the vertex's direction sequence), and after the last one the
 //    sums are exactly those of a full bake with the same seed.
 //  - plan() first gives coarse steps to chunks that have none, those that waited longest first (so that a
@@ -64,11 +66,20 @@ public:
     double raysPerSample() const { return raysPerSample_; }
     // The samples that fit in `budgetMs` at the current rays per sample (0 when not even the fixed cost does).
     uint64_t samplesFor(double budgetMs) const;
+    // The fit's msPerRay never goes below `ms`: frames whose rays are few (box-mode chunks trace a twentieth of
+    // their samples) say little about what a ray costs, and on the knight's jump such a fit fell to 1/20 of a
+    // ray's cost, so the frames that held a moved object's own chunks (most of their samples traced) ran up to
+    // 1.4x their drawing. The Session sets it from its bake (half a bake's cost per ray).
+    void setMinMsPerRay(double ms) {
+        minMsPerRay_ = ms;
+        solve();
+    }
 
 private:
     void solve();
     Costs prior_, fit_;
     double decay_;
+    double minMsPerRay_ = 0.0;
     double ata_[3][3] = {}, atb_[3] = {}; // decayed, Huber-weighted normal equations over (1, samples, rays) -> ms
     uint64_t observed_ = 0;               // frames observed (the first few weigh fully: the prior is a guess)
     double raysPerSample_ = 0.5;
@@ -83,6 +94,12 @@ private:
 // each vertex's samples run in the same order in either half.
 std::vector<gpu::TransferJob> splitJobs(std::vector<gpu::TransferJob> jobs, std::vector<uint32_t>& chunks,
                                         size_t minJobs = 4, size_t capacity = ~size_t(0));
+
+// A TRANSFER_TRACE_BOX chunk's longest step (UpdatePlanner::boxStep) when at most `raysPerSampleBound` of
+// its samples may need a ray (boxRaysPerSampleBound): as many samples as keep its rays within a maxStep job's
+// that traces every ray above the horizon (maxStep / 2 rays a vertex), so that its traversal stays inside the
+// loop budget maxStep was sized for; at least maxStep, at most `samples`.
+uint32_t boxStepLimit(float raysPerSampleBound, uint32_t maxStep, uint32_t samples);
 
 class UpdatePlanner {
 public:
@@ -102,6 +119,12 @@ public:
     const Bounds& oldBox(uint32_t chunk) const { return state_[chunk].oldBox; }
     const Bounds& newBox(uint32_t chunk) const { return state_[chunk].newBox; }
     void setPriority(uint32_t chunk, float priority) { state_[chunk].priority = priority; }
+    // What share of a TRANSFER_TRACE_BOX chunk's samples may need a ray at most (boxRaysPerSampleBound; 1 until
+    // set): its jobs take every sample left at once up to boxStepLimit of it and the current maxStep.
+    void setBoxRaysBound(uint32_t chunk, float raysPerSample) { state_[chunk].boxRaysBound = raysPerSample; }
+    uint32_t boxStep(uint32_t chunk) const {
+        return boxStepLimit(state_[chunk].boxRaysBound, settings_.maxStep, settings_.samples);
+    }
 
     // One frame's jobs: chunks in the order above until their samples (vertexCount x step) reach
     // `sampleBudget`, and always at least one job while any chunk is incomplete; when even the first step does
@@ -139,8 +162,9 @@ private:
         Bounds oldBox, newBox;
         float raysPerSample = -1.0f;
         uint32_t generation = 0;
+        float boxRaysBound = 1.0f; // TRANSFER_TRACE_BOX: the share of its samples that may trace, at most
     };
-    uint32_t step(uint32_t from, uint32_t mode) const;
+    uint32_t step(uint32_t from, const State& s) const;
     std::vector<Chunk> chunks_;
     std::vector<State> state_;
     Settings settings_;

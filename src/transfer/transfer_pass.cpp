@@ -386,7 +386,9 @@ void TransferPass::recordJobs(VkCommandBuffer cmd, uint32_t slot, std::span<cons
         PRT_ASSERT(j.vertexCount >= 1 && j.vertexCount <= TRANSFER_THREADS && j.firstVertex + j.vertexCount <= vertexCount_,
                    "job vertex range out of range");
         PRT_ASSERT(j.firstSample < j.sampleEnd && j.sampleEnd <= settings_.samples, "job sample range out of order");
-        PRT_ASSERT(j.sampleEnd - j.firstSample <= samplesPerDispatch_, "job longer than a dispatch may be");
+        // (a box-mode job may be longer: few of its samples trace, UpdatePlanner::boxStep)
+        PRT_ASSERT(j.mode == TRANSFER_TRACE_BOX || j.sampleEnd - j.firstSample <= samplesPerDispatch_,
+                   "job longer than a dispatch may be");
         PRT_ASSERT(j.mode <= TRANSFER_TRACE_UNLESS_SELF, "unknown job mode");
         PRT_ASSERT(j.mode == TRANSFER_TRACE_ALL || bitWords_ != 0, "an update job on a pass that keeps no sample bits");
     }

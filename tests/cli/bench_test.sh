@@ -219,8 +219,10 @@ grep -q "within 1e-4\|ABOVE 1e-4" "$tmp/out" && fail "bench --verify compared an
 
 # --image-error: the run twice, the convergence filter on and then off, the same deterministic frames; each
 # curve falls to 0 (its converged image equals the first run's), and while the update converges the filtered
-# frames are nearer the converged one than the raw ones.
-"$vkprt" bench "$scene" --script "$tmp/move.json" "${real[@]}" --validate --image-error --report "$tmp/error.json" \
+# frames are nearer the converged one than the raw ones. At 256 samples, so that chunks show coarse estimates
+# (at 64 every chunk's first estimate has the full count, and the filter shows it as it is).
+coarse=(--samples 256 "${real[@]:2}")
+"$vkprt" bench "$scene" --script "$tmp/move.json" "${coarse[@]}" --validate --image-error --report "$tmp/error.json" \
   >"$tmp/out" 2>"$tmp/err" || fail "vkprt bench --image-error failed: $(cat "$tmp/err")"
 [[ $(grep -c "^image error, convergence filter" "$tmp/out") -eq 2 ]] || fail "bench --image-error summary: $(cat "$tmp/out")"
 "$python" - "$tmp/error.json" <<'PY' || fail "the image-error report is wrong"

@@ -38,12 +38,14 @@ std::vector<std::pair<uint32_t, uint32_t>> ranges(const std::vector<gpu::Transfe
 
 // Plans one job per frame for a single chunk until it completes; returns the sample ranges.
 std::vector<std::pair<uint32_t, uint32_t>> stepsOfOneChunk(const UpdatePlanner::Settings& settings,
-                                                            uint32_t mode = TRANSFER_TRACE_ALL) {
+                                                            uint32_t mode = TRANSFER_TRACE_ALL,
+                                                            float boxRaysBound = 1.0f) {
     UpdatePlanner p(uniformChunks(1), settings);
     Bounds box;
     box.extend(glm::vec3(0.0f));
     box.extend(glm::vec3(1.0f));
     p.invalidate(0, mode, box, box);
+    p.setBoxRaysBound(0, boxRaysBound);
     std::vector<std::pair<uint32_t, uint32_t>> out;
     for (uint64_t frame = 1; !p.complete() && frame < 1000; ++frame) {
         std::vector<gpu::TransferJob> jobs = p.plan(std::numeric_limits<uint64_t>::max(), frame);
@@ -101,6 +103,31 @@ TEST(PlannerTest, BoxModeStepsAreCoarseThenTheRest) {
     EXPECT_EQ(stepsOfOneChunk({400, 64, 1000}, TRANSFER_TRACE_BOX), (R{{0, 64}, {64, 400}}));
     EXPECT_EQ(stepsOfOneChunk({400, 64, 256}, TRANSFER_TRACE_BOX), (R{{0, 64}, {64, 320}, {320, 400}}));
     EXPECT_EQ(stepsOfOneChunk({48, 64, 256}, TRANSFER_TRACE_BOX), (R{{0, 48}}));
+}
+
+// A box-mode chunk whose boxes few of its rays can reach (the bound from boxRaysPerSampleBound) takes every
+// sample in one step, up to the samples that keep its rays within a maxStep job that traces every ray above the
+// horizon (maxStep / 2 a vertex): one show per vertex. With a high bound it steps as above.
+TEST(PlannerTest, BoxModeChunksThatTraceLittleTakeEverySampleAtOnce) {
+    using R = std::vector<std::pair<uint32_t, uint32_t>>;
+    EXPECT_EQ(boxStepLimit(0.05f, 256, 400), 400u);   // 0.5 * 256 / 0.05 = 2560, cut to the count
+    EXPECT_EQ(boxStepLimit(0.2f, 256, 4096), 640u);   // 128 / 0.2
+    EXPECT_EQ(boxStepLimit(0.6f, 256, 4096), 256u);   // never below maxStep
+    EXPECT_EQ(boxStepLimit(0.0f, 256, 4096), 4096u);  // no ray at all
+    EXPECT_EQ(boxStepLimit(0.6f, 256, 100), 100u);
+    EXPECT_EQ(stepsOfOneChunk({400, 64, 256}, TRANSFER_TRACE_BOX, 0.05f), (R{{0, 400}}));
+    EXPECT_EQ(stepsOfOneChunk({1600, 64, 256}, TRANSFER_TRACE_BOX, 0.2f), (R{{0, 640}, {640, 1280}, {1280, 1600}}));
+    EXPECT_EQ(stepsOfOneChunk({400, 64, 256}, TRANSFER_TRACE_BOX, 0.6f), (R{{0, 64}, {64, 320}, {320, 400}}));
+    // the other modes ignore the bound
+    EXPECT_EQ(stepsOfOneChunk({400, 64, 1000}, TRANSFER_TRACE_UNLESS_SELF, 0.0f), (R{{0, 64}, {64, 128}, {128, 256}, {256, 400}}));
+    // the limit follows maxStep (lavapipe's loop budget halving it)
+    UpdatePlanner p(uniformChunks(1), {1600, 64, 256});
+    p.invalidate(0, TRANSFER_TRACE_BOX, box({0, 0, 0}, {1, 1, 1}), box({0, 1, 0}, {1, 2, 1}));
+    p.setBoxRaysBound(0, 0.2f);
+    EXPECT_EQ(p.boxStep(0), 640u);
+    p.setMaxStep(128);
+    EXPECT_EQ(p.boxStep(0), 320u);
+    EXPECT_EQ(ranges(p.plan(1u << 30, 1)), (R{{0, 320}}));
 }
 
 TEST(PlannerTest, SetMaxStepCapsTheFollowingSteps) {

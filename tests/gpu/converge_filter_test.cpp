@@ -50,7 +50,7 @@ std::vector<double> cpuFilter(const Session& s, const std::vector<float>& shown,
     std::vector<double> out(shown.size());
     for (uint32_t v = 0; v + 1 < offsets.size(); ++v) {
         const double own = counts[v];
-        if (counts[v] >= samples) {
+        if (counts[v] >= samples || counts[v] == 0) { // complete, or not shown yet: its own record
             for (size_t i = 0; i < n; ++i) out[v * n + i] = shown[v * n + i];
             continue;
         }
