@@ -653,3 +653,29 @@ TEST(CostModelTest, OutlierFramesBarelyMoveTheFit) {
         EXPECT_NEAR(predictedMs(m, samples, rays), t.ms(samples, rays), 0.3 * t.ms(samples, rays));
 }
 
+
+// Frames whose rays are few and alike (box-mode chunks) leave a ray's cost to the noise: the fit may put it near
+// 0. setMinMsPerRay keeps it at the floor the Session takes from its bake, whatever the frames say, and a fit
+// above the floor is left as it is.
+TEST(CostModelTest, TheRayCostNeverFallsBelowItsFloor) {
+    CostModel m;
+    std::mt19937 rng(9);
+    for (int i = 0; i < 200; ++i) {
+        const uint64_t samples = 20000 + rng() % 40000, rays = 50 + rng() % 20; // rays nearly constant
+        m.observe(samples, rays, 0.3 + 3e-6 * double(samples) + 1e-3 * double(rng() % 100) / 100.0);
+    }
+    const double free = m.costs().msPerRay;
+    m.setMinMsPerRay(2e-4);
+    EXPECT_LT(free, 2e-4) << "the frames should not have pinned the ray cost";
+    EXPECT_EQ(m.costs().msPerRay, 2e-4);
+    m.observe(30000, 60, 0.4);
+    EXPECT_GE(m.costs().msPerRay, 2e-4);
+    CostModel fitted; // rays that do vary: a fit above the floor stays the fit
+    const Truth t{0.4, 5e-6, 6e-4};
+    for (int i = 0; i < 200; ++i) {
+        const uint64_t samples = 500 + rng() % 8000, rays = samples * (5 + rng() % 50) / 100;
+        fitted.observe(samples, rays, t.ms(samples, rays));
+    }
+    fitted.setMinMsPerRay(1e-4);
+    EXPECT_NEAR(fitted.costs().msPerRay, t.msPerRay, 0.1 * t.msPerRay);
+}
