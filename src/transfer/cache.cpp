@@ -407,25 +407,34 @@ CacheLookup lookUpCache(const std::string& dir, const Scene& scene, const std::s
     return out;
 }
 
+namespace {
+// A file for inspectCache and inspectPartialBake: its bytes, or nullopt with `info` saying why it is unreadable
+// (not a regular file: a FIFO would block the read).
+std::optional<std::vector<uint8_t>> readForInspection(const std::string& path, CacheFileInfo& info) {
+    std::error_code ec;
+    const std::filesystem::file_status status = std::filesystem::status(path, ec);
+    if (ec || !std::filesystem::is_regular_file(status)) {
+        info.kind = CacheFileKind::Unreadable;
+        info.problem = ec ? ec.message() : "not a regular file";
+        return std::nullopt;
+    }
+    vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
+    if (!read) {
+        info.kind = CacheFileKind::Unreadable;
+        info.problem = read.error().message;
+        if (info.problem.starts_with(path + ": ")) info.problem.erase(0, path.size() + 2);
+        return std::nullopt;
+    }
+    return std::move(read.value());
+}
+} // namespace
+
 CacheFileInfo inspectCache(const std::string& path) {
-    namespace fs = std::filesystem;
     CacheFileInfo info;
     try {
-        std::error_code ec;
-        const fs::file_status status = fs::status(path, ec);
-        if (ec || !fs::is_regular_file(status)) {
-            info.kind = CacheFileKind::Unreadable;
-            info.problem = ec ? ec.message() : "not a regular file";
-            return info;
-        }
-        vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
-        if (!read) {
-            info.kind = CacheFileKind::Unreadable;
-            info.problem = read.error().message;
-            if (info.problem.starts_with(path + ": ")) info.problem.erase(0, path.size() + 2);
-            return info;
-        }
-        const std::vector<uint8_t>& bytes = read.value();
+        std::optional<std::vector<uint8_t>> read = readForInspection(path, info);
+        if (!read) return info;
+        const std::vector<uint8_t>& bytes = *read;
         info.sizeBytes = bytes.size();
         Header h{};
         const Verdict verdict = examine(bytes, h);
@@ -519,7 +528,7 @@ PartialLoad loadPartialUnguarded(const std::string& path, uint64_t key, const Se
     vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
     if (!read) return partialProblem(CacheState::Corrupt, path, "unusable partial bake (" + read.error().message + ")");
     PartialHeader h{};
-    const Verdict verdict = examinePartial(read.value(), h);
+    const Verdict verdict = examinePartial(*read, h);
     if (verdict.kind != CacheFileKind::Sound)
         return partialProblem(CacheState::Corrupt, path, "corrupt partial bake (" + verdict.problem + ")");
     std::string why;
@@ -621,20 +630,15 @@ CacheFileInfo inspectPartialBake(const std::string& path) {
     CacheFileInfo info;
     info.partial = true;
     try {
-        vkprt::Result<std::vector<uint8_t>> read = readFileBytes(path);
-        if (!read) {
-            info.kind = CacheFileKind::Unreadable;
-            info.problem = read.error().message;
-            if (info.problem.starts_with(path + ": ")) info.problem.erase(0, path.size() + 2);
-            return info;
-        }
-        info.sizeBytes = read.value().size();
+        std::optional<std::vector<uint8_t>> read = readForInspection(path, info);
+        if (!read) return info;
+        info.sizeBytes = read->size();
         PartialHeader h{};
-        const Verdict verdict = examinePartial(read.value(), h);
+        const Verdict verdict = examinePartial(*read, h);
         info.kind = verdict.kind;
         info.problem = verdict.problem;
         if (verdict.kind != CacheFileKind::Sound) return info;
-        info.scene.assign(reinterpret_cast<const char*>(read.value().data() + kPartialHeaderBytes), h.sceneBytes);
+        info.scene.assign(reinterpret_cast<const char*>(read->data() + kPartialHeaderBytes), h.sceneBytes);
         info.settings = Settings{.samples = h.samples, .bands = int(h.bands), .seed = h.seed,
                                  .halfPrecision = (h.flags & kFlagHalf) != 0};
         info.vertexCount = h.vertexCount;
