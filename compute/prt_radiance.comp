@@ -95,10 +95,12 @@ void main() {
     vec3 albedo = MODE == DISPLAY_MODE_TRANSFER   ? vec3(1.0)
                 : MODE == DISPLAY_MODE_TEXTURED ? objects[object].baseColorFactor.rgb
                                                 : objects[object].baseColor.rgb;
-    if (MODE != DISPLAY_MODE_TRANSFER) { // the vertex colour (COLOR_0) multiplies the base colour
-        const uint first = objects[object].colorFirstVertex, stride = objects[object].colorStride;
-        albedo *= unpackVertexColor(colors[first + stride * (v - objects[object].objectFirstVertex)]);
-    }
+    // the vertex colour (COLOR_0) multiplies the base colour; its alpha goes out in the radiance's alpha, for
+    // cut-outs (prt_textured.frag; 1 without one)
+    const uint first = objects[object].colorFirstVertex, stride = objects[object].colorStride;
+    const uint colorAt = first + stride * (v - objects[object].objectFirstVertex);
+    if (MODE != DISPLAY_MODE_TRANSFER) albedo *= unpackVertexColor(colors[colorAt]);
+    const float alpha = stride == 2u ? uintBitsToFloat(colors[colorAt + 1u]) : 1.0;
     vec3 c = max(r, vec3(0.0));
     if (AMBIENT) {
         ObjectData od = objects[object];
@@ -121,5 +123,5 @@ void main() {
         if ((flags & DISPLAY_FLAG_QUEUED) != 0u) c = mix(c, vec3(1.0, 0.1, 0.05) * max(2.5 * level, 0.25), 0.75);
         else if ((flags & DISPLAY_FLAG_AFFECTED) != 0u) c = mix(c, vec3(1.0, 0.7, 0.1) * max(1.5 * level, 0.15), 0.35);
     }
-    radiance[v] = vec4(c, 1.0);
+    radiance[v] = vec4(c, alpha);
 }

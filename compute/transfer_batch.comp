@@ -109,8 +109,15 @@ bool alphaOpaque(uint record, vec4 v0, vec3 e1, vec3 e2, vec3 o, vec3 d) {
     vec2 uv0 = uintBitsToFloat(uvec2(alphaWords[at], alphaWords[at + 1u]));
     vec2 du1 = uintBitsToFloat(uvec2(alphaWords[at + 2u], alphaWords[at + 3u]));
     vec2 du2 = uintBitsToFloat(uvec2(alphaWords[at + 4u], alphaWords[at + 5u]));
-    uint texel = alphaTexel(uv0, du1, du2, rayTriangleBarycentrics(o, d, v0.xyz, e1, e2), width, height, wrap);
-    return ((alphaWords[alphaWords[record + 3u] + texel / 32u] >> (texel % 32u)) & 1u) != 0u;
+    vec3 b = rayTriangleBarycentrics(o, d, v0.xyz, e1, e2);
+    uint texel = alphaTexel(uv0, du1, du2, b, width, height, wrap);
+    if (((alphaWords[alphaWords[record + 3u] + texel / 32u] >> (texel % 32u)) & 1u) == 0u) return false;
+    uint vertexAt = alphaWords[record + 5u];
+    if (vertexAt == ALPHA_NONE) return true;
+    vertexAt += floatBitsToUint(v0.w) * ALPHA_VERTEX_WORDS;
+    return alphaVertexOpaque(uintBitsToFloat(alphaWords[alphaWords[record + 6u] + texel]), b,
+                             uintBitsToFloat(alphaWords[vertexAt]), uintBitsToFloat(alphaWords[vertexAt + 1u]),
+                             uintBitsToFloat(alphaWords[vertexAt + 2u]), uintBitsToFloat(alphaWords[record + 7u]));
 }
 
 vec3 baseDirection(uint j) { return imageLoad(directionSet, int(j)).xyz; }

@@ -3,7 +3,8 @@
 // src/bvh/alpha_mask.cpp). The rule, written once (the README's conventions say it too):
 //  - a ray that hits a triangle of a MASK object goes on through when the base colour's alpha there is below
 //    the material's alphaCutoff: alpha = the base-colour texture's alpha (8 bits / 255, linear) x
-//    baseColorFactor's alpha, or the factor's alone without a texture; vertex colours do not take part;
+//    baseColorFactor's alpha (the factor's alone without a texture) x the vertex colours' alpha (COLOR_0,
+//    interpolated by the hit's barycentrics; 1 without one);
 //  - the texel is the nearest one of mip 0 (Vulkan's NEAREST filter: texel floor(u w), floor(v h) of the
 //    texture coordinates after KHR_texture_transform, as Mesh::uvs hold them and the display samples them, v
 //    downwards from the image's top row), wrapped by the sampler's wrapS and wrapT (REPEAT, MIRRORED_REPEAT,
@@ -15,10 +16,20 @@
 // device compares nothing but bits. The word array (a storage buffer of uints) holds three kinds of block, in the
 // order bvh::buildAlphaMasks meets them, each found by the word offset that names it:
 //  - a record per masked object (ALPHA_RECORD_WORDS): width, height, wrap (wrapS | wrapT << 8), the word where
-//    its bits start, the word where its mesh's per-triangle texture coordinates start, three words of padding;
+//    its bits start, the word where its mesh's per-triangle texture coordinates start, the word where its mesh's
+//    per-triangle vertex alphas start (ALPHA_NONE when every vertex alpha is 1, or the mesh has no COLOR_0),
+//    the word where its texels' alphas start and the cutoff (float bits), both ALPHA_NONE without vertex alphas
+//    (so that a cutoff no texel's bit depends on leaves the words, and the bake cache's key, as they are);
 //  - per triangle of a masked mesh, in mesh order (BvhTriangle::v0.w), ALPHA_TRIANGLE_WORDS floats (as bits):
 //    uv0, uv1 - uv0, uv2 - uv0;
-//  - per mask, width x height bits, row by row from the image's top row, bit i % 32 of word i / 32.
+//  - per triangle of a masked mesh with vertex alphas, ALPHA_VERTEX_WORDS floats: a0, a1 - a0, a2 - a0;
+//  - per mask, width x height bits, row by row from the image's top row, bit i % 32 of word i / 32: 1 where the
+//    texel's alpha x the factor's reaches the cutoff;
+//  - per mask with vertex alphas, width x height floats in the same order: the texel's alpha (8 bits / 255) x
+//    the factor's, as the host rounds it, so that the test below reads the same value on every device.
+// With vertex alphas, a hit is opaque where its texel's bit is set and alphaVertexOpaque holds: with scaled
+// barycentrics (u', v', |det|), m (a0 |det| + (a1 - a0) u' + (a2 - a0) v') >= cutoff |det|, every product and
+// sum rounded as IEEE rounds it (no division), so the CPU and the devices agree there too.
 // An instance with a record has BVH_INSTANCE_ALPHA_MASK in BvhInstance::info.w and the record's first word in
 // info.z; the others never take the alpha path (the device pipeline leaves it out when no object has a mask).
 #ifndef PRT_ALPHA_MASK_H
@@ -28,6 +39,9 @@
 
 #define ALPHA_RECORD_WORDS 8
 #define ALPHA_TRIANGLE_WORDS 6
+#define ALPHA_VERTEX_WORDS 3
+#define ALPHA_NONE 0u // a record's vertex-alpha words without vertex alphas (never where a block starts: the
+                      // record's mask bits are written before its vertex alphas)
 #define ALPHA_WRAP_REPEAT 0u          // Texture::Wrap's order
 #define ALPHA_WRAP_MIRRORED_REPEAT 1u
 #define ALPHA_WRAP_CLAMP_TO_EDGE 2u
@@ -80,6 +94,15 @@ PRT_FN uint alphaTexel(vec2 uv0, vec2 du1, vec2 du2, vec3 b, uint width, uint he
     uint x = alphaWrap(alphaTexelFloor(su, b.z), width, wrap & 0xFFu);
     uint y = alphaWrap(alphaTexelFloor(sv, b.z), height, wrap >> 8);
     return y * width + x;
+}
+
+// The vertex alphas' part of the test (see above): m the texel's alpha x the factor's, b the hit's scaled
+// barycentrics, (a0, da1, da2) the triangle's vertex alphas as stored.
+PRT_FN bool alphaVertexOpaque(float m, vec3 b, float a0, float da1, float da2, float cutoff) {
+    PRT_PRECISE float scaled = b.z * a0 + b.x * da1 + b.y * da2;
+    PRT_PRECISE float alpha = m * scaled;
+    PRT_PRECISE float bound = cutoff * b.z;
+    return alpha >= bound;
 }
 
 PRT_NAMESPACE_END

@@ -64,11 +64,13 @@ struct ObjectData {
     uint objectFirstVertex;                  // where its vertices start in the transfer's global numbering
     uint colorFirstVertex;                   // where its mesh's vertex colours start (SCENE_BINDING_COLORS) ...
     uint colorStride;                        // ... and 1, or 0 when it has none: mesh vertex i's colour is
-                                             // colors[colorFirstVertex + colorStride * i], the white at 0 without
+                                             // colors[colorFirstVertex + colorStride * i], the white at 0 without;
+                                             // 2 where some alpha is below 1: then the next word holds the
+                                             // alpha (float bits), which cut-outs use (prt_radiance.comp)
 };
 
-// A vertex colour (linear RGB in [0, 1]) as one uint: 10 bits a channel, red in the lowest bits; alpha is not
-// shown. Exact for 8-bit colours' 255ths to within 1/2046, a tenth of an 8-bit step.
+// A vertex colour (linear RGB in [0, 1]) as one uint: 10 bits a channel, red in the lowest bits (its alpha, where
+// below 1, is the word after it: ObjectData::colorStride). Exact for 8-bit colours' 255ths to within 1/2046, a tenth of an 8-bit step.
 PRT_FN uint packVertexColor(vec4 c) {
     vec3 q = clamp(vec3(c.x, c.y, c.z), vec3(0.0f), vec3(1.0f)) * 1023.0f + vec3(0.5f);
     return uint(q.x) | (uint(q.y) << 10u) | (uint(q.z) << 20u);

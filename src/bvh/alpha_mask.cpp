@@ -19,20 +19,30 @@ uint32_t wrapCode(Texture::Wrap w) {
     }
 }
 
-// One bit per texel, 1 where alpha x factor >= cutoff (glTF: "rendered fully opaque"); empty when every texel
-// is opaque (then the object needs no alpha test at all).
-std::vector<uint32_t> thresholdBits(const Texture* texture, float factor, float cutoff) {
+// Each texel's alpha x the factor's: the value m of shared/alpha_mask.h.
+float texelAlpha(const Texture* texture, float factor, uint32_t i) {
+    return (texture ? float(texture->rgba[size_t(i) * 4 + 3]) / 255.0f : 1.0f) * factor;
+}
+
+// One bit per texel, 1 where alpha x factor >= cutoff (glTF: "rendered fully opaque"); *allOpaque: every texel is
+// (then an object without vertex alphas needs no alpha test at all).
+std::vector<uint32_t> thresholdBits(const Texture* texture, float factor, float cutoff, bool* allOpaque) {
     const uint32_t texels = texture ? texture->width * texture->height : 1;
     std::vector<uint32_t> bits((texels + 31) / 32, 0u);
-    bool allOpaque = true;
+    *allOpaque = true;
     for (uint32_t i = 0; i < texels; ++i) {
-        const float alpha = texture ? float(texture->rgba[size_t(i) * 4 + 3]) / 255.0f : 1.0f;
-        const bool opaque = alpha * factor >= cutoff;
-        allOpaque = allOpaque && opaque;
+        const bool opaque = texelAlpha(texture, factor, i) >= cutoff;
+        *allOpaque = *allOpaque && opaque;
         if (opaque) bits[i / 32] |= 1u << (i % 32);
     }
-    if (allOpaque) bits.clear();
     return bits;
+}
+
+// Whether a mesh's vertex colours make the alpha vary (COLOR_0 with some alpha below 1).
+bool hasVertexAlpha(const Mesh& mesh) {
+    for (const glm::vec4& c : mesh.colors)
+        if (c.a < 1.0f) return true;
+    return false;
 }
 
 uint32_t wordsOf(const std::vector<uint32_t>& words) {
@@ -46,8 +56,15 @@ void buildAlphaMasks(const Scene& scene, BvhScene& bvh) {
     bvh.alphaWords.clear();
     bvh.alphaRecords.assign(scene.objects.size(), kNoAlphaMask);
     using MaskKey = std::tuple<int, uint32_t, uint32_t>; // texture, factor alpha and cutoff bits
-    std::map<MaskKey, uint32_t> maskWords;               // where each thresholded mask's bits start
-    std::map<uint32_t, uint32_t> uvWords;                // per mesh, where its triangles' coordinates start
+    struct Mask {
+        std::vector<uint32_t> thresholded;
+        uint32_t bits = kNoAlphaMask; // where its bits start, once a record uses them
+        bool allOpaque = false;
+        uint32_t alphas = ALPHA_NONE; // where its texels' alphas start (once a mesh with vertex alphas uses it)
+    };
+    std::map<MaskKey, Mask> masks;
+    std::map<uint32_t, uint32_t> uvWords;     // per mesh, where its triangles' coordinates start
+    std::map<uint32_t, uint32_t> vertexWords; // per mesh with vertex alphas, where its triangles' alphas start
     std::map<std::pair<MaskKey, uint32_t>, uint32_t> records;
     for (size_t o = 0; o < scene.objects.size(); ++o) {
         const Object& object = scene.objects[o];
@@ -59,18 +76,43 @@ void buildAlphaMasks(const Scene& scene, BvhScene& bvh) {
             bvh.alphaRecords[o] = r->second;
             continue;
         }
-        auto bitsAt = maskWords.find(key);
-        if (bitsAt == maskWords.end()) {
-            std::vector<uint32_t> bits = thresholdBits(texture, object.baseColor.a, object.alphaCutoff);
-            const uint32_t at = bits.empty() ? kNoAlphaMask : wordsOf(bvh.alphaWords);
-            bvh.alphaWords.insert(bvh.alphaWords.end(), bits.begin(), bits.end());
-            bitsAt = maskWords.emplace(key, at).first;
+        const Mesh& mesh = scene.meshes[object.mesh];
+        const bool vertexAlpha = hasVertexAlpha(mesh);
+        auto maskAt = masks.find(key);
+        if (maskAt == masks.end()) {
+            Mask m;
+            m.thresholded = thresholdBits(texture, object.baseColor.a, object.alphaCutoff, &m.allOpaque);
+            maskAt = masks.emplace(key, std::move(m)).first;
         }
-        if (bitsAt->second == kNoAlphaMask) { // opaque everywhere: no test
+        if (maskAt->second.allOpaque && !vertexAlpha) { // opaque everywhere: no test
             records[{key, object.mesh}] = kNoAlphaMask;
             continue;
         }
-        const Mesh& mesh = scene.meshes[object.mesh];
+        if (maskAt->second.bits == kNoAlphaMask) {
+            maskAt->second.bits = wordsOf(bvh.alphaWords);
+            bvh.alphaWords.insert(bvh.alphaWords.end(), maskAt->second.thresholded.begin(),
+                                  maskAt->second.thresholded.end());
+        }
+        if (vertexAlpha && maskAt->second.alphas == ALPHA_NONE) {
+            maskAt->second.alphas = wordsOf(bvh.alphaWords);
+            const uint32_t texels = texture ? texture->width * texture->height : 1;
+            for (uint32_t i = 0; i < texels; ++i)
+                bvh.alphaWords.push_back(std::bit_cast<uint32_t>(texelAlpha(texture, object.baseColor.a, i)));
+        }
+        uint32_t vertexAt = ALPHA_NONE;
+        if (vertexAlpha) {
+            auto at = vertexWords.find(object.mesh);
+            if (at == vertexWords.end()) {
+                at = vertexWords.emplace(object.mesh, wordsOf(bvh.alphaWords)).first;
+                for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+                    const float a[3] = {mesh.colors[mesh.indices[t]].a, mesh.colors[mesh.indices[t + 1]].a,
+                                        mesh.colors[mesh.indices[t + 2]].a};
+                    for (float w : {a[0], a[1] - a[0], a[2] - a[0]}) bvh.alphaWords.push_back(std::bit_cast<uint32_t>(w));
+                }
+            }
+            vertexAt = at->second;
+            PRT_ASSERT(vertexAt != ALPHA_NONE && maskAt->second.alphas != ALPHA_NONE, "a block at word 0");
+        }
         auto uvAt = uvWords.find(object.mesh);
         if (uvAt == uvWords.end()) {
             uvAt = uvWords.emplace(object.mesh, wordsOf(bvh.alphaWords)).first;
@@ -88,7 +130,11 @@ void buildAlphaMasks(const Scene& scene, BvhScene& bvh) {
         const uint32_t record = wordsOf(bvh.alphaWords);
         const uint32_t width = texture ? texture->width : 1, height = texture ? texture->height : 1;
         const uint32_t wrap = texture ? wrapCode(texture->wrapS) | wrapCode(texture->wrapT) << 8 : 0u;
-        const uint32_t words[ALPHA_RECORD_WORDS] = {width, height, wrap, bitsAt->second, uvAt->second, 0, 0, 0};
+        const uint32_t words[ALPHA_RECORD_WORDS] = {width,         height,
+                                                    wrap,          maskAt->second.bits,
+                                                    uvAt->second,  vertexAt,
+                                                    vertexAlpha ? maskAt->second.alphas : ALPHA_NONE,
+                                                    vertexAlpha ? std::bit_cast<uint32_t>(object.alphaCutoff) : ALPHA_NONE};
         bvh.alphaWords.insert(bvh.alphaWords.end(), std::begin(words), std::end(words));
         records[{key, object.mesh}] = record;
         bvh.alphaRecords[o] = record;
@@ -103,7 +149,11 @@ bool alphaOpaque(const BvhScene& bvh, uint32_t record, const gpu::BvhTriangle& t
     const glm::vec3 b =
         gpu::rayTriangleBarycentrics(o, d, glm::vec3(triangle.v0), glm::vec3(triangle.e1), glm::vec3(triangle.e2));
     const uint32_t texel = gpu::alphaTexel(uv(0), uv(1), uv(2), b, r[0], r[1], r[2]);
-    return (bvh.alphaWords[r[3] + texel / 32] >> (texel % 32) & 1u) != 0;
+    if ((bvh.alphaWords[r[3] + texel / 32] >> (texel % 32) & 1u) == 0) return false;
+    if (r[5] == ALPHA_NONE) return true;
+    const uint32_t* a = &bvh.alphaWords[r[5] + size_t(index) * ALPHA_VERTEX_WORDS];
+    return gpu::alphaVertexOpaque(std::bit_cast<float>(bvh.alphaWords[r[6] + texel]), b, std::bit_cast<float>(a[0]),
+                                  std::bit_cast<float>(a[1]), std::bit_cast<float>(a[2]), std::bit_cast<float>(r[7]));
 }
 
 } // namespace vkprt::bvh

@@ -1,7 +1,9 @@
 // src/render/renderer.cpp: GpuScene uploads, the scene pass (background + SH-shaded objects), the tone map.
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -162,10 +164,16 @@ GpuScene::GpuScene(vk::Context& ctx, const Scene& scene, std::shared_ptr<const G
     std::vector<Range> ranges;
     for (const Mesh& m : scene.meshes) {
         const bool colored = m.colors.size() == m.positions.size() && !m.colors.empty();
+        bool alpha = false; // some alpha below 1: two words a vertex, the packed colour and the alpha
+        for (const glm::vec4& c : m.colors) alpha = alpha || c.a < 1.0f;
         ranges.push_back({uint32_t(indices.size()), uint32_t(m.indices.size()), uint32_t(positions.size()),
-                          !m.doubleSided || m.backSheet || isOutwardClosedSurface(m), colored ? uint32_t(colors.size()) : 0u, colored ? 1u : 0u});
+                          !m.doubleSided || m.backSheet || isOutwardClosedSurface(m), colored ? uint32_t(colors.size()) : 0u,
+                          colored ? (alpha ? 2u : 1u) : 0u});
         if (colored)
-            for (const glm::vec4& c : m.colors) colors.push_back(gpu::packVertexColor(c));
+            for (const glm::vec4& c : m.colors) {
+                colors.push_back(gpu::packVertexColor(c));
+                if (alpha) colors.push_back(std::bit_cast<uint32_t>(std::clamp(c.a, 0.0f, 1.0f)));
+            }
         positions.insert(positions.end(), m.positions.begin(), m.positions.end());
         normals.insert(normals.end(), m.normals.begin(), m.normals.end());
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());

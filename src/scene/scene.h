@@ -42,7 +42,8 @@ struct Mesh {
     std::vector<glm::vec2> uvs;       // TEXCOORD_0, one per position, or empty; glTF's convention: (0, 0) is
                                       // the image's first (top-left) texel, v grows downwards
     std::vector<glm::vec4> colors;    // COLOR_0, linear RGBA in [0, 1] (alpha 1 for a VEC3 one), one per position,
-                                      // or empty; it multiplies the base colour (Object::baseColor)
+                                      // or empty; it multiplies the base colour (Object::baseColor), its alpha
+                                      // too where a cut-out tests it (shaders/shared/alpha_mask.h)
     Bounds bounds;
     bool normalsComputed = false;     // true when the file had none and they were derived from the triangles
     bool doubleSided = false;         // its material's doubleSided: both faces are meant to be seen (and lit)

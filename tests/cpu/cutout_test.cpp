@@ -29,10 +29,10 @@ struct CellValues {
     double opaqueMax = 0.0, opaqueMean = 0.0, clearMin = 1e9, clearMax = 0.0, clearMean = 0.0;
     int opaque = 0, clear = 0;
 };
-CellValues cellValues(const Scene& scene, const std::vector<float>& coefficients, int bands) {
+CellValues cellValues(const Scene& scene, const std::vector<float>& coefficients, int bands, bool vertexAlpha = false) {
     const double l0 = 2.0 * std::sqrt(3.14159265358979);
     CellValues c;
-    for (const test::CellVertex& v : test::cutoutCellVertices(scene)) {
+    for (const test::CellVertex& v : test::cutoutCellVertices(scene, vertexAlpha)) {
         const double value = l0 * coefficients[size_t(v.vertex) * bands * bands];
         if (v.opaque) {
             c.opaqueMax = std::max(c.opaqueMax, value);
@@ -88,12 +88,24 @@ TEST(Cutout, TexelRuleIsNearestWithTheWrapModes) {
     EXPECT_EQ(gpu::alphaTexel({-1, 2}, {1, 0}, {0, 1}, b, 4, 2, clamped), 1u * 4 + 0);
 }
 
+// The vertex alphas' test: m (a0 |det| + da1 u' + da2 v') >= cutoff |det|, with no division, so exact at the cutoff.
+TEST(Cutout, VertexAlphaTestIsExactAtTheCutoff) {
+    // alpha 1 at v0, 0 at v0 + e1: half way along e1 it is 0.5, the cutoff, which is opaque (glTF: >= cutoff)
+    EXPECT_TRUE(gpu::alphaVertexOpaque(1.0f, glm::vec3(0.5f, 0.0f, 1.0f), 1.0f, -1.0f, 0.0f, 0.5f));
+    EXPECT_FALSE(gpu::alphaVertexOpaque(1.0f, glm::vec3(std::nextafter(0.5f, 1.0f), 0.0f, 1.0f), 1.0f, -1.0f, 0.0f, 0.5f));
+    // scaled barycentrics: the same point with |det| = 4
+    EXPECT_TRUE(gpu::alphaVertexOpaque(1.0f, glm::vec3(2.0f, 0.0f, 4.0f), 1.0f, -1.0f, 0.0f, 0.5f));
+    // the texel's alpha multiplies: 0.8 x 0.5 < 0.5
+    EXPECT_FALSE(gpu::alphaVertexOpaque(0.8f, glm::vec3(2.0f, 0.0f, 4.0f), 1.0f, -1.0f, 0.0f, 0.5f));
+    EXPECT_TRUE(gpu::alphaVertexOpaque(0.8f, glm::vec3(0.0f, 0.0f, 4.0f), 1.0f, -1.0f, 0.0f, 0.5f));
+}
+
 // The CPU bake: floor vertices under the checker's clear cells see the sky through them, those under opaque cells
 // do not; with the same file's material OPAQUE (or BLEND) the quad's shadow is solid.
 TEST_F(CutoutTest, CpuBakeCastsAPatternedShadowThroughAMask) {
     const transfer::Settings settings{256, 3, 5, false};
-    auto bake = [&](const std::string& mode) {
-        Result<Scene> scene = loadScene(test::writeCutoutScene(dir_, mode), test::cutoutLoadOptions());
+    auto bake = [&](const std::string& mode, bool vertexAlpha = false) {
+        Result<Scene> scene = loadScene(test::writeCutoutScene(dir_, mode, vertexAlpha), test::cutoutLoadOptions());
         EXPECT_TRUE(scene.ok()) << scene.error().message;
         const bvh::BvhScene bvh = bvh::buildBvh(*scene);
         EXPECT_EQ(bvh.hasAlphaMasks(), mode == "MASK");
@@ -108,6 +120,15 @@ TEST_F(CutoutTest, CpuBakeCastsAPatternedShadowThroughAMask) {
                 m.opaqueMax, m.clearMean, m.clearMin);
     EXPECT_GT(m.clearMin, 0.5) << "a clear cell's floor sees the sky above it";
     EXPECT_LT(m.opaqueMax, 0.4) << "an opaque cell shades the floor under it";
+    // COLOR_0's alpha multiplies the texture's: it falls below the cutoff past x = 0, where every cell is clear.
+    auto [faded, fadedBake] = bake("MASK", true);
+    const CellValues f = cellValues(faded, fadedBake.coefficients, settings.bands, true);
+    ASSERT_EQ(f.opaque, 4);
+    ASSERT_EQ(f.clear, 12);
+    std::printf("MASK x vertex alpha: under opaque cells %.3f (max %.3f), under clear cells %.3f (min %.3f)\n",
+                f.opaqueMean, f.opaqueMax, f.clearMean, f.clearMin);
+    EXPECT_GT(f.clearMin, 0.5) << "a clear cell's floor sees the sky above it";
+    EXPECT_LT(f.opaqueMax, 0.4) << "an opaque cell shades the floor under it";
     for (const char* mode : {"OPAQUE", "BLEND"}) {
         auto [solid, baked] = bake(mode);
         const CellValues s = cellValues(solid, baked.coefficients, settings.bands);
@@ -131,4 +152,7 @@ TEST_F(CutoutTest, CacheKeyCoversTheMask) {
     EXPECT_EQ(transfer::cacheKey(cutoff, settings), transfer::cacheKey(*mask, settings));
     cutoff.objects[1].alphaCutoff = 1.5f; // nothing opaque is left
     EXPECT_NE(transfer::cacheKey(cutoff, settings), transfer::cacheKey(*mask, settings));
+    Result<Scene> faded = loadScene(test::writeCutoutScene(dir_, "MASK", true));
+    ASSERT_TRUE(faded.ok()) << faded.error().message;
+    EXPECT_NE(transfer::cacheKey(*faded, settings), transfer::cacheKey(*mask, settings)) << "vertex alphas cut too";
 }

@@ -367,10 +367,12 @@ TEST_F(GpuTest, DeviceBakeEqualsTheReferenceAndTheCpuThroughACutOut) {
     const transfer::Settings settings{256, 3, 19, false};
     const double l0 = 2.0 * std::sqrt(3.14159265358979); // constant radiance 1: the value is L_0 T_0
     const int n = settings.bands * settings.bands;
-    for (const std::string mode : {"MASK", "OPAQUE"}) {
-        Result<Scene> scene = loadScene(test::writeCutoutScene(dir, mode), test::cutoutLoadOptions());
+    for (const std::string variant : {"MASK", "MASK x COLOR_0 alpha", "OPAQUE"}) {
+        const bool vertexAlpha = variant != "MASK" && variant != "OPAQUE";
+        const std::string mode = variant == "OPAQUE" ? "OPAQUE" : "MASK";
+        Result<Scene> scene = loadScene(test::writeCutoutScene(dir, mode, vertexAlpha), test::cutoutLoadOptions());
         ASSERT_TRUE(scene.ok()) << scene.error().message;
-        if (mode == "MASK") bakeAndCompare(context(), *scene, settings, "cut-out");
+        if (mode == "MASK") bakeAndCompare(context(), *scene, settings, variant.c_str());
         const bvh::BvhScene bvh = bvh::buildBvh(*scene);
         const transfer::Inputs inputs = transfer::prepareInputs(*scene, settings);
         TransferPass pass(context(), bvh, inputs, settings);
@@ -380,17 +382,17 @@ TEST_F(GpuTest, DeviceBakeEqualsTheReferenceAndTheCpuThroughACutOut) {
         size_t differ = 0;
         for (size_t i = 0; i < cpu.coefficients.size(); ++i)
             differ += std::abs(device.coefficients[i] - cpu.coefficients[i]) > 1e-4f;
-        EXPECT_EQ(differ, 0u) << mode << ": device and CPU bakes differ";
+        EXPECT_EQ(differ, 0u) << variant << ": device and CPU bakes differ";
         double opaqueMax = 0.0, clearMin = 1e9;
         int cells = 0;
-        for (const test::CellVertex& v : test::cutoutCellVertices(*scene)) {
+        for (const test::CellVertex& v : test::cutoutCellVertices(*scene, vertexAlpha)) {
             const double value = l0 * device.coefficients[size_t(v.vertex) * n];
             if (v.opaque) opaqueMax = std::max(opaqueMax, value);
             else clearMin = std::min(clearMin, value);
             ++cells;
         }
         EXPECT_EQ(cells, 16);
-        std::printf("%s: floor under opaque cells at most %.3f, under clear cells at least %.3f\n", mode.c_str(),
+        std::printf("%s: floor under opaque cells at most %.3f, under clear cells at least %.3f\n", variant.c_str(),
                     opaqueMax, clearMin);
         if (mode == "MASK") {
             EXPECT_GT(clearMin, 0.5) << "a clear cell's floor sees the sky above it";

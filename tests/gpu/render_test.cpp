@@ -499,14 +499,17 @@ TEST_F(GpuTest, TexturedModeMultipliesTheBaseColourTexture) {
 
 // A cut-out (alphaMode MASK) in the textured display mode: seen from above, the checker quad's opaque cells show its
 // texture's colour and its clear cells the grey floor beneath (fragments below the cutoff are discarded), as the
-// rays see it; with the same file's material OPAQUE every cell shows the texture's colour.
+// rays see it, also where COLOR_0's alpha cuts it further; with the same file's material OPAQUE every cell shows
+// the texture's colour.
 TEST_F(GpuTest, TexturedModeCutsOutMaskSurfaces) {
     vk::Context& ctx = context();
     const std::filesystem::path dir =
         std::filesystem::path(::testing::TempDir()) / ("vkprt_cutout_view_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
-    for (const std::string mode : {"MASK", "OPAQUE"}) {
-        Result<Scene> scene = loadScene(test::writeCutoutScene(dir, mode));
+    for (const std::string variant : {"MASK", "MASK x COLOR_0 alpha", "OPAQUE"}) {
+        const bool vertexAlpha = variant != "MASK" && variant != "OPAQUE";
+        const std::string mode = variant == "OPAQUE" ? "OPAQUE" : "MASK";
+        Result<Scene> scene = loadScene(test::writeCutoutScene(dir, mode, vertexAlpha));
         ASSERT_TRUE(scene.ok()) << scene.error().message;
         transfer::BakeRequest request;
         request.settings = {64, 3, 1, false};
@@ -530,8 +533,8 @@ TEST_F(GpuTest, TexturedModeCutsOutMaskSurfaces) {
                 const uint32_t x = uint32_t((ndc.x * 0.5f + 0.5f) * view.width);
                 const uint32_t y = uint32_t((ndc.y * 0.5f + 0.5f) * view.height);
                 const float* p = &frame.hdr.rgba[4 * (size_t(y) * view.width + x)];
-                const bool quad = mode == "OPAQUE" || test::cutoutCellOpaque(i, j);
-                const std::string where = mode + " cell " + std::to_string(i) + "," + std::to_string(j);
+                const bool quad = mode == "OPAQUE" || test::cutoutCellOpaque(i, j, vertexAlpha);
+                const std::string where = variant + " cell " + std::to_string(i) + "," + std::to_string(j);
                 ASSERT_GT(p[0], 0.01f) << where;
                 if (quad) EXPECT_GT(p[0], 2.0f * p[2]) << where << ": the texture's colour (sRGB 200, 180, 120)";
                 else EXPECT_NEAR(p[2] / p[0], 1.0f, 0.05f) << where << ": the grey floor through the clear texel";

@@ -21,12 +21,17 @@ inline constexpr float kCutoutHeight = 0.1f;
 inline constexpr int kCutoutCells = 4; // per side, 0.25 m each
 inline constexpr float kCutoutMaxEdge = 0.025f; // of the scene's diagonal (2.83 m): floor edges of 1/16 m
 
-// The texel (cell) a point (x, z) under the quad lies under, and whether it is opaque.
-inline bool cutoutCellOpaque(int i, int j) { return (i + j) % 2 == 0; }
+// The texel (cell) a point (x, z) under the quad lies under, and whether it is opaque. `vertexAlpha`: the quad's
+// COLOR_0 alphas are 1 at x = -0.5 and 0 at x = 0.5 (alpha 0.5 - x, below the cutoff past x = 0), so only the
+// checker's opaque cells with i < 2 stay opaque.
+inline bool cutoutCellOpaque(int i, int j, bool vertexAlpha = false) {
+    return (i + j) % 2 == 0 && (!vertexAlpha || i < 2);
+}
 
 // Writes cutout.gltf (and checker.png) into `dir` with the quad's material in `alphaMode` ("MASK", "OPAQUE",
-// "BLEND"); returns the glTF's path.
-inline std::string writeCutoutScene(const std::filesystem::path& dir, const std::string& alphaMode) {
+// "BLEND"), and with `vertexAlpha` a COLOR_0 of white with the alphas above; returns the glTF's path.
+inline std::string writeCutoutScene(const std::filesystem::path& dir, const std::string& alphaMode,
+                                    bool vertexAlpha = false) {
     std::vector<uint8_t> rgba;
     for (int j = 0; j < kCutoutCells; ++j)
         for (int i = 0; i < kCutoutCells; ++i) {
@@ -45,18 +50,21 @@ inline std::string writeCutoutScene(const std::filesystem::path& dir, const std:
     const std::vector<uint16_t> indices = {0, 3, 2, 0, 2, 1}; // counter-clockwise seen from +y
     std::string bin(reinterpret_cast<const char*>(floats.data()), floats.size() * 4);
     bin.append(reinterpret_cast<const char*>(indices.data()), indices.size() * 2);
+    const std::vector<float> colors = {1, 1, 1, 1, 1, 1, 1, 0, 1, 1, 1, 0, 1, 1, 1, 1}; // at 188: quad COLOR_0
+    bin.append(reinterpret_cast<const char*>(colors.data()), colors.size() * 4);
     std::ofstream(dir / "cutout.bin", std::ios::binary) << bin;
     const std::string json = R"({"asset":{"version":"2.0"},
 "buffers":[{"uri":"cutout.bin","byteLength":)" + std::to_string(bin.size()) + R"(}],
 "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":48},
  {"buffer":0,"byteOffset":96,"byteLength":48},{"buffer":0,"byteOffset":144,"byteLength":32},
- {"buffer":0,"byteOffset":176,"byteLength":12}],
+ {"buffer":0,"byteOffset":176,"byteLength":12},{"buffer":0,"byteOffset":188,"byteLength":64}],
 "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,0,-1],"max":[1,0,1]},
  {"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},
  {"bufferView":2,"componentType":5126,"count":4,"type":"VEC3","min":[-0.5,)" + std::to_string(h) +
                              R"(,-0.5],"max":[0.5,)" + std::to_string(h) + R"(,0.5]},
  {"bufferView":3,"componentType":5126,"count":4,"type":"VEC2"},
- {"bufferView":4,"componentType":5123,"count":6,"type":"SCALAR"}],
+ {"bufferView":4,"componentType":5123,"count":6,"type":"SCALAR"},
+ {"bufferView":5,"componentType":5126,"count":4,"type":"VEC4"}],
 "images":[{"uri":"checker.png"}],
 "samplers":[{"magFilter":9728,"minFilter":9728}],
 "textures":[{"source":0,"sampler":0}],
@@ -64,7 +72,8 @@ inline std::string writeCutoutScene(const std::filesystem::path& dir, const std:
  {"name":"checker","alphaMode":")" + alphaMode + R"(","alphaCutoff":0.5,
   "pbrMetallicRoughness":{"baseColorTexture":{"index":0}},"doubleSided":true}],
 "meshes":[{"name":"floor","primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":4,"material":0}]},
- {"name":"cutout","primitives":[{"attributes":{"POSITION":2,"NORMAL":1,"TEXCOORD_0":3},"indices":4,"material":1}]}],
+ {"name":"cutout","primitives":[{"attributes":{"POSITION":2,"NORMAL":1,"TEXCOORD_0":3)" +
+                             std::string(vertexAlpha ? R"(,"COLOR_0":5)" : "") + R"(},"indices":4,"material":1}]}],
 "nodes":[{"name":"Floor","mesh":0},{"name":"Cutout","mesh":1}],
 "scenes":[{"nodes":[0,1]}],"scene":0})";
     std::ofstream(dir / "cutout.gltf") << json;
@@ -82,7 +91,7 @@ struct CellVertex {
     uint32_t vertex; // global (the bake's numbering: objects in order, each mesh's vertices in order)
     bool opaque;
 };
-inline std::vector<CellVertex> cutoutCellVertices(const Scene& scene) {
+inline std::vector<CellVertex> cutoutCellVertices(const Scene& scene, bool vertexAlpha = false) {
     std::vector<CellVertex> out;
     uint32_t first = 0;
     for (const Object& o : scene.objects) {
@@ -94,7 +103,7 @@ inline std::vector<CellVertex> cutoutCellVertices(const Scene& scene) {
                 const int i = int(std::lround(cx)), j = int(std::lround(cz));
                 if (i < 0 || j < 0 || i >= kCutoutCells || j >= kCutoutCells) continue;
                 if (std::abs(cx - i) > 0.04f || std::abs(cz - j) > 0.04f) continue;
-                out.push_back({first + v, cutoutCellOpaque(i, j)});
+                out.push_back({first + v, cutoutCellOpaque(i, j, vertexAlpha)});
             }
         first += uint32_t(mesh.positions.size());
     }

@@ -48,9 +48,11 @@ struct ObjectGeometry {
     double factor = 1.0, cutoff = 0.5;
     std::vector<std::array<glm::dvec3, 3>> corners;
     std::vector<std::array<glm::dvec2, 3>> uvs;
+    std::vector<std::array<double, 3>> alphas; // per triangle its vertex colours' alphas (empty: none below 1)
 };
 
 constexpr double kTexelTolerance = 1e-4; // of a texel: Loose and Tight look this far around the hit's texel
+constexpr double kAlphaTolerance = 1e-5; // and move the cutoff this far for vertex alphas
 
 // A wrap mode on an integer texel coordinate (glTF's sampler, as Vulkan defines the modes), written apart from the
 // product's alpha_mask.h.
@@ -65,12 +67,17 @@ int64_t wrapTexel(int64_t i, int64_t n, Texture::Wrap mode) {
     }
 }
 
-bool opaqueTexel(const ObjectGeometry& g, double x, double y) {
-    if (!g.texture) return g.factor >= g.cutoff;
-    const Texture& t = *g.texture;
-    const int64_t i = wrapTexel(int64_t(std::floor(x)), t.width, t.wrapS);
-    const int64_t j = wrapTexel(int64_t(std::floor(y)), t.height, t.wrapT);
-    return double(t.rgba[size_t(j * t.width + i) * 4 + 3]) / 255.0 * g.factor >= g.cutoff;
+// Whether the base colour's alpha at texel coordinates (x, y), times the vertex alpha `va`, reaches the cutoff
+// (moved by `slack`: Loose lowers it, Tight raises it).
+bool opaqueTexel(const ObjectGeometry& g, double x, double y, double va, double slack) {
+    double alpha = g.factor;
+    if (g.texture) {
+        const Texture& t = *g.texture;
+        const int64_t i = wrapTexel(int64_t(std::floor(x)), t.width, t.wrapS);
+        const int64_t j = wrapTexel(int64_t(std::floor(y)), t.height, t.wrapT);
+        alpha *= double(t.rgba[size_t(j * t.width + i) * 4 + 3]) / 255.0;
+    }
+    return alpha * va >= g.cutoff + slack;
 }
 
 // The cut-out's answer at world point p on triangle `tri`: its barycentrics on the triangle as loaded (in double),
@@ -87,11 +94,17 @@ bool cutoutOpaque(const ObjectGeometry& g, uint32_t tri, const glm::dvec3& p, in
     const glm::dvec2 at = uv[0] + b1 * (uv[1] - uv[0]) + b2 * (uv[2] - uv[0]);
     const double w = g.texture ? g.texture->width : 1, h = g.texture ? g.texture->height : 1;
     const double x = at.x * w, y = at.y * h;
-    if (looseness == 0) return opaqueTexel(g, x, y);
+    double va = 1.0;
+    if (!g.alphas.empty()) {
+        const std::array<double, 3>& a = g.alphas[tri];
+        va = a[0] + b1 * (a[1] - a[0]) + b2 * (a[2] - a[0]);
+    }
+    if (looseness == 0) return opaqueTexel(g, x, y, va, 0.0);
+    const double slack = g.alphas.empty() ? 0.0 : -looseness * kAlphaTolerance;
     bool any = false, all = true;
     for (double dx : {-kTexelTolerance, kTexelTolerance})
         for (double dy : {-kTexelTolerance, kTexelTolerance}) {
-            const bool o = opaqueTexel(g, x + dx, y + dy);
+            const bool o = opaqueTexel(g, x + dx, y + dy, va, slack);
             any = any || o;
             all = all && o;
         }
@@ -279,6 +292,11 @@ Tracer::Tracer(const Scene& scene, Tolerance tolerance, Policy policy) : s_(std:
                 const auto uv = [&](uint32_t k) { return mesh.uvs.empty() ? glm::dvec2(0.0) : glm::dvec2(mesh.uvs[k]); };
                 g.uvs.push_back({uv(t.x), uv(t.y), uv(t.z)});
             }
+            bool vertexAlpha = false;
+            for (const glm::vec4& c : mesh.colors) vertexAlpha = vertexAlpha || c.a < 1.0f;
+            if (vertexAlpha)
+                for (const glm::uvec3& t : g.triangles)
+                    g.alphas.push_back({double(mesh.colors[t.x].a), double(mesh.colors[t.y].a), double(mesh.colors[t.z].a)});
         }
         if (tolerance != Tolerance::Exact) resize(g.vertices, g.triangles, tolerance == Tolerance::Loose ? delta : -delta);
         RTCGeometry geom = rtcNewGeometry(s_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
