@@ -23,7 +23,8 @@ add_executable(vkprt_cpu_tests
   cpu/json_test.cpp cpu/deform_test.cpp cpu/script_test.cpp cpu/scene_test.cpp
   cpu/cache_test.cpp cpu/npy_test.cpp cpu/interaction_test.cpp cpu/controls_test.cpp
   cpu/chunk_sizer_test.cpp cpu/update_planner_test.cpp cpu/change_set_test.cpp cpu/runner_test.cpp
-  cpu/reference_tracer_test.cpp cpu/direction_set_test.cpp cpu/neighbours_test.cpp cpu/cutout_test.cpp)
+  cpu/reference_tracer_test.cpp cpu/direction_set_test.cpp cpu/neighbours_test.cpp cpu/cutout_test.cpp
+  cpu/spirv_test.cpp)
 target_link_libraries(vkprt_cpu_tests PRIVATE vkprt_core vkprt_reference GTest::gtest_main
   TinyGLTF::TinyGLTF draco::draco meshoptimizer::meshoptimizer) # the compressed-glTF tests encode their files
                                                                 # (tinygltf first: see draco in ../CMakeLists.txt)

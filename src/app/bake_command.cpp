@@ -53,7 +53,7 @@ int BakeFront::run(const std::vector<std::string>& positional) {
     std::unique_ptr<vk::Context> context;
     if (!request_.cpu) {
         Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
-        if (!ctx) return userError(ctx.error());
+        if (!ctx) return contextError(ctx.error());
         context = std::move(ctx.value());
     }
     Result<transfer::Baked> baked = bakeWithProgress(context.get(), *scene, request_, progress_);

@@ -134,7 +134,7 @@ int BenchFront::run(const std::vector<std::string>& positional) {
     Result<Probe> probe = loadProbeArg(probe_);
     if (!probe) return userError(probe.error());
     Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
-    if (!ctx) return userError(ctx.error());
+    if (!ctx) return contextError(ctx.error());
     vk::Context& context = **ctx;
     const std::string scenePath = scene->path;
     if (!cacheDir_.empty()) {

@@ -18,6 +18,12 @@ int userError(const Error& e) {
     return kExitUsage;
 }
 
+int contextError(const Error& e) {
+    std::fprintf(stderr, "vkprt: %s\n", e.message.c_str());
+    // --device naming no device is an argument to fix; anything else is the machine's Vulkan
+    return e.message.rfind("--device ", 0) == 0 ? kExitUsage : kExitFailure;
+}
+
 void applyVerbosity(const DeviceArgs& device) {
     if (device.verbose) log::setLevel(log::Level::Info);
 }

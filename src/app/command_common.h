@@ -19,6 +19,9 @@ namespace vkprt::app {
 
 // Prints "vkprt: MESSAGE" on stderr; returns kExitUsage.
 int userError(const Error& e);
+// Prints a failure of openContext: exit status 1 (no driver, no device, the device failing), or 2 where --device
+// names no device.
+int contextError(const Error& e);
 
 void applyVerbosity(const DeviceArgs& device);
 

@@ -115,7 +115,7 @@ int DemoFront::run(const std::vector<std::string>&) {
     if (!found) return userError(found.error());
     const std::vector<std::string>& probes = *found;
     Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
-    if (!ctx) return userError(ctx.error());
+    if (!ctx) return contextError(ctx.error());
     vk::Context& context = **ctx;
     transfer::BakeRequest request;
     request.scenePath = scene->path;

@@ -29,7 +29,7 @@ int DevicesFront::run(const std::vector<std::string>&) {
                     d.unsuitableBecause.empty() ? "" : ": not usable, ", d.unsuitableBecause.c_str());
     }
     Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
-    if (!ctx) return userError(ctx.error());
+    if (!ctx) return contextError(ctx.error());
     std::printf("vkprt uses %u: %s\n", (*ctx)->deviceInfo().index, (*ctx)->deviceInfo().name.c_str());
     return kExitOk;
 }

@@ -101,7 +101,7 @@ int RenderFront::run(const std::vector<std::string>& positional) {
     if (Status s = prepare(positional[0]); !s) return userError(s.error());
     printWarnings(scene_);
     Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
-    if (!ctx) return userError(ctx.error());
+    if (!ctx) return contextError(ctx.error());
     vk::Context& context = **ctx;
     GpuScene gpuScene(context, scene_);
     ScenePass pass(context);

@@ -54,7 +54,7 @@ int ShFront::run(const std::vector<std::string>& positional) {
         coefficients = sh::projectProbe(*probe, bands_);
     } else {
         Result<std::unique_ptr<vk::Context>> ctx = openContext(device_);
-        if (!ctx) return userError(ctx.error());
+        if (!ctx) return contextError(ctx.error());
         ShProjectPass pass(**ctx);
         coefficients = pass.project(*probe, bands_);
         where = (*ctx)->deviceInfo().name;

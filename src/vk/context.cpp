@@ -11,6 +11,13 @@
 
 namespace vkprt::vk {
 
+namespace {
+// What a machine without a working Vulkan driver needs (Debian's package names; the CPU driver is lavapipe).
+constexpr const char* kInstallHint =
+    "; install a Vulkan driver: on Debian and Ubuntu, apt install mesa-vulkan-drivers libvulkan1 (lavapipe, on the "
+    "CPU), or your GPU's driver";
+} // namespace
+
 const char* deviceTypeName(VkPhysicalDeviceType type) {
     switch (type) {
     case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
@@ -167,7 +174,7 @@ std::string deviceList(const std::vector<Candidate>& cs) {
 }
 
 Result<Candidate> chooseDevice(const std::vector<Candidate>& cs, const std::string& selector) {
-    if (cs.empty()) return Error{"no Vulkan device found; install mesa-vulkan-drivers (lavapipe) or a GPU driver"};
+    if (cs.empty()) return Error{std::string("no Vulkan device found") + kInstallHint};
     if (!selector.empty()) {
         bool isIndex = std::all_of(selector.begin(), selector.end(), [](char ch) { return std::isdigit(ch); });
         const Candidate* hit = nullptr;
@@ -283,7 +290,7 @@ Status Context::createInstance(const ContextOptions& options) {
     instance_ = createBareInstance(layers, extensions, instanceNext, &r);
     if (!instance_)
         return Error{std::string("could not create a Vulkan instance: vkCreateInstance returned ") + vkResultName(r) +
-                     ": " + vkResultMeaning(r)};
+                     ": " + vkResultMeaning(r) + kInstallHint};
     if (options.validate) {
         auto createMessenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));

@@ -2,6 +2,7 @@
 #include "vk/pipeline.h"
 
 #include <fstream>
+#include <span>
 #include <stdexcept>
 
 #include "core/check.h"
@@ -15,8 +16,42 @@ std::string spirvDir() {
     return *dir;
 }
 
+namespace {
+std::string spirvPath(const std::string& name) { return spirvDir() + "/" + name + ".spv"; }
+
+} // namespace
+
+// The specification's section 2.3. A driver handed a truncated or garbled module may crash.
+std::string spirvLayoutProblem(std::span<const uint32_t> words) {
+    if (words.size() < 5) return "shorter than SPIR-V's five-word header";
+    if (words[0] != 0x07230203u) return "not a SPIR-V file (bad magic number)";
+    const uint32_t version = words[1];
+    if ((version & 0xFF0000FFu) != 0 || version < 0x00010000u || version > 0x00010600u)
+        return "unknown SPIR-V version word " + std::to_string(version);
+    if (words[3] == 0) return "its id bound is 0";
+    bool entryPoint = false;
+    for (size_t i = 5; i < words.size();) {
+        const uint32_t count = words[i] >> 16, opcode = words[i] & 0xFFFFu;
+        if (count == 0) return "an instruction of 0 words at word " + std::to_string(i);
+        if (count > words.size() - i)
+            return "its instruction at word " + std::to_string(i) + " runs past the end (truncated?)";
+        entryPoint = entryPoint || opcode == 15; // OpEntryPoint
+        i += count;
+    }
+    if (!entryPoint) return "no entry point";
+    return "";
+}
+
+namespace {
+// A pipeline the driver would not build, named by its shaders' files.
+[[noreturn]] void pipelineFailed(VkResult r, const std::string& shaders) {
+    throw std::runtime_error(shaders + ": the driver could not build a pipeline from it (" + vkResultName(r) + ": " +
+                             vkResultMeaning(r) + "); if the file is damaged, rebuild it (make)");
+}
+} // namespace
+
 std::vector<uint32_t> loadSpirv(const std::string& name) {
-    std::string path = spirvDir() + "/" + name + ".spv";
+    std::string path = spirvPath(name);
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw std::runtime_error(path + ": compiled shader not found (" + paths::spirvOrigin() + ")");
     auto size = static_cast<size_t>(in.tellg());
@@ -24,7 +59,9 @@ std::vector<uint32_t> loadSpirv(const std::string& name) {
     std::vector<uint32_t> words(size / 4);
     in.seekg(0);
     in.read(reinterpret_cast<char*>(words.data()), static_cast<std::streamsize>(size));
-    if (words[0] != 0x07230203u) throw std::runtime_error(path + ": not a SPIR-V file (bad magic)");
+    if (!in) throw std::runtime_error(path + ": could not be read");
+    if (std::string problem = spirvLayoutProblem(words); !problem.empty())
+        throw std::runtime_error(path + ": " + problem + "; rebuild it (make)");
     return words;
 }
 
@@ -208,7 +245,9 @@ Pipeline createGraphicsPipeline(Context& ctx, const GraphicsPipelineDesc& d) {
     info.pDynamicState = &dynamic;
     info.layout = d.layout;
     VkPipeline pipeline;
-    VK_CHECK(vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+    if (VkResult r = vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+        r != VK_SUCCESS)
+        pipelineFailed(r, spirvPath(d.vertexShader) + " and " + spirvPath(d.fragmentShader));
     return Pipeline(ctx.device(), pipeline);
 }
 
@@ -221,7 +260,8 @@ Pipeline createComputePipeline(Context& ctx, const std::string& shader, VkPipeli
                   module.handle(), "main", spec.get()};
     info.layout = layout;
     VkPipeline pipeline;
-    VK_CHECK(vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+    if (VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline); r != VK_SUCCESS)
+        pipelineFailed(r, spirvPath(shader));
     ctx.setObjectName(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), shader.c_str());
     return Pipeline(ctx.device(), pipeline);
 }

@@ -20,6 +20,11 @@ std::string spirvDir();
 // Reads <spirvDir>/<name>.spv ("sh_shade.vert"); throws std::runtime_error naming the file when it is missing,
 // which means a broken build or install, not a user mistake.
 std::vector<uint32_t> loadSpirv(const std::string& name);
+// Where `words` (a whole .spv file) breaks SPIR-V's physical layout (a five-word header of magic, version,
+// generator, id bound and schema, then instructions whose first word's high half counts their words, one of
+// them an OpEntryPoint), or "" where it does not: loadSpirv refuses such a file, naming it, rather than hand the
+// driver a truncated or garbled module.
+std::string spirvLayoutProblem(std::span<const uint32_t> words);
 
 // A move-only owner of one handle destroyed with vkDestroyX(device, handle, nullptr).
 template <class Handle, void (*Destroy)(VkDevice, Handle, const VkAllocationCallbacks*)>

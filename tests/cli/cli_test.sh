@@ -54,6 +54,20 @@ expect_error 2 "has 1 scene(s)" render "$scene" --scene 1
 expect_error 2 "has no camera node of that name (it has no cameras)" render "$scene" --camera-node Eye
 expect_error 2 "has 1 scene(s)" bake "$scene" --scene 3
 expect_error 2 "--weld: 200 is out of range" bake "$scene" --weld 200
+
+# Device faults: one line, status 1. No Vulkan driver (the loader is pointed at a driver file that is not there):
+# the line says what to install. A missing or damaged SPIR-V file (VKPRT_SPIRV_DIR): the file is named.
+VK_DRIVER_FILES=$tmp/no-driver.json VK_ICD_FILENAMES=$tmp/no-driver.json \
+  expect_error 1 "apt install mesa-vulkan-drivers" bake "$scene" --samples 16
+VK_DRIVER_FILES=$tmp/no-driver.json VK_ICD_FILENAMES=$tmp/no-driver.json \
+  expect_error 1 "apt install mesa-vulkan-drivers" sh "$src/scenes/probes/lebombo_1k.hdr"
+spirv=$(dirname "$vkprt")/spirv
+mkdir -p "$tmp/spv-missing" "$tmp/spv-truncated"
+for f in "$spirv"/*.spv; do head -c 64 "$f" >"$tmp/spv-truncated/${f##*/}"; done
+VKPRT_SPIRV_DIR=$tmp/spv-missing expect_error 1 "$tmp/spv-missing/transfer_batch.comp.spv: compiled shader not found" \
+  bake "$scene" --samples 16
+VKPRT_SPIRV_DIR=$tmp/spv-truncated expect_error 1 "$tmp/spv-truncated/transfer_batch.comp.spv: its instruction at word" \
+  bake "$scene" --samples 16
 # --weld: the cube's 90-degree edges stay hard at 60 degrees and weld at 95 (10,450 vertices to 10,266).
 "$vkprt" bake "$scene" --samples 16 --weld 60 | grep -q ": 5 objects, 10450 vertices" || fail "--weld 60 welded a hard edge"
 "$vkprt" bake "$scene" --samples 16 --weld 95 | grep -q ": 5 objects, 10266 vertices" || fail "--weld 95 did not weld the cube's edges"
