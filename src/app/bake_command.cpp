@@ -81,14 +81,27 @@ void BakeFront::printSummary(const Scene& scene, const transfer::Baked& baked) c
         if (!baked.cacheNote.empty()) std::printf("cache: %s\n", baked.cacheNote.c_str());
     }
     if (!json_) return;
-    std::printf("{\"scene\": %s, \"objects\": %zu, \"vertices\": %u, \"triangles\": %zu, \"bands\": %d, "
-                "\"samples_per_vertex\": %u, \"seed\": %u, \"rays_traced\": %llu, \"bvh_build_s\": %.6f, "
-                "\"bake_s\": %.6f, \"traced_rays_per_s\": %.1f, \"samples_per_s\": %.1f, \"device\": %s, "
-                "\"from_cache\": %s, \"resumed\": %s, \"version\": %s, \"commit\": %s}\n",
-                json::quote(scene.path).c_str(), scene.objects.size(), r.vertexCount, scene.triangleCount(), r.bands,
-                r.samples, request_.settings.seed, (unsigned long long)r.raysTraced, baked.bvhSeconds, r.seconds,
-                double(r.raysTraced) / seconds, samples / seconds, json::quote(r.device).c_str(),
-                baked.fromCache ? "true" : "false", baked.resumed ? "true" : "false", json::quote(version()).c_str(), json::quote(commit()).c_str());
+    json::Writer w;
+    w.beginObject()
+        .field("scene", scene.path)
+        .field("objects", scene.objects.size())
+        .field("vertices", r.vertexCount)
+        .field("triangles", scene.triangleCount())
+        .field("bands", r.bands)
+        .field("samples_per_vertex", r.samples)
+        .field("seed", request_.settings.seed)
+        .field("rays_traced", r.raysTraced)
+        .field("bvh_build_s", baked.bvhSeconds)
+        .field("bake_s", r.seconds)
+        .field("traced_rays_per_s", double(r.raysTraced) / seconds)
+        .field("samples_per_s", samples / seconds)
+        .field("device", r.device)
+        .field("from_cache", baked.fromCache)
+        .field("resumed", baked.resumed)
+        .field("version", version())
+        .field("commit", commit())
+        .endObject();
+    std::printf("%s\n", w.text().c_str());
 }
 } // namespace
 

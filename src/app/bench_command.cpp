@@ -65,7 +65,7 @@ private:
 // What the bench prints when it has run; returns why the update did not settle ("" when it did).
 std::string printSummary(const BenchReport& r, const BenchOptions& options, const std::string& scenePath,
                          const std::string& reportPath) {
-    std::string pacing = options.frameCapHz > 0 ? "capped at " + jsonNumber(options.frameCapHz) + " Hz" : "uncapped";
+    std::string pacing = options.frameCapHz > 0 ? "capped at " + numberText(options.frameCapHz) + " Hz" : "uncapped";
     std::string budget = options.session.samplesPerFrame
                              ? std::to_string(options.session.samplesPerFrame) + " samples a frame for updates"
                              : "update budget timed";

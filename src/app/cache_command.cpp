@@ -10,6 +10,7 @@
 #include <system_error>
 #include <vector>
 
+#include "core/json.h"
 #include "transfer/cache.h"
 
 namespace vkprt::app {
@@ -41,6 +42,15 @@ std::string sizeText(uint64_t bytes) {
     return text;
 }
 
+// A recorded path on a text line: its control characters as '?', so that a line stays one line (--json has them
+// exactly).
+std::string printable(const std::string& text) {
+    std::string out = text;
+    for (char& c : out)
+        if (uint8_t(c) < 0x20 || uint8_t(c) == 0x7f) c = '?';
+    return out;
+}
+
 // What a file is, after its name and size on the line `cache list` prints.
 std::string describe(const CacheFileInfo& info) {
     if (info.partial && info.kind == CacheFileKind::Sound) {
@@ -51,7 +61,7 @@ std::string describe(const CacheFileInfo& info) {
         const transfer::Settings& s = info.settings;
         return std::string("partial bake, ") + done + " done (the next bake resumes it), " +
                (info.scene.empty() ? std::string("scene not recorded") :
-                                     "scene " + info.scene + (exists ? " (exists)" : " (missing)")) +
+                                     "scene " + printable(info.scene) + (exists ? " (exists)" : " (missing)")) +
                ", " + std::to_string(s.samples) + " samples, " + std::to_string(s.bands) + " bands, seed " +
                std::to_string(s.seed) + (s.halfPrecision ? ", fp16" : "") + ", " + std::to_string(info.vertexCount) +
                " vertices";
@@ -63,7 +73,7 @@ std::string describe(const CacheFileInfo& info) {
         const bool exists = !info.scene.empty() && fs::exists(info.scene, ec);
         const transfer::Settings& s = info.settings;
         return (info.scene.empty() ? std::string("scene not recorded") :
-                                     "scene " + info.scene + (exists ? " (exists)" : " (missing)")) +
+                                     "scene " + printable(info.scene) + (exists ? " (exists)" : " (missing)")) +
                ", " + std::to_string(s.samples) + " samples, " + std::to_string(s.bands) + " bands, seed " +
                std::to_string(s.seed) + (s.halfPrecision ? ", fp16" : "") + ", " + std::to_string(info.vertexCount) +
                " vertices, baked by " + info.writer + " on " + info.device;
@@ -118,6 +128,7 @@ public:
             "$XDG_CACHE_HOME/vkprt";
         options_.text("--scene", "SCENE", "only the caches baked from this scene file (any spelling of its path)",
                       scene_, "every cache");
+        options_.flag("--json", "list: print the files as one JSON object on the last line of stdout", json_);
     }
     int run(const std::vector<std::string>& positional) override;
 
@@ -131,7 +142,46 @@ private:
 
     std::string cacheDir_;
     std::string scene_;
+    bool json_ = false;
 };
+
+const char* stateName(CacheFileKind k) {
+    switch (k) {
+    case CacheFileKind::Sound: return "sound";
+    case CacheFileKind::OldFormat: return "old-format";
+    case CacheFileKind::Corrupt: return "corrupt";
+    case CacheFileKind::Foreign: return "foreign";
+    case CacheFileKind::Unreadable: return "unreadable";
+    }
+    return "unknown";
+}
+
+// One file of `cache list --json`.
+void fileJson(json::Writer& w, const fs::path& file, const CacheFileInfo& info) {
+    w.beginObject();
+    w.field("file", file.filename().string())
+        .field("path", file.string())
+        .field("kind", info.partial ? "partial" : "cache")
+        .field("state", stateName(info.kind))
+        .field("bytes", info.sizeBytes);
+    if (info.kind == CacheFileKind::Sound) {
+        std::error_code ec;
+        w.key("scene");
+        if (info.scene.empty()) w.null();
+        else w.value(info.scene);
+        w.field("scene_exists", !info.scene.empty() && fs::exists(info.scene, ec))
+            .field("samples", info.settings.samples)
+            .field("bands", info.settings.bands)
+            .field("seed", info.settings.seed)
+            .field("half_precision", info.settings.halfPrecision)
+            .field("vertices", info.vertexCount);
+        if (info.partial) w.field("done_fraction", info.doneFraction);
+        else w.field("writer", info.writer).field("device", info.device);
+    } else {
+        w.field("problem", info.problem);
+    }
+    w.endObject();
+}
 
 int CacheFront::run(const std::vector<std::string>& positional) {
     applyVerbosity(device_);
@@ -146,15 +196,20 @@ int CacheFront::run(const std::vector<std::string>& positional) {
 int CacheFront::list(const std::vector<fs::path>& files) const {
     size_t count = 0;
     uint64_t totalBytes = 0;
+    json::Writer w;
+    w.beginObject().field("folder", cacheDir_).key("files").beginArray();
     for (const fs::path& file : files) {
         const CacheFileInfo info = inspect(file);
         if (!selected(info)) continue;
         std::printf("%s: %s, %s\n", file.filename().string().c_str(), sizeText(info.sizeBytes).c_str(),
                     describe(info).c_str());
+        fileJson(w, file, info);
         ++count;
         totalBytes += info.sizeBytes;
     }
     std::printf("%s: %zu file%s, %s\n", cacheDir_.c_str(), count, count == 1 ? "" : "s", sizeText(totalBytes).c_str());
+    w.endArray().field("count", count).field("bytes", totalBytes).endObject();
+    if (json_) std::printf("%s\n", w.text().c_str());
     return kExitOk;
 }
 
@@ -178,7 +233,7 @@ int CacheFront::clear(const std::vector<fs::path>& files) const {
             continue;
         }
         const bool named = info.kind == CacheFileKind::Sound && !info.scene.empty();
-        const std::string what = named ? (info.partial ? "partial bake of scene " : "scene ") + info.scene : describe(info);
+        const std::string what = named ? (info.partial ? "partial bake of scene " : "scene ") + printable(info.scene) : describe(info);
         std::printf("deleted %s: %s\n", name.c_str(), what.c_str());
         ++count;
         totalBytes += info.sizeBytes;

@@ -73,7 +73,7 @@ std::string defaultCacheDir() {
     return ".vkprt-cache";
 }
 
-std::string jsonNumber(double v) {
+std::string numberText(double v) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.9g", v);
     return buffer;

@@ -42,6 +42,7 @@ TransferView shownTransferView(vk::Context& ctx, transfer::Baked& baked, const t
 // $XDG_CACHE_HOME/vkprt, else ~/.cache/vkprt, else .vkprt-cache.
 std::string defaultCacheDir();
 
-std::string jsonNumber(double v);
+// `v` with up to 9 significant digits (%.9g), for text lines (JSON goes through json::Writer).
+std::string numberText(double v);
 
 } // namespace vkprt::app

@@ -66,15 +66,17 @@ int ShFront::run(const std::vector<std::string>& positional) {
                 probe->width, probe->height, probe->layout == ProbeLayout::Angular ? "angular map" : "lat-long",
                 bands_, where.c_str(), windowName(window_), strength_);
     std::printf("most negative radiance %.6g, most negative irradiance %.6g\n", ring.minLighting, ring.minIrradiance);
-    std::string json = "{\"bands\": " + std::to_string(bands_) + ", \"coefficients\": [";
-    for (size_t i = 0; i < coefficients.c.size(); ++i) {
-        const glm::vec3& c = coefficients.c[i];
-        json += (i ? ", [" : "[") + jsonNumber(c.r) + ", " + jsonNumber(c.g) + ", " + jsonNumber(c.b) + "]";
-    }
-    json += "], \"min_lighting\": " + jsonNumber(ring.minLighting) +
-            ", \"min_irradiance\": " + jsonNumber(ring.minIrradiance) + ", \"device\": " + json::quote(where) +
-            ", \"version\": " + json::quote(version()) + ", \"commit\": " + json::quote(commit()) + "}";
-    std::printf("%s\n", json.c_str());
+    json::Writer w;
+    w.beginObject().field("probe", probe->path).field("bands", bands_).key("coefficients").beginArray();
+    for (const glm::vec3& c : coefficients.c) w.beginArray().value(double(c.r)).value(double(c.g)).value(double(c.b)).endArray();
+    w.endArray()
+        .field("min_lighting", double(ring.minLighting))
+        .field("min_irradiance", double(ring.minIrradiance))
+        .field("device", where)
+        .field("version", version())
+        .field("commit", commit())
+        .endObject();
+    std::printf("%s\n", w.text().c_str());
     return kExitOk;
 }
 

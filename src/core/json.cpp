@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdint>
 #include <new>
@@ -430,6 +431,92 @@ std::string quote(std::string_view s) {
     }
     out += '"';
     return out;
+}
+
+// Writer.
+void Writer::separate(bool isKey) {
+    PRT_ASSERT(!done_, "a JSON value after the text's one value");
+    if (levels_.empty()) {
+        PRT_ASSERT(!isKey, "a key outside an object");
+        return;
+    }
+    Level& level = levels_.back();
+    if (afterKey_) {
+        PRT_ASSERT(!isKey, "two keys in a row");
+        afterKey_ = false;
+        return;
+    }
+    PRT_ASSERT(level.object == isKey, level.object ? "a value without its key in an object" : "a key in an array");
+    if (!level.empty) out_ += breakLine_ ? "," : ", ";
+    level.empty = false;
+    if (breakLine_) out_ += "\n" + std::string(levels_.size(), ' ');
+    breakLine_ = false;
+}
+
+Writer& Writer::raw(std::string_view token) {
+    separate(false);
+    out_ += token;
+    if (levels_.empty()) done_ = true;
+    return *this;
+}
+
+void Writer::open(char c, bool object) {
+    separate(false);
+    out_ += c;
+    levels_.push_back({object});
+}
+
+void Writer::close(char c, bool object) {
+    PRT_ASSERT(!levels_.empty() && levels_.back().object == object && !afterKey_, "a JSON close that opens nothing");
+    levels_.pop_back();
+    breakLine_ = false;
+    out_ += c;
+    if (levels_.empty()) done_ = true;
+}
+
+Writer& Writer::beginObject() {
+    open('{', true);
+    return *this;
+}
+Writer& Writer::endObject() {
+    close('}', true);
+    return *this;
+}
+Writer& Writer::beginArray() {
+    open('[', false);
+    return *this;
+}
+Writer& Writer::endArray() {
+    close(']', false);
+    return *this;
+}
+
+Writer& Writer::key(std::string_view name) {
+    separate(true);
+    out_ += quote(name);
+    out_ += ": ";
+    afterKey_ = true;
+    return *this;
+}
+
+Writer& Writer::value(std::string_view s) { return raw(quote(s)); }
+Writer& Writer::value(bool b) { return raw(b ? "true" : "false"); }
+Writer& Writer::null() { return raw("null"); }
+Writer& Writer::value(double v) {
+    if (!std::isfinite(v)) return null();
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.9g", v);
+    return raw(buffer);
+}
+
+Writer& Writer::newline() {
+    breakLine_ = true;
+    return *this;
+}
+
+const std::string& Writer::text() const {
+    PRT_ASSERT(done_, "an unfinished JSON text");
+    return out_;
 }
 
 } // namespace vkprt::json

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -75,5 +76,54 @@ Result<Value> parse(std::string_view text);
 // \u00XX), other characters kept as UTF-8. Bytes that are not valid UTF-8 become U+FFFD, so the result is
 // always valid JSON.
 std::string quote(std::string_view s);
+
+// The one writer of every JSON text vkprt prints or writes (bake --json, sh, bench --report, cache list --json):
+// values go in document order, the commas and colons come from the writer, strings through quote(), numbers
+// with 9 significant digits (%.9g: a float exactly, a double to 1e-9) and non-finite ones as null (JSON has no
+// NaN), so its output always parses. PRT_ASSERTs a well-formed sequence: a key before each value of an object,
+// none in an array, every object and array closed before text().
+class Writer {
+public:
+    Writer& beginObject();
+    Writer& endObject();
+    Writer& beginArray();
+    Writer& endArray();
+    Writer& key(std::string_view name); // in an object, before each value
+    Writer& value(std::string_view s);
+    Writer& value(const std::string& s) { return value(std::string_view(s)); }
+    Writer& value(const char* s) { return value(std::string_view(s)); }
+    Writer& value(double v);
+    Writer& value(bool b);
+    template <class T>
+        requires(std::is_integral_v<T> && !std::is_same_v<T, bool>)
+    Writer& value(T v) {
+        return raw(std::to_string(v));
+    }
+    Writer& null();
+    // key(name).value(v)
+    template <class T>
+    Writer& field(std::string_view name, const T& v) {
+        key(name);
+        return value(v);
+    }
+    // A line break before the next key or value, for files people read too (bench's report, a frame a line).
+    Writer& newline();
+    // The finished text (one value, complete).
+    const std::string& text() const;
+
+private:
+    Writer& raw(std::string_view token); // a scalar token, after the separator its place needs
+    void separate(bool isKey);
+    void open(char c, bool object);
+    void close(char c, bool object);
+
+    struct Level {
+        bool object;
+        bool empty = true;
+    };
+    std::string out_;
+    std::vector<Level> levels_;
+    bool afterKey_ = false, breakLine_ = false, done_ = false;
+};
 
 } // namespace vkprt::json

@@ -244,108 +244,144 @@ Result<BenchReport> playBench(vk::Context& ctx, Scene scene, const Probe& probe,
 }
 
 namespace {
-std::string num(double v) {
-    if (!std::isfinite(v)) return "null";
-    std::ostringstream s;
-    s.precision(9);
-    s << v;
-    return s.str();
-}
-
-std::string summaryJson(const FrameSummary& s) {
-    return "{\"count\": " + std::to_string(s.count) + ", \"median\": " + num(s.median) + ", \"p95\": " + num(s.p95) +
-           ", \"mean\": " + num(s.mean) + ", \"max\": " + num(s.max) + "}";
+void summary(json::Writer& w, std::string_view name, const FrameSummary& s) {
+    w.newline().key(name).beginObject();
+    w.field("count", s.count).field("median", s.median).field("p95", s.p95).field("mean", s.mean).field("max", s.max);
+    w.endObject();
 }
 
 // {"radiance": ms, ...}: the passes of `mask`, in FramePass order
-std::string passesJson(const std::array<double, kFramePassCount>& ms, uint32_t mask) {
-    std::string out = "{";
-    for (uint32_t p = 0; p < kFramePassCount; ++p) {
-        if (!(mask & (1u << p))) continue;
-        if (out.size() > 1) out += ", ";
-        out += json::quote(framePassName(FramePass(p))) + ": " + num(ms[p]);
-    }
-    return out + "}";
+void passes(json::Writer& w, const std::array<double, kFramePassCount>& ms, uint32_t mask) {
+    w.beginObject();
+    for (uint32_t p = 0; p < kFramePassCount; ++p)
+        if (mask & (1u << p)) w.field(framePassName(FramePass(p)), ms[p]);
+    w.endObject();
 }
 
-// {"radiance": frames, ...}: how many of the summarized frames ran each pass of `s`
-std::string passFramesJson(const PassSummary& s) {
-    std::string out = "{";
-    for (uint32_t p = 0; p < kFramePassCount; ++p) {
-        if (!(s.mask & (1u << p))) continue;
-        if (out.size() > 1) out += ", ";
-        out += json::quote(framePassName(FramePass(p))) + ": " + std::to_string(s.frames[p]);
-    }
-    return out + (out.size() > 1 ? ", " : "") + "\"of\": " + std::to_string(s.of) + "}";
+// {"radiance": frames, ..., "of": frames}: how many of the summarized frames ran each pass of `s`
+void passFrames(json::Writer& w, const PassSummary& s) {
+    w.beginObject();
+    for (uint32_t p = 0; p < kFramePassCount; ++p)
+        if (s.mask & (1u << p)) w.field(framePassName(FramePass(p)), s.frames[p]);
+    w.field("of", s.of).endObject();
 }
 } // namespace
 
 std::string reportJson(const BenchReport& r) {
     const SessionOptions& so = r.options.session;
-    std::ostringstream o;
-    o << "{\"scene\": " << json::quote(r.scene) << ", \"script\": " << json::quote(r.script)
-      << ", \"device\": " << json::quote(r.device) << ", \"version\": " << json::quote(version())
-      << ", \"commit\": " << json::quote(commit()) << ", \"objects\": " << r.objects
-      << ", \"vertices\": " << r.vertices << ", \"triangles\": " << r.triangles << ",\n \"width\": " << so.width << ", \"height\": " << so.height
-      << ", \"samples\": " << so.settings.samples << ", \"bands\": " << so.settings.bands
-      << ", \"seed\": " << so.settings.seed << ", \"target_hz\": " << num(so.targetHz)
-      << ", \"frame_cap_hz\": " << num(r.options.frameCapHz) << ", \"fixed_step\": " << num(r.options.fixedStep)
-      << ", \"samples_per_frame\": " << so.samplesPerFrame << ",\n \"frames\": [";
-    for (size_t i = 0; i < r.frames.size(); ++i) {
-        const FrameRecord& f = r.frames[i];
-        o << (i ? ",\n  " : "\n  ") << "{\"frame\": " << f.frame << ", \"t\": " << num(f.t)
-          << ", \"wall_ms\": " << num(f.wallMs) << ", \"frame_ms\": " << num(f.frameMs)
-          << ", \"cpu_ms\": " << num(f.cpuMs) << ", \"gpu_ms\": " << num(f.graphicsMs + f.computeMs)
-          << ", \"graphics_ms\": " << num(f.graphicsMs) << ", \"compute_ms\": " << num(f.computeMs)
-          << ", \"updating\": " << (f.updating ? "true" : "false") << ", \"jobs\": " << f.jobs
-          << ", \"samples\": " << f.samples << ", \"rays\": " << f.rays << ", \"queued\": " << f.queued
-          << ", \"done\": " << f.done << ", \"shown\": " << f.shownVertices << ", \"passes\": " << passesJson(f.passMs, f.passMask) << "}";
+    json::Writer w;
+    w.beginObject()
+        .field("scene", r.scene)
+        .field("script", r.script)
+        .field("device", r.device)
+        .field("version", version())
+        .field("commit", commit())
+        .field("objects", r.objects)
+        .field("vertices", r.vertices)
+        .field("triangles", r.triangles);
+    w.newline()
+        .field("width", so.width)
+        .field("height", so.height)
+        .field("samples", so.settings.samples)
+        .field("bands", so.settings.bands)
+        .field("seed", so.settings.seed)
+        .field("target_hz", so.targetHz)
+        .field("frame_cap_hz", r.options.frameCapHz)
+        .field("fixed_step", r.options.fixedStep)
+        .field("samples_per_frame", so.samplesPerFrame);
+    w.newline().key("frames").beginArray();
+    for (const FrameRecord& f : r.frames) {
+        w.newline().beginObject();
+        w.field("frame", f.frame)
+            .field("t", f.t)
+            .field("wall_ms", f.wallMs)
+            .field("frame_ms", f.frameMs)
+            .field("cpu_ms", f.cpuMs)
+            .field("gpu_ms", f.graphicsMs + f.computeMs)
+            .field("graphics_ms", f.graphicsMs)
+            .field("compute_ms", f.computeMs)
+            .field("updating", f.updating)
+            .field("jobs", f.jobs)
+            .field("samples", f.samples)
+            .field("rays", f.rays)
+            .field("queued", f.queued)
+            .field("done", f.done)
+            .field("shown", f.shownVertices)
+            .key("passes");
+        passes(w, f.passMs, f.passMask);
+        w.endObject();
     }
-    o << "],\n \"updates\": [";
-    for (size_t i = 0; i < r.updates.size(); ++i) {
-        const UpdateRecord& u = r.updates[i];
-        o << (i ? ",\n  " : "\n  ") << "{\"start\": " << num(u.start) << ", \"first_visible\": " << num(u.firstVisible)
-          << ", \"end\": " << num(u.end) << ", \"start_frame\": " << u.startFrame
-          << ", \"first_visible_frame\": " << u.firstVisibleFrame << ", \"end_frame\": " << u.endFrame
-          << ", \"frames_to_first_visible\": " << (u.firstVisibleFrame - u.startFrame)
-          << ", \"frames\": " << (u.endFrame - u.startFrame) << ", \"seconds\": " << num(u.end - u.start)
-          << ", \"vertices\": " << u.vertices << ", \"samples\": " << u.samples << ", \"rays\": " << u.rays
-          << ", \"edits\": " << u.edits << "}";
+    w.endArray();
+    w.newline().key("updates").beginArray();
+    for (const UpdateRecord& u : r.updates) {
+        w.newline().beginObject();
+        w.field("start", u.start)
+            .field("first_visible", u.firstVisible)
+            .field("end", u.end)
+            .field("start_frame", u.startFrame)
+            .field("first_visible_frame", u.firstVisibleFrame)
+            .field("end_frame", u.endFrame)
+            .field("frames_to_first_visible", u.firstVisibleFrame - u.startFrame)
+            .field("frames", u.endFrame - u.startFrame)
+            .field("seconds", u.end - u.start)
+            .field("vertices", u.vertices)
+            .field("samples", u.samples)
+            .field("rays", u.rays)
+            .field("edits", u.edits);
+        w.endObject();
     }
-    o << "],\n \"idle_ms\": " << summaryJson(r.idle) << ",\n \"update_ms\": " << summaryJson(r.update)
-      << ",\n \"idle_wall_ms\": " << summaryJson(r.idleWall) << ",\n \"update_wall_ms\": " << summaryJson(r.updateWall)
-      << ",\n \"idle_graphics_ms\": " << summaryJson(r.idleGraphics)
-      << ",\n \"update_added_ms\": " << summaryJson(r.updateAddedMs)
-      << ",\n \"update_frame_ratio\": " << summaryJson(r.updateFrameRatio)
-      << ",\n \"idle_pass_ms\": " << passesJson(r.idlePasses.medianMs, r.idlePasses.mask)
-      << ",\n \"update_pass_ms\": " << passesJson(r.updatePasses.medianMs, r.updatePasses.mask)
-      << ",\n \"idle_pass_frames\": " << passFramesJson(r.idlePasses)
-      << ",\n \"update_pass_frames\": " << passFramesJson(r.updatePasses)
-      << ",\n \"settled\": " << (r.settled ? "true" : "false") << ", \"settle_frames\": " << r.settleFrames
-      << ", \"remaining_samples\": " << r.remainingSamples
-      << ", \"final_max_diff\": " << (r.finalMaxDiff ? num(*r.finalMaxDiff) : "null") << ", \"captures\": [";
-    for (size_t i = 0; i < r.captures.size(); ++i) o << (i ? ", " : "") << json::quote(r.captures[i]);
-    o << "],\n \"image_error\": ";
+    w.endArray();
+    summary(w, "idle_ms", r.idle);
+    summary(w, "update_ms", r.update);
+    summary(w, "idle_wall_ms", r.idleWall);
+    summary(w, "update_wall_ms", r.updateWall);
+    summary(w, "idle_graphics_ms", r.idleGraphics);
+    summary(w, "update_added_ms", r.updateAddedMs);
+    summary(w, "update_frame_ratio", r.updateFrameRatio);
+    w.newline().key("idle_pass_ms");
+    passes(w, r.idlePasses.medianMs, r.idlePasses.mask);
+    w.newline().key("update_pass_ms");
+    passes(w, r.updatePasses.medianMs, r.updatePasses.mask);
+    w.newline().key("idle_pass_frames");
+    passFrames(w, r.idlePasses);
+    w.newline().key("update_pass_frames");
+    passFrames(w, r.updatePasses);
+    w.newline().field("settled", r.settled).field("settle_frames", r.settleFrames).field("remaining_samples", r.remainingSamples);
+    w.key("final_max_diff");
+    if (r.finalMaxDiff) w.value(*r.finalMaxDiff);
+    else w.null();
+    w.key("captures").beginArray();
+    for (const std::string& c : r.captures) w.value(c);
+    w.endArray();
+    w.newline().key("image_error");
     if (r.imageError.empty()) {
-        o << "null";
+        w.null();
     } else {
-        o << "{\"metric\": \"rmse of 8-bit sRGB values / 255 over the whole frame, against the settled frame\", "
-             "\"runs\": [";
-        for (size_t i = 0; i < r.imageError.size(); ++i) {
-            const ImageErrorRun& run = r.imageError[i];
-            o << (i ? ",\n  " : "\n  ") << "{\"filter\": " << (run.filter ? "true" : "false")
-              << ", \"mean_rmse\": " << num(run.meanRmse) << ", \"final_diff\": " << num(run.finalDiff)
-              << ", \"truncated\": " << (run.truncated ? "true" : "false") << ", \"points\": [";
-            for (size_t k = 0; k < run.points.size(); ++k)
-                o << (k ? ", " : "") << "{\"frame\": " << run.points[k].frame << ", \"t\": " << num(run.points[k].t)
-                  << ", \"rmse\": " << num(run.points[k].rmse) << "}";
-            o << "]}";
+        w.beginObject()
+            .field("metric", "rmse of 8-bit sRGB values / 255 over the whole frame, against the settled frame")
+            .key("runs")
+            .beginArray();
+        for (const ImageErrorRun& run : r.imageError) {
+            w.newline().beginObject();
+            w.field("filter", run.filter)
+                .field("mean_rmse", run.meanRmse)
+                .field("final_diff", run.finalDiff)
+                .field("truncated", run.truncated)
+                .key("points")
+                .beginArray();
+            for (const auto& p : run.points)
+                w.beginObject().field("frame", p.frame).field("t", p.t).field("rmse", p.rmse).endObject();
+            w.endArray().endObject();
         }
-        o << "]}";
+        w.endArray().endObject();
     }
-    o << ",\n \"cost_model\": {\"fixed_ms\": " << num(r.cost.fixedMs) << ", \"ms_per_sample\": " << num(r.cost.msPerSample)
-      << ", \"ms_per_ray\": " << num(r.cost.msPerRay) << ", \"rays_per_sample\": " << num(r.raysPerSample) << "}}\n";
-    return o.str();
+    w.newline().key("cost_model").beginObject();
+    w.field("fixed_ms", r.cost.fixedMs)
+        .field("ms_per_sample", r.cost.msPerSample)
+        .field("ms_per_ray", r.cost.msPerRay)
+        .field("rays_per_sample", r.raysPerSample);
+    w.endObject().endObject();
+    return w.text() + "\n";
 }
 
 } // namespace vkprt

@@ -145,10 +145,10 @@ std::string changed(const char* what, uint64_t stored, uint64_t expected) {
     return std::string(": ") + what + " " + std::to_string(stored) + ", now " + std::to_string(expected);
 }
 
-// A text of `bytes` bytes with no zero or control byte (the scene path): its text, or an Error.
+// A text of `bytes` bytes with no zero byte (the scene path, as the file system spells it): its text, or an Error.
 vkprt::Result<std::string> plainText(const uint8_t* p, uint32_t bytes) {
     for (uint32_t i = 0; i < bytes; ++i)
-        if (p[i] < 0x20 || p[i] == 0x7f) return Error{p[i] == 0 ? "a zero byte" : "a control character"};
+        if (p[i] == 0) return Error{"a zero byte"};
     return std::string(reinterpret_cast<const char*>(p), bytes);
 }
 
@@ -378,7 +378,7 @@ Status saveCache(const std::string& path, uint64_t key, const Settings& settings
     putText(w.out, versionLine(), kCacheWriterBytes);
     putText(w.out, result.device, kCacheDeviceBytes);
     PRT_ASSERT(w.out.size() == kCacheFixedHeaderBytes, "the header's fields fill kCacheFixedHeaderBytes");
-    for (char c : scene) w.out.push_back(uint8_t(c) < 0x20 || uint8_t(c) == 0x7f ? uint8_t('?') : uint8_t(c));
+    w.out.insert(w.out.end(), scene.begin(), scene.end());
     for (float c : result.coefficients) w.u16(uint16_t(glm::packHalf1x16(c)));
     for (uint32_t word : result.visibility) w.u32(word);
     Fnv1a64 checksum;
@@ -608,7 +608,7 @@ Status savePartialBake(const std::string& path, uint64_t key, const Settings& se
     w.u64(std::bit_cast<uint64_t>(state.seconds));
     for (const std::vector<uint32_t>* a : arrays) w.u32(uint32_t(a->size()));
     PRT_ASSERT(w.out.size() == kPartialHeaderBytes, "the partial header's fields fill kPartialHeaderBytes");
-    for (char c : scene) w.out.push_back(uint8_t(c) < 0x20 || uint8_t(c) == 0x7f ? uint8_t('?') : uint8_t(c));
+    w.out.insert(w.out.end(), scene.begin(), scene.end());
     for (const std::vector<uint32_t>* a : arrays)
         for (uint32_t word : *a) w.u32(word);
     Fnv1a64 checksum;

@@ -26,8 +26,8 @@ namespace vkprt::transfer {
 //       72     48  writer: the vkprt that baked it (versionLine(), core/version.h), ASCII, zero-padded
 //      120     64  device: what baked it (transfer::Result::device), ASCII or UTF-8, zero-padded; both text
 //                  fields end in at least one zero byte and hold nothing but zeros after it
-//      184      S  scene: the scene file it was baked from, as cacheScenePath() spells it, UTF-8 with no zero
-//                  or control byte and no terminator; S = headerBytes - 184, 0 to kCacheMaxSceneBytes (0: not
+//      184      S  scene: the scene file it was baked from, as cacheScenePath() spells it, byte for byte (on
+//                  Linux any byte but zero), no terminator; S = headerBytes - 184, 0 to kCacheMaxSceneBytes (0: not
 //                  recorded). Informational (`vkprt cache list` and `clear`): loading never compares it
 //      headerBytes coefficients: vertexCount * bands^2 IEEE binary16 values, [vertex * bands^2 + i]
 //                  visibility: objectCount * visibilityWords uint32, as transfer::Result::visibility
@@ -70,8 +70,8 @@ std::string cachePath(const std::string& dir, const std::string& scenePath, cons
 // Writes `result` (baked with `settings` from the scene file `scenePath`, recorded as cacheScenePath spells it;
 // "" records none) atomically: temporary file, fsync, rename; creates missing folders. Fails, writing nothing,
 // when the result is inconsistent with itself or `settings`, a coefficient is not finite or beyond fp16's range
-// (such a file could never load), or the scene path is longer than kCacheMaxSceneBytes. Control characters in
-// the path are recorded as '?'.
+// (such a file could never load), or the scene path is longer than kCacheMaxSceneBytes. The path is recorded
+// byte for byte (control characters too: `cache list` shows them as '?', its --json escapes them).
 Status saveCache(const std::string& path, uint64_t key, const Settings& settings, const Result& result,
                  const std::string& scenePath);
 

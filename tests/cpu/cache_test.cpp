@@ -377,14 +377,22 @@ TEST_F(CacheTest, HostileFieldsUnderAValidChecksumAreCorrupt) {
         b.push_back(0);
         expectCorrupt("h.prtcache", resealed(b), r, "one byte too many");
     }
-    // The scene path: within kCacheMaxSceneBytes, no zero or control byte.
+    // The scene path: within kCacheMaxSceneBytes, no zero byte (control characters are a file name's bytes too).
     {
         Result small = fakeResult(9, 3, 3);
         const Bytes withScene = saved("s.prtcache", small, "/a/scene.gltf");
-        for (uint8_t bad : {uint8_t(0), uint8_t(0x0a), uint8_t(0x7f)}) {
+        {
             Bytes b = withScene;
-            b[184 + 3] = bad;
-            expectCorrupt("h.prtcache", resealed(b), small, "a byte " + std::to_string(bad) + " in the scene path");
+            b[184 + 3] = 0;
+            expectCorrupt("h.prtcache", resealed(b), small, "a zero byte in the scene path");
+        }
+        for (uint8_t control : {uint8_t(0x09), uint8_t(0x0a), uint8_t(0x7f)}) {
+            Bytes b = withScene;
+            b[184 + 3] = control;
+            writeAll(path("c.prtcache"), resealed(b));
+            const CacheFileInfo info = inspectCache(path("c.prtcache"));
+            EXPECT_EQ(info.kind, CacheFileKind::Sound) << int(control) << ": " << info.problem;
+            EXPECT_EQ(uint8_t(info.scene[3]), control) << "the path's bytes, as recorded";
         }
         Bytes b = withScene;
         put32(b, 12, 184 + kCacheMaxSceneBytes + 1);

@@ -236,3 +236,44 @@ TEST(Json, BuildsValuesInCode) {
     EXPECT_EQ(object.find("a")->number(), 1.0);
     EXPECT_TRUE(object.find("b")->boolean());
 }
+
+// The writer: commas and colons in place, nesting, line breaks only between elements, numbers with 9 significant
+// digits and non-finite ones as null, and every string (quotes, backslashes, control characters, UTF-8, bytes that
+// are not UTF-8) parsed back by the reader as the writer's quote() spells it.
+TEST(JsonWriter, WritesWhatTheReaderReadsBack) {
+    const std::string hostile = std::string("q\"uo\\te\t tab \xC3\xA9\xE2\x82\xAC\n") + std::string(1, '\0') + "end";
+    json::Writer w;
+    w.beginObject()
+        .field("path", hostile)
+        .field("n", 3)
+        .field("big", uint64_t(1) << 60)
+        .field("x", 0.1)
+        .field("nan", std::nan(""))
+        .field("inf", HUGE_VAL)
+        .field("yes", true)
+        .key("list")
+        .beginArray()
+        .value(1.5)
+        .null()
+        .beginObject()
+        .endObject()
+        .beginArray()
+        .endArray()
+        .endArray();
+    w.newline().field("after", "line").endObject();
+    EXPECT_EQ(w.text().substr(w.text().find("\"n\"")),
+              "\"n\": 3, \"big\": 1152921504606846976, \"x\": 0.1, \"nan\": null, \"inf\": null, \"yes\": true, "
+              "\"list\": [1.5, null, {}, []],\n \"after\": \"line\"}");
+    Result<json::Value> v = json::parse(w.text());
+    ASSERT_TRUE(v.ok()) << v.error().message << "\n" << w.text();
+    EXPECT_EQ(v->find("path")->string(), hostile);
+    EXPECT_EQ(v->find("x")->number(), 0.1);
+    EXPECT_TRUE(v->find("nan")->isNull());
+    EXPECT_EQ(v->find("list")->array().size(), 4u);
+    json::Writer bad;
+    bad.value(std::string("a\xFF" "b"));
+    EXPECT_EQ(json::parse(bad.text())->string(), "a\xEF\xBF\xBD" "b") << "invalid UTF-8 becomes U+FFFD";
+    json::Writer number;
+    number.value(1.0f / 3.0f);
+    EXPECT_EQ(std::stof(number.text()), 1.0f / 3.0f) << "9 digits give a float back exactly";
+}
