@@ -122,7 +122,8 @@ add_library(prt_core STATIC
   src/core/paths.cpp
   ${PROJECT_BINARY_DIR}/generated/version.cpp
   src/core/npy.cpp
-  src/core/json.cpp)
+  src/core/json.cpp
+  src/core/fault.cpp)
 add_library(prt_image STATIC
   src/image/image_io.cpp)
 add_library(prt_vk STATIC

@@ -59,6 +59,9 @@ set_tests_properties(cache PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME json_paths COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/json_paths_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(json_paths PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fault_test.sh $<TARGET_FILE:vkprt>
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(faults PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME long_bake COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/long_bake_test.sh $<TARGET_FILE:vkprt>
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(long_bake PROPERTIES LABELS cli TIMEOUT 300)

@@ -2,6 +2,7 @@
 #include "core/file_io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+
+#include "core/fault.h"
 
 namespace vkprt {
 
@@ -63,6 +66,7 @@ Status writeFileAtomically(const std::string& path,
         fs::remove(tmp, ec);
         return fileError(path, std::string("cannot sync the written file: ") + std::strerror(errno));
     }
+    if (fault::hit("kill-before-rename")) ::kill(::getpid(), SIGKILL); // VKPRT_FAULT (core/fault.h): a crash here
     fs::rename(tmp, target, ec);
     if (ec) {
         fs::remove(tmp, ec);

@@ -56,8 +56,17 @@ Scheduler::Scheduler(vk::Context& ctx) : ctx_(ctx) {
     }
 }
 
+void Scheduler::waitAtShutdown() noexcept {
+    for (Slot& s : slots_) {
+        ctx_.waitAtShutdown(s.computeTicket);
+        ctx_.waitAtShutdown(s.graphicsTicket);
+    }
+    ctx_.waitAtShutdown(lastCompute_);
+    ctx_.waitAtShutdown(lastGraphics_);
+}
+
 Scheduler::~Scheduler() {
-    waitAll();
+    waitAtShutdown();
     retiredThisFrame_.clear();
     retired_.clear();
     for (Slot& s : slots_) {

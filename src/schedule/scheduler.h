@@ -91,6 +91,8 @@ public:
     bool passed(GpuTicket ticket) const { return ticket.value == 0 || ctx_.passed(ticket); }
     void wait(GpuTicket ticket) { if (ticket.value) ctx_.wait(ticket); }
     void waitAll(); // every submitted ticket, and their frames' times (captures and shutdown, never in the frame loop)
+    // Every submitted ticket, never throwing (destructors, and unwinding after a failure; a lost device: none).
+    void waitAtShutdown() noexcept;
 
     // Keeps `anything` (a replaced buffer, a BVH's bindings) alive until every command recorded so far has
     // finished: those of the open frame, or with no frame open, those submitted.

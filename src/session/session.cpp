@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "core/check.h"
+#include "core/fault.h"
 #include "core/log.h"
 #include "image/image_io.h"
 #include "transfer/bake.h"
@@ -111,7 +112,7 @@ Session::Session(vk::Context& ctx, Scene scene, const Probe& probe, const Sessio
 }
 
 Session::~Session() {
-    if (scheduler_) scheduler_->waitAll();
+    if (scheduler_) scheduler_->waitAtShutdown(); // before the members its frames use go
 }
 
 // ---- edits ----------------------------------------------------------------------------------------------
@@ -549,6 +550,8 @@ void Session::frame(double t, const FrameOutput* output) {
         pendingSettings_.reset();
         applyTransferSettings(s, t);
     }
+    // VKPRT_FAULT=device-lost-in-update@N (core/fault.h): the device is lost in the Nth frame of updates
+    if (update_ && fault::hit("device-lost-in-update")) ctx_.loseDevice("the frame loop, during an update");
     const double startMs = nowMs();
     scheduler_->beginFrame(); // waits for the frame two back
     const Clock::time_point cpu0 = Clock::now();

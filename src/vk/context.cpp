@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "core/check.h"
+#include "core/fault.h"
 #include "core/log.h"
 
 namespace vkprt::vk {
@@ -465,18 +466,28 @@ GpuTicket Context::submit(uint32_t queue, VkCommandBuffer cmd, std::span<const G
     submit.pCommandBufferInfos = &cmdInfo;
     submit.signalSemaphoreInfoCount = static_cast<uint32_t>(signals.size());
     submit.pSignalSemaphoreInfos = signals.data();
-    VK_CHECK(vkQueueSubmit2(q.handle, 1, &submit, VK_NULL_HANDLE));
+    if (injectedLoss_ || fault::hit("device-lost")) loseDevice("vkQueueSubmit2(queue, 1, &submit, VK_NULL_HANDLE)");
+    if (VkResult r = vkQueueSubmit2(q.handle, 1, &submit, VK_NULL_HANDLE); r != VK_SUCCESS) {
+        lost_ = lost_ || r == VK_ERROR_DEVICE_LOST;
+        throw VulkanError(__FILE__, __LINE__, "vkQueueSubmit2(queue, 1, &submit, VK_NULL_HANDLE)", r);
+    }
     q.lastSubmitted = signals[0].value;
     return GpuTicket{queue, q.lastSubmitted};
 }
 
 bool Context::passed(GpuTicket ticket) const {
+    if (injectedLoss_)
+        throw VulkanError(__FILE__, __LINE__, "vkGetSemaphoreCounterValue(device, timeline, &value) [VKPRT_FAULT]",
+                          VK_ERROR_DEVICE_LOST);
     uint64_t value = 0;
     VK_CHECK(vkGetSemaphoreCounterValue(device_, queues_.at(ticket.queue).timeline, &value));
     return value >= ticket.value;
 }
 
 void Context::wait(GpuTicket ticket) {
+    if (injectedLoss_)
+        throw VulkanError(__FILE__, __LINE__, "vkWaitSemaphores(device, &info, waitTimeoutNs) [VKPRT_FAULT]",
+                          VK_ERROR_DEVICE_LOST);
     VkSemaphoreWaitInfo info{VK_STRUCTURE_TYPE_SEMAPHORE_WAIT_INFO};
     info.semaphoreCount = 1;
     info.pSemaphores = &queues_.at(ticket.queue).timeline;
@@ -484,9 +495,28 @@ void Context::wait(GpuTicket ticket) {
     VkResult r = vkWaitSemaphores(device_, &info, waitTimeoutNs);
     switch (r) {
     case VK_SUCCESS: return;
+    case VK_ERROR_DEVICE_LOST: lost_ = true; [[fallthrough]];
     case VK_TIMEOUT: // a hang is reported like any other failure, with the call that saw it
     default: throw VulkanError(__FILE__, __LINE__, "vkWaitSemaphores(device, &info, waitTimeoutNs)", r);
     }
+}
+
+void Context::loseDevice(const std::string& call) {
+    // From here on the device acts lost. What was submitted has finished (a lost device runs nothing more, and a
+    // healthy one must not touch what unwinding frees); every later submit and wait fails (injectedLoss_).
+    vkDeviceWaitIdle(device_);
+    lost_ = true;
+    injectedLoss_ = true;
+    throw VulkanError(__FILE__, __LINE__, (call + " [VKPRT_FAULT]").c_str(), VK_ERROR_DEVICE_LOST);
+}
+
+void Context::waitAtShutdown(GpuTicket ticket) noexcept {
+    if (lost_ || ticket.value == 0) return; // a lost device runs nothing more
+    VkSemaphoreWaitInfo info{VK_STRUCTURE_TYPE_SEMAPHORE_WAIT_INFO};
+    info.semaphoreCount = 1;
+    info.pSemaphores = &queues_.at(ticket.queue).timeline;
+    info.pValues = &ticket.value;
+    if (vkWaitSemaphores(device_, &info, waitTimeoutNs) != VK_SUCCESS) lost_ = true;
 }
 
 void Context::runOnce(const std::function<void(VkCommandBuffer)>& record) {

@@ -128,6 +128,15 @@ public:
                      std::span<const VkSemaphoreSubmitInfo> extraSignals);
     bool passed(GpuTicket ticket) const;  // reads the counter, never blocks
     void wait(GpuTicket ticket);          // blocks; throws VulkanError on device loss or after timeoutNs
+    // Shutdown (destructors, unwinding after a failure): waits as wait() does but never throws; returns at once
+    // once the device is lost (lost()).
+    void waitAtShutdown(GpuTicket ticket) noexcept;
+    // A submit or wait has reported VK_ERROR_DEVICE_LOST (a driver's, or VKPRT_FAULT's: core/fault.h).
+    bool lost() const { return lost_; }
+    // Fault injection (VKPRT_FAULT, core/fault.h): waits for the device to go idle, then acts as a lost device
+    // from here on (every later submit, wait and counter read throws VK_ERROR_DEVICE_LOST), and throws it now, as
+    // `call` would have.
+    [[noreturn]] void loseDevice(const std::string& call);
     uint64_t waitTimeoutNs = 600'000'000'000ull; // a hung device becomes an error, not a hang
 
     // Records with `record` into a fresh command buffer, submits it and waits. For set-up and readback.
@@ -143,6 +152,8 @@ private:
 
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    bool lost_ = false;         // lost(): a submit or wait reported VK_ERROR_DEVICE_LOST
+    bool injectedLoss_ = false; // loseDevice() was called: the device is healthy but must act lost
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
     VkDevice device_ = VK_NULL_HANDLE;
     VkCommandPool oneShotPool_ = VK_NULL_HANDLE;

@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# tests/cli/fault_test.sh VKPRT SOURCE_DIR: faults injected through VKPRT_FAULT (src/core/fault.h) on a healthy
+# machine: the device lost during a bake, during an update and during a frame each give one line naming
+# VK_ERROR_DEVICE_LOST and exit status 1, with no validation message, no half-written output and the cache file
+# as it was; a crash (SIGKILL) between a cache's write and its rename leaves the previous cache intact and
+# loadable; two bakes of one scene into one cache folder at once both succeed and leave one sound file.
+set -u
+vkprt=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+export XDG_CACHE_HOME=$tmp/xdg-cache
+source "$src/tests/cli/python.sh"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect_error STATUS NEEDLE ARGS...: exits with STATUS and prints exactly one line on stderr containing NEEDLE
+# (besides warnings: a changed scene's cache is stale, and says so).
+expect_error() {
+  local want=$1 needle=$2; shift 2
+  "$vkprt" "$@" >"$tmp/out" 2>"$tmp/all"
+  local got=$?
+  grep -v '^vkprt: warning: ' "$tmp/all" >"$tmp/err"
+  [[ $got -eq $want ]] || fail "vkprt $* exited $got, expected $want"
+  [[ $(wc -l <"$tmp/err") -eq 1 ]] || fail "vkprt $* printed $(wc -l <"$tmp/err") lines on stderr: $(cat "$tmp/err")"
+  grep -qF -- "$needle" "$tmp/err" || fail "vkprt $*: stderr lacks '$needle': $(cat "$tmp/err")"
+}
+cache_sum() { sha256sum "$tmp/cache"/*.prtcache | cut -d' ' -f1; }
+cache_files() { ls -A "$tmp/cache" | wc -l; }
+
+cp "$src/scenes/sphere_cube.gltf" "$src/scenes/sphere_cube.bin" "$tmp/"
+scene=$tmp/sphere_cube.gltf
+cp "$scene" "$tmp/original.gltf"
+# The same file with its first node moved 1 cm: another cache key, the same cache file name.
+"$python" - "$scene" <<'PY'
+import json, sys
+g = json.load(open(sys.argv[1]))
+n = g["nodes"][0]
+t = n.get("translation", [0, 0, 0])
+n["translation"] = [t[0] + 0.01, t[1], t[2]]
+json.dump(g, open(sys.argv[1] + ".moved", "w"))
+PY
+cp "$tmp/original.gltf" "$scene"
+
+# The cache to keep.
+"$vkprt" bake "$scene" --validate --samples 64 --cache "$tmp/cache" >/dev/null 2>"$tmp/err" || fail "bake: $(cat "$tmp/err")"
+[[ $(cache_files) -eq 1 ]] || fail "the first bake left $(cache_files) files in the cache folder"
+before=$(cache_sum)
+
+# The device lost in the edited scene's bake (its second submit): status 1, the cache untouched, nothing else.
+cp "$scene.moved" "$scene"
+VKPRT_FAULT=device-lost@2 expect_error 1 VK_ERROR_DEVICE_LOST bake "$scene" --validate --samples 64 --cache "$tmp/cache"
+[[ $(cache_sum) == "$before" ]] || fail "a bake that lost its device changed the cache file"
+[[ $(cache_files) -eq 1 ]] || fail "a bake that lost its device left files behind: $(ls -A "$tmp/cache")"
+
+# A crash between the new cache's write and its rename: killed (SIGKILL, 128 + 9), the old cache as it was.
+VKPRT_FAULT=kill-before-rename "$vkprt" bake "$scene" --samples 64 --cache "$tmp/cache" >/dev/null 2>&1
+got=$?
+[[ $got -eq 137 ]] || fail "the bake killed before its rename exited $got, expected 137"
+[[ $(cache_sum) == "$before" ]] || fail "a crash before the rename changed the cache file"
+# ... and it still loads for the scene it was baked from.
+cp "$tmp/original.gltf" "$scene"
+"$vkprt" bake "$scene" --validate --samples 64 --cache "$tmp/cache" --json >"$tmp/out" 2>"$tmp/err" || fail "bake: $(cat "$tmp/err")"
+tail -n 1 "$tmp/out" | "$python" -c 'import json, sys; assert json.loads(sys.stdin.read())["from_cache"]' ||
+  fail "the cache a crash left did not load: $(tail -n 1 "$tmp/out")"
+[[ $(cache_sum) == "$before" ]] || fail "loading the cache rewrote it"
+
+# The device lost during an update (bench, the third frame that updates) and during a frame (render from the
+# cache, its first submit): status 1, one line, no image.
+VKPRT_FAULT=device-lost-in-update@3 expect_error 1 VK_ERROR_DEVICE_LOST bench "$scene" --validate \
+  --script "$src/scenes/scripts/move_cube.json" --samples 64 --width 64 --height 36 --frame-cap 0 --fixed-step 0.05 \
+  --cache "$tmp/cache" --report "$tmp/report.json"
+[[ ! -e $tmp/report.json ]] || fail "a bench that lost its device wrote a report"
+VKPRT_FAULT=device-lost@1 expect_error 1 VK_ERROR_DEVICE_LOST render "$scene" --validate --samples 64 --width 64 \
+  --height 36 --cache "$tmp/cache" --out "$tmp/lost.png"
+[[ ! -e $tmp/lost.png ]] || fail "a render that lost its device wrote its image"
+[[ $(cache_sum) == "$before" ]] || fail "an update or a frame that lost its device changed the cache file"
+
+# Two bakes of one scene into one (empty) cache folder at once: both succeed, one sound cache file remains.
+rm -rf "$tmp/cache"
+"$vkprt" bake "$scene" --samples 128 --cache "$tmp/cache" >"$tmp/a.out" 2>"$tmp/a.err" &
+a=$!
+"$vkprt" bake "$scene" --samples 128 --cache "$tmp/cache" >"$tmp/b.out" 2>"$tmp/b.err" &
+b=$!
+wait $a || fail "the first of two concurrent bakes failed: $(cat "$tmp/a.err")"
+wait $b || fail "the second of two concurrent bakes failed: $(cat "$tmp/b.err")"
+"$vkprt" cache list --cache "$tmp/cache" --json >"$tmp/list" 2>"$tmp/err" || fail "cache list: $(cat "$tmp/err")"
+tail -n 1 "$tmp/list" | "$python" -c '
+import json, sys
+d = json.loads(sys.stdin.read())
+assert d["count"] == 1 and d["files"][0]["state"] == "sound" and d["files"][0]["kind"] == "cache", d' ||
+  fail "two concurrent bakes left: $(cat "$tmp/list")"
+[[ $(cache_files) -eq 1 ]] || fail "two concurrent bakes left $(ls -A "$tmp/cache")"
+"$vkprt" bake "$scene" --samples 128 --cache "$tmp/cache" --json 2>/dev/null | tail -n 1 |
+  "$python" -c 'import json, sys; assert json.loads(sys.stdin.read())["from_cache"]' ||
+  fail "the cache two concurrent bakes left did not load"
+
+if [[ $failures -gt 0 ]]; then echo "$failures failure(s)"; exit 1; fi
+echo "faults: ok"
