@@ -3,7 +3,12 @@
 #include "app/command_common.h"
 #include "app/command_list.h"
 
+#include <signal.h>
+
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -21,9 +26,10 @@ const cli::Command kCacheSpec = {
     "baked from and whether that still exists, samples, bands and seed, which vkprt baked it on which device;\n"
     "and per partial bake (*.prtcache.partial: a stopped bake's finished part, which the next bake of the same\n"
     "scene and settings resumes) its share of the bake; old-format, corrupt and foreign files are listed as\n"
-    "such. The last line counts them.\n"
+    "such, and temporary files of a write in progress or left by a crash. The last line counts them.\n"
     "clear: deletes the vkprt cache files and partial bakes there (those that start with their magic: sound,\n"
-    "old-format or corrupt), or with --scene only those of SCENE, and prints each one it deleted; nothing else\n"
+    "old-format or corrupt) and the temporary files of processes that are gone, or with --scene only the caches\n"
+    "of SCENE, and prints each one it deleted; nothing else\n"
     "in the folder is touched. A folder that does not exist or cannot be read is an error (exit status 2)."};
 
 namespace {
@@ -92,6 +98,22 @@ bool isVkprtCache(const CacheFileInfo& info) {
            info.kind == CacheFileKind::Corrupt;
 }
 
+// The process id in a temporary file's name (writeFileAtomically: ".<stem>.tmp<pid>.prtcache" and
+// ".<stem>.prtcache.tmp<pid>.partial"), or 0 when `file` is not named so.
+long temporaryOwner(const fs::path& file) {
+    const std::string name = file.filename().string();
+    if (name.empty() || name[0] != '.') return 0;
+    const size_t at = name.rfind(".tmp");
+    if (at == std::string::npos) return 0;
+    size_t end = at + 4;
+    while (end < name.size() && std::isdigit(uint8_t(name[end]))) ++end;
+    if (end == at + 4 || end >= name.size() || name[end] != '.') return 0;
+    return std::strtol(name.c_str() + at + 4, nullptr, 10);
+}
+
+// Whether process `pid` is running (signal 0: it exists, ours or another user's).
+bool running(long pid) { return ::kill(pid_t(pid), 0) == 0 || errno == EPERM; }
+
 // What a file of cacheFiles() is: a cache or a partial bake, by its name.
 CacheFileInfo inspect(const fs::path& file) {
     return file.extension() == ".partial" ? transfer::inspectPartialBake(file.string())
@@ -111,7 +133,9 @@ Result<std::vector<fs::path>> cacheFiles(const std::string& dir) {
         std::error_code typeError;
         const fs::path& path = it->path();
         const bool named = path.extension() == ".prtcache" ||
-                           (path.extension() == ".partial" && path.stem().extension() == ".prtcache");
+                           (path.extension() == ".partial" && path.stem().extension() == ".prtcache") ||
+                           (path.extension() == ".partial" && temporaryOwner(path) != 0 &&
+                            path.stem().stem().extension() == ".prtcache");
         if (named && it->is_regular_file(typeError) && !it->is_symlink(typeError)) files.push_back(path);
     }
     if (ec) return fileError(dir, "cannot read the cache folder: " + ec.message());
@@ -199,6 +223,27 @@ int CacheFront::list(const std::vector<fs::path>& files) const {
     json::Writer w;
     w.beginObject().field("folder", cacheDir_).key("files").beginArray();
     for (const fs::path& file : files) {
+        if (const long pid = temporaryOwner(file)) { // a write in progress, or one a crash left
+            if (!scene_.empty()) continue;
+            std::error_code ec;
+            const uint64_t bytes = fs::file_size(file, ec);
+            const bool live = running(pid);
+            const std::string what = live ? "temporary file being written by process " + std::to_string(pid)
+                                          : "temporary file left by process " + std::to_string(pid) +
+                                                ", which is gone (cache clear deletes it)";
+            std::printf("%s: %s, %s\n", file.filename().string().c_str(), sizeText(ec ? 0 : bytes).c_str(), what.c_str());
+            w.beginObject()
+                .field("file", file.filename().string())
+                .field("path", file.string())
+                .field("kind", "temporary")
+                .field("state", live ? "writing" : "left")
+                .field("pid", pid)
+                .field("bytes", ec ? uint64_t(0) : bytes)
+                .endObject();
+            ++count;
+            totalBytes += ec ? 0 : bytes;
+            continue;
+        }
         const CacheFileInfo info = inspect(file);
         if (!selected(info)) continue;
         std::printf("%s: %s, %s\n", file.filename().string().c_str(), sizeText(info.sizeBytes).c_str(),
@@ -218,8 +263,19 @@ int CacheFront::clear(const std::vector<fs::path>& files) const {
     uint64_t totalBytes = 0;
     int status = kExitOk;
     for (const fs::path& file : files) {
-        const CacheFileInfo info = inspect(file);
         const std::string name = file.filename().string();
+        if (const long pid = temporaryOwner(file)) { // a crash's leftover goes; a write in progress stays
+            std::error_code ec;
+            if (!scene_.empty() || running(pid)) continue;
+            const uint64_t bytes = fs::file_size(file, ec);
+            if (fs::remove(file, ec) && !ec) {
+                std::printf("deleted %s: left by process %ld, which is gone\n", name.c_str(), pid);
+                ++count;
+                totalBytes += bytes;
+            }
+            continue;
+        }
+        const CacheFileInfo info = inspect(file);
         if (!isVkprtCache(info)) {
             if (scene_.empty()) std::printf("kept %s: %s\n", name.c_str(), describe(info).c_str());
             continue;

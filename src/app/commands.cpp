@@ -1,11 +1,14 @@
 // src/app/commands.cpp: the command table, `vkprt --help` and `--version`, and the dispatch to the command fronts
 // (src/app/*_command.cpp).
 #include "app/commands.h"
+
+#include "core/check.h"
 #include "app/command_common.h"
 #include "app/command_list.h"
 
 #include <cstdio>
 
+#include "core/check.h"
 #include "core/version.h"
 
 namespace vkprt::app {
@@ -56,7 +59,12 @@ int runCommand(const CommandEntry& c, std::span<const std::string> args) {
         std::fputs(cli::commandHelp(c.spec, front->options()).c_str(), stdout);
         return kExitOk;
     }
-    return front->run(parsed->positional);
+    try {
+        return front->run(parsed->positional);
+    } catch (const LimitError& e) { // the input does not fit the device: name the input file
+        if (parsed->positional.empty()) throw;
+        throw LimitError(parsed->positional.back() + ": " + e.what());
+    }
 }
 } // namespace
 

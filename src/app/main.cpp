@@ -6,11 +6,15 @@
 
 #include "app/commands.h"
 #include "core/check.h"
+#include "core/exit_status.h"
 
 int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
         return vkprt::app::runCli(args);
+    } catch (const vkprt::LimitError& e) {
+        std::fprintf(stderr, "vkprt: %s\n", e.what());
+        return vkprt::kExitUsage;
     } catch (const vkprt::VulkanError& e) {
         std::fprintf(stderr, "vkprt: Vulkan error: %s\n", e.what());
     } catch (const std::exception& e) {

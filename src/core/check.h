@@ -22,6 +22,13 @@ private:
     VkResult result_;
 };
 
+// The work does not fit the device (a buffer beyond its limits): something the user can change (a smaller scene,
+// fewer samples or bands), so vkprt exits with status 2, the message naming the sizes.
+class LimitError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
 [[noreturn]] void assertFailed(const char* file, int line, const char* condition, const std::string& why);
 
 } // namespace vkprt

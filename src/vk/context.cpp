@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/check.h"
@@ -387,6 +388,13 @@ Status Context::init(const ContextOptions& options) {
     info_ = chosen->info;
     vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    // A test knob: VKPRT_MAX_STORAGE_BUFFER_RANGE=BYTES lowers the device's storage-buffer range, so that a small
+    // scene meets the limit a big one meets on a real device (what checks the limit reads it from here).
+    if (const char* forced = std::getenv("VKPRT_MAX_STORAGE_BUFFER_RANGE"); forced && *forced) {
+        const unsigned long long bytes = std::strtoull(forced, nullptr, 10);
+        if (bytes > 0 && bytes < properties_.limits.maxStorageBufferRange)
+            properties_.limits.maxStorageBufferRange = uint32_t(bytes);
+    }
 
     if (Status s = createDevice(options, chosen->queueFamily); !s) return s;
     VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};

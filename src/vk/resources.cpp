@@ -2,6 +2,8 @@
 #include "vk/resources.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <string>
 #include <utility>
 
 #include "core/check.h"
@@ -14,6 +16,21 @@ Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, M
                std::span<const uint32_t> sharedFamilies)
     : device_(ctx.device()), size_(sizeBytes) {
     PRT_ASSERT(sizeBytes > 0, "buffers must not be empty");
+    // A storage buffer is bound whole: beyond the device's range no shader could read it. Refused before it
+    // is made, with the sizes (LimitError: exit status 2).
+    const uint64_t range = ctx.properties().limits.maxStorageBufferRange;
+    if ((usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) && sizeBytes > range) {
+        auto mib = [](uint64_t b) {
+            char text[32];
+            std::snprintf(text, sizeof text, "%.1f MiB", double(b) / double(1u << 20));
+            return std::string(text);
+        };
+        throw LimitError(std::string("the scene is too large for this device: its ") + (name ? name : "unnamed") +
+                         " buffer needs " + mib(sizeBytes) + " (" + std::to_string(sizeBytes) +
+                         " bytes), beyond the device's storage-buffer range of " + mib(range) + " (" +
+                         std::to_string(range) + " bytes, maxStorageBufferRange); bake fewer vertices (a smaller "
+                         "scene, no --max-edge) or fewer bands");
+    }
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = sizeBytes;
     info.usage = usage;

@@ -64,6 +64,17 @@ cp "$tmp/original.gltf" "$scene"
 tail -n 1 "$tmp/out" | "$python" -c 'import json, sys; assert json.loads(sys.stdin.read())["from_cache"]' ||
   fail "the cache a crash left did not load: $(tail -n 1 "$tmp/out")"
 [[ $(cache_sum) == "$before" ]] || fail "loading the cache rewrote it"
+# The crash's temporary file: listed as left by a process that is gone, and deleted by cache clear.
+"$vkprt" cache list --cache "$tmp/cache" --json >"$tmp/list" 2>"$tmp/err" || fail "cache list: $(cat "$tmp/err")"
+tail -n 1 "$tmp/list" | "$python" -c '
+import json, sys
+d = json.loads(sys.stdin.read())
+kinds = sorted((f["kind"], f["state"]) for f in d["files"])
+assert kinds == [("cache", "sound"), ("temporary", "left")], kinds' || fail "after the crash cache list shows: $(cat "$tmp/list")"
+cp -r "$tmp/cache" "$tmp/cache-copy"
+"$vkprt" cache clear --cache "$tmp/cache-copy" >"$tmp/clear" 2>"$tmp/err" || fail "cache clear: $(cat "$tmp/err")"
+grep -q "left by process .*, which is gone" "$tmp/clear" || fail "cache clear did not delete the crash's file: $(cat "$tmp/clear")"
+[[ -z $(ls -A "$tmp/cache-copy") ]] || fail "cache clear left $(ls -A "$tmp/cache-copy")"
 
 # The device lost during an update (bench, the third frame that updates) and during a frame (render from the
 # cache, its first submit): status 1, one line, no image.
@@ -75,6 +86,17 @@ VKPRT_FAULT=device-lost@1 expect_error 1 VK_ERROR_DEVICE_LOST render "$scene" --
   --height 36 --cache "$tmp/cache" --out "$tmp/lost.png"
 [[ ! -e $tmp/lost.png ]] || fail "a render that lost its device wrote its image"
 [[ $(cache_sum) == "$before" ]] || fail "an update or a frame that lost its device changed the cache file"
+
+# A scene too large for the device's buffer limit (VKPRT_MAX_STORAGE_BUFFER_RANGE forces a small one): refused
+# before its buffer is made, in one line naming the file, the buffer and both sizes, exit status 2; bench and
+# view say how many samples would fit their per-sample bits.
+VKPRT_MAX_STORAGE_BUFFER_RANGE=2000000 expect_error 2 \
+  "$scene: the scene is too large for this device: its transfer sums buffer needs 2.0 MiB (2090000 bytes), beyond the device's storage-buffer range of 1.9 MiB (2000000 bytes" \
+  bake "$scene" --validate --samples 64 --bands 5
+VKPRT_MAX_STORAGE_BUFFER_RANGE=2000000 "$vkprt" bake "$scene" --validate --samples 64 --bands 3 >/dev/null 2>"$tmp/err" ||
+  fail "3 bands (0.7 MiB of sums) did not fit 2 MB: $(cat "$tmp/err")"
+VKPRT_MAX_STORAGE_BUFFER_RANGE=2000000 expect_error 2 "at most 736 samples on this scene" bench "$scene" --validate \
+  --script "$src/scenes/scripts/move_cube.json" --samples 1000 --bands 3 --width 64 --height 36
 
 # Two bakes of one scene into one (empty) cache folder at once: both succeed, one sound cache file remains.
 rm -rf "$tmp/cache"
