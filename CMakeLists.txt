@@ -11,6 +11,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# `make test-asan`: every target built with AddressSanitizer and UndefinedBehaviorSanitizer (any finding
+# aborts; suppressions for the uninstrumented driver in tools/sanitizers/).
+option(PRT_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(PRT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Vulkan 1.3 REQUIRED)
 find_package(glfw3 REQUIRED)

@@ -95,3 +95,14 @@ std::string fileExtension(const std::string& path) {
 }
 
 } // namespace vkprt
+
+namespace vkprt {
+uint64_t hostResidentBytes() {
+    std::FILE* f = std::fopen("/proc/self/statm", "r");
+    if (!f) return 0;
+    unsigned long long size = 0, resident = 0;
+    const int n = std::fscanf(f, "%llu %llu", &size, &resident);
+    std::fclose(f);
+    return n == 2 ? uint64_t(resident) * uint64_t(::sysconf(_SC_PAGESIZE)) : 0;
+}
+} // namespace vkprt

@@ -25,3 +25,8 @@ Status writeBytesAtomically(const std::string& path, const void* data, size_t si
 std::string fileExtension(const std::string& path);
 
 } // namespace vkprt
+
+namespace vkprt {
+// This process's resident host memory in bytes (Linux: /proc/self/statm's resident pages), 0 where unknown.
+uint64_t hostResidentBytes();
+} // namespace vkprt

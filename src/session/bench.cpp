@@ -11,11 +11,13 @@
 #include <sstream>
 
 #include "core/check.h"
+#include "core/file_io.h"
 #include "core/json.h"
 #include "core/version.h"
 #include "core/log.h"
 #include "session/runner.h"
 #include "transfer/cache.h"
+#include "vk/resources.h"
 
 namespace vkprt {
 
@@ -97,6 +99,7 @@ void playScript(Session& session, SessionRunner& runner, const BenchOptions& opt
     size_t imageBytes = 0;
     uint64_t remaining = session.planner().remainingSamples(), stalled = 0; // frames in a row without progress
     bool keeping = false;
+    std::vector<std::pair<uint64_t, uint64_t>> memory; // per frame: host, device bytes after it
     for (uint64_t frame = 0;; ++frame) {
         if (options.maxFrames && frame >= options.maxFrames) break;
         if (runner.scriptFinished() && frame > 0) {
@@ -119,6 +122,7 @@ void playScript(Session& session, SessionRunner& runner, const BenchOptions& opt
             }
         }
         session.frame(t);
+        memory.push_back({hostResidentBytes(), vk::liveDeviceMemoryBytes()});
         // Progress: the samples still to plan changed (while any are left, every frame plans at least one job),
         // or no update runs. An update ends with the frame after its last jobs, so a healthy one never stalls.
         const uint64_t left = session.planner().remainingSamples();
@@ -132,6 +136,19 @@ void playScript(Session& session, SessionRunner& runner, const BenchOptions& opt
     }
     session.finish();
     if (images) *images = session.takeImages();
+    if (!memory.empty()) {
+        BenchReport::Memory& m = report.memory;
+        m.frames = memory.size();
+        m.warmFrame = std::min<uint64_t>(std::max<uint64_t>(m.frames / 10, 100), m.frames) - 1;
+        m.hostWarm = memory[m.warmFrame].first;
+        m.deviceWarm = memory[m.warmFrame].second;
+        m.hostEnd = memory.back().first;
+        m.deviceEnd = memory.back().second;
+        for (size_t i = m.warmFrame; i < memory.size(); ++i) {
+            m.hostMost = std::max(m.hostMost, memory[i].first);
+            m.deviceMost = std::max(m.deviceMost, memory[i].second);
+        }
+    }
 }
 
 ImageErrorRun imageErrorRun(const std::vector<Session::FrameImage>& images, const Session::FrameImage& reference,
@@ -375,6 +392,16 @@ std::string reportJson(const BenchReport& r) {
         }
         w.endArray().endObject();
     }
+    w.newline().key("memory").beginObject();
+    w.field("warm_frame", r.memory.warmFrame)
+        .field("frames", r.memory.frames)
+        .field("host_warm_bytes", r.memory.hostWarm)
+        .field("host_end_bytes", r.memory.hostEnd)
+        .field("host_most_bytes", r.memory.hostMost)
+        .field("device_warm_bytes", r.memory.deviceWarm)
+        .field("device_end_bytes", r.memory.deviceEnd)
+        .field("device_most_bytes", r.memory.deviceMost);
+    w.endObject();
     w.newline().key("cost_model").beginObject();
     w.field("fixed_ms", r.cost.fixedMs)
         .field("ms_per_sample", r.cost.msPerSample)

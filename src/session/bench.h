@@ -97,6 +97,14 @@ struct BenchReport {
     std::vector<ImageErrorRun> imageError; // BenchOptions::imageError: the filtered run and the raw one, in run order
     CostModel::Costs cost;             // the session's final fit of its jobs' device cost
     double raysPerSample = 0.0;
+    // Memory over the run (the soak's figures): this process's resident host memory (hostResidentBytes) and the
+    // device memory its buffers and images hold (vk::liveDeviceMemoryBytes), after each frame. "Warm" is after
+    // the frame a tenth of the way through (at least the 100th, or the last), the most is over the frames after it.
+    struct Memory {
+        uint64_t warmFrame = 0, frames = 0;
+        uint64_t hostWarm = 0, hostEnd = 0, hostMost = 0;
+        uint64_t deviceWarm = 0, deviceEnd = 0, deviceMost = 0;
+    } memory;
 };
 
 // Plays `script` against a Session of `scene` (loaded, the script checked against it: checkObjects) and

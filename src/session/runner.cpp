@@ -87,6 +87,12 @@ std::vector<std::string> ScriptDriver::apply(Session& session, double t) {
             break;
         }
         case ActionKind::Probe: session.setProbe(probes_.at(a.path)); break;
+        case ActionKind::Samples: {
+            transfer::Settings settings = session.transferSettings();
+            settings.samples = a.samples;
+            session.setTransferSettings(settings); // applied at the next frame's start (Session::frame)
+            break;
+        }
         case ActionKind::Camera:
             if (a.firstStep || !cameraStart_.count(a.event)) cameraStart_[a.event] = session.camera();
             session.setCamera(fitDepthRange(interpolateCamera(cameraStart_[a.event], a.camera, a.fraction), bounds_));

@@ -28,9 +28,9 @@ constexpr ActionName kActions[] = {
     {"translate", EventKind::Translate}, {"rotate", EventKind::Rotate},
     {"scale", EventKind::Scale},         {"deform", EventKind::Deform},
     {"lighting_rotate", EventKind::LightingRotate}, {"probe", EventKind::Probe},
-    {"camera", EventKind::Camera},
+    {"camera", EventKind::Camera},       {"samples", EventKind::Samples},
 };
-constexpr const char* kActionList = "translate, rotate, scale, deform, lighting_rotate, probe or camera";
+constexpr const char* kActionList = "translate, rotate, scale, deform, lighting_rotate, probe, camera or samples";
 
 std::optional<EventKind> actionKind(std::string_view key) {
     for (const ActionName& a : kActions)
@@ -175,7 +175,8 @@ Result<EventKind> actionOf(const json::Value& v, std::string& actionKey) {
     if (actionKey.empty()) return Error{std::string("no action: give one of ") + kActionList};
     for (const json::Member& m : v.members()) {
         const std::string& key = m.key;
-        bool applies = key == "t" || key == actionKey || (key == "over" && kind != EventKind::Probe) ||
+        bool applies = key == "t" || key == actionKey ||
+                       (key == "over" && kind != EventKind::Probe && kind != EventKind::Samples) ||
                        (key == "object" && takesObject(kind)) ||
                        ((key == "amount" || key == "frequency") && kind == EventKind::Deform);
         if (!applies) return Error{quoted(key) + " does not apply to " + actionKey};
@@ -241,6 +242,14 @@ Status actionFieldsOf(const json::Value& v, const std::string& actionKey, Script
         e.probe = a.string();
         return {};
     case EventKind::Camera: return cameraOf(a, e.camera);
+    case EventKind::Samples: {
+        Result<double> n = numberOf(a, "samples");
+        if (!n) return n.error();
+        if (!(*n >= 1.0 && *n <= double(kMaxScriptSamples)) || *n != std::floor(*n))
+            return Error{"\"samples\" must be a whole number from 1 to " + std::to_string(kMaxScriptSamples)};
+        e.samples = uint32_t(*n);
+        return {};
+    }
     }
     return {};
 }
@@ -445,6 +454,10 @@ FrameAction actionFor(const ScriptEvent& e, double fPrevious, double fNow) {
     case EventKind::Probe:
         a.kind = ActionKind::Probe;
         a.path = e.probe;
+        break;
+    case EventKind::Samples:
+        a.kind = ActionKind::Samples;
+        a.samples = e.samples;
         break;
     }
     return a;

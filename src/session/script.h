@@ -25,12 +25,14 @@ namespace vkprt {
 //      {"t": 3.0, "object": "Floor", "deform": "bend", "amount": 0.2, "frequency": 1},   absolute target
 //      {"t": 3.5, "lighting_rotate": [ax, ay, az, degrees], "over": 1.0},      environment, world space
 //      {"t": 4.0, "probe": "scenes/probes/x.hdr"},                             switch the probe
-//      {"t": 4.5, "camera": {"eye": [..], "target": [..], "up": [0, 1, 0], "fov": 45}, "over": 0}],
+//      {"t": 4.5, "camera": {"eye": [..], "target": [..], "up": [0, 1, 0], "fov": 45}, "over": 0},
+//      {"t": 5.0, "samples": 256}],                                             recompute at 256 samples
 //    "captures": [{"t": 5.9, "file": "after.png"}]}
 // - "duration" is required and positive; "events" and "captures" may be left out.
 // - Every event has "t" and exactly one action key (translate, rotate, scale, deform, lighting_rotate, probe,
-//   camera). "over" (default 0) spreads the action linearly across that many seconds, like a drag; probe
-//   events take no "over". 0 <= t and t + over <= duration.
+//   camera, samples). "over" (default 0) spreads the action linearly across that many seconds, like a drag;
+//   probe and samples events take no "over". 0 <= t and t + over <= duration. samples is a whole number from 1
+//   to kMaxScriptSamples.
 // - translate, rotate, scale and deform need "object", the Object's name (not empty; checkObjects() checks it
 //   against a scene). A rotation axis must not be zero; scale factors must be positive. deform is "bend" or
 //   "wave" ("sine"), "amount" is required, "frequency" (default 1, positive) is used by wave; the formulas are
@@ -43,7 +45,7 @@ namespace vkprt {
 // Every error is one line: "<name>: line L, column C: what" for JSON syntax, "<name>: event N: what" or
 // "<name>: capture N: what" (N counts from 1 in file order) for the rest.
 
-enum class EventKind { Translate, Rotate, Scale, Deform, LightingRotate, Probe, Camera };
+enum class EventKind { Translate, Rotate, Scale, Deform, LightingRotate, Probe, Camera, Samples };
 
 // A camera event's target. eye and target are always given.
 struct CameraKey {
@@ -54,6 +56,9 @@ struct CameraKey {
     bool hasUp = false;
     bool hasFov = false;
 };
+
+// A "samples" event's most (the CLI's --samples bound).
+inline constexpr uint32_t kMaxScriptSamples = 1u << 20;
 
 struct ScriptEvent {
     double t = 0.0;    // session time at which it starts, seconds
@@ -68,6 +73,7 @@ struct ScriptEvent {
     Deformation deform;                   // Deform: kind, target amount, frequency
     std::string probe;                    // Probe: the path as written
     CameraKey camera;                     // Camera
+    uint32_t samples = 0;                 // Samples: the sample count the transfer is recomputed at
 };
 
 struct Capture {
@@ -90,7 +96,7 @@ Status checkObjects(const Script& script, const Scene& scene);
 
 // ---- playing a script -----------------------------------------------------------------------------------
 
-enum class ActionKind { Transform, Deform, LightingRotate, Probe, Camera, Capture };
+enum class ActionKind { Transform, Deform, LightingRotate, Probe, Camera, Capture, Samples };
 
 // How a Transform action's delta combines with the object's worldFromObject (M); see applyTransform().
 enum class TransformSpace {
@@ -112,6 +118,7 @@ struct FrameAction {
     bool firstStep = false;                   // Deform, Camera: the event's first action: record the start now
     CameraKey camera;                         // Camera: the target
     std::string path;                         // Probe: the probe path; Capture: the file to write
+    uint32_t samples = 0;                     // Samples: the new sample count
 };
 
 // The object's new worldFromObject after a Transform action (TransformSpace says how).

@@ -2,6 +2,7 @@
 #include "vk/resources.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -9,6 +10,15 @@
 #include "core/check.h"
 
 namespace vkprt::vk {
+
+namespace {
+std::atomic<uint64_t>& liveMemory() {
+    static std::atomic<uint64_t> bytes{0};
+    return bytes;
+}
+} // namespace
+
+uint64_t liveDeviceMemoryBytes() { return liveMemory().load(); }
 
 // ---- Buffer -------------------------------------------------------------------------------------------
 
@@ -65,6 +75,8 @@ Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, M
         release();
         throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
     }
+    memoryBytes_ = req.size;
+    liveMemory() += memoryBytes_;
     VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
     VkMemoryPropertyFlags flags = ctx.memoryTypeFlags(type);
     coherent_ = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
@@ -74,7 +86,8 @@ Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, M
 Buffer::Buffer(Buffer&& o) noexcept
     : device_(std::exchange(o.device_, VK_NULL_HANDLE)), buffer_(std::exchange(o.buffer_, VK_NULL_HANDLE)),
       memory_(std::exchange(o.memory_, VK_NULL_HANDLE)), size_(std::exchange(o.size_, 0)),
-      mapped_(std::exchange(o.mapped_, nullptr)), coherent_(o.coherent_) {}
+      mapped_(std::exchange(o.mapped_, nullptr)), coherent_(o.coherent_),
+      memoryBytes_(std::exchange(o.memoryBytes_, 0)) {}
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
     if (this != &o) {
@@ -85,6 +98,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         size_ = std::exchange(o.size_, 0);
         mapped_ = std::exchange(o.mapped_, nullptr);
         coherent_ = o.coherent_;
+        memoryBytes_ = std::exchange(o.memoryBytes_, 0);
     }
     return *this;
 }
@@ -94,6 +108,7 @@ Buffer::~Buffer() { release(); }
 void Buffer::release() {
     if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
     if (memory_) vkFreeMemory(device_, memory_, nullptr); // unmaps implicitly
+    liveMemory() -= std::exchange(memoryBytes_, 0);
     buffer_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;
     mapped_ = nullptr;
@@ -186,6 +201,8 @@ Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ct
         release();
         throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
     }
+    memoryBytes_ = req.size;
+    liveMemory() += memoryBytes_;
     VK_CHECK(vkBindImageMemory(device_, image_, memory_, 0));
 
     VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
@@ -199,7 +216,7 @@ Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ct
 Image::Image(Image&& o) noexcept
     : device_(std::exchange(o.device_, VK_NULL_HANDLE)), image_(std::exchange(o.image_, VK_NULL_HANDLE)),
       view_(std::exchange(o.view_, VK_NULL_HANDLE)), memory_(std::exchange(o.memory_, VK_NULL_HANDLE)),
-      desc_(o.desc_) {}
+      desc_(o.desc_), memoryBytes_(std::exchange(o.memoryBytes_, 0)) {}
 
 Image& Image::operator=(Image&& o) noexcept {
     if (this != &o) {
@@ -209,6 +226,7 @@ Image& Image::operator=(Image&& o) noexcept {
         view_ = std::exchange(o.view_, VK_NULL_HANDLE);
         memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
         desc_ = o.desc_;
+        memoryBytes_ = std::exchange(o.memoryBytes_, 0);
     }
     return *this;
 }
@@ -219,6 +237,7 @@ void Image::release() {
     if (view_) vkDestroyImageView(device_, view_, nullptr);
     if (image_) vkDestroyImage(device_, image_, nullptr);
     if (memory_) vkFreeMemory(device_, memory_, nullptr);
+    liveMemory() -= std::exchange(memoryBytes_, 0);
     view_ = VK_NULL_HANDLE;
     image_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;

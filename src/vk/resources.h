@@ -14,6 +14,9 @@
 
 namespace vkprt::vk {
 
+// The device memory that Buffers and Images hold now, in bytes (their allocations' sizes): what the soak watches.
+uint64_t liveDeviceMemoryBytes();
+
 enum class MemoryKind {
     DeviceLocal, // GPU-only; uploads go through a staging buffer unless it is also host-visible
     Upload,      // host-visible, coherent, mapped: the CPU writes, the GPU reads
@@ -50,6 +53,7 @@ private:
     VkDeviceSize size_ = 0;
     void* mapped_ = nullptr;
     bool coherent_ = true;
+    VkDeviceSize memoryBytes_ = 0; // its allocation (liveDeviceMemoryBytes)
 };
 
 // A device-local buffer holding `bytes`, staged through an upload buffer when it is not host-visible.
@@ -126,6 +130,7 @@ private:
     VkImageView view_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     ImageDesc desc_;
+    VkDeviceSize memoryBytes_ = 0; // its allocation (liveDeviceMemoryBytes)
 };
 
 class Sampler {

@@ -146,7 +146,8 @@ TEST(Script, EveryErrorIsOneLineNamingTheEvent) {
         {withEvent("5"), "s.json: event 2: must be an object, not a number"},
         {withEvent(R"({"t": 1, "object": "A", "tranlsate": [1, 0, 0]})"), "s.json: event 2: unknown key \"tranlsate\""},
         {withEvent(R"({"t": 1})"),
-         "s.json: event 2: no action: give one of translate, rotate, scale, deform, lighting_rotate, probe or camera"},
+         "s.json: event 2: no action: give one of translate, rotate, scale, deform, lighting_rotate, probe, camera or "
+         "samples"},
         {withEvent(R"({"t": 1, "object": "A", "translate": [1, 0, 0], "rotate": [0, 1, 0, 5]})"),
          "s.json: event 2: two actions, \"translate\" and \"rotate\": give each its own event"},
         {withEvent(R"({"t": 1, "lighting_rotate": [0, 1, 0, 10], "object": "A"})"),
@@ -372,6 +373,29 @@ TEST(ScriptPlayer, InstantEventsFireOnce) {
     ASSERT_EQ(turn.size(), 1u);
     EXPECT_NEAR(turn[0].angleRadians, glm::radians(45.0f), 1e-7f);
     EXPECT_TRUE(player.advance(4.0).empty());
+}
+
+// "samples": an instant event that recomputes the transfer at another sample count; whole numbers 1 to 2^20 only.
+TEST(Script, SamplesEventsSetTheSampleCount) {
+    const Script s = parsed(R"({"duration": 2, "events": [{"t": 0.5, "samples": 128}]})");
+    ASSERT_EQ(s.events.size(), 1u);
+    EXPECT_EQ(s.events[0].kind, EventKind::Samples);
+    EXPECT_EQ(s.events[0].samples, 128u);
+    ScriptPlayer player(s);
+    EXPECT_TRUE(player.advance(0.4).empty());
+    std::vector<FrameAction> a = player.advance(0.6);
+    ASSERT_EQ(a.size(), 1u);
+    EXPECT_EQ(a[0].kind, ActionKind::Samples);
+    EXPECT_EQ(a[0].samples, 128u);
+    EXPECT_TRUE(player.advance(1.0).empty()) << "once";
+    EXPECT_EQ(errorOf(withEvent(R"({"t": 1, "samples": 0})")),
+              "s.json: event 2: \"samples\" must be a whole number from 1 to 1048576");
+    EXPECT_EQ(errorOf(withEvent(R"({"t": 1, "samples": 1.5})")),
+              "s.json: event 2: \"samples\" must be a whole number from 1 to 1048576");
+    EXPECT_EQ(errorOf(withEvent(R"({"t": 1, "samples": 2000000})")),
+              "s.json: event 2: \"samples\" must be a whole number from 1 to 1048576");
+    EXPECT_EQ(errorOf(withEvent(R"({"t": 1, "samples": 64, "over": 1})")),
+              "s.json: event 2: \"over\" does not apply to samples");
 }
 
 TEST(ScriptPlayer, SimultaneousEventsKeepFileOrder) {
