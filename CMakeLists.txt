@@ -17,6 +17,7 @@ option(PRT_SANITIZE "build with -fsanitize=address,undefined" OFF)
 if(PRT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(PRT_SANITIZE=1)
 endif()
 
 find_package(Vulkan 1.3 REQUIRED)

@@ -30,7 +30,8 @@ void applyVerbosity(const DeviceArgs& device) {
 
 Result<std::unique_ptr<vk::Context>> openContext(const DeviceArgs& device) {
     vk::ContextOptions options;
-    options.validate = device.validate;
+    options.validate = device.validate || device.validateSync;
+    options.synchronizationValidation = device.validateSync;
     options.deviceSelector = device.device;
     return vk::Context::create(options);
 }

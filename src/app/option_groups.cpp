@@ -11,6 +11,7 @@ void deviceOptions(cli::OptionSet& set, DeviceArgs& f) {
     set.text("--device", "INDEX|NAME", "Vulkan device: an index from `vkprt devices` or part of its name", f.device,
              "best: discrete GPU, then integrated, then CPU");
     set.flag("--validate", "enable VK_LAYER_KHRONOS_validation; any message makes the exit status 1", f.validate);
+    set.flag("--validate-sync", "--validate with its synchronization validation too (much slower)", f.validateSync);
     set.group("general");
     set.flag("--verbose", "print progress and device information", f.verbose);
     // The parser takes -h and --help itself; this entry is for the help text.

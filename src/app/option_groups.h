@@ -29,6 +29,7 @@ namespace vkprt::app {
 struct DeviceArgs {
     std::string device; // --device: "" picks the best
     bool validate = false;
+    bool validateSync = false; // --validate-sync: validate, with synchronization validation
     bool verbose = false;
 };
 void deviceOptions(cli::OptionSet& set, DeviceArgs& fields);

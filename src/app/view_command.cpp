@@ -59,7 +59,8 @@ public:
         viewer_.scene = positional[0];
         viewer_.probe = probe_.path;
         viewer_.probeLayout = probe_.layout;
-        viewer_.validate = device_.validate;
+        viewer_.validate = device_.validate || device_.validateSync;
+        viewer_.validateSync = device_.validateSync;
         viewer_.device = device_.device;
         if (noCache_) viewer_.cacheDir.clear();
         return runViewer(viewer_);

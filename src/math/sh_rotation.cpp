@@ -20,6 +20,18 @@ namespace {
 // Start of band l's (2l+1)^2 block: sum of (2k+1)^2 for k < l.
 constexpr int blockOffset(int l) { return l * (2 * l - 1) * (2 * l + 1) / 3; }
 
+} // namespace
+
+glm::mat3 nearestRotation(const glm::mat3& m) {
+    const glm::dmat3 d(m);
+    const glm::dvec3 x = glm::normalize(d[0]);
+    const glm::dvec3 y = glm::normalize(d[1] - glm::dot(d[1], x) * x);
+    glm::dvec3 z = glm::cross(x, y);
+    if (glm::dot(z, d[2]) < 0.0) z = -z;
+    return glm::mat3(glm::dmat3(x, y, z));
+}
+
+namespace {
 void checkBands(int bands) { PRT_ASSERT(bands >= 1 && bands <= kMaxBands, "SH rotation: band count out of range"); }
 
 void checkRotation(const glm::dmat3& r) {

@@ -45,6 +45,11 @@ private:
     std::vector<float> blocks_; // band l's block, row-major, starting at l(2l-1)(2l+1)/3
 };
 
+// The rotation nearest `m`, a rotation that rounding has moved off orthonormal (Gram-Schmidt on its columns, in
+// double; a mirror's sign is kept). What composes turns frame after frame (a lighting drag) passes through it:
+// 20,000 float products drifted past the 1e-4 the rotations here accept (the soak found it).
+glm::mat3 nearestRotation(const glm::mat3& m);
+
 // The fast path: out = M(r) in for one RGB function of `bands` bands (1..8), as ZYZ Euler angles and
 // M(r) = Z(alpha) X(-90) Z(beta) X(+90) Z(gamma): z turns cost O(l) per band, the two fixed x blocks are
 // precomputed and three quarters zero. No trig per call; the angles come from r's quaternion, so beta near 0

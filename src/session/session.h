@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "math/sh_rotation.h"
 #include "render/converge_filter.h"
 #include "render/renderer.h"
 #include "scene/deform.h"
@@ -165,7 +166,10 @@ public:
     void setDeformation(uint32_t object, const Deformation& deformation); // of the object's rest shape
     float deformationAmount(uint32_t object) const;                        // 0 until deformed
     const Deformation& deformation(uint32_t object) const { return deformations_.at(object); }
-    void setLightingRotation(const glm::mat3& worldFromProbe) { pass_.setLightingRotation(worldFromProbe); }
+    // Kept a rotation however many turns are composed onto it (sh::nearestRotation).
+    void setLightingRotation(const glm::mat3& worldFromProbe) {
+        pass_.setLightingRotation(sh::nearestRotation(worldFromProbe));
+    }
     const glm::mat3& lightingRotation() const { return pass_.lightingRotation(); }
     void setProbe(const Probe& probe) { pass_.setProbe(probe); }
     void setProbe(const Probe& probe, const sh::ShRgb& radiance) { pass_.setProbe(probe, radiance); }

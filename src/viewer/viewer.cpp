@@ -326,6 +326,7 @@ int Viewer::open() {
     window_ = std::move(window.value());
     vk::ContextOptions co;
     co.validate = options_.validate;
+    co.synchronizationValidation = options_.validateSync;
     co.deviceSelector = options_.device;
     co.instanceExtensions = Window::requiredInstanceExtensions();
     co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};

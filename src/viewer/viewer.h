@@ -48,6 +48,7 @@ struct ViewerOptions {
     uint32_t displayFlags = 0;      // DISPLAY_FLAG_*
     int shownBands = 0;             // Session::setShownBands (0: all)
     bool validate = false;
+    bool validateSync = false; // with synchronization validation
     std::string device;
 };
 

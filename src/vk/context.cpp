@@ -1,6 +1,8 @@
 // src/vk/context.cpp: instance, validation messenger, device choice and creation, timeline submits.
 #include "vk/context.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -378,6 +380,28 @@ Status Context::createDevice(const ContextOptions& options, uint32_t queueFamily
     return {};
 }
 
+#ifdef PRT_SANITIZE
+namespace {
+// Sanitizer builds only: keeps the Vulkan driver and layer libraries mapped after the loader unloads them, so
+// that LeakSanitizer's report at exit can name them (an unloaded library's frames read "<unknown module>", which
+// no suppression can match; tools/sanitizers/lsan.supp names these libraries).
+void pinVulkanLibraries() {
+    std::FILE* maps = std::fopen("/proc/self/maps", "r");
+    if (!maps) return;
+    char line[4096];
+    while (std::fgets(line, sizeof line, maps)) {
+        const char* path = std::strchr(line, '/');
+        if (!path) continue;
+        std::string file(path);
+        if (!file.empty() && file.back() == '\n') file.pop_back();
+        if (file.find("libvulkan_") == std::string::npos && file.find("libVkLayer") == std::string::npos) continue;
+        dlopen(file.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE); // a reference that is never dropped
+    }
+    std::fclose(maps);
+}
+} // namespace
+#endif
+
 Status Context::init(const ContextOptions& options) {
     if (Status s = checkLoaderVersion(); !s) return s;
     if (Status s = createInstance(options); !s) return s;
@@ -385,6 +409,9 @@ Status Context::init(const ContextOptions& options) {
                                             options.deviceSelector);
     if (!chosen) return chosen.error();
     physical_ = chosen->handle;
+#ifdef PRT_SANITIZE
+    pinVulkanLibraries();
+#endif
     info_ = chosen->info;
     vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);

@@ -209,6 +209,21 @@ keys = ("start_frame", "first_visible_frame", "end_frame", "vertices", "samples"
 assert [[u[k] for k in keys] for u in a["updates"]] == [[u[k] for k in keys] for u in b["updates"]]
 PY
 
+# A "samples" event recomputes every vertex at the new count: the update it starts traces each of the 10,450
+# vertices' 32 samples once, and --verify (a from-scratch bake at 32) agrees with what it settles on.
+cat >"$tmp/samples.json" <<'JSON'
+{"duration": 0.5, "events": [{"t": 0.1, "samples": 32}]}
+JSON
+"$vkprt" bench "$scene" --script "$tmp/samples.json" "${real[@]}" --validate --verify --report "$tmp/samples_report.json" \
+  >"$tmp/out" 2>"$tmp/err" || fail "bench with a samples event failed: $(cat "$tmp/err")"
+grep -q "within 1e-4" "$tmp/out" || fail "bench --verify after a samples event: $(cat "$tmp/out")"
+"$python" - "$tmp/samples_report.json" <<'PY' || fail "the samples event's update is not a full 32-sample recompute"
+import json, sys
+r = json.load(open(sys.argv[1]))
+u = r["updates"]
+assert len(u) == 1 and u[0]["vertices"] == 10450 and u[0]["samples"] == 10450 * 32, u
+PY
+
 # --verify with an update still running when --frames stops the bench: one line that says so, status 1.
 "$vkprt" bench "$scene" --script "$tmp/move.json" "${small[@]}" --samples-per-frame 4096 --frames 16 --verify \
   >"$tmp/out" 2>"$tmp/err"

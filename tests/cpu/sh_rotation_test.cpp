@@ -364,3 +364,31 @@ TEST(ShRotationDeathTest, RefusesReflectionsAndScale) {
     EXPECT_DEATH(sh::rotateRgb(mirror, 3, c.data(), out.data()), "reflection");
     EXPECT_DEATH(sh::ShRotation::fromMatrix(glm::mat3(1.001f), 3), "orthonormal");
 }
+
+// A lighting drag composes a small turn onto the rotation every frame. In float, 50,000 of them drift past the
+// 1e-4 from orthonormal that the SH rotation accepts (the soak's crash); through nearestRotation the product
+// stays a rotation, within 1e-6 of orthonormal and of the exactly composed turn.
+TEST(ShRotation, NearestRotationKeepsComposedTurnsARotation) {
+    const glm::mat3 step(glm::rotate(glm::mat4(1.0f), 0.0137f, glm::normalize(glm::vec3(0.3f, 1.0f, -0.2f))));
+    auto offOrthonormal = [](const glm::mat3& r) {
+        const glm::mat3 e = glm::transpose(r) * r - glm::mat3(1.0f);
+        float worst = 0.0f;
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(e[c][k]));
+        return worst;
+    };
+    glm::mat3 plain(1.0f), kept(1.0f);
+    for (int i = 0; i < 50000; ++i) {
+        plain = step * plain;
+        kept = sh::nearestRotation(step * kept);
+    }
+    EXPECT_GT(offOrthonormal(plain), 1e-4f) << "the drift this guards against";
+    EXPECT_LT(offOrthonormal(kept), 1e-6f);
+    const glm::dmat3 exact(glm::rotate(glm::dmat4(1.0), 50000.0 * double(0.0137f),
+                                       glm::normalize(glm::dvec3(glm::vec3(0.3f, 1.0f, -0.2f)))));
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(kept[c][k], exact[c][k], 2e-3) << c << k;
+    // a mirror stays a mirror
+    const glm::mat3 mirror(glm::vec3(-1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1));
+    EXPECT_LT(glm::determinant(sh::nearestRotation(mirror)), 0.0f);
+}
