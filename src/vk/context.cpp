@@ -405,13 +405,13 @@ void pinVulkanLibraries() {
 Status Context::init(const ContextOptions& options) {
     if (Status s = checkLoaderVersion(); !s) return s;
     if (Status s = createInstance(options); !s) return s;
+#ifdef PRT_SANITIZE
+    pinVulkanLibraries(); // the loader has loaded the layers and the drivers by now
+#endif
     Result<Candidate> chosen = chooseDevice(describeDevices(instance_, options.deviceExtensions),
                                             options.deviceSelector);
     if (!chosen) return chosen.error();
     physical_ = chosen->handle;
-#ifdef PRT_SANITIZE
-    pinVulkanLibraries();
-#endif
     info_ = chosen->info;
     vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
