@@ -4,24 +4,7 @@
 set -u
 vkprt=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-export XDG_CACHE_HOME=$tmp/xdg-cache # renders bake into a cache; keep it out of the user's home
-source "$src/tests/cli/python.sh"    # $python, with numpy and Pillow; image_check.py on its path
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect_error STATUS NEEDLE ARGS...: exits with STATUS and prints exactly one line on stderr containing NEEDLE.
-expect_error() {
-  local want=$1 needle=$2; shift 2
-  "$vkprt" "$@" >"$tmp/out" 2>"$tmp/err"
-  local got=$?
-  local lines
-  lines=$(wc -l <"$tmp/err")
-  [[ $got -eq $want ]] || fail "vkprt $* exited $got, expected $want"
-  [[ $lines -eq 1 ]] || fail "vkprt $* printed $lines lines on stderr: $(cat "$tmp/err")"
-  grep -qF -- "$needle" "$tmp/err" || fail "vkprt $*: stderr lacks '$needle': $(cat "$tmp/err")"
-}
+source "$src/tests/cli/common.sh" # $tmp, $python, fail, expect_error
 
 # Help texts.
 "$vkprt" --help >"$tmp/help" || fail "vkprt --help failed"

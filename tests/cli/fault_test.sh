@@ -7,24 +7,8 @@
 set -u
 vkprt=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-export XDG_CACHE_HOME=$tmp/xdg-cache
-source "$src/tests/cli/python.sh"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect_error STATUS NEEDLE ARGS...: exits with STATUS and prints exactly one line on stderr containing NEEDLE
-# (besides warnings: a changed scene's cache is stale, and says so).
-expect_error() {
-  local want=$1 needle=$2; shift 2
-  "$vkprt" "$@" >"$tmp/out" 2>"$tmp/all"
-  local got=$?
-  grep -v '^vkprt: warning: ' "$tmp/all" >"$tmp/err"
-  [[ $got -eq $want ]] || fail "vkprt $* exited $got, expected $want"
-  [[ $(wc -l <"$tmp/err") -eq 1 ]] || fail "vkprt $* printed $(wc -l <"$tmp/err") lines on stderr: $(cat "$tmp/err")"
-  grep -qF -- "$needle" "$tmp/err" || fail "vkprt $*: stderr lacks '$needle': $(cat "$tmp/err")"
-}
+source "$src/tests/cli/common.sh" # $tmp, $python, fail, expect_error
+export EXPECT_ERROR_WARNINGS=1 # a changed scene's cache is stale, and says so
 cache_sum() { sha256sum "$tmp/cache"/*.prtcache | cut -d' ' -f1; }
 cache_files() { ls -A "$tmp/cache" | wc -l; }
 

@@ -5,12 +5,7 @@
 set -u
 vkprt=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-export XDG_CACHE_HOME=$tmp/xdg-cache
-source "$src/tests/cli/python.sh"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$src/tests/cli/common.sh" # $tmp, $python, fail
 
 dir=$tmp/$'q"uo\\te d\\"ir \xc3\xa9\xe2\x82\xac \t tab'
 mkdir -p "$dir" || { echo "FAIL: cannot make $dir"; exit 1; }
