@@ -20,8 +20,7 @@ int userError(const Error& e) {
 
 int contextError(const Error& e) {
     std::fprintf(stderr, "vkprt: %s\n", e.message.c_str());
-    // --device naming no device is an argument to fix; anything else is the machine's Vulkan
-    return e.message.rfind("--device ", 0) == 0 ? kExitUsage : kExitFailure;
+    return vk::contextFailureStatus(e);
 }
 
 void applyVerbosity(const DeviceArgs& device) {

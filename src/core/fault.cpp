@@ -50,11 +50,4 @@ bool hit(std::string_view point) {
     return p.failed;
 }
 
-bool failed(std::string_view point) {
-    auto& all = points();
-    if (all.empty()) return false;
-    auto it = all.find(point);
-    return it != all.end() && it->second.failed;
-}
-
 } // namespace vkprt::fault

@@ -13,9 +13,7 @@
 
 namespace vkprt::fault {
 
-// Whether `point` fails at this hit (counting this one).
+// Whether `point` fails at this hit (counting this one); once it has, every later hit fails too.
 bool hit(std::string_view point);
-// Whether `point` has failed before (a sticky fault's later hits: true without counting).
-bool failed(std::string_view point);
 
 } // namespace vkprt::fault

@@ -331,9 +331,9 @@ int Viewer::open() {
     co.instanceExtensions = Window::requiredInstanceExtensions();
     co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
     Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create(co);
-    if (!ctx) { // as app::contextError: 1 for the machine's Vulkan, 2 where --device names no device
+    if (!ctx) {
         std::fprintf(stderr, "vkprt: %s\n", ctx.error().message.c_str());
-        return ctx.error().message.rfind("--device ", 0) == 0 ? kExitUsage : kExitFailure;
+        return vk::contextFailureStatus(ctx.error());
     }
     ctx_ = std::move(ctx.value());
     Result<VkSurfaceKHR> surface = window_->createSurface(ctx_->instance());

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "core/check.h"
+#include "core/exit_status.h"
 #include "core/fault.h"
 #include "core/log.h"
 
@@ -177,6 +178,8 @@ std::string deviceList(const std::vector<Candidate>& cs) {
     return s.empty() ? "none" : s;
 }
 
+constexpr const char* kNoSuchDevice = "--device "; // chooseDevice's message for a selector that matches none
+
 Result<Candidate> chooseDevice(const std::vector<Candidate>& cs, const std::string& selector) {
     if (cs.empty()) return Error{std::string("no Vulkan device found") + kInstallHint};
     if (!selector.empty()) {
@@ -187,7 +190,7 @@ Result<Candidate> chooseDevice(const std::vector<Candidate>& cs, const std::stri
                                  : lower(c.info.name).find(lower(selector)) != std::string::npos;
             if (match) { hit = &c; break; }
         }
-        if (!hit) return Error{"--device " + selector + ": no Vulkan device matches (devices: " + deviceList(cs) + ")"};
+        if (!hit) return Error{kNoSuchDevice + selector + ": no Vulkan device matches (devices: " + deviceList(cs) + ")"};
         if (!hit->info.unsuitableBecause.empty())
             return Error{"--device " + selector + ": " + hit->info.name + " " + hit->info.unsuitableBecause};
         return *hit;
@@ -378,6 +381,10 @@ Status Context::createDevice(const ContextOptions& options, uint32_t queueFamily
         queues_.push_back(q);
     }
     return {};
+}
+
+int contextFailureStatus(const Error& e) {
+    return e.message.rfind(kNoSuchDevice, 0) == 0 ? kExitUsage : kExitFailure;
 }
 
 #ifdef PRT_SANITIZE

@@ -54,6 +54,10 @@ struct OptionalFeatures {
 };
 
 // A point on one queue's timeline: the work is done when the semaphore's counter reaches `value`.
+// The exit status for a failed Context::create: 2 where --device named no device (an argument to fix), else 1
+// (no driver, no device, the device failing: the machine's Vulkan).
+int contextFailureStatus(const Error& e);
+
 struct GpuTicket {
     uint32_t queue = 0;
     uint64_t value = 0;
