@@ -19,6 +19,17 @@ if(PRT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(PRT_SANITIZE=1)
 endif()
+# tools/fuzz: the libFuzzer targets of tests/fuzz/ (clang only), everything they link instrumented for coverage
+# and built with AddressSanitizer and UndefinedBehaviorSanitizer. Build only the fuzz_* targets in such a tree.
+option(PRT_FUZZ "build tests/fuzz as libFuzzer targets (clang)" OFF)
+if(PRT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PRT_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14); tools/fuzz configures it")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Vulkan 1.3 REQUIRED)
 find_package(glfw3 REQUIRED)

@@ -92,3 +92,4 @@ set_target_properties(bench_embree PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(accuracy ${PROJECT_SOURCE_DIR}/tools/accuracy.cpp)
 target_link_libraries(accuracy PRIVATE vkprt_core vkprt_reference)
 set_target_properties(accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
+add_subdirectory(fuzz)

@@ -2,6 +2,8 @@
 # Installs the Debian 12 packages vkprt builds, tests and runs with (every test's needs included: a test that
 # lacks one fails, tests/skip_rule.h), and only those that are missing.
 # Quiet when everything is present; runs `apt-get update` only when something must be installed.
+#   tools/install-deps.sh        what `make test` and `make run` need
+#   tools/install-deps.sh fuzz   that, and clang with libFuzzer for tools/fuzz
 set -euo pipefail
 
 packages=(
@@ -21,6 +23,12 @@ packages=(
   libembree-dev                             # tests: Embree, the independent reference tracer (never linked into vkprt)
   xvfb xdotool                              # a virtual X display and synthetic input for the viewer's test
 )
+if [[ "${1:-}" == fuzz ]]; then
+  packages+=(clang-14 libclang-rt-14-dev)   # tools/fuzz: clang++-14 and libFuzzer (libclang_rt.fuzzer)
+elif [[ $# -gt 0 ]]; then
+  echo "install-deps: unknown argument '$1' (expected nothing or 'fuzz')" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/json.h"
+#include "core/log.h"
 #include "transfer/cache.h"
 
 namespace vkprt::app {
@@ -50,12 +51,7 @@ std::string sizeText(uint64_t bytes) {
 
 // A recorded path on a text line: its control characters as '?', so that a line stays one line (--json has them
 // exactly).
-std::string printable(const std::string& text) {
-    std::string out = text;
-    for (char& c : out)
-        if (uint8_t(c) < 0x20 || uint8_t(c) == 0x7f) c = '?';
-    return out;
-}
+using log::printable;
 
 // What a file is, after its name and size on the line `cache list` prints.
 std::string describe(const CacheFileInfo& info) {

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "core/log.h"
+
 namespace vkprt::cli {
 
 std::string formatDefault(double v) {
@@ -90,9 +92,8 @@ namespace {
 bool looksLikeOption(const std::string& a) {
     return a.size() > 1 && a[0] == '-' && !std::isdigit(static_cast<unsigned char>(a[1])) && a[1] != '.';
 }
-} // namespace
 
-Result<Parsed> parse(const Command& command, const OptionSet& options, std::span<const std::string> args) {
+Result<Parsed> parseArguments(const Command& command, const OptionSet& options, std::span<const std::string> args) {
     Parsed out;
     const std::string hint = " (see `vkprt " + command.name + " --help`)";
     // Names first, so that --help works beside a bad value and a value error is never reported for an
@@ -133,6 +134,13 @@ Result<Parsed> parse(const Command& command, const OptionSet& options, std::span
     if (out.positional.size() > command.maxPositionals)
         return Error{"unexpected argument '" + out.positional[command.maxPositionals] + "'" + hint};
     return out;
+}
+} // namespace
+
+Result<Parsed> parse(const Command& command, const OptionSet& options, std::span<const std::string> args) {
+    Result<Parsed> parsed = parseArguments(command, options, args);
+    if (!parsed) return Error{log::printable(parsed.error().message)}; // the arguments' control characters as '?'
+    return parsed;
 }
 
 std::string optionLines(const Group& group) {

@@ -126,7 +126,7 @@ struct Parsed {
 
 // Parses the arguments after the command name into the fields `options` binds, in the order given (a later
 // option overrides an earlier one). Unknown options, missing values, bad values and wrong positional counts are
-// Errors that name the argument and point to --help.
+// Errors that name the argument and point to --help, on one line (an argument's control characters as '?').
 Result<Parsed> parse(const Command& command, const OptionSet& options, std::span<const std::string> args);
 
 // `vkprt COMMAND --help`: the usage line, the description and every group's options with their defaults.

@@ -14,12 +14,12 @@ using paths::kDefaultProbe;
 using paths::resolveDataPath;
 
 int userError(const Error& e) {
-    std::fprintf(stderr, "vkprt: %s\n", e.message.c_str());
+    log::failure(e.message);
     return kExitUsage;
 }
 
 int contextError(const Error& e) {
-    std::fprintf(stderr, "vkprt: %s\n", e.message.c_str());
+    log::failure(e.message);
     return vk::contextFailureStatus(e);
 }
 

@@ -7,18 +7,19 @@
 #include "app/commands.h"
 #include "core/check.h"
 #include "core/exit_status.h"
+#include "core/log.h"
 
 int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
         return vkprt::app::runCli(args);
     } catch (const vkprt::LimitError& e) {
-        std::fprintf(stderr, "vkprt: %s\n", e.what());
+        vkprt::log::failure(e.what());
         return vkprt::kExitUsage;
     } catch (const vkprt::VulkanError& e) {
-        std::fprintf(stderr, "vkprt: Vulkan error: %s\n", e.what());
+        vkprt::log::failure(std::string("Vulkan error: ") + e.what());
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vkprt: error: %s\n", e.what());
+        vkprt::log::failure(std::string("error: ") + e.what());
     }
     return vkprt::kExitFailure;
 }

@@ -25,13 +25,19 @@ struct Member;
 // check with isArray() and friends first. Objects keep their members in document order.
 class Value {
 public:
-    Value() = default; // null
-    explicit Value(bool b) : v_(b) {}
-    explicit Value(double d) : v_(d) {}
-    explicit Value(std::string s) : v_(std::move(s)) {}
-    explicit Value(const char* s) : v_(std::string(s)) {} // not Value(bool)
-    explicit Value(std::vector<Value> items) : v_(std::move(items)) {}
+    // Defined below Member: the variant's special members need it complete (clang instantiates them here).
+    Value(); // null
+    explicit Value(bool b);
+    explicit Value(double d);
+    explicit Value(std::string s);
+    explicit Value(const char* s); // not Value(bool)
+    explicit Value(std::vector<Value> items);
     explicit Value(std::vector<Member> members);
+    Value(const Value&);
+    Value(Value&&) noexcept;
+    Value& operator=(const Value&);
+    Value& operator=(Value&&) noexcept;
+    ~Value();
 
     Kind kind() const { return static_cast<Kind>(v_.index()); }
     bool isNull() const { return kind() == Kind::Null; }
@@ -61,7 +67,18 @@ struct Member {
     Value value;
 };
 
+inline Value::Value() = default;
+inline Value::Value(bool b) : v_(b) {}
+inline Value::Value(double d) : v_(d) {}
+inline Value::Value(std::string s) : v_(std::move(s)) {}
+inline Value::Value(const char* s) : v_(std::string(s)) {}
+inline Value::Value(std::vector<Value> items) : v_(std::move(items)) {}
 inline Value::Value(std::vector<Member> members) : v_(std::move(members)) {}
+inline Value::Value(const Value&) = default;
+inline Value::Value(Value&&) noexcept = default;
+inline Value& Value::operator=(const Value&) = default;
+inline Value& Value::operator=(Value&&) noexcept = default;
+inline Value::~Value() = default;
 
 // Parses one JSON text. Strict RFC 8259: no comments, trailing commas, single quotes, NaN or leading zeros;
 // strings must be valid UTF-8 with control characters escaped; \uXXXX escapes (surrogate pairs included)

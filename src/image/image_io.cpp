@@ -22,6 +22,7 @@
 
 #include "core/check.h"
 #include "core/file_io.h"
+#include "core/log.h"
 
 // The project's one stb implementation, so every decoder stays compiled in (tinygltf may use it for JPEG
 // textures); the readers below check each file's magic bytes themselves, so stb never guesses the format of a
@@ -48,13 +49,7 @@ constexpr const char* kRgbaNames[4] = {"R", "G", "B", "A"};
 
 // Library messages may span lines; ours are printed on one.
 std::string oneLine(std::string_view text) {
-    std::string out;
-    for (char c : text) {
-        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
-        if (c == ' ' && (out.empty() || out.back() == ' ')) continue;
-        out += c;
-    }
-    while (!out.empty() && out.back() == ' ') out.pop_back();
+    std::string out = log::oneLine(text);
     return out.empty() ? std::string("unknown error") : out;
 }
 

@@ -20,6 +20,7 @@
 #include <tiny_gltf.h>
 
 #include "core/file_io.h"
+#include "core/log.h"
 #include "image/image_io.h"
 #include "scene/gltf_decompress.h"
 #include "scene/scene.h"
@@ -30,12 +31,6 @@ namespace {
 
 using tinygltf::Accessor;
 using tinygltf::Model;
-
-std::string oneLine(std::string s) {
-    std::replace(s.begin(), s.end(), '\n', ' ');
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.pop_back();
-    return s;
-}
 
 // Reads one component of any glTF component type as float (normalized integers map to [0,1] or [-1,1]).
 float readComponent(const uint8_t* p, int componentType, bool normalized) {
@@ -649,16 +644,16 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
                       : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes->data()),
                                                  static_cast<unsigned int>(bytes->size()), base);
     } catch (const std::exception& e) { // nlohmann::json throws on some malformed input
-        return fileError(path, std::string("malformed glTF: ") + oneLine(e.what()));
+        return fileError(path, std::string("malformed glTF: ") + log::oneLine(e.what()));
     }
-    if (!ok) return fileError(path, "malformed glTF: " + oneLine(err.empty() ? warn : err));
+    if (!ok) return fileError(path, "malformed glTF: " + log::oneLine(err.empty() ? warn : err));
     if (Status s = decompressModel(model); !s) return fileError(path, s.error().message);
 
     Scene scene;
     scene.path = path;
     Loader loader(model, scene, options);
     if (Status s = loader.run(); !s) return fileError(path, s.error().message);
-    if (!warn.empty()) scene.warnings.push_back("tinygltf: " + oneLine(warn));
+    if (!warn.empty()) scene.warnings.push_back("tinygltf: " + log::oneLine(warn));
     if (options.weldDegrees >= 0.0f)
         for (Mesh& mesh : scene.meshes) {
             weldVertices(mesh, options.weldDegrees);

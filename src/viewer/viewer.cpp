@@ -42,7 +42,7 @@ using paths::kDefaultProbe;
 using paths::resolveDataPath;
 
 int userError(const std::string& message) {
-    std::fprintf(stderr, "vkprt: %s\n", message.c_str());
+    log::failure(message);
     return kExitUsage;
 }
 
@@ -111,7 +111,7 @@ public:
     bool showProbeFile(const std::string& path) override {
         Result<Probe> p = loadProbe(path);
         if (!p) {
-            std::fprintf(stderr, "vkprt: %s\n", p.error().message.c_str()); // the viewer goes on
+            log::failure(p.error().message); // the viewer goes on
             return false;
         }
         s_.setProbe(*p);
@@ -332,7 +332,7 @@ int Viewer::open() {
     co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
     Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create(co);
     if (!ctx) {
-        std::fprintf(stderr, "vkprt: %s\n", ctx.error().message.c_str());
+        log::failure(ctx.error().message);
         return vk::contextFailureStatus(ctx.error());
     }
     ctx_ = std::move(ctx.value());
@@ -630,7 +630,7 @@ int Viewer::finish() {
     hud_.reset();
     presenter_.reset();
     if (failure_) {
-        std::fprintf(stderr, "vkprt: %s\n", failure_->c_str());
+        log::failure(*failure_);
         return kExitUsage;
     }
     if (ctx_->validationMessageCount() != 0) return kExitFailure;
@@ -648,7 +648,7 @@ int Viewer::writeReport() {
     collectReport(report, *session_, std::move(allFrames_), 5);
     report.captures = captures_.all();
     if (Status s = writeReportFile(options_.report, report); !s) {
-        std::fprintf(stderr, "vkprt: %s\n", s.error().message.c_str());
+        log::failure(s.error().message);
         return kExitUsage;
     }
     printFrameTimes(report);

@@ -25,6 +25,10 @@ expect_error 2 "$tmp/missing.exr" render "$scene" --probe "$tmp/missing.exr"
 expect_error 2 "$tmp/broken.exr" render "$scene" --probe "$tmp/broken.exr"
 expect_error 2 "$tmp/empty.hdr" render "$scene" --probe "$tmp/empty.hdr"
 expect_error 2 "--width" render "$scene" --width abc
+# A newline or carriage return in a file name or an argument is '?' in the message, which stays one line.
+expect_error 2 "$tmp/line?break.gltf: " bake "$tmp/line"$'\n'"break.gltf"
+expect_error 2 "--samples: '1?2'" bake "$scene" --samples 1$'\r'2
+expect_error 2 "unknown command 'ba?ke'" ba$'\n'ke "$scene"
 expect_error 2 "--bogus" render "$scene" --bogus
 expect_error 2 "--camera" render "$scene" --camera 1,2,3
 expect_error 2 "--tonemap" render "$scene" --tonemap filmic

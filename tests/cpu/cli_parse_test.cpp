@@ -122,6 +122,22 @@ TEST(Cli, BadArgumentsAreNamed) {
     EXPECT_EQ(f.name, "plain");
 }
 
+// An argument's control characters are '?' in the message, so that it stays one line (the fuzzer's first finding,
+// tests/fuzz/regressions/cli/: an unexpected argument holding a carriage return).
+TEST(Cli, ArgumentsWithControlCharactersGiveOneLineErrors) {
+    const std::vector<std::vector<std::string>> lines = {
+        {"a", "b\r-x"}, {"a", "--bo\ngus"}, {"a", "--count", "1\n2"}, {"a", "--colour", "re\td"}};
+    for (const std::vector<std::string>& args : lines) {
+        Fields f;
+        Result<cli::Parsed> r = cli::parse(f.command, f.set, args);
+        ASSERT_FALSE(r.ok());
+        for (char c : r.error().message) EXPECT_GE(uint8_t(c), 0x20) << r.error().message;
+    }
+    Fields f;
+    Result<cli::Parsed> r = cli::parse(f.command, f.set, v({"a", "b\r-x"}));
+    EXPECT_NE(r.error().message.find("unexpected argument 'b?-x'"), std::string::npos) << r.error().message;
+}
+
 // The defaults the commands show are the engine's: transfer::Settings for bake and render, SessionOptions for
 // bench and view; so the help cannot drift from what runs.
 TEST(Cli, CommandDefaultsComeFromTheEnginesStructs) {
