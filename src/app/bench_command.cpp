@@ -90,16 +90,7 @@ std::string printSummary(const BenchReport& r, const BenchOptions& options, cons
                     "%.3f (p95 %.3f, mean %.3f) (device time, %zu frames)\n",
                     r.updateAddedMs.median, r.updateAddedMs.p95, r.updateFrameRatio.median, r.updateFrameRatio.p95,
                     r.updateFrameRatio.mean, size_t(r.updateFrameRatio.count));
-    if (r.memory.frames > 0) {
-        const BenchReport::Memory& m = r.memory;
-        auto growth = [](uint64_t from, uint64_t to) { return from ? 100.0 * (double(to) - double(from)) / double(from) : 0.0; };
-        std::printf("memory from frame %llu to %llu: host %.1f -> %.1f MiB (%+.2f%%, most %.1f), device %.1f -> %.1f MiB "
-                    "(%+.2f%%, most %.1f)\n",
-                    (unsigned long long)(m.warmFrame + 1), (unsigned long long)m.frames, double(m.hostWarm) / 1048576.0,
-                    double(m.hostEnd) / 1048576.0, growth(m.hostWarm, m.hostEnd), double(m.hostMost) / 1048576.0,
-                    double(m.deviceWarm) / 1048576.0, double(m.deviceEnd) / 1048576.0, growth(m.deviceWarm, m.deviceEnd),
-                    double(m.deviceMost) / 1048576.0);
-    }
+    if (r.memory.frames > 0) std::printf("%s\n", memoryLine(r.memory).c_str());
     for (size_t i = 0; i < r.updates.size(); ++i) {
         const UpdateRecord& u = r.updates[i];
         std::printf("update %zu: %u vertices, %.3f s and %llu frames from t = %.3f s, first change visible %llu "

@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -104,5 +105,14 @@ uint64_t hostResidentBytes() {
     const int n = std::fscanf(f, "%llu %llu", &size, &resident);
     std::fclose(f);
     return n == 2 ? uint64_t(resident) * uint64_t(::sysconf(_SC_PAGESIZE)) : 0;
+}
+
+uint64_t hostHeapBytes() {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || __GLIBC_MINOR__ >= 33)
+    const struct mallinfo2 m = ::mallinfo2();
+    return uint64_t(m.uordblks) + uint64_t(m.hblkhd);
+#else
+    return 0;
+#endif
 }
 } // namespace vkprt

@@ -199,6 +199,29 @@ void readLuminanceChroma(const std::string& path, ImageRgba32f& image) {
     }
 }
 
+// The pixels a header claims must fit the file before the image is allocated (which is 16 bytes a pixel, up to
+// kMaxPixels): without compression the file holds every channel's samples as they are; compressed, no method
+// packs more than 65,536 bytes of samples into one byte of file (zlib, under ZIP and PXR24, stops at 1,032; RLE
+// at 64; DWA's zlib over run-lengths can beat zlib alone on a constant image, hence the margin). A 328-byte file
+// that claimed 117,505,800 x 1 pixels (a fuzzer's) made vkprt fill 1.8 GB before OpenEXR found the data missing.
+Status checkExrFits(const std::string& path, const Imf::Header& header, int64_t width, int64_t height) {
+    std::error_code ec;
+    const uintmax_t fileBytes = std::filesystem::file_size(path, ec);
+    if (ec) return fileError(path, "cannot read: " + ec.message());
+    double sampleBytes = 0.0; // the channels' samples, decoded
+    for (Imf::ChannelList::ConstIterator it = header.channels().begin(); it != header.channels().end(); ++it) {
+        const Imf::Channel& c = it.channel();
+        const double bytes = c.type == Imf::HALF ? 2.0 : 4.0;
+        sampleBytes += bytes * double(width) * double(height) / (double(std::max(c.xSampling, 1)) * std::max(c.ySampling, 1));
+    }
+    const double ratio = header.compression() == Imf::NO_COMPRESSION ? 1.0 : 65536.0;
+    if (sampleBytes > double(fileBytes) * ratio)
+        return fileError(path, "the header claims " + sizeText(width, height) + " pixels (" +
+                                   std::to_string(uint64_t(sampleBytes)) + " bytes of samples), more than its " +
+                                   std::to_string(fileBytes) + " bytes can hold");
+    return {};
+}
+
 // May throw anything OpenEXR throws; readExr turns it into an Error.
 Result<ImageRgba32f> readExrFile(const std::string& path) {
     Imf::InputFile file(path.c_str());
@@ -215,6 +238,7 @@ Result<ImageRgba32f> readExrFile(const std::string& path) {
     if (!hasRgb && !has("Y"))
         return fileError(path, "no R, G, B or Y channel to read (the file has: " + channelNames(channels) + ")");
     if (!file.isComplete()) return fileError(path, "the file is incomplete (truncated?)");
+    if (Status s = checkExrFits(path, header, width, height); !s) return s.error();
 
     ImageRgba32f image;
     image.width = uint32_t(width);

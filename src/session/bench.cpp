@@ -89,6 +89,51 @@ void summarizeFrames(BenchReport& report, uint32_t warmupFrames) {
     report.updateFrameRatio = summarize(ratio);
 }
 
+void MemoryTrack::sample(const Session& session, size_t ownBytes) {
+    samples_.push_back({hostResidentBytes(), hostHeapBytes(), vk::liveDeviceMemoryBytes(),
+                        session.keptFrameBytes() + ownBytes + samples_.capacity() * sizeof(Bytes)});
+}
+
+BenchReport::Memory MemoryTrack::summary() const {
+    BenchReport::Memory m;
+    if (samples_.empty()) return m;
+    m.frames = samples_.size();
+    m.warmFrame = std::min<uint64_t>(std::max<uint64_t>(m.frames / 10, 100), m.frames) - 1;
+    const Bytes& warm = samples_[m.warmFrame];
+    const Bytes& end = samples_.back();
+    m.hostWarm = warm.host;
+    m.heapWarm = warm.heap;
+    m.deviceWarm = warm.device;
+    m.recordsWarm = warm.records;
+    m.hostEnd = end.host;
+    m.heapEnd = end.heap;
+    m.deviceEnd = end.device;
+    m.recordsEnd = end.records;
+    for (size_t i = m.warmFrame; i < samples_.size(); ++i) {
+        m.hostMost = std::max(m.hostMost, samples_[i].host);
+        m.deviceMost = std::max(m.deviceMost, samples_[i].device);
+    }
+    return m;
+}
+
+std::string memoryLine(const BenchReport::Memory& m) {
+    constexpr double kMiB = 1048576.0;
+    auto growth = [](uint64_t from, uint64_t to) { return from ? 100.0 * (double(to) - double(from)) / double(from) : 0.0; };
+    const double records = double(m.recordsEnd) - double(m.recordsWarm); // they grow by design
+    const double hostLess = m.hostWarm ? 100.0 * (double(m.hostEnd) - double(m.hostWarm) - records) / double(m.hostWarm) : 0.0;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "memory from frame %llu to %llu: host %.1f -> %.1f MiB (%+.2f%%, %+.2f%% less the run's %.2f MiB of "
+                  "frame records; most %.1f; heap in use %.1f -> %.1f MiB, %+.2f%%), device %.1f -> %.1f MiB (%+.2f%%, "
+                  "most %.1f)",
+                  (unsigned long long)(m.warmFrame + 1), (unsigned long long)m.frames, double(m.hostWarm) / kMiB,
+                  double(m.hostEnd) / kMiB, growth(m.hostWarm, m.hostEnd), hostLess, records / kMiB,
+                  double(m.hostMost) / kMiB, double(m.heapWarm) / kMiB, double(m.heapEnd) / kMiB,
+                  growth(m.heapWarm, m.heapEnd), double(m.deviceWarm) / kMiB, double(m.deviceEnd) / kMiB,
+                  growth(m.deviceWarm, m.deviceEnd), double(m.deviceMost) / kMiB);
+    return line;
+}
+
 namespace {
 // Plays the runner's script against `session` until it ends and its updates settle (or stall, or maxFrames),
 // filling the report's settle and stall fields and its captures. `images`: every frame from the first update's
@@ -99,7 +144,7 @@ void playScript(Session& session, SessionRunner& runner, const BenchOptions& opt
     size_t imageBytes = 0;
     uint64_t remaining = session.planner().remainingSamples(), stalled = 0; // frames in a row without progress
     bool keeping = false;
-    std::vector<std::pair<uint64_t, uint64_t>> memory; // per frame: host, device bytes after it
+    MemoryTrack memory;
     for (uint64_t frame = 0;; ++frame) {
         if (options.maxFrames && frame >= options.maxFrames) break;
         if (runner.scriptFinished() && frame > 0) {
@@ -122,7 +167,7 @@ void playScript(Session& session, SessionRunner& runner, const BenchOptions& opt
             }
         }
         session.frame(t);
-        memory.push_back({hostResidentBytes(), vk::liveDeviceMemoryBytes()});
+        memory.sample(session);
         // Progress: the samples still to plan changed (while any are left, every frame plans at least one job),
         // or no update runs. An update ends with the frame after its last jobs, so a healthy one never stalls.
         const uint64_t left = session.planner().remainingSamples();
@@ -136,19 +181,7 @@ void playScript(Session& session, SessionRunner& runner, const BenchOptions& opt
     }
     session.finish();
     if (images) *images = session.takeImages();
-    if (!memory.empty()) {
-        BenchReport::Memory& m = report.memory;
-        m.frames = memory.size();
-        m.warmFrame = std::min<uint64_t>(std::max<uint64_t>(m.frames / 10, 100), m.frames) - 1;
-        m.hostWarm = memory[m.warmFrame].first;
-        m.deviceWarm = memory[m.warmFrame].second;
-        m.hostEnd = memory.back().first;
-        m.deviceEnd = memory.back().second;
-        for (size_t i = m.warmFrame; i < memory.size(); ++i) {
-            m.hostMost = std::max(m.hostMost, memory[i].first);
-            m.deviceMost = std::max(m.deviceMost, memory[i].second);
-        }
-    }
+    report.memory = memory.summary();
 }
 
 ImageErrorRun imageErrorRun(const std::vector<Session::FrameImage>& images, const Session::FrameImage& reference,
@@ -398,6 +431,10 @@ std::string reportJson(const BenchReport& r) {
         .field("host_warm_bytes", r.memory.hostWarm)
         .field("host_end_bytes", r.memory.hostEnd)
         .field("host_most_bytes", r.memory.hostMost)
+        .field("heap_warm_bytes", r.memory.heapWarm)
+        .field("heap_end_bytes", r.memory.heapEnd)
+        .field("records_warm_bytes", r.memory.recordsWarm)
+        .field("records_end_bytes", r.memory.recordsEnd)
         .field("device_warm_bytes", r.memory.deviceWarm)
         .field("device_end_bytes", r.memory.deviceEnd)
         .field("device_most_bytes", r.memory.deviceMost);

@@ -97,15 +97,39 @@ struct BenchReport {
     std::vector<ImageErrorRun> imageError; // BenchOptions::imageError: the filtered run and the raw one, in run order
     CostModel::Costs cost;             // the session's final fit of its jobs' device cost
     double raysPerSample = 0.0;
-    // Memory over the run (the soak's figures): this process's resident host memory (hostResidentBytes) and the
+    // Memory over the run (the soak's figures): this process's resident host memory (hostResidentBytes), its heap
+    // in use (hostHeapBytes: what was allocated and not freed, whatever the allocator keeps besides), and the
     // device memory its buffers and images hold (vk::liveDeviceMemoryBytes), after each frame. "Warm" is after
     // the frame a tenth of the way through (at least the 100th, or the last), the most is over the frames after it.
     struct Memory {
         uint64_t warmFrame = 0, frames = 0;
         uint64_t hostWarm = 0, hostEnd = 0, hostMost = 0;
+        uint64_t heapWarm = 0, heapEnd = 0; // of the host memory, the heap in use (hostHeapBytes)
+        // Of the heap, the run's own per-frame data: the session's frame records and these samples, by capacity.
+        // It grows by ~200 bytes a frame, by design (the report has every frame).
+        uint64_t recordsWarm = 0, recordsEnd = 0;
         uint64_t deviceWarm = 0, deviceEnd = 0, deviceMost = 0;
     } memory;
 };
+
+// A run's memory figures (BenchReport::Memory) from a sample after each frame: `bench` and `view --report`.
+class MemoryTrack {
+public:
+    // After a frame; `ownBytes`: the run's own per-frame data it holds besides the session's records (a viewer's
+    // frame list), by capacity.
+    void sample(const Session& session, size_t ownBytes = 0);
+    BenchReport::Memory summary() const;
+
+private:
+    struct Bytes {
+        uint64_t host, heap, device, records;
+    };
+    std::vector<Bytes> samples_;
+};
+
+// The memory line a run prints: host (and, of it, the heap in use and the growth less the run's own frame records)
+// and device memory from the warm frame to the end.
+std::string memoryLine(const BenchReport::Memory& m);
 
 // Plays `script` against a Session of `scene` (loaded, the script checked against it: checkObjects) and
 // reports it. Probe files the script names are loaded before the first frame; an unreadable one is an error

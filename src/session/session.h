@@ -263,6 +263,9 @@ public:
     // Waits for every frame and returns their records (and those of earlier finished frames not yet taken).
     void finish();
     std::vector<FrameRecord> takeFrames();
+    // The host bytes the finished records not yet taken hold (by capacity): a bench's own data, which grows by a
+    // record a frame, for its memory figures.
+    size_t keptFrameBytes() const { return finished_.capacity() * sizeof(FrameRecord); }
     const std::vector<UpdateRecord>& updates() const { return updates_; } // finished ones
     const std::optional<UpdateRecord>& currentUpdate() const { return update_; }
     // The first capture that could not be written, if any (complete after finish()).

@@ -243,6 +243,7 @@ private:
     // the run
     CaptureLog captures_;
     std::vector<FrameRecord> allFrames_; // finished frames, for the graph and the report
+    MemoryTrack memory_;                 // --report: the run's memory figures, sampled after each frame
     std::optional<std::string> windowShot_; // the next presented image, HUD included, goes to this PNG
     bool windowShotArmed_ = false, screenshotTaken_ = false;
     Clock::time_point now_, lastTitle_, lastFrame_;
@@ -523,6 +524,7 @@ bool Viewer::submitFrame(bool resized) {
     out.waits = {presenter_->wait(slot)};
     out.signals = {presenter_->signal(*index)};
     session_->frame(t_, &out);
+    if (!options_.report.empty()) memory_.sample(*session_, allFrames_.capacity() * sizeof(FrameRecord));
     presenter_->present(*index);
     return true;
 }
@@ -647,11 +649,13 @@ int Viewer::writeReport() {
     BenchReport report = startReport(session_->scene(), script_ ? script_->name : "", ctx_->deviceInfo().name, run);
     collectReport(report, *session_, std::move(allFrames_), 5);
     report.captures = captures_.all();
+    report.memory = memory_.summary();
     if (Status s = writeReportFile(options_.report, report); !s) {
         log::failure(s.error().message);
         return kExitUsage;
     }
     printFrameTimes(report);
+    if (report.memory.frames > 0) std::printf("%s\n", memoryLine(report.memory).c_str());
     std::printf("report: %s\n", options_.report.c_str());
     return kExitOk;
 }

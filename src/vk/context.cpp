@@ -429,6 +429,13 @@ Status Context::init(const ContextOptions& options) {
         if (bytes > 0 && bytes < properties_.limits.maxStorageBufferRange)
             properties_.limits.maxStorageBufferRange = uint32_t(bytes);
     }
+    // Another: VKPRT_DEVICE_MEMORY_BYTES=BYTES makes every memory heap that small (what fills a real device's
+    // memory fills this one), for the test of a scene larger than the device's memory.
+    if (const char* forced = std::getenv("VKPRT_DEVICE_MEMORY_BYTES"); forced && *forced) {
+        const unsigned long long bytes = std::strtoull(forced, nullptr, 10);
+        for (uint32_t h = 0; h < memory_.memoryHeapCount; ++h)
+            if (bytes > 0 && bytes < memory_.memoryHeaps[h].size) memory_.memoryHeaps[h].size = bytes;
+    }
 
     if (Status s = createDevice(options, chosen->queueFamily); !s) return s;
     VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};

@@ -122,6 +122,9 @@ public:
     uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
                             VkMemoryPropertyFlags preferred = 0) const;
     VkMemoryPropertyFlags memoryTypeFlags(uint32_t type) const { return memory_.memoryTypes[type].propertyFlags; }
+    uint32_t memoryHeap(uint32_t type) const { return memory_.memoryTypes[type].heapIndex; }
+    // The heap's size (VKPRT_DEVICE_MEMORY_BYTES, a test knob, lowers every heap to that many bytes).
+    VkDeviceSize memoryHeapBytes(uint32_t heap) const { return memory_.memoryHeaps[heap].size; }
 
     // Submits one command buffer to a queue; it waits (on the GPU) for `waits` and signals the returned ticket.
     GpuTicket submit(uint32_t queue, VkCommandBuffer cmd, std::span<const GpuTicket> waits = {});

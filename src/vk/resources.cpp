@@ -1,6 +1,7 @@
 // src/vk/resources.cpp: Buffer, Image, Sampler, barriers and staging copies.
 #include "vk/resources.h"
 
+#include <array>
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -16,6 +17,53 @@ std::atomic<uint64_t>& liveMemory() {
     static std::atomic<uint64_t> bytes{0};
     return bytes;
 }
+// Per memory heap, what this process's buffers and images hold there.
+std::atomic<uint64_t>& liveHeapMemory(uint32_t heap) {
+    static std::array<std::atomic<uint64_t>, VK_MAX_MEMORY_HEAPS> bytes{};
+    return bytes[std::min<uint32_t>(heap, VK_MAX_MEMORY_HEAPS - 1)];
+}
+
+std::string mib(uint64_t b) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MiB", double(b) / double(1u << 20));
+    return text;
+}
+
+// The scene does not fit the device's memory: refused with the sizes (LimitError: exit status 2), before the
+// allocation when the heap's size says so, or when the allocation itself finds the memory full.
+[[noreturn]] void throwOutOfMemory(const Context& ctx, uint32_t heap, VkDeviceSize bytes, const char* what,
+                                   const char* name) {
+    throw LimitError(std::string("the scene is too large for this device: its ") + (name ? name : "unnamed") + " " +
+                     what + " needs " + mib(bytes) + " (" + std::to_string(bytes) + " bytes) of device memory, and " +
+                     mib(liveHeapMemory(heap).load()) + " of the device's " + mib(ctx.memoryHeapBytes(heap)) +
+                     " (memory heap " + std::to_string(heap) + ") are in use; bake fewer vertices (a smaller scene, "
+                     "no --max-edge) or fewer bands");
+}
+
+// Allocates `req` from memory type `type` for a buffer or image.
+VkDeviceMemory allocateFor(const Context& ctx, VkDevice device, const VkMemoryRequirements& req, uint32_t type,
+                           const char* what, const char* name) {
+    const uint32_t heap = ctx.memoryHeap(type);
+    if (req.size > ctx.memoryHeapBytes(heap) - std::min(ctx.memoryHeapBytes(heap), liveHeapMemory(heap).load()))
+        throwOutOfMemory(ctx, heap, req.size, what, name);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = type;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    const VkResult r = vkAllocateMemory(device, &alloc, nullptr, &memory);
+    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
+        throwOutOfMemory(ctx, heap, req.size, what, name);
+    if (r != VK_SUCCESS) throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
+    liveMemory() += req.size;
+    liveHeapMemory(heap) += req.size;
+    return memory;
+}
+
+void freeMemory(VkDevice device, VkDeviceMemory memory, uint32_t heap, VkDeviceSize bytes) {
+    vkFreeMemory(device, memory, nullptr);
+    liveMemory() -= bytes;
+    liveHeapMemory(heap) -= bytes;
+}
 } // namespace
 
 uint64_t liveDeviceMemoryBytes() { return liveMemory().load(); }
@@ -30,11 +78,6 @@ Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, M
     // is made, with the sizes (LimitError: exit status 2).
     const uint64_t range = ctx.properties().limits.maxStorageBufferRange;
     if ((usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) && sizeBytes > range) {
-        auto mib = [](uint64_t b) {
-            char text[32];
-            std::snprintf(text, sizeof text, "%.1f MiB", double(b) / double(1u << 20));
-            return std::string(text);
-        };
         throw LimitError(std::string("the scene is too large for this device: its ") + (name ? name : "unnamed") +
                          " buffer needs " + mib(sizeBytes) + " (" + std::to_string(sizeBytes) +
                          " bytes), beyond the device's storage-buffer range of " + mib(range) + " (" +
@@ -67,16 +110,14 @@ Buffer::Buffer(Context& ctx, VkDeviceSize sizeBytes, VkBufferUsageFlags usage, M
         break;
     }
     uint32_t type = ctx.findMemoryType(req.memoryTypeBits, required, preferred);
-    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = type;
-    VkResult r = vkAllocateMemory(device_, &alloc, nullptr, &memory_);
-    if (r != VK_SUCCESS) {
+    try {
+        memory_ = allocateFor(ctx, device_, req, type, "buffer", name);
+    } catch (...) {
         release();
-        throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
+        throw;
     }
+    heap_ = ctx.memoryHeap(type);
     memoryBytes_ = req.size;
-    liveMemory() += memoryBytes_;
     VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
     VkMemoryPropertyFlags flags = ctx.memoryTypeFlags(type);
     coherent_ = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
@@ -87,7 +128,7 @@ Buffer::Buffer(Buffer&& o) noexcept
     : device_(std::exchange(o.device_, VK_NULL_HANDLE)), buffer_(std::exchange(o.buffer_, VK_NULL_HANDLE)),
       memory_(std::exchange(o.memory_, VK_NULL_HANDLE)), size_(std::exchange(o.size_, 0)),
       mapped_(std::exchange(o.mapped_, nullptr)), coherent_(o.coherent_),
-      memoryBytes_(std::exchange(o.memoryBytes_, 0)) {}
+      memoryBytes_(std::exchange(o.memoryBytes_, 0)), heap_(o.heap_) {}
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
     if (this != &o) {
@@ -99,6 +140,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         mapped_ = std::exchange(o.mapped_, nullptr);
         coherent_ = o.coherent_;
         memoryBytes_ = std::exchange(o.memoryBytes_, 0);
+        heap_ = o.heap_;
     }
     return *this;
 }
@@ -107,8 +149,8 @@ Buffer::~Buffer() { release(); }
 
 void Buffer::release() {
     if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
-    if (memory_) vkFreeMemory(device_, memory_, nullptr); // unmaps implicitly
-    liveMemory() -= std::exchange(memoryBytes_, 0);
+    if (memory_) freeMemory(device_, memory_, heap_, memoryBytes_); // unmaps implicitly
+    memoryBytes_ = 0;
     buffer_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;
     mapped_ = nullptr;
@@ -193,16 +235,15 @@ Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ct
 
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(device_, image_, &req);
-    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    VkResult r = vkAllocateMemory(device_, &alloc, nullptr, &memory_);
-    if (r != VK_SUCCESS) {
+    const uint32_t type = ctx.findMemoryType(req.memoryTypeBits, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    try {
+        memory_ = allocateFor(ctx, device_, req, type, "image", name);
+    } catch (...) {
         release();
-        throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
+        throw;
     }
+    heap_ = ctx.memoryHeap(type);
     memoryBytes_ = req.size;
-    liveMemory() += memoryBytes_;
     VK_CHECK(vkBindImageMemory(device_, image_, memory_, 0));
 
     VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
@@ -216,7 +257,7 @@ Image::Image(Context& ctx, const ImageDesc& desc, const char* name) : device_(ct
 Image::Image(Image&& o) noexcept
     : device_(std::exchange(o.device_, VK_NULL_HANDLE)), image_(std::exchange(o.image_, VK_NULL_HANDLE)),
       view_(std::exchange(o.view_, VK_NULL_HANDLE)), memory_(std::exchange(o.memory_, VK_NULL_HANDLE)),
-      desc_(o.desc_), memoryBytes_(std::exchange(o.memoryBytes_, 0)) {}
+      desc_(o.desc_), memoryBytes_(std::exchange(o.memoryBytes_, 0)), heap_(o.heap_) {}
 
 Image& Image::operator=(Image&& o) noexcept {
     if (this != &o) {
@@ -227,6 +268,7 @@ Image& Image::operator=(Image&& o) noexcept {
         memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
         desc_ = o.desc_;
         memoryBytes_ = std::exchange(o.memoryBytes_, 0);
+        heap_ = o.heap_;
     }
     return *this;
 }
@@ -236,8 +278,8 @@ Image::~Image() { release(); }
 void Image::release() {
     if (view_) vkDestroyImageView(device_, view_, nullptr);
     if (image_) vkDestroyImage(device_, image_, nullptr);
-    if (memory_) vkFreeMemory(device_, memory_, nullptr);
-    liveMemory() -= std::exchange(memoryBytes_, 0);
+    if (memory_) freeMemory(device_, memory_, heap_, memoryBytes_);
+    memoryBytes_ = 0;
     view_ = VK_NULL_HANDLE;
     image_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;

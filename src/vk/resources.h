@@ -54,6 +54,7 @@ private:
     void* mapped_ = nullptr;
     bool coherent_ = true;
     VkDeviceSize memoryBytes_ = 0; // its allocation (liveDeviceMemoryBytes)
+    uint32_t heap_ = 0;            // the memory heap it came from
 };
 
 // A device-local buffer holding `bytes`, staged through an upload buffer when it is not host-visible.
@@ -131,6 +132,7 @@ private:
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     ImageDesc desc_;
     VkDeviceSize memoryBytes_ = 0; // its allocation (liveDeviceMemoryBytes)
+    uint32_t heap_ = 0;            // the memory heap it came from
 };
 
 class Sampler {

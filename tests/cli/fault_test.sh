@@ -82,6 +82,14 @@ VKPRT_MAX_STORAGE_BUFFER_RANGE=2000000 "$vkprt" bake "$scene" --validate --sampl
 VKPRT_MAX_STORAGE_BUFFER_RANGE=2000000 expect_error 2 "at most 736 samples on this scene" bench "$scene" --validate \
   --script "$src/scenes/scripts/move_cube.json" --samples 1000 --bands 3 --width 64 --height 36
 
+# A scene larger than the device's memory (VKPRT_DEVICE_MEMORY_BYTES forces a small one): refused in one line
+# naming the file, the buffer, its size and the memory in use, exit status 2, and no cache written.
+rm -rf "$tmp/small-memory"
+VKPRT_DEVICE_MEMORY_BYTES=4000000 expect_error 2 \
+  "$scene: the scene is too large for this device: its transfer outputs buffer needs 2.2 MiB (2340800 bytes) of device memory, and " \
+  bake "$scene" --validate --samples 64 --cache "$tmp/small-memory"
+[[ -z $(ls -A "$tmp/small-memory" 2>/dev/null) ]] || fail "a bake refused for its memory wrote into its cache folder"
+
 # Two bakes of one scene into one (empty) cache folder at once: both succeed, one sound cache file remains.
 rm -rf "$tmp/cache"
 "$vkprt" bake "$scene" --samples 128 --cache "$tmp/cache" >"$tmp/a.out" 2>"$tmp/a.err" &

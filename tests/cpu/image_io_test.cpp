@@ -137,6 +137,37 @@ TEST_F(ImageIoTest, ExrIsWrittenAsZipRgba) {
     }
 }
 
+// A header that claims more pixels than the file can hold is refused before the image is allocated. The fuzzer's
+// case (tests/fuzz/regressions/exr/): an uncompressed one-row file whose data window was widened to 117,505,800
+// pixels, which made vkprt fill 1.8 GB before OpenEXR found the row's data missing.
+TEST_F(ImageIoTest, ExrHeaderClaimingMorePixelsThanTheFileHoldsIsRefused) {
+    std::vector<float> y(4, 0.5f);
+    {
+        Imf::Header header(4, 1);
+        header.compression() = Imf::NO_COMPRESSION;
+        header.channels().insert("Y", Imf::Channel(Imf::FLOAT));
+        Imf::FrameBuffer frameBuffer;
+        frameBuffer.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), 4, 16));
+        Imf::OutputFile out(path("wide.exr").c_str(), header);
+        out.setFrameBuffer(frameBuffer);
+        out.writePixels(1);
+    }
+    ASSERT_TRUE(readExr(path("wide.exr")).ok());
+    // dataWindow: name, "box2i", size 16, then xMin, yMin, xMax, yMax as int32.
+    std::fstream f(path("wide.exr"), std::ios::in | std::ios::out | std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const size_t at = bytes.find(std::string("dataWindow\0box2i\0", 17));
+    ASSERT_NE(at, std::string::npos);
+    const int32_t xMax = 117505799;
+    f.seekp(std::streamoff(at + 17 + 4 + 8));
+    f.write(reinterpret_cast<const char*>(&xMax), 4);
+    f.close();
+    Result<ImageRgba32f> read = readExr(path("wide.exr"));
+    expectOneLineErrorNaming(read.ok() ? Status{} : Status{read.error()}, "wide.exr");
+    EXPECT_NE(read.error().message.find("claims 117505800 x 1 pixels"), std::string::npos) << read.error().message;
+    EXPECT_NE(read.error().message.find("bytes can hold"), std::string::npos) << read.error().message;
+}
+
 TEST_F(ImageIoTest, ExrWithoutAlphaReadsAlphaAsOne) {
     const int w = 5, h = 3;
     std::vector<float> rgb(w * h * 3);
