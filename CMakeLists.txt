@@ -1,6 +1,7 @@
 # vkprt: precomputed radiance transfer for dynamic scenes on Vulkan.
-# Targets: prt_<folder> (one static library per folder of src/), vkprt_core (all of them), vkprt (the CLI), vkprt_cpu_tests and vkprt_gpu_tests.
-# `cmake --install` puts bin/vkprt and share/vkprt/{spirv,scenes} under the prefix (see "install" below).
+# Targets: prt_<folder> (one static library per folder of src/), vkprt_core (all of them), vkprt (the CLI: a launcher
+# and libvkprt-cli.so), vkprt_cpu_tests and vkprt_gpu_tests.
+# `cmake --install` puts bin/vkprt, lib/vkprt/libvkprt-cli.so and share/vkprt/{spirv,scenes} under the prefix (see "install" below).
 cmake_minimum_required(VERSION 3.25)
 project(vkprt LANGUAGES CXX VERSION 0.1.0)
 
@@ -8,6 +9,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent everywhere: the engine's static libraries go into libvkprt-cli.so (see "the CLI" below).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -233,9 +236,19 @@ target_link_libraries(prt_viewer PUBLIC glfw PkgConfig::IMGUI)
 add_library(vkprt_core INTERFACE)
 target_link_libraries(vkprt_core INTERFACE prt_app)
 
-add_executable(vkprt src/app/main.cpp)
-target_link_libraries(vkprt PRIVATE vkprt_core)
+# ---- the CLI: vkprt, a launcher that links no Vulkan (src/app/launcher.cpp), and the program it loads once the
+# Vulkan loader is there, libvkprt-cli.so (beside it; <prefix>/lib/vkprt/ when installed). The engine's symbols
+# stay inside the library (--exclude-libs): it exports vkprt_main alone.
+add_library(vkprt_cli SHARED src/app/main.cpp)
+set_target_properties(vkprt_cli PROPERTIES OUTPUT_NAME vkprt-cli PREFIX lib LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(vkprt_cli PRIVATE vkprt_core)
+target_link_options(vkprt_cli PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+target_compile_options(vkprt_cli PRIVATE -Wall -Wextra -Werror=return-type)
+add_executable(vkprt src/app/launcher.cpp)
+target_include_directories(vkprt PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(vkprt PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(vkprt PRIVATE -Wall -Wextra -Werror=return-type)
+add_dependencies(vkprt vkprt_cli)
 
 # ---- install: <prefix>/bin/vkprt, <prefix>/share/vkprt/spirv (the product's SPIR-V, not the tests'),
 # <prefix>/share/vkprt/scenes (the bundled scenes, probes and scripts with their licences; not renders/).
@@ -248,9 +261,13 @@ foreach(dir CMAKE_INSTALL_BINDIR PRT_INSTALL_DATADIR)
   endif()
 endforeach()
 file(RELATIVE_PATH PRT_DATA_FROM_BIN /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${PRT_INSTALL_DATADIR})
+set(PRT_INSTALL_LIBDIR lib/vkprt) # libvkprt-cli.so (not CMAKE_INSTALL_LIBDIR: the launcher finds it from bin/)
+file(RELATIVE_PATH PRT_LIB_FROM_BIN /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${PRT_INSTALL_LIBDIR})
+target_compile_definitions(vkprt PRIVATE PRT_LIB_FROM_BIN="${PRT_LIB_FROM_BIN}")
 set_property(SOURCE src/core/paths.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   PRT_BINARY_DIR="${PROJECT_BINARY_DIR}" PRT_DATA_FROM_BIN="${PRT_DATA_FROM_BIN}")
 install(TARGETS vkprt RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS vkprt_cli LIBRARY DESTINATION ${PRT_INSTALL_LIBDIR})
 install(FILES ${vkprt_shaders_SPIRV} DESTINATION ${PRT_INSTALL_DATADIR}/spirv)
 install(DIRECTORY scenes/ DESTINATION ${PRT_INSTALL_DATADIR}/scenes PATTERN renders EXCLUDE)
 

@@ -1,6 +1,5 @@
-// src/app/main.cpp: the vkprt executable. Everything lives in vkprt_core; this sets the allocator up and catches what escapes.
-#include <malloc.h>
-
+// src/app/main.cpp: the program behind the vkprt executable (libvkprt-cli.so, which src/app/launcher.cpp loads).
+// Everything lives in vkprt_core; this only catches what escapes.
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -11,13 +10,8 @@
 #include "core/exit_status.h"
 #include "core/log.h"
 
-int main(int argc, char** argv) {
-    // glibc raises its mmap threshold to the size of each large block freed (up to 32 MiB); such blocks then come
-    // from the heap and fragment it, and the heap keeps what they leave. A deformation rebuilds the scene's device
-    // buffers every frame (lavapipe allocates device memory with malloc), so the resident size of a 1,800-frame
-    // deforming run grew 23% while its heap in use grew 0.8%. Fixing the threshold at glibc's initial 128 KiB
-    // turns that adjustment off: large blocks are mapped and unmapped, and the same run grew 2.3%.
-    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+// The program, run by the launcher (src/app/launcher.cpp) once it has loaded the Vulkan loader.
+extern "C" __attribute__((visibility("default"))) int vkprt_main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
     try {
         return vkprt::app::runCli(args);

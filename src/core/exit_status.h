@@ -10,4 +10,10 @@ constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitInterrupted = 130;
 
+// What a machine without a working Vulkan loader or driver needs (Debian's package names; the CPU driver is
+// lavapipe): said, with exit status 1, by the launcher (no loader) and by vk::Context (no driver, no device).
+constexpr const char* kVulkanInstallHint =
+    "install a Vulkan driver: on Debian and Ubuntu, apt install mesa-vulkan-drivers libvulkan1 (lavapipe, on the "
+    "CPU), or your GPU's driver";
+
 } // namespace vkprt

@@ -17,10 +17,7 @@
 namespace vkprt::vk {
 
 namespace {
-// What a machine without a working Vulkan driver needs (Debian's package names; the CPU driver is lavapipe).
-constexpr const char* kInstallHint =
-    "; install a Vulkan driver: on Debian and Ubuntu, apt install mesa-vulkan-drivers libvulkan1 (lavapipe, on the "
-    "CPU), or your GPU's driver";
+const std::string kInstallHint = std::string("; ") + kVulkanInstallHint;
 } // namespace
 
 const char* deviceTypeName(VkPhysicalDeviceType type) {

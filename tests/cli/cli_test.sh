@@ -48,6 +48,12 @@ VK_DRIVER_FILES=$tmp/no-driver.json VK_ICD_FILENAMES=$tmp/no-driver.json \
   expect_error 1 "apt install mesa-vulkan-drivers" bake "$scene" --samples 16
 VK_DRIVER_FILES=$tmp/no-driver.json VK_ICD_FILENAMES=$tmp/no-driver.json \
   expect_error 1 "apt install mesa-vulkan-drivers" sh "$src/scenes/probes/lebombo_1k.hdr"
+# No Vulkan loader at all (the launcher is pointed at a loader file that is not there): the same hint, status 1,
+# where the dynamic linker would have stopped a vkprt linked to libvulkan with status 127.
+VKPRT_VULKAN_LOADER=$tmp/no-loader/libvulkan.so.1 expect_error 1 \
+  "vkprt: no Vulkan loader ($tmp/no-loader/libvulkan.so.1: cannot open shared object file: No such file or directory); install a Vulkan driver: on Debian and Ubuntu, apt install mesa-vulkan-drivers libvulkan1" \
+  bake "$scene" --samples 16
+readelf -d "$vkprt" | grep -q 'NEEDED.*libvulkan' && fail "the vkprt executable links libvulkan (so a machine without it cannot start it)"
 spirv=$(dirname "$vkprt")/spirv
 mkdir -p "$tmp/spv-missing" "$tmp/spv-truncated"
 for f in "$spirv"/*.spv; do head -c 64 "$f" >"$tmp/spv-truncated/${f##*/}"; done

@@ -30,6 +30,7 @@ data=$prefix/share/vkprt
 
 # The layout: the binary, the product's SPIR-V (as CMakeLists.txt lists it; not the tests' own), the data.
 [[ -x $installed ]] || fail "no executable bin/vkprt under the prefix"
+[[ -f $prefix/lib/vkprt/libvkprt-cli.so ]] || fail "no lib/vkprt/libvkprt-cli.so (the program the launcher loads)"
 shaders() { sed -n "/prt_add_shaders($1/,/)/p" "$2" | grep -o '[a-z_]*\.\(comp\|vert\|frag\)'; }
 product=$(shaders vkprt_shaders "$src/CMakeLists.txt")
 [[ $(wc -l <<<"$product") -ge 10 ]] || fail "found no product shaders in CMakeLists.txt: $product"
@@ -109,9 +110,14 @@ expect_error 2 "$data/scenes/probes/immenstadter_horn_1k.hdr: bundled data not f
   "$installed" demo --out-dir "$tmp/demo2"
 mv "$tmp/probe.hdr" "$data/scenes/probes/immenstadter_horn_1k.hdr"
 
-# The binary copied out alone finds no share/vkprt beside it and says where it looked.
+# The launcher copied out without its library says so, status 1.
 mkdir -p "$tmp/lone/bin"
 cp "$installed" "$tmp/lone/bin/vkprt"
+expect_error 1 "vkprt: cannot load the program's library libvkprt-cli.so ($tmp/lone/bin/libvkprt-cli.so: cannot open shared object file" / \
+  "$tmp/lone/bin/vkprt" render "$scene" "${small[@]}" --out "$tmp/x.png"
+# The program (launcher and library) copied out alone finds no share/vkprt beside it and says where it looked.
+mkdir -p "$tmp/lone/lib/vkprt"
+cp "$prefix/lib/vkprt/libvkprt-cli.so" "$tmp/lone/lib/vkprt/"
 expect_error 2 "$tmp/lone/share/vkprt/scenes/probes/immenstadter_horn_1k.hdr: bundled data not found" / \
   "$tmp/lone/bin/vkprt" render "$scene" "${small[@]}" --out "$tmp/x.png"
 expect_error 1 "$tmp/lone/share/vkprt/spirv/" / \
