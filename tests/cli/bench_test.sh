@@ -124,6 +124,16 @@ for s, frames in (("idle_pass_frames", [f for f in r["frames"] if not f["updatin
     assert n["scene"] == n["of"] and n.get("radiance", 0) >= n.get("show", 0), n
 assert r["idle_pass_frames"].get("radiance", 0) <= 3, r["idle_pass_frames"]  # idle frames reuse the radiance
 assert r["idle_graphics_ms"]["count"] == r["idle_ms"]["count"] and r["idle_graphics_ms"]["median"] > 0, r["idle_graphics_ms"]
+# The memory figures: a sample after every frame; the heap in use is part of the resident memory; the run's own
+# frame records (the session's, by capacity) hold at least ~100 bytes for each frame finished by the warm frame
+# (all but the frames still in flight) and do not shrink after it.
+m = r["memory"]
+assert m["frames"] == len(r["frames"]) and m["warm_frame"] < m["frames"], m
+assert 0 < m["heap_warm_bytes"] and 0 < m["heap_end_bytes"], m
+assert 0 < m["host_warm_bytes"] <= m["host_most_bytes"] and m["host_end_bytes"] <= m["host_most_bytes"], m
+assert m["device_warm_bytes"] > 0 and m["device_end_bytes"] <= m["device_most_bytes"], m
+assert m["records_warm_bytes"] >= (m["warm_frame"] - 3) * 100 and m["warm_frame"] > 30, m
+assert m["records_end_bytes"] >= m["records_warm_bytes"], m
 print("bench_test: the update: %d vertices, %d samples, %d frames (%d to %d from the work)"
       % (u["vertices"], u["samples"], u["frames"], least, most))
 PY
