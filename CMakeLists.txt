@@ -227,7 +227,7 @@ foreach(layer ${PRT_LAYERS})
 endforeach()
 target_compile_definitions(prt_core PUBLIC PRT_SPIRV_DIR="${PRT_SPIRV_DIR}" PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(prt_core PUBLIC glm::glm Threads::Threads)
-target_link_libraries(prt_image PUBLIC OpenEXR::OpenEXR)
+target_link_libraries(prt_image PUBLIC OpenEXR::OpenEXR OpenEXR::OpenEXRCore) # Core: the header check before the C++ reader
 target_link_libraries(prt_vk PUBLIC Vulkan::Vulkan)
 target_link_libraries(prt_scene PUBLIC TinyGLTF::TinyGLTF PRIVATE TinyGLTF::TinyGLTF draco::draco meshoptimizer::meshoptimizer
   nlohmann_json::nlohmann_json)

@@ -19,6 +19,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfRgbaFile.h>
+#include <OpenEXR/openexr.h>
 
 #include "core/check.h"
 #include "core/file_io.h"
@@ -199,31 +200,70 @@ void readLuminanceChroma(const std::string& path, ImageRgba32f& image) {
     }
 }
 
-// The pixels a header claims must fit the file before the image is allocated (which is 16 bytes a pixel, up to
-// kMaxPixels): without compression the file holds every channel's samples as they are; compressed, no method
-// packs more than 65,536 bytes of samples into one byte of file (zlib, under ZIP and PXR24, stops at 1,032; RLE
-// at 64; DWA's zlib over run-lengths can beat zlib alone on a constant image, hence the margin). A 328-byte file
-// that claimed 117,505,800 x 1 pixels (a fuzzer's) made vkprt fill 1.8 GB before OpenEXR found the data missing.
-Status checkExrFits(const std::string& path, const Imf::Header& header, int64_t width, int64_t height) {
+// The header, read with OpenEXR's C core (which allocates nothing for the pixels), is checked before OpenEXR's
+// C++ reader opens the file, whose constructor sizes its line and tile buffers from the header, and before
+// the image is allocated (16 bytes a pixel, up to kMaxPixels). Fuzzing found both: a 328-byte file claiming
+// 117,505,800 x 1 pixels made vkprt fill 1.8 GB before OpenEXR found the data missing, and a 558-byte 8 x 4
+// file with tiles of 262,144 x 1,024 pixels made OpenEXR's constructor ask for 2.4 GB.
+//  - the pixels must fit the file: without compression it holds every channel's samples as they are;
+//    compressed, no method packs more than 65,536 bytes of samples into one byte of file (zlib, under ZIP and
+//    PXR24, stops at 1,032; RLE at 64; DWA's zlib over run-lengths can beat zlib alone on a constant image,
+//    hence the margin);
+//  - a tile may be larger than the image, but not larger than both it and 256 x 256 pixels.
+// A file the core cannot parse is left to the C++ reader, which says what is wrong.
+Status checkExrHeader(const std::string& path, int64_t& width, int64_t& height) {
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.flags = EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE;
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {}; // the C++ reader reports
+    exr_context_t ctx = nullptr;
+    struct Finish {
+        exr_context_t& ctx;
+        ~Finish() { exr_finish(&ctx); }
+    } finish{ctx};
+    exr_attr_box2i_t window{};
+    exr_storage_t storage = EXR_STORAGE_SCANLINE;
+    exr_compression_t compression = EXR_COMPRESSION_NONE;
+    const exr_attr_chlist_t* channels = nullptr;
+    if (exr_start_read(&ctx, path.c_str(), &init) != EXR_ERR_SUCCESS || exr_get_data_window(ctx, 0, &window) ||
+        exr_get_storage(ctx, 0, &storage) || exr_get_compression(ctx, 0, &compression) ||
+        exr_get_channels(ctx, 0, &channels) || !channels) {
+        width = height = -1; // unknown: the C++ reader decides
+        return {};
+    }
+    width = int64_t(window.max.x) - window.min.x + 1;
+    height = int64_t(window.max.y) - window.min.y + 1;
+    if (Status s = checkPixelCount(path, width, height); !s) return s;
     std::error_code ec;
     const uintmax_t fileBytes = std::filesystem::file_size(path, ec);
     if (ec) return fileError(path, "cannot read: " + ec.message());
     double sampleBytes = 0.0; // the channels' samples, decoded
-    for (Imf::ChannelList::ConstIterator it = header.channels().begin(); it != header.channels().end(); ++it) {
-        const Imf::Channel& c = it.channel();
-        const double bytes = c.type == Imf::HALF ? 2.0 : 4.0;
-        sampleBytes += bytes * double(width) * double(height) / (double(std::max(c.xSampling, 1)) * std::max(c.ySampling, 1));
+    for (int c = 0; c < channels->num_channels; ++c) {
+        const exr_attr_chlist_entry_t& e = channels->entries[c];
+        const double bytes = e.pixel_type == EXR_PIXEL_HALF ? 2.0 : 4.0;
+        sampleBytes += bytes * double(width) * double(height) /
+                       (double(std::max(e.x_sampling, 1)) * double(std::max(e.y_sampling, 1)));
     }
-    const double ratio = header.compression() == Imf::NO_COMPRESSION ? 1.0 : 65536.0;
+    const double ratio = compression == EXR_COMPRESSION_NONE ? 1.0 : 65536.0;
     if (sampleBytes > double(fileBytes) * ratio)
         return fileError(path, "the header claims " + sizeText(width, height) + " pixels (" +
                                    std::to_string(uint64_t(sampleBytes)) + " bytes of samples), more than its " +
                                    std::to_string(fileBytes) + " bytes can hold");
+    if (storage == EXR_STORAGE_TILED || storage == EXR_STORAGE_DEEP_TILED) {
+        uint32_t tileX = 0, tileY = 0;
+        exr_tile_level_mode_t level{};
+        exr_tile_round_mode_t round{};
+        if (exr_get_tile_descriptor(ctx, 0, &tileX, &tileY, &level, &round) == EXR_ERR_SUCCESS &&
+            double(tileX) * double(tileY) > std::max(double(width) * double(height), 65536.0))
+            return fileError(path, "its tiles of " + sizeText(tileX, tileY) + " pixels are larger than the image (" +
+                                       sizeText(width, height) + ") and than 256 x 256");
+    }
     return {};
 }
 
 // May throw anything OpenEXR throws; readExr turns it into an Error.
 Result<ImageRgba32f> readExrFile(const std::string& path) {
+    int64_t claimedWidth = 0, claimedHeight = 0;
+    if (Status s = checkExrHeader(path, claimedWidth, claimedHeight); !s) return s.error();
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();
     Imath::Box2i window = header.dataWindow();
@@ -238,7 +278,6 @@ Result<ImageRgba32f> readExrFile(const std::string& path) {
     if (!hasRgb && !has("Y"))
         return fileError(path, "no R, G, B or Y channel to read (the file has: " + channelNames(channels) + ")");
     if (!file.isComplete()) return fileError(path, "the file is incomplete (truncated?)");
-    if (Status s = checkExrFits(path, header, width, height); !s) return s.error();
 
     ImageRgba32f image;
     image.width = uint32_t(width);

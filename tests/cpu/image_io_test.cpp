@@ -20,6 +20,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfTiledOutputFile.h>
 
 #include "image/image_io.h"
 
@@ -166,6 +167,38 @@ TEST_F(ImageIoTest, ExrHeaderClaimingMorePixelsThanTheFileHoldsIsRefused) {
     expectOneLineErrorNaming(read.ok() ? Status{} : Status{read.error()}, "wide.exr");
     EXPECT_NE(read.error().message.find("claims 117505800 x 1 pixels"), std::string::npos) << read.error().message;
     EXPECT_NE(read.error().message.find("bytes can hold"), std::string::npos) << read.error().message;
+}
+
+// A tiled file whose tiles are far larger than its image is refused before OpenEXR's reader is opened (its
+// constructor sizes buffers from the tile description: the fuzzer's 8 x 4 file with 262,144 x 1,024 tiles asked
+// for 2.4 GB there).
+TEST_F(ImageIoTest, ExrTilesFarLargerThanTheImageAreRefused) {
+    std::vector<half> px(8 * 4, half(1.0f));
+    {
+        Imf::Header header(8, 4);
+        header.setTileDescription(Imf::TileDescription(4, 4, Imf::ONE_LEVEL));
+        header.channels().insert("Y", Imf::Channel(Imf::HALF));
+        Imf::FrameBuffer frameBuffer;
+        frameBuffer.insert("Y", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(px.data()), 2, 16));
+        Imf::TiledOutputFile out(path("tiled.exr").c_str(), header);
+        out.setFrameBuffer(frameBuffer);
+        out.writeTiles(0, out.numXTiles() - 1, 0, out.numYTiles() - 1);
+    }
+    ASSERT_TRUE(readExr(path("tiled.exr")).ok());
+    // tiles: name, "tiledesc", size 9, then xSize, ySize as uint32 and the mode byte.
+    std::fstream f(path("tiled.exr"), std::ios::in | std::ios::out | std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const size_t at = bytes.find(std::string("tiles\0tiledesc\0", 15));
+    ASSERT_NE(at, std::string::npos);
+    const uint32_t tile[2] = {262144, 1024};
+    f.seekp(std::streamoff(at + 15 + 4));
+    f.write(reinterpret_cast<const char*>(tile), 8);
+    f.close();
+    Result<ImageRgba32f> read = readExr(path("tiled.exr"));
+    expectOneLineErrorNaming(read.ok() ? Status{} : Status{read.error()}, "tiled.exr");
+    EXPECT_NE(read.error().message.find("its tiles of 262144 x 1024 pixels are larger than the image (8 x 4)"),
+              std::string::npos)
+        << read.error().message;
 }
 
 TEST_F(ImageIoTest, ExrWithoutAlphaReadsAlphaAsOne) {
