@@ -210,11 +210,19 @@ void readLuminanceChroma(const std::string& path, ImageRgba32f& image) {
 //    PXR24, stops at 1,032; RLE at 64; DWA's zlib over run-lengths can beat zlib alone on a constant image,
 //    hence the margin);
 //  - a tile may be larger than the image, but not larger than both it and 256 x 256 pixels.
-// A file the core cannot parse is left to the C++ reader, which says what is wrong.
+// A header the core cannot parse is refused with the core's first complaint: the C++ reader of OpenEXR 3.1 takes
+// some such files (a third finding: an attribute of 2 GB's claimed size, which it skipped, then tiles as above),
+// and from OpenEXR 3.2 on the C++ reader is this core.
+thread_local std::string exrCoreProblem; // the core's first message about the file being checked
+
 Status checkExrHeader(const std::string& path, int64_t& width, int64_t& height) {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.flags = EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE;
-    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {}; // the C++ reader reports
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t code, const char* message) {
+        if (exrCoreProblem.empty())
+            exrCoreProblem = message && *message ? message : exr_get_default_error_message(code);
+    };
+    exrCoreProblem.clear();
     exr_context_t ctx = nullptr;
     struct Finish {
         exr_context_t& ctx;
@@ -224,10 +232,17 @@ Status checkExrHeader(const std::string& path, int64_t& width, int64_t& height) 
     exr_storage_t storage = EXR_STORAGE_SCANLINE;
     exr_compression_t compression = EXR_COMPRESSION_NONE;
     const exr_attr_chlist_t* channels = nullptr;
-    if (exr_start_read(&ctx, path.c_str(), &init) != EXR_ERR_SUCCESS || exr_get_data_window(ctx, 0, &window) ||
-        exr_get_storage(ctx, 0, &storage) || exr_get_compression(ctx, 0, &compression) ||
-        exr_get_channels(ctx, 0, &channels) || !channels) {
-        width = height = -1; // unknown: the C++ reader decides
+    if (const exr_result_t r = exr_start_read(&ctx, path.c_str(), &init); r != EXR_ERR_SUCCESS) {
+        const std::string problem = exrCoreProblem.empty() ? exr_get_default_error_message(r) : exrCoreProblem;
+        // The core names the file itself; the message names it once.
+        std::string what = log::oneLine(problem);
+        if (what.compare(0, path.size(), path) == 0) what = what.substr(path.size());
+        while (!what.empty() && (what[0] == ':' || what[0] == ' ')) what.erase(0, 1);
+        return fileError(path, "not a readable EXR header: " + (what.empty() ? std::string("unknown error") : what));
+    }
+    if (exr_get_data_window(ctx, 0, &window) || exr_get_storage(ctx, 0, &storage) ||
+        exr_get_compression(ctx, 0, &compression) || exr_get_channels(ctx, 0, &channels) || !channels) {
+        width = height = -1; // a part without them: the C++ reader says what is wrong
         return {};
     }
     width = int64_t(window.max.x) - window.min.x + 1;
