@@ -19,6 +19,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfRgbaFile.h>
+#include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/openexr.h>
 
 #include "core/check.h"
@@ -200,22 +201,80 @@ void readLuminanceChroma(const std::string& path, ImageRgba32f& image) {
     }
 }
 
-// The header, read with OpenEXR's C core (which allocates nothing for the pixels), is checked before OpenEXR's
-// C++ reader opens the file, whose constructor sizes its line and tile buffers from the header, and before
-// the image is allocated (16 bytes a pixel, up to kMaxPixels). Fuzzing found both: a 328-byte file claiming
-// 117,505,800 x 1 pixels made vkprt fill 1.8 GB before OpenEXR found the data missing, and a 558-byte 8 x 4
-// file with tiles of 262,144 x 1,024 pixels made OpenEXR's constructor ask for 2.4 GB.
+// Before OpenEXR's C++ reader opens the file (its constructor sizes line and tile buffers from the header) and
+// before the image is allocated (16 bytes a pixel, up to kMaxPixels), the header is read twice, as OpenEXR's C
+// core sees it and as the C++ reader will (Header::readFrom), neither allocating anything for pixels, and each
+// view is checked (fuzzing found four files of 192 to 559 bytes that asked for 1.8-2.4 GB):
 //  - the pixels must fit the file: without compression it holds every channel's samples as they are;
 //    compressed, no method packs more than 65,536 bytes of samples into one byte of file (zlib, under ZIP and
 //    PXR24, stops at 1,032; RLE at 64; DWA's zlib over run-lengths can beat zlib alone on a constant image,
-//    hence the margin);
-//  - a tile may be larger than the image, but not larger than both it and 256 x 256 pixels.
-// A header the core cannot parse is refused with the core's first complaint: the C++ reader of OpenEXR 3.1 takes
-// some such files (a third finding: an attribute of 2 GB's claimed size, which it skipped, then tiles as above),
-// and from OpenEXR 3.2 on the C++ reader is this core.
+//    hence the margin). A 328-byte file claiming 117,505,800 x 1 pixels made vkprt fill 1.8 GB;
+//  - a tile may be larger than the image, but not larger than both it and 256 x 256 pixels. A 558-byte 8 x 4
+//    file with tiles of 262,144 x 1,024 pixels made OpenEXR's constructor ask for 2.4 GB;
+//  - the core must parse the header (refused with its first complaint otherwise): OpenEXR 3.1's C++ reader
+//    takes some headers it does not (one skipped an attribute of 2 GB's claimed size, then met huge tiles), and
+//    from OpenEXR 3.2 on the C++ reader is this core;
+//  - the two views must agree on the data window (readExrFile compares): an attribute of the wrong size made the
+//    core read an 8 x 8 window where the C++ reader read 117 million pixels.
+
+// What a header claims, as one of OpenEXR's readers sees it, against the file (the rules above).
+struct ExrClaims {
+    int64_t width = 0, height = 0;
+    double sampleBytes = 0.0; // the channels' samples, decoded
+    bool compressed = false;
+    bool tiled = false;
+    uint64_t tileX = 0, tileY = 0;
+};
+
+Status checkExrClaims(const std::string& path, const ExrClaims& c) {
+    if (Status s = checkPixelCount(path, c.width, c.height); !s) return s;
+    std::error_code ec;
+    const uintmax_t fileBytes = std::filesystem::file_size(path, ec);
+    if (ec) return fileError(path, "cannot read: " + ec.message());
+    if (c.sampleBytes > double(fileBytes) * (c.compressed ? 65536.0 : 1.0))
+        return fileError(path, "the header claims " + sizeText(c.width, c.height) + " pixels (" +
+                                   std::to_string(uint64_t(c.sampleBytes)) + " bytes of samples), more than its " +
+                                   std::to_string(fileBytes) + " bytes can hold");
+    if (c.tiled && double(c.tileX) * double(c.tileY) > std::max(double(c.width) * double(c.height), 65536.0))
+        return fileError(path, "its tiles of " + sizeText(int64_t(c.tileX), int64_t(c.tileY)) +
+                                   " pixels are larger than the image (" + sizeText(c.width, c.height) +
+                                   ") and than 256 x 256");
+    return {};
+}
+
+double sampleBytes(double pixels, bool half, int xSampling, int ySampling) {
+    return (half ? 2.0 : 4.0) * pixels / (double(std::max(xSampling, 1)) * double(std::max(ySampling, 1)));
+}
+
+// The header as OpenEXR's C++ reader will see it, read alone (Header::readFrom allocates nothing for pixels),
+// checked before the reader itself is opened.
+Status checkExrHeaderAsTheReaderSeesIt(const std::string& path) {
+    Imf::StdIFStream in(path.c_str());
+    char head[8];
+    in.read(head, 8); // the magic number and the version field
+    const int version = int(uint32_t(uint8_t(head[4])) | uint32_t(uint8_t(head[5])) << 8 |
+                            uint32_t(uint8_t(head[6])) << 16 | uint32_t(uint8_t(head[7])) << 24);
+    Imf::Header header;
+    header.readFrom(in, const_cast<int&>(version));
+    const Imath::Box2i w = header.dataWindow();
+    ExrClaims c;
+    c.width = int64_t(w.max.x) - w.min.x + 1;
+    c.height = int64_t(w.max.y) - w.min.y + 1;
+    for (Imf::ChannelList::ConstIterator it = header.channels().begin(); it != header.channels().end(); ++it)
+        c.sampleBytes += sampleBytes(double(c.width) * double(c.height), it.channel().type == Imf::HALF,
+                                     it.channel().xSampling, it.channel().ySampling);
+    c.compressed = header.compression() != Imf::NO_COMPRESSION;
+    c.tiled = header.hasTileDescription();
+    if (c.tiled) {
+        c.tileX = header.tileDescription().xSize;
+        c.tileY = header.tileDescription().ySize;
+    }
+    return checkExrClaims(path, c);
+}
+
 thread_local std::string exrCoreProblem; // the core's first message about the file being checked
 
-Status checkExrHeader(const std::string& path, int64_t& width, int64_t& height) {
+Status checkExrHeader(const std::string& path, exr_attr_box2i_t& window) {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.flags = EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE;
     init.error_handler_fn = [](exr_const_context_t, exr_result_t code, const char* message) {
@@ -228,7 +287,6 @@ Status checkExrHeader(const std::string& path, int64_t& width, int64_t& height) 
         exr_context_t& ctx;
         ~Finish() { exr_finish(&ctx); }
     } finish{ctx};
-    exr_attr_box2i_t window{};
     exr_storage_t storage = EXR_STORAGE_SCANLINE;
     exr_compression_t compression = EXR_COMPRESSION_NONE;
     const exr_attr_chlist_t* channels = nullptr;
@@ -241,47 +299,41 @@ Status checkExrHeader(const std::string& path, int64_t& width, int64_t& height) 
         return fileError(path, "not a readable EXR header: " + (what.empty() ? std::string("unknown error") : what));
     }
     if (exr_get_data_window(ctx, 0, &window) || exr_get_storage(ctx, 0, &storage) ||
-        exr_get_compression(ctx, 0, &compression) || exr_get_channels(ctx, 0, &channels) || !channels) {
-        width = height = -1; // a part without them: the C++ reader says what is wrong
-        return {};
+        exr_get_compression(ctx, 0, &compression) || exr_get_channels(ctx, 0, &channels) || !channels)
+        return fileError(path, "not a readable EXR header: no data window, storage, compression or channel list");
+    ExrClaims c;
+    c.width = int64_t(window.max.x) - window.min.x + 1;
+    c.height = int64_t(window.max.y) - window.min.y + 1;
+    for (int i = 0; i < channels->num_channels; ++i) {
+        const exr_attr_chlist_entry_t& e = channels->entries[i];
+        c.sampleBytes += sampleBytes(double(c.width) * double(c.height), e.pixel_type == EXR_PIXEL_HALF, e.x_sampling,
+                                     e.y_sampling);
     }
-    width = int64_t(window.max.x) - window.min.x + 1;
-    height = int64_t(window.max.y) - window.min.y + 1;
-    if (Status s = checkPixelCount(path, width, height); !s) return s;
-    std::error_code ec;
-    const uintmax_t fileBytes = std::filesystem::file_size(path, ec);
-    if (ec) return fileError(path, "cannot read: " + ec.message());
-    double sampleBytes = 0.0; // the channels' samples, decoded
-    for (int c = 0; c < channels->num_channels; ++c) {
-        const exr_attr_chlist_entry_t& e = channels->entries[c];
-        const double bytes = e.pixel_type == EXR_PIXEL_HALF ? 2.0 : 4.0;
-        sampleBytes += bytes * double(width) * double(height) /
-                       (double(std::max(e.x_sampling, 1)) * double(std::max(e.y_sampling, 1)));
-    }
-    const double ratio = compression == EXR_COMPRESSION_NONE ? 1.0 : 65536.0;
-    if (sampleBytes > double(fileBytes) * ratio)
-        return fileError(path, "the header claims " + sizeText(width, height) + " pixels (" +
-                                   std::to_string(uint64_t(sampleBytes)) + " bytes of samples), more than its " +
-                                   std::to_string(fileBytes) + " bytes can hold");
-    if (storage == EXR_STORAGE_TILED || storage == EXR_STORAGE_DEEP_TILED) {
+    c.compressed = compression != EXR_COMPRESSION_NONE;
+    c.tiled = storage == EXR_STORAGE_TILED || storage == EXR_STORAGE_DEEP_TILED;
+    if (c.tiled) {
         uint32_t tileX = 0, tileY = 0;
         exr_tile_level_mode_t level{};
         exr_tile_round_mode_t round{};
-        if (exr_get_tile_descriptor(ctx, 0, &tileX, &tileY, &level, &round) == EXR_ERR_SUCCESS &&
-            double(tileX) * double(tileY) > std::max(double(width) * double(height), 65536.0))
-            return fileError(path, "its tiles of " + sizeText(tileX, tileY) + " pixels are larger than the image (" +
-                                       sizeText(width, height) + ") and than 256 x 256");
+        if (exr_get_tile_descriptor(ctx, 0, &tileX, &tileY, &level, &round) == EXR_ERR_SUCCESS) {
+            c.tileX = tileX;
+            c.tileY = tileY;
+        }
     }
-    return {};
+    return checkExrClaims(path, c);
 }
 
 // May throw anything OpenEXR throws; readExr turns it into an Error.
 Result<ImageRgba32f> readExrFile(const std::string& path) {
-    int64_t claimedWidth = 0, claimedHeight = 0;
-    if (Status s = checkExrHeader(path, claimedWidth, claimedHeight); !s) return s.error();
+    exr_attr_box2i_t checked{};
+    if (Status s = checkExrHeader(path, checked); !s) return s.error();
+    if (Status s = checkExrHeaderAsTheReaderSeesIt(path); !s) return s.error();
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();
     Imath::Box2i window = header.dataWindow();
+    if (window.min.x != checked.min.x || window.min.y != checked.min.y || window.max.x != checked.max.x ||
+        window.max.y != checked.max.y)
+        return fileError(path, "malformed EXR header: OpenEXR's readers disagree on its data window");
     int64_t width = int64_t(window.max.x) - window.min.x + 1;
     int64_t height = int64_t(window.max.y) - window.min.y + 1;
     if (Status s = checkPixelCount(path, width, height); !s) return s.error();
