@@ -109,6 +109,9 @@ BenchReport::Memory MemoryTrack::summary() const {
     m.heapEnd = end.heap;
     m.deviceEnd = end.device;
     m.recordsEnd = end.records;
+    m.midFrame = std::max<uint64_t>(m.frames / 2, 1) - 1;
+    m.hostMid = samples_[m.midFrame].host;
+    m.recordsMid = samples_[m.midFrame].records;
     for (size_t i = m.warmFrame; i < samples_.size(); ++i) {
         m.hostMost = std::max(m.hostMost, samples_[i].host);
         m.deviceMost = std::max(m.deviceMost, samples_[i].device);
@@ -121,14 +124,16 @@ std::string memoryLine(const BenchReport::Memory& m) {
     auto growth = [](uint64_t from, uint64_t to) { return from ? 100.0 * (double(to) - double(from)) / double(from) : 0.0; };
     const double records = double(m.recordsEnd) - double(m.recordsWarm); // they grow by design
     const double hostLess = m.hostWarm ? 100.0 * (double(m.hostEnd) - double(m.hostWarm) - records) / double(m.hostWarm) : 0.0;
-    char line[512];
+    const double recordsLate = double(m.recordsEnd) - double(m.recordsMid);
+    const double lateLess = m.hostMid ? 100.0 * (double(m.hostEnd) - double(m.hostMid) - recordsLate) / double(m.hostMid) : 0.0;
+    char line[640];
     std::snprintf(line, sizeof line,
                   "memory from frame %llu to %llu: host %.1f -> %.1f MiB (%+.2f%%, %+.2f%% less the run's %.2f MiB of "
-                  "frame records; most %.1f; heap in use %.1f -> %.1f MiB, %+.2f%%), device %.1f -> %.1f MiB (%+.2f%%, "
-                  "most %.1f)",
+                  "frame records; from frame %llu %+.2f%% less them; most %.1f; heap in use %.1f -> %.1f MiB, %+.2f%%), "
+                  "device %.1f -> %.1f MiB (%+.2f%%, most %.1f)",
                   (unsigned long long)(m.warmFrame + 1), (unsigned long long)m.frames, double(m.hostWarm) / kMiB,
                   double(m.hostEnd) / kMiB, growth(m.hostWarm, m.hostEnd), hostLess, records / kMiB,
-                  double(m.hostMost) / kMiB, double(m.heapWarm) / kMiB, double(m.heapEnd) / kMiB,
+                  (unsigned long long)(m.midFrame + 1), lateLess, double(m.hostMost) / kMiB, double(m.heapWarm) / kMiB, double(m.heapEnd) / kMiB,
                   growth(m.heapWarm, m.heapEnd), double(m.deviceWarm) / kMiB, double(m.deviceEnd) / kMiB,
                   growth(m.deviceWarm, m.deviceEnd), double(m.deviceMost) / kMiB);
     return line;
@@ -435,6 +440,9 @@ std::string reportJson(const BenchReport& r) {
         .field("heap_end_bytes", r.memory.heapEnd)
         .field("records_warm_bytes", r.memory.recordsWarm)
         .field("records_end_bytes", r.memory.recordsEnd)
+        .field("mid_frame", r.memory.midFrame)
+        .field("host_mid_bytes", r.memory.hostMid)
+        .field("records_mid_bytes", r.memory.recordsMid)
         .field("device_warm_bytes", r.memory.deviceWarm)
         .field("device_end_bytes", r.memory.deviceEnd)
         .field("device_most_bytes", r.memory.deviceMost);

@@ -108,6 +108,9 @@ struct BenchReport {
         // Of the heap, the run's own per-frame data: the session's frame records and these samples, by capacity.
         // It grows by ~200 bytes a frame, by design (the report has every frame).
         uint64_t recordsWarm = 0, recordsEnd = 0;
+        // After the middle frame (frames / 2): the growth over the run's second half tells a warm-up that
+        // settles from a leak, which grows on.
+        uint64_t midFrame = 0, hostMid = 0, recordsMid = 0;
         uint64_t deviceWarm = 0, deviceEnd = 0, deviceMost = 0;
     } memory;
 };

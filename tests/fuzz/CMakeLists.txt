@@ -2,8 +2,9 @@
 #  - PRT_FUZZ on (clang; tools/fuzz configures it in build-fuzz): libFuzzer binaries, everything instrumented
 #    with ASan and UBSan;
 #  - otherwise: each target with replay_main.cpp, and a ctest test fuzz_replay_<target> that runs the committed
-#    seeds (corpus/<target>/), the bundled files the target reads, and every past finding
-#    (regressions/<target>/) through it.
+#    seeds (corpus/<target>/: make_seeds.cpp's files and, for cache, cli and exr, the fuzzer's corpus merged with
+#    -merge=1, hash-named), the bundled files the target reads, and every past finding (regressions/<target>/)
+#    through it.
 set(PRT_FUZZ_TARGETS gltf hdr exr cache script cli)
 set(PRT_FUZZ_LIB_gltf prt_scene)
 set(PRT_FUZZ_LIB_hdr prt_scene)
