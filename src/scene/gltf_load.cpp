@@ -572,6 +572,29 @@ bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::stri
 }
 
 
+// tinygltf finds and reads a buffer's or an image's external file through these: regular files only, so that a
+// URI naming a FIFO, a device or a folder (/dev/stdin, /dev/zero, a named pipe) is a missing file, not a read
+// that blocks or never ends (tinygltf's own FileExists opens the file, which blocks on a FIFO).
+bool regularFileExists(const std::string& path, void*) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+}
+
+bool readRegularFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        if (err) *err += "not a regular file: " + path + "\n";
+        return false;
+    }
+    Result<std::vector<uint8_t>> bytes = readFileBytes(path);
+    if (!bytes) {
+        if (err) *err += bytes.error().message + "\n";
+        return false;
+    }
+    *out = std::move(*bytes);
+    return true;
+}
+
 // --max-edge: each mesh refined to maxEdge times the scene's diagonal, in its own units (the smallest scale any
 // object that uses it gives it: a mesh placed twice is refined for the larger of its two instances' needs).
 void refineScene(Scene& scene, float maxEdge) {
@@ -632,6 +655,8 @@ Result<Scene> loadScene(const std::string& path, const LoadOptions& options) {
 
     tinygltf::TinyGLTF gltf;
     gltf.SetImageLoader(keepEncodedImage, nullptr);
+    gltf.SetFsCallbacks(tinygltf::FsCallbacks{regularFileExists, tinygltf::ExpandFilePath, readRegularFile,
+                                              tinygltf::WriteWholeFile, nullptr});
     Model model;
     std::string err, warn;
     bool isBinary = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;

@@ -2,11 +2,15 @@
 // transforms, primitive kinds, computed normals, base-colour textures and texture coordinates (and the mip
 // chain made of them), and one-line errors for malformed files.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -167,6 +171,36 @@ TEST(Gltf, ExternalBufferStripsFansAndNonTrianglePrimitives) {
         glm::vec3 n = glm::cross(strip.positions[strip.indices[t + 1]] - strip.positions[strip.indices[t]],
                                  strip.positions[strip.indices[t + 2]] - strip.positions[strip.indices[t]]);
         EXPECT_GT(n.z, 0.0f);
+    }
+}
+
+// A buffer URI naming a named pipe or a device is no file to read: an error naming it, not a read that blocks (a
+// FIFO: tinygltf's own FileExists opens it, which waits for a writer) or never ends (/dev/zero). The 30 s wait
+// only guards against the hang; on it, the test writes into the pipe so that the loader returns, and fails.
+TEST(Gltf, BufferUrisNamingPipesOrDevicesAreErrorsNotHangs) {
+    GltfBuilder b;
+    const int pos = b.positions({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    const std::string body = "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) +
+                             "}}]}],\"nodes\":[{\"mesh\":0}]";
+    fs::path dir = tempDir("fifo");
+    const fs::path pipe = dir / "pipe.bin";
+    ASSERT_EQ(::mkfifo(pipe.c_str(), 0600), 0);
+    for (const std::string& uri : {std::string("pipe.bin"), std::string("/dev/zero")}) {
+        writeText(dir / "uri.gltf", b.json(body, uri));
+        std::promise<Result<Scene>> done;
+        std::future<Result<Scene>> result = done.get_future();
+        std::thread loader([&] { done.set_value(loadScene((dir / "uri.gltf").string())); });
+        if (result.wait_for(std::chrono::seconds(30)) != std::future_status::ready) {
+            ADD_FAILURE() << uri << ": loading blocked";
+            std::ofstream(pipe, std::ios::binary) << "unblock"; // let the loader's open return
+        }
+        loader.join();
+        Result<Scene> scene = result.get();
+        ASSERT_FALSE(scene.ok()) << uri;
+        EXPECT_NE(scene.error().message.find("uri.gltf: "), std::string::npos) << scene.error().message;
+        EXPECT_NE(scene.error().message.find(uri == "pipe.bin" ? "pipe.bin" : "/dev/zero"), std::string::npos)
+            << scene.error().message;
+        EXPECT_EQ(scene.error().message.find('\n'), std::string::npos) << scene.error().message;
     }
 }
 
