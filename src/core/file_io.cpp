@@ -4,6 +4,9 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <malloc.h>
+#if defined(PRT_SANITIZE)
+#include <sanitizer/allocator_interface.h>
+#endif
 #include <unistd.h>
 
 #include <algorithm>
@@ -108,7 +111,9 @@ uint64_t hostResidentBytes() {
 }
 
 uint64_t hostHeapBytes() {
-#if defined(__GLIBC__) && (__GLIBC__ > 2 || __GLIBC_MINOR__ >= 33)
+#if defined(PRT_SANITIZE)
+    return __sanitizer_get_current_allocated_bytes(); // the sanitizer's allocator replaces glibc's
+#elif defined(__GLIBC__) && (__GLIBC__ > 2 || __GLIBC_MINOR__ >= 33)
     const struct mallinfo2 m = ::mallinfo2();
     return uint64_t(m.uordblks) + uint64_t(m.hblkhd);
 #else
