@@ -4,9 +4,6 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <malloc.h>
-#if defined(PRT_SANITIZE)
-#include <sanitizer/allocator_interface.h>
-#endif
 #include <unistd.h>
 
 #include <algorithm>
@@ -109,6 +106,11 @@ uint64_t hostResidentBytes() {
     std::fclose(f);
     return n == 2 ? uint64_t(resident) * uint64_t(::sysconf(_SC_PAGESIZE)) : 0;
 }
+
+#if defined(PRT_SANITIZE)
+// The sanitizer runtime's (sanitizer/allocator_interface.h, which GCC does not ship).
+extern "C" size_t __sanitizer_get_current_allocated_bytes();
+#endif
 
 uint64_t hostHeapBytes() {
 #if defined(PRT_SANITIZE)

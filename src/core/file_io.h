@@ -30,7 +30,7 @@ namespace vkprt {
 // This process's resident host memory in bytes (Linux: /proc/self/statm's resident pages), 0 where unknown.
 uint64_t hostResidentBytes();
 // The bytes this process's heap has handed out and not had back (glibc's mallinfo2: arena chunks in use plus
-// mmapped blocks; under the sanitizers, their allocator's bytes in use), 0 where unknown. Unlike the resident size, it does not count freed memory the allocator
-// keeps, so it tells a leak from retention.
+// mmapped blocks; under the sanitizers, their allocator's bytes in use), 0 where unknown. Unlike the resident
+// size, it does not count freed memory the allocator keeps, so it tells a leak from retention.
 uint64_t hostHeapBytes();
 } // namespace vkprt
