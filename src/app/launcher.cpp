@@ -3,7 +3,8 @@
 // before main() (status 127, "libvulkan.so.1: cannot open shared object file"). It loads the loader
 // (libvulkan.so.1), then the program itself, libvkprt-cli.so (beside it in the build tree, PRT_LIB_FROM_BIN from
 // it when installed), and runs its vkprt_main (src/app/main.cpp). VKPRT_VULKAN_LOADER names another loader file:
-// the test of a machine without one (tests/cli/fault_test.sh) points it at nothing.
+// the test of a machine without one (tests/cli/cli_test.sh) points it at nothing. It links prt_core alone (no
+// Vulkan there) for its messages.
 #include <dlfcn.h>
 #include <malloc.h>
 #include <unistd.h>
@@ -14,15 +15,13 @@
 #include <string>
 
 #include "core/exit_status.h"
+#include "core/log.h"
 
 namespace {
 
-// Control characters as '?': a message stays one line (as log::printable; the launcher links nothing of vkprt's).
-std::string printable(const char* text) {
-    std::string out = text ? text : "unknown error";
-    for (char& c : out)
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-    return out;
+const char* dlerrorText() {
+    const char* text = ::dlerror();
+    return text ? text : "unknown error";
 }
 
 std::string executableFolder() {
@@ -48,7 +47,7 @@ int main(int argc, char** argv) {
     const char* loader = std::getenv("VKPRT_VULKAN_LOADER");
     if (!loader || !*loader) loader = "libvulkan.so.1";
     if (!::dlopen(loader, RTLD_NOW | RTLD_GLOBAL)) {
-        std::fprintf(stderr, "vkprt: no Vulkan loader (%s); %s\n", printable(::dlerror()).c_str(),
+        std::fprintf(stderr, "vkprt: no Vulkan loader (%s); %s\n", vkprt::log::printable(dlerrorText()).c_str(),
                      vkprt::kVulkanInstallHint);
         return vkprt::kExitFailure;
     }
@@ -58,7 +57,7 @@ int main(int argc, char** argv) {
     for (const std::string& candidate : {folder + "/libvkprt-cli.so", folder + "/" PRT_LIB_FROM_BIN "/libvkprt-cli.so"}) {
         program = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
         if (program) break;
-        problems += (problems.empty() ? "" : "; ") + printable(::dlerror());
+        problems += (problems.empty() ? "" : "; ") + vkprt::log::printable(dlerrorText());
     }
     if (!program) {
         std::fprintf(stderr, "vkprt: cannot load the program's library libvkprt-cli.so (%s)\n", problems.c_str());
@@ -68,7 +67,7 @@ int main(int argc, char** argv) {
     const Main run = reinterpret_cast<Main>(::dlsym(program, "vkprt_main"));
     if (!run) {
         std::fprintf(stderr, "vkprt: %s/libvkprt-cli.so has no vkprt_main (%s)\n", folder.c_str(),
-                     printable(::dlerror()).c_str());
+                     vkprt::log::printable(dlerrorText()).c_str());
         return vkprt::kExitFailure;
     }
     return run(argc, argv);

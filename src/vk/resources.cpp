@@ -13,15 +13,12 @@
 namespace vkprt::vk {
 
 namespace {
-std::atomic<uint64_t>& liveMemory() {
-    static std::atomic<uint64_t> bytes{0};
+// Per memory heap, what this process's buffers and images hold there.
+std::array<std::atomic<uint64_t>, VK_MAX_MEMORY_HEAPS>& liveHeaps() {
+    static std::array<std::atomic<uint64_t>, VK_MAX_MEMORY_HEAPS> bytes{};
     return bytes;
 }
-// Per memory heap, what this process's buffers and images hold there.
-std::atomic<uint64_t>& liveHeapMemory(uint32_t heap) {
-    static std::array<std::atomic<uint64_t>, VK_MAX_MEMORY_HEAPS> bytes{};
-    return bytes[std::min<uint32_t>(heap, VK_MAX_MEMORY_HEAPS - 1)];
-}
+std::atomic<uint64_t>& liveHeapMemory(uint32_t heap) { return liveHeaps()[std::min<uint32_t>(heap, VK_MAX_MEMORY_HEAPS - 1)]; }
 
 std::string mib(uint64_t b) {
     char text[32];
@@ -54,19 +51,21 @@ VkDeviceMemory allocateFor(const Context& ctx, VkDevice device, const VkMemoryRe
     if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
         throwOutOfMemory(ctx, heap, req.size, what, name);
     if (r != VK_SUCCESS) throw VulkanError(__FILE__, __LINE__, "vkAllocateMemory(device, &alloc, nullptr, &memory)", r);
-    liveMemory() += req.size;
     liveHeapMemory(heap) += req.size;
     return memory;
 }
 
 void freeMemory(VkDevice device, VkDeviceMemory memory, uint32_t heap, VkDeviceSize bytes) {
     vkFreeMemory(device, memory, nullptr);
-    liveMemory() -= bytes;
     liveHeapMemory(heap) -= bytes;
 }
 } // namespace
 
-uint64_t liveDeviceMemoryBytes() { return liveMemory().load(); }
+uint64_t liveDeviceMemoryBytes() {
+    uint64_t sum = 0;
+    for (const std::atomic<uint64_t>& heap : liveHeaps()) sum += heap.load();
+    return sum;
+}
 
 // ---- Buffer -------------------------------------------------------------------------------------------
 

@@ -30,6 +30,7 @@ foreach(t ${PRT_FUZZ_TARGETS})
   endif()
   target_link_libraries(fuzz_${t} PRIVATE ${PRT_FUZZ_LIB_${t}})
   target_compile_definitions(fuzz_${t} PRIVATE PRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests) # gltf_builder.h: scratchDir
   target_compile_options(fuzz_${t} PRIVATE -Wall -Wextra)
   set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
 endforeach()

@@ -11,8 +11,6 @@
 // and every past finding (tests/fuzz/corpus/, tests/fuzz/regressions/) through the target in `make test`.
 #pragma once
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -20,33 +18,17 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <system_error>
 
 #include "core/error.h"
+#include "gltf_builder.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 
 namespace vkprt::fuzz {
 
-// The process's scratch folder: $TMPDIR (tools/fuzz points it at /dev/shm when there is one) or /tmp, with the
-// process id, made on first use and removed at exit.
-inline const std::filesystem::path& workDir() {
-    struct Scratch {
-        std::filesystem::path dir;
-        Scratch() {
-            const char* tmp = std::getenv("TMPDIR");
-            dir = std::filesystem::path(tmp && *tmp ? tmp : "/tmp") / ("vkprt-fuzz-" + std::to_string(::getpid()));
-            std::filesystem::remove_all(dir);
-            std::filesystem::create_directories(dir);
-        }
-        ~Scratch() {
-            std::error_code ignored;
-            std::filesystem::remove_all(dir, ignored);
-        }
-    };
-    static Scratch scratch;
-    return scratch.dir;
-}
+// The process's scratch folder (test::scratchDir: under $TMPDIR, which tools/fuzz points at /dev/shm when there is
+// one, or /tmp; removed at exit).
+inline const std::filesystem::path& workDir() { return test::scratchDir("vkprt-fuzz-"); }
 
 // Writes the input to `path` (replacing it) and returns the path.
 inline std::string writeInput(const std::filesystem::path& path, const uint8_t* data, size_t size) {
